@@ -1,0 +1,31 @@
+# illum::core is assembled from one static library per concept, so that a test
+# of one concept links (and rebuilds) only what that concept depends on.
+function(illum_concept_library name)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  if(sources)
+    add_library(illum_${name} STATIC ${sources})
+    target_include_directories(illum_${name} PUBLIC ${PROJECT_SOURCE_DIR})
+    target_link_libraries(illum_${name} PUBLIC ${ARG_DEPS})
+    set_target_properties(illum_${name} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  else()
+    # A concept that is headers only so far.
+    add_library(illum_${name} INTERFACE)
+    target_include_directories(illum_${name} INTERFACE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(illum_${name} INTERFACE ${ARG_DEPS})
+  endif()
+endfunction()
+
+illum_concept_library(util DEPS glm::glm Threads::Threads)
+illum_concept_library(scene DEPS illum_util nlohmann_json::nlohmann_json)
+illum_concept_library(image DEPS illum_util OpenImageIO::OpenImageIO)
+illum_concept_library(geometry DEPS illum_scene)
+illum_concept_library(shading DEPS illum_geometry)
+illum_concept_library(raster DEPS illum_shading illum_image)
+illum_concept_library(raytrace DEPS illum_shading illum_image embree)
+illum_concept_library(radiosity DEPS illum_raytrace illum_raster)
+illum_concept_library(render DEPS illum_raster illum_raytrace illum_radiosity illum_image)
+
+add_library(illum_core INTERFACE)
+target_link_libraries(illum_core INTERFACE illum_render)
+add_library(illum::core ALIAS illum_core)

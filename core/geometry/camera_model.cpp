@@ -1,0 +1,77 @@
+#include "core/geometry/camera_model.h"
+
+#include <cmath>
+
+#include "core/util/error.h"
+
+namespace illum {
+
+CameraModel::CameraModel(const Camera& camera, int width, int height)
+    : world_from_camera_(camera.world_from_camera),
+      camera_from_world_(glm::inverse(camera.world_from_camera)),
+      eye_(camera.world_from_camera[3]),
+      backward_(glm::normalize(glm::vec3(camera.world_from_camera[2]))),
+      width_(width),
+      height_(height),
+      orthographic_(camera.projection == Camera::Projection::orthographic) {
+  const float aspect = static_cast<float>(width) / static_cast<float>(height);
+  const float n = camera.near, f = camera.far;
+  if (orthographic_) {
+    half_height_ = camera.ortho_height * 0.5f;
+    half_width_ = half_height_ * aspect;
+    clip_from_camera_ = glm::mat4(0.0f);
+    clip_from_camera_[0][0] = 1.0f / half_width_;
+    clip_from_camera_[1][1] = 1.0f / half_height_;
+    clip_from_camera_[2][2] = -2.0f / (f - n);
+    clip_from_camera_[3][2] = -(f + n) / (f - n);
+    clip_from_camera_[3][3] = 1.0f;
+  } else {
+    half_height_ = std::tan(glm::radians(camera.fov_y) * 0.5f);
+    half_width_ = half_height_ * aspect;
+    // glFrustum with the symmetric view volume (OpenGL 2.1 section 2.11.1).
+    clip_from_camera_ = glm::mat4(0.0f);
+    clip_from_camera_[0][0] = 1.0f / half_width_;
+    clip_from_camera_[1][1] = 1.0f / half_height_;
+    clip_from_camera_[2][2] = -(f + n) / (f - n);
+    clip_from_camera_[2][3] = -1.0f;
+    clip_from_camera_[3][2] = -2.0f * f * n / (f - n);
+  }
+}
+
+Ray CameraModel::primary_ray(float px, float py) const {
+  const float x = (2.0f * px / static_cast<float>(width_) - 1.0f) * half_width_;
+  const float y = (1.0f - 2.0f * py / static_cast<float>(height_)) * half_height_;
+  if (orthographic_) {
+    const glm::vec3 origin = glm::vec3(world_from_camera_ * glm::vec4(x, y, 0.0f, 1.0f));
+    return {origin, -backward_};
+  }
+  const glm::vec3 dir = glm::vec3(world_from_camera_ * glm::vec4(x, y, -1.0f, 0.0f));
+  return {eye_, glm::normalize(dir)};
+}
+
+glm::vec3 CameraModel::to_eye(const glm::vec3& p) const {
+  if (orthographic_) return backward_;
+  const glm::vec3 d = eye_ - p;
+  const float len = glm::length(d);
+  return len > 0.0f ? d / len : backward_;
+}
+
+glm::mat4 look_at_matrix(const glm::vec3& position, const glm::vec3& look_at, const glm::vec3& up) {
+  const glm::vec3 forward = look_at - position;
+  if (glm::length(forward) == 0.0f)
+    throw Error(Status::invalid_argument, "camera.look_at", "equals camera.position");
+  const glm::vec3 back = -glm::normalize(forward);
+  const glm::vec3 right_raw = glm::cross(up, back);
+  if (glm::length(right_raw) < 1e-6f * glm::length(up))
+    throw Error(Status::invalid_argument, "camera.up", "is parallel to the viewing direction");
+  const glm::vec3 right = glm::normalize(right_raw);
+  const glm::vec3 true_up = glm::cross(back, right);
+  glm::mat4 m(1.0f);
+  m[0] = glm::vec4(right, 0.0f);
+  m[1] = glm::vec4(true_up, 0.0f);
+  m[2] = glm::vec4(back, 0.0f);
+  m[3] = glm::vec4(position, 1.0f);
+  return m;
+}
+
+}  // namespace illum

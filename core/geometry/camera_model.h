@@ -1,0 +1,53 @@
+#pragma once
+// The camera of the scene format as matrices and rays. The rasterizer's
+// projection and the ray tracer's primary rays both come from here, so the two
+// methods line up pixel for pixel.
+#include <glm/glm.hpp>
+
+#include "core/scene/scene.h"
+
+namespace illum {
+
+struct Ray {
+  glm::vec3 origin;
+  glm::vec3 direction;  // unit
+};
+
+class CameraModel {
+ public:
+  // `width`/`height` may differ from the camera's resolution (supersampled or
+  // overridden renders); the field of view stays the camera's.
+  CameraModel(const Camera& camera, int width, int height);
+
+  const glm::mat4& camera_from_world() const { return camera_from_world_; }
+  const glm::mat4& world_from_camera() const { return world_from_camera_; }
+  // OpenGL-style clip_from_camera: maps the view volume to w-divided NDC in
+  // [-1,1]^3 with near at -1; NDC +y is up.
+  const glm::mat4& clip_from_camera() const { return clip_from_camera_; }
+  const glm::vec3& eye() const { return eye_; }
+  const glm::vec3& backward() const { return backward_; }  // camera +Z in world, unit
+  bool orthographic() const { return orthographic_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+  // The ray through image position (px, py) in pixels, x to the right and y
+  // downwards from the top-left corner; a pixel's centre is (x + 0.5, y + 0.5).
+  Ray primary_ray(float px, float py) const;
+
+  // Unit vector from world point p towards the eye (the backward axis for an
+  // orthographic camera).
+  glm::vec3 to_eye(const glm::vec3& p) const;
+
+ private:
+  glm::mat4 world_from_camera_, camera_from_world_, clip_from_camera_;
+  glm::vec3 eye_, backward_;
+  float half_height_, half_width_;  // of the image plane at distance 1 (or the ortho view)
+  int width_, height_;
+  bool orthographic_;
+};
+
+// The camera-to-world matrix of a camera at `position` looking at `look_at`
+// with `up` (Gram-Schmidt; throws Error when up is parallel to the view).
+glm::mat4 look_at_matrix(const glm::vec3& position, const glm::vec3& look_at, const glm::vec3& up);
+
+}  // namespace illum

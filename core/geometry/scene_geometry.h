@@ -1,0 +1,38 @@
+#pragma once
+// World-space triangle soup built from a Scene: the structure every renderer
+// consumes (the rasterizer, the Embree scene, radiosity meshing). Built once per
+// geometry change; material edits do not invalidate it.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "core/scene/scene.h"
+#include "core/util/parallel.h"
+
+namespace illum {
+
+struct SceneGeometry {
+  std::vector<glm::vec3> positions;  // world space, all objects' vertices concatenated
+  std::vector<glm::vec3> normals;    // world space, unit, per vertex
+  std::vector<glm::uvec3> triangles;          // into positions; degenerate ones left out
+  std::vector<glm::vec3> face_normals;        // world space, unit, per triangle
+  std::vector<std::uint32_t> triangle_material;  // index into Scene::materials
+  std::vector<std::uint32_t> triangle_object;    // index into Scene::objects
+  std::vector<std::uint32_t> triangle_source;    // index of the triangle in its object's mesh
+  std::vector<std::uint32_t> object_first_vertex;  // per object, + one past the end
+  std::size_t degenerate_triangles = 0;  // skipped, reported as a warning
+  glm::vec3 bounds_min{0.0f}, bounds_max{0.0f};
+};
+
+// Transforms every object to world space: positions by world_from_object,
+// normals (given, or computed with `weighting`) by its inverse transpose and
+// renormalized. Throws Error for a singular transform.
+SceneGeometry build_scene_geometry(const Scene& scene, NormalWeighting weighting,
+                                   Progress* progress = nullptr);
+
+// Re-transforms one object after its transform changed (same topology).
+void update_object_transform(SceneGeometry& geometry, const Scene& scene, std::size_t object_index);
+
+}  // namespace illum

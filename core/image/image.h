@@ -1,0 +1,43 @@
+#pragma once
+// A rendered image: linear RGBA floats, row 0 at the top.
+#include <cstddef>
+#include <filesystem>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace illum {
+
+struct Image {
+  int width = 0;
+  int height = 0;
+  std::vector<glm::vec4> pixels;  // width * height, row-major, top row first
+
+  Image() = default;
+  // Checks the memory cap before allocating (Status::out_of_memory).
+  Image(int width, int height, glm::vec4 fill = glm::vec4(0.0f));
+
+  glm::vec4& at(int x, int y) { return pixels[static_cast<std::size_t>(y) * width + x]; }
+  const glm::vec4& at(int x, int y) const { return pixels[static_cast<std::size_t>(y) * width + x]; }
+};
+
+// How PNG files store linear values. sRGB is the default because that is what
+// image viewers expect; linear keeps the numbers as they are (for comparisons).
+// Either way the file's metadata says which (oiio:ColorSpace).
+enum class PngEncoding { srgb, linear };
+
+struct ImageWriteOptions {
+  PngEncoding png_encoding = PngEncoding::srgb;
+};
+
+// Writes by extension (.exr: linear float; .png: 16-bit; anything OpenImageIO
+// supports). Atomic: written to a temporary file in the same folder, then
+// renamed, so an error never leaves a partial file. Throws Error(io_error).
+void write_image(const std::filesystem::path& path, const Image& image,
+                 const ImageWriteOptions& options = {});
+
+// Reads any image OpenImageIO can read into linear RGBA floats; sRGB-encoded
+// files (by their metadata, or 8/16-bit PNGs without it) are decoded.
+Image read_image(const std::filesystem::path& path);
+
+}  // namespace illum

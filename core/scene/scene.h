@@ -1,0 +1,134 @@
+#pragma once
+// The scene description: plain data, exactly what a scene file (format
+// version 1, see tests/scenes/README.md and ../shared/scene-format.md) says.
+// Nothing here is derived; structures built from it (world-space geometry,
+// G-buffers, the Embree scene, radiosity patches) live with their renderers.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace illum {
+
+using Rgb = glm::vec3;  // linear RGB, components in [0,1] unless stated
+
+struct Camera {
+  enum class Projection { perspective, orthographic };
+  Projection projection = Projection::perspective;
+  // Camera-to-world, rigid (orthonormal rotation plus translation). The camera
+  // looks down its local -Z with +Y up, as in OpenGL and Blender.
+  glm::mat4 world_from_camera{1.0f};
+  float fov_y = 40.0f;        // degrees, vertical, (0, 180)
+  float ortho_height = 2.0f;  // world units, > 0
+  int width = 640;            // pixels; pixel (0,0) is the top-left one
+  int height = 480;
+  float near = 0.01f;  // rasterizer clip distances, 0 < near < far
+  float far = 1e4f;
+};
+
+struct Material {
+  std::string name;
+  Rgb kd{0.8f};                 // diffuse reflectivity
+  Rgb ks{0.0f};                 // specular reflectivity
+  float n = 1.0f;               // shininess (Phong exponent), >= 0
+  std::optional<Rgb> ka;        // ambient reflectivity (OpenGL model); unset means = kd
+  Rgb emission{0.0f};           // >= 0, unbounded: OpenGL emission, radiosity E
+  float reflect = 0.0f;         // rho_rg, ray tracing
+  float transmit = 0.0f;        // rho_tg, ray tracing
+  float ior = 1.0f;             // >= 1
+  Rgb tint{1.0f};               // colour of transmitted light
+  bool fresnel = false;
+
+  Rgb ambient_reflectivity() const { return ka.value_or(kd); }
+};
+
+// Light kinds: a small closed set. Positions and directions are in world
+// space, or in camera space when Light::eye_space is set.
+struct PointLight {
+  glm::vec3 position{0.0f};
+};
+struct DirectionalLight {
+  glm::vec3 direction{0.0f, 0.0f, -1.0f};  // the way the light travels, unit
+};
+struct SpotLight {
+  glm::vec3 position{0.0f};
+  glm::vec3 direction{0.0f, 0.0f, -1.0f};  // axis of the cone, unit
+  float cutoff = 45.0f;                    // cone half-angle, degrees, [0, 90]
+  float exponent = 0.0f;                   // >= 0
+};
+using LightKind = std::variant<PointLight, DirectionalLight, SpotLight>;
+
+enum class Falloff { none, linear };
+
+struct Light {
+  LightKind kind;
+  Rgb color{1.0f};                        // Ip of Phong's model
+  Rgb ambient{0.0f};                      // OpenGL per-light colours
+  std::optional<Rgb> diffuse, specular;   // unset means = color
+  glm::vec3 attenuation{1.0f, 0.0f, 0.0f};  // kc, kl, kq (OpenGL)
+  Falloff falloff = Falloff::none;        // Phong's 1/d on the diffuse term
+  bool eye_space = false;                 // the light moves with the camera
+
+  Rgb diffuse_color() const { return diffuse.value_or(color); }
+  Rgb specular_color() const { return specular.value_or(color); }
+};
+
+struct Mesh {
+  std::vector<glm::vec3> positions;          // object space
+  std::vector<glm::uvec3> triangles;         // counter-clockwise seen from the front
+  std::vector<glm::vec3> normals;            // per vertex, object space; empty = computed
+  std::vector<std::uint32_t> material_indices;  // per triangle, into Object::materials; empty = all 0
+};
+
+struct Object {
+  std::string name;
+  std::vector<std::uint32_t> materials;  // indices into Scene::materials (slot 0 when single)
+  glm::mat4 world_from_object{1.0f};
+  Mesh mesh;
+};
+
+enum class Method { raster, raytrace, radiosity };
+enum class Model { phong, opengl };
+enum class Shading { flat, gouraud, phong };
+// How vertex normals are averaged when a mesh has none (Issue: equal is the
+// seed's "usually good enough" choice and the format's default).
+enum class NormalWeighting { equal, area, angle };
+
+struct RadiositySettings {
+  float max_patch_size = 0.0f;  // world units; 0 = derived from the scene's bounds
+  float tolerance = 1e-3f;      // residual bound at which the solver stops
+  int max_iterations = 1000;
+};
+
+struct RenderSettings {
+  Method method = Method::raster;
+  Model model = Model::phong;
+  Shading shading = Shading::gouraud;
+  bool local_viewer = false;
+  bool two_sided = false;
+  int samples = 1;      // >= 1
+  int max_depth = 5;    // >= 0
+  int threads = 0;      // 0 = all cores
+  NormalWeighting normal_weighting = NormalWeighting::equal;  // extension
+  RadiositySettings radiosity;
+};
+
+struct Scene {
+  int version = 1;
+  Camera camera;
+  Rgb ambient{0.0f};
+  Rgb background{0.0f};
+  std::vector<Material> materials;
+  std::vector<Light> lights;
+  std::vector<Object> objects;
+  RenderSettings render;
+};
+
+const char* method_name(Method m);
+const char* model_name(Model m);
+const char* shading_name(Shading s);
+
+}  // namespace illum

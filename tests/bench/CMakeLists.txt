@@ -1,0 +1,10 @@
+find_package(benchmark REQUIRED)
+# Each tests/bench/<name>.cpp is a Google Benchmark executable (not run by ctest).
+file(GLOB benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(src ${benches})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE illum::core benchmark::benchmark)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE ILLUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()
