@@ -1,0 +1,72 @@
+#pragma once
+// A Session holds one scene and everything computed from it (world-space
+// geometry, each method's renderer with its caches), and takes edits. The C
+// ABI's IllumScene handle, the CLI and the tests all render through it, so a
+// one-shot render and an interactive one are the same code.
+#include <cstddef>
+#include <memory>
+#include <optional>
+
+#include "core/image/image.h"
+#include "core/render/renderer.h"
+#include "core/scene/scene.h"
+#include "core/util/parallel.h"
+
+namespace illum {
+
+// Per-render overrides of the scene's settings (CLI flags, C ABI options).
+struct RenderOverrides {
+  std::optional<Method> method;
+  std::optional<Model> model;
+  std::optional<Shading> shading;
+  std::optional<int> samples;
+  std::optional<int> threads;
+  std::optional<int> width, height;
+};
+
+// The scene with the overrides applied and validated.
+Scene apply_overrides(const Scene& scene, const RenderOverrides& overrides);
+
+class Session {
+ public:
+  explicit Session(Scene scene = {});
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  const Scene& scene() const { return scene_; }
+
+  // Additions (validated; Error names the offending field by its JSON path).
+  std::size_t add_material(Material material);
+  std::size_t add_light(Light light);
+  std::size_t add_object(Object object);
+
+  // Edits. Each invalidates only what depends on it.
+  void set_material(std::size_t index, Material material);
+  void set_light(std::size_t index, Light light);
+  void set_camera(const Camera& camera);
+  void set_ambient(Rgb ambient, Rgb background);
+  void set_render_settings(const RenderSettings& settings);
+  void set_object_transform(std::size_t index, const glm::mat4& world_from_object);
+  void replace_scene(Scene scene);
+
+  // World-space geometry, built on first use after a geometry change.
+  const SceneGeometry& geometry(Progress* progress = nullptr);
+
+  // Validates the scene, then renders with the overrides.
+  Image render(const RenderOverrides& overrides, Progress& progress);
+
+ private:
+  Renderer& renderer_for(Method method);
+  void invalidate(SceneChange change);
+
+  Scene scene_;
+  std::unique_ptr<SceneGeometry> geometry_;
+  NormalWeighting geometry_weighting_ = NormalWeighting::equal;
+  std::unique_ptr<Renderer> renderers_[3];
+};
+
+// Renders a scene once: Session(scene).render(overrides, progress).
+Image render_scene(const Scene& scene, const RenderOverrides& overrides, Progress& progress);
+
+}  // namespace illum
