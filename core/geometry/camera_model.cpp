@@ -56,22 +56,4 @@ glm::vec3 CameraModel::to_eye(const glm::vec3& p) const {
   return len > 0.0f ? d / len : backward_;
 }
 
-glm::mat4 look_at_matrix(const glm::vec3& position, const glm::vec3& look_at, const glm::vec3& up) {
-  const glm::vec3 forward = look_at - position;
-  if (glm::length(forward) == 0.0f)
-    throw Error(Status::invalid_argument, "camera.look_at", "equals camera.position");
-  const glm::vec3 back = -glm::normalize(forward);
-  const glm::vec3 right_raw = glm::cross(up, back);
-  if (glm::length(right_raw) < 1e-6f * glm::length(up))
-    throw Error(Status::invalid_argument, "camera.up", "is parallel to the viewing direction");
-  const glm::vec3 right = glm::normalize(right_raw);
-  const glm::vec3 true_up = glm::cross(back, right);
-  glm::mat4 m(1.0f);
-  m[0] = glm::vec4(right, 0.0f);
-  m[1] = glm::vec4(true_up, 0.0f);
-  m[2] = glm::vec4(back, 0.0f);
-  m[3] = glm::vec4(position, 1.0f);
-  return m;
-}
-
 }  // namespace illum

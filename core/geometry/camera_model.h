@@ -4,6 +4,7 @@
 // methods line up pixel for pixel.
 #include <glm/glm.hpp>
 
+#include "core/scene/look_at.h"  // look_at_matrix, shared with the scene reader
 #include "core/scene/scene.h"
 
 namespace illum {
@@ -45,9 +46,5 @@ class CameraModel {
   int width_, height_;
   bool orthographic_;
 };
-
-// The camera-to-world matrix of a camera at `position` looking at `look_at`
-// with `up` (Gram-Schmidt; throws Error when up is parallel to the view).
-glm::mat4 look_at_matrix(const glm::vec3& position, const glm::vec3& look_at, const glm::vec3& up);
 
 }  // namespace illum

@@ -24,8 +24,8 @@ struct RenderOverrides {
   std::optional<int> width, height;
 };
 
-// The scene with the overrides applied and validated.
-Scene apply_overrides(const Scene& scene, const RenderOverrides& overrides);
+// Applies the overrides to a camera and settings (Error names the bad one).
+void apply_overrides(const RenderOverrides& overrides, Camera& camera, RenderSettings& settings);
 
 class Session {
  public:

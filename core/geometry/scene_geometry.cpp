@@ -1,0 +1,126 @@
+#include "core/geometry/scene_geometry.h"
+
+#include <cmath>
+#include <string>
+
+#include "core/geometry/normals.h"
+#include "core/util/error.h"
+#include "core/util/memory_limit.h"
+
+namespace illum {
+namespace {
+
+glm::mat3 checked_normal_matrix(const glm::mat4& world_from_object, std::size_t object_index) {
+  const float det = glm::determinant(glm::mat3(world_from_object));
+  if (!(std::abs(det) > 0.0f) || !std::isfinite(det))
+    throw Error(Status::invalid_argument, "objects[" + std::to_string(object_index) + "].transform",
+                "is singular (determinant " + std::to_string(det) + "): normals cannot be transformed");
+  return normal_matrix(world_from_object);
+}
+
+// Transforms object i's vertices into geometry's arrays starting at `first`.
+void transform_object(SceneGeometry& g, const Object& object, std::size_t object_index, std::size_t first,
+                      NormalWeighting weighting) {
+  const Mesh& mesh = object.mesh;
+  const glm::mat4& m = object.world_from_object;
+  const glm::mat3 n_matrix = checked_normal_matrix(m, object_index);
+  std::vector<glm::vec3> computed;
+  const std::vector<glm::vec3>* normals = &mesh.normals;
+  if (mesh.normals.empty()) {
+    computed = compute_vertex_normals(mesh.positions, mesh.triangles, weighting);
+    normals = &computed;
+  }
+  for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
+    g.positions[first + v] = glm::vec3(m * glm::vec4(mesh.positions[v], 1.0f));
+    // A^-T n, renormalized: the seed's "Vertex Normal Vectors".
+    const glm::vec3 n = n_matrix * (*normals)[v];
+    const float len = glm::length(n);
+    g.normals[first + v] = len > 0.0f ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);
+  }
+}
+
+void update_bounds(SceneGeometry& g) {
+  if (g.positions.empty()) {
+    g.bounds_min = g.bounds_max = glm::vec3(0.0f);
+    return;
+  }
+  g.bounds_min = g.bounds_max = g.positions[0];
+  for (const glm::vec3& p : g.positions) {
+    g.bounds_min = glm::min(g.bounds_min, p);
+    g.bounds_max = glm::max(g.bounds_max, p);
+  }
+}
+
+// World face normal: the cross product of the world edges, flipped when the
+// transform mirrors (negative determinant) so it agrees with A^-T n.
+void compute_face_normals(SceneGeometry& g, const Scene& scene) {
+  for (std::size_t t = 0; t < g.triangles.size(); ++t) {
+    const glm::uvec3 tri = g.triangles[t];
+    glm::vec3 n = triangle_normal(g.positions[tri.x], g.positions[tri.y], g.positions[tri.z]);
+    const Object& object = scene.objects[g.triangle_object[t]];
+    if (glm::determinant(glm::mat3(object.world_from_object)) < 0.0f) n = -n;
+    if (n == glm::vec3(0.0f)) n = g.normals[tri.x];  // degenerate after transform only
+    g.face_normals[t] = n;
+  }
+}
+
+}  // namespace
+
+SceneGeometry build_scene_geometry(const Scene& scene, NormalWeighting weighting, Progress* progress) {
+  SceneGeometry g;
+  std::size_t vertex_count = 0, triangle_count = 0;
+  for (const Object& o : scene.objects) {
+    vertex_count += o.mesh.positions.size();
+    triangle_count += o.mesh.triangles.size();
+  }
+  check_memory(vertex_count, 2 * sizeof(glm::vec3), "objects", "world-space vertices");
+  check_memory(triangle_count, sizeof(glm::uvec3) + sizeof(glm::vec3) + 3 * sizeof(std::uint32_t), "objects",
+               "world-space triangles");
+  g.positions.resize(vertex_count);
+  g.normals.resize(vertex_count);
+  g.triangles.reserve(triangle_count);
+  g.triangle_material.reserve(triangle_count);
+  g.triangle_object.reserve(triangle_count);
+  g.triangle_source.reserve(triangle_count);
+  g.object_first_vertex.reserve(scene.objects.size() + 1);
+
+  std::size_t first = 0;
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    if (progress) {
+      progress->check_cancelled();
+      progress->report(static_cast<double>(i) / static_cast<double>(scene.objects.size()));
+    }
+    const Object& object = scene.objects[i];
+    const Mesh& mesh = object.mesh;
+    g.object_first_vertex.push_back(static_cast<std::uint32_t>(first));
+    transform_object(g, object, i, first, weighting);
+    for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+      const glm::uvec3 tri = mesh.triangles[t];
+      // Zero-area triangles are skipped (and counted), never a NaN normal.
+      if (is_degenerate(mesh.positions[tri.x], mesh.positions[tri.y], mesh.positions[tri.z])) {
+        ++g.degenerate_triangles;
+        continue;
+      }
+      const std::uint32_t slot = mesh.material_indices.empty() ? 0u : mesh.material_indices[t];
+      g.triangles.push_back(tri + glm::uvec3(static_cast<std::uint32_t>(first)));
+      g.triangle_material.push_back(object.materials.at(slot));
+      g.triangle_object.push_back(static_cast<std::uint32_t>(i));
+      g.triangle_source.push_back(static_cast<std::uint32_t>(t));
+    }
+    first += mesh.positions.size();
+  }
+  g.object_first_vertex.push_back(static_cast<std::uint32_t>(first));
+  g.face_normals.resize(g.triangles.size());
+  compute_face_normals(g, scene);
+  update_bounds(g);
+  return g;
+}
+
+void update_object_transform(SceneGeometry& g, const Scene& scene, std::size_t object_index) {
+  transform_object(g, scene.objects[object_index], object_index, g.object_first_vertex[object_index],
+                   scene.render.normal_weighting);
+  compute_face_normals(g, scene);
+  update_bounds(g);
+}
+
+}  // namespace illum

@@ -1,0 +1,189 @@
+#include "core/render/session.h"
+
+#include <string>
+#include <utility>
+
+#include "core/geometry/scene_geometry.h"
+#include "core/scene/scene_io.h"
+#include "core/util/error.h"
+
+#if __has_include("core/raster/raster_renderer.h")
+#include "core/raster/raster_renderer.h"
+#define ILLUM_HAVE_RASTER 1
+#endif
+#if __has_include("core/raytrace/ray_tracer.h")
+#include "core/raytrace/ray_tracer.h"
+#define ILLUM_HAVE_RAYTRACE 1
+#endif
+#if __has_include("core/radiosity/radiosity_renderer.h")
+#include "core/radiosity/radiosity_renderer.h"
+#define ILLUM_HAVE_RADIOSITY 1
+#endif
+
+namespace illum {
+namespace {
+
+std::unique_ptr<Renderer> make_renderer(Method method) {
+  switch (method) {
+#ifdef ILLUM_HAVE_RASTER
+    case Method::raster: return std::make_unique<RasterRenderer>();
+#endif
+#ifdef ILLUM_HAVE_RAYTRACE
+    case Method::raytrace: return std::make_unique<RayTracer>();
+#endif
+#ifdef ILLUM_HAVE_RADIOSITY
+    case Method::radiosity: return std::make_unique<RadiosityRenderer>();
+#endif
+    default: break;
+  }
+  throw Error(Status::unsupported, "render.method", std::string("\"") + method_name(method) +
+                                                         "\" is not available in this build");
+}
+
+std::string index_path(const char* array, std::size_t index) {
+  return std::string(array) + "[" + std::to_string(index) + "]";
+}
+
+void check_index(std::size_t index, std::size_t size, const char* array) {
+  if (index >= size)
+    throw Error(Status::invalid_argument, index_path(array, index),
+                "no such item (there are " + std::to_string(size) + ")");
+}
+
+}  // namespace
+
+void apply_overrides(const RenderOverrides& o, Camera& camera, RenderSettings& r) {
+  if (o.method) r.method = *o.method;
+  if (o.model) r.model = *o.model;
+  if (o.shading) r.shading = *o.shading;
+  if (o.samples) {
+    if (*o.samples < 1) throw Error(Status::invalid_argument, "samples", "must be at least 1");
+    r.samples = *o.samples;
+  }
+  if (o.threads) {
+    if (*o.threads < 0) throw Error(Status::invalid_argument, "threads", "must be 0 (all cores) or more");
+    r.threads = *o.threads;
+  }
+  if (o.width) {
+    if (*o.width < 1) throw Error(Status::invalid_argument, "width", "must be at least 1");
+    camera.width = *o.width;
+  }
+  if (o.height) {
+    if (*o.height < 1) throw Error(Status::invalid_argument, "height", "must be at least 1");
+    camera.height = *o.height;
+  }
+}
+
+Session::Session(Scene scene) : scene_(std::move(scene)) {}
+Session::~Session() = default;
+
+void Session::invalidate(SceneChange change) {
+  if (has_change(change, SceneChange::geometry)) geometry_.reset();
+  for (auto& r : renderers_)
+    if (r) r->invalidate(change);
+}
+
+std::size_t Session::add_material(Material material) {
+  scene_.materials.push_back(std::move(material));
+  invalidate(SceneChange::materials);
+  return scene_.materials.size() - 1;
+}
+
+std::size_t Session::add_light(Light light) {
+  scene_.lights.push_back(std::move(light));
+  invalidate(SceneChange::lights);
+  return scene_.lights.size() - 1;
+}
+
+std::size_t Session::add_object(Object object) {
+  scene_.objects.push_back(std::move(object));
+  invalidate(SceneChange::geometry);
+  return scene_.objects.size() - 1;
+}
+
+void Session::set_material(std::size_t index, Material material) {
+  check_index(index, scene_.materials.size(), "materials");
+  scene_.materials[index] = std::move(material);
+  invalidate(SceneChange::materials);
+}
+
+void Session::set_light(std::size_t index, Light light) {
+  check_index(index, scene_.lights.size(), "lights");
+  scene_.lights[index] = std::move(light);
+  invalidate(SceneChange::lights);
+}
+
+void Session::set_camera(const Camera& camera) {
+  scene_.camera = camera;
+  invalidate(SceneChange::camera);
+}
+
+void Session::set_ambient(Rgb ambient, Rgb background) {
+  scene_.ambient = ambient;
+  scene_.background = background;
+  invalidate(SceneChange::lights);
+}
+
+void Session::set_render_settings(const RenderSettings& settings) {
+  const bool geometry_changed = settings.normal_weighting != scene_.render.normal_weighting;
+  scene_.render = settings;
+  invalidate(geometry_changed ? SceneChange::geometry : SceneChange::settings);
+}
+
+void Session::set_object_transform(std::size_t index, const glm::mat4& world_from_object) {
+  check_index(index, scene_.objects.size(), "objects");
+  scene_.objects[index].world_from_object = world_from_object;
+  if (geometry_) update_object_transform(*geometry_, scene_, index);
+  for (auto& r : renderers_)
+    if (r) r->invalidate(SceneChange::geometry);
+}
+
+void Session::replace_scene(Scene scene) {
+  scene_ = std::move(scene);
+  invalidate(SceneChange::geometry);
+}
+
+const SceneGeometry& Session::geometry(Progress* progress) {
+  if (!geometry_ || geometry_weighting_ != scene_.render.normal_weighting) {
+    geometry_ = std::make_unique<SceneGeometry>(
+        build_scene_geometry(scene_, scene_.render.normal_weighting, progress));
+    geometry_weighting_ = scene_.render.normal_weighting;
+  }
+  return *geometry_;
+}
+
+Renderer& Session::renderer_for(Method method) {
+  auto& slot = renderers_[static_cast<int>(method)];
+  if (!slot) slot = make_renderer(method);
+  return *slot;
+}
+
+Image Session::render(const RenderOverrides& overrides, Progress& progress) {
+  // The overrides apply to this render only: they are swapped into the scene
+  // and back out, so the (possibly large) meshes are never copied.
+  const Camera saved_camera = scene_.camera;
+  const RenderSettings saved_render = scene_.render;
+  struct Restore {
+    Session& s;
+    const Camera& camera;
+    const RenderSettings& render;
+    ~Restore() {
+      s.scene_.camera = camera;
+      s.scene_.render = render;
+    }
+  } restore{*this, saved_camera, saved_render};
+  apply_overrides(overrides, scene_.camera, scene_.render);
+  validate_scene(scene_);
+  Renderer& renderer = renderer_for(scene_.render.method);
+  progress.set_stage(0.0, 0.05);
+  const SceneGeometry& g = geometry(&progress);
+  progress.set_stage(0.05, 1.0);
+  return renderer.render(scene_, g, progress);
+}
+
+Image render_scene(const Scene& scene, const RenderOverrides& overrides, Progress& progress) {
+  Session session(scene);
+  return session.render(overrides, progress);
+}
+
+}  // namespace illum
