@@ -1,0 +1,306 @@
+#include "core/raytrace/ray_scene.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include <embree3/rtcore.h>
+
+#include "core/util/error.h"
+#include "core/util/memory_limit.h"
+
+namespace illum {
+
+// The device with what its callbacks record. Heap-allocated so that the
+// callbacks' user pointer survives moves of the RayScene.
+struct RayScene::Device {
+  RTCDevice device = nullptr;
+  std::mutex mutex;
+  std::string first_error;  // the first message Embree reported, with its code
+  RTCError first_code = RTC_ERROR_NONE;
+  std::atomic<std::int64_t> bytes{0};  // what Embree holds now
+  // Build-time progress (only set while the constructor runs).
+  Progress* progress = nullptr;
+  std::thread::id owner;
+  std::atomic<bool> cancelled{false};
+
+  ~Device() {
+    if (device) rtcReleaseDevice(device);
+  }
+};
+
+namespace {
+
+const char* embree_error_name(RTCError code) {
+  switch (code) {
+    case RTC_ERROR_NONE: return "none";
+    case RTC_ERROR_UNKNOWN: return "unknown error";
+    case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
+    case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
+    case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
+    case RTC_ERROR_UNSUPPORTED_CPU: return "unsupported CPU";
+    case RTC_ERROR_CANCELLED: return "cancelled";
+  }
+  return "error";
+}
+
+void on_error(void* user, RTCError code, const char* message) {
+  auto* d = static_cast<RayScene::Device*>(user);
+  std::lock_guard lock(d->mutex);
+  if (d->first_code != RTC_ERROR_NONE) return;
+  d->first_code = code;
+  d->first_error = std::string(embree_error_name(code)) + (message ? std::string(": ") + message : "");
+}
+
+// Embree's allocations count against the process's memory cap; refusing one
+// makes the build fail with RTC_ERROR_OUT_OF_MEMORY, which becomes
+// Status::out_of_memory below.
+bool on_memory(void* user, ssize_t bytes, bool /*post*/) {
+  auto* d = static_cast<RayScene::Device*>(user);
+  const std::int64_t now = d->bytes.fetch_add(bytes, std::memory_order_relaxed) + bytes;
+  if (bytes > 0 && static_cast<std::uint64_t>(std::max<std::int64_t>(now, 0)) > memory_limit_bytes()) {
+    d->bytes.fetch_sub(bytes, std::memory_order_relaxed);
+    return false;
+  }
+  return true;
+}
+
+// Runs on Embree's build threads. Progress::report may only be called from
+// the thread that owns the operation, so other threads only poll for stop.
+bool on_progress(void* user, double fraction) {
+  auto* d = static_cast<RayScene::Device*>(user);
+  if (d->progress == nullptr) return true;
+  if (std::this_thread::get_id() == d->owner) d->progress->report(fraction);
+  if (d->progress->should_stop()) {
+    d->cancelled.store(true, std::memory_order_relaxed);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+RayScene::RayScene(const SceneGeometry& geometry, Progress* progress)
+    : device_(std::make_unique<Device>()), triangle_count_(geometry.triangles.size()) {
+  // The destructor does not run for a constructor that throws.
+  try {
+    build(geometry, progress);
+  } catch (...) {
+    if (scene_) rtcReleaseScene(static_cast<RTCScene>(scene_));
+    scene_ = nullptr;
+    throw;
+  }
+}
+
+void RayScene::build(const SceneGeometry& geometry, Progress* progress) {
+  const std::string where = "ray tracing scene";
+  if (progress) progress->check_cancelled();
+  if (geometry.positions.size() > 0xffffffffu || geometry.triangles.size() > 0xffffffffu)
+    throw Error(Status::unsupported, where, "more than 2^32 vertices or triangles");
+  // Embree's BVH with its triangle copies needs roughly 100 bytes per
+  // triangle on top of the 16-byte vertices and 12-byte indices copied below.
+  check_memory(geometry.triangles.size(), 128, where, "the Embree scene");
+
+  const glm::vec3 size = geometry.bounds_max - geometry.bounds_min;
+  extent_ = std::max({size.x, size.y, size.z, 0.0f});
+  if (!std::isfinite(extent_)) throw Error(Status::invalid_argument, where, "scene bounds are not finite");
+
+  Device& d = *device_;
+  d.device = rtcNewDevice(nullptr);
+  if (!d.device) {
+    const RTCError code = rtcGetDeviceError(nullptr);
+    throw Error(Status::internal, where, std::string("Embree device creation failed: ") + embree_error_name(code));
+  }
+  rtcSetDeviceErrorFunction(d.device, on_error, &d);
+  rtcSetDeviceMemoryMonitorFunction(d.device, on_memory, &d);
+
+  // Throws the first recorded Embree error, if any.
+  auto check = [&](const char* step) {
+    const RTCError code = rtcGetDeviceError(d.device);
+    std::lock_guard lock(d.mutex);
+    if (d.first_code == RTC_ERROR_NONE && code == RTC_ERROR_NONE) return;
+    const RTCError c = d.first_code != RTC_ERROR_NONE ? d.first_code : code;
+    const std::string what = std::string("Embree failed to ") + step + ": " +
+                             (d.first_error.empty() ? embree_error_name(c) : d.first_error);
+    if (c == RTC_ERROR_CANCELLED || d.cancelled) throw Error(Status::cancelled, where, "cancelled by the caller");
+    if (c == RTC_ERROR_OUT_OF_MEMORY) throw Error(Status::out_of_memory, where, what);
+    if (c == RTC_ERROR_UNSUPPORTED_CPU) throw Error(Status::unsupported, where, what);
+    throw Error(Status::internal, where, what);
+  };
+
+  RTCScene scene = rtcNewScene(d.device);
+  scene_ = scene;
+  check("create the scene");
+  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
+
+  if (!geometry.triangles.empty()) {
+    RTCGeometry mesh = rtcNewGeometry(d.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    check("create the triangle mesh");
+    // Embree reads vertices with 16-byte loads: rtcSetNewGeometryBuffer pads
+    // the buffer's end, and a stride of 16 keeps each vertex aligned.
+    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+        mesh, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 4 * sizeof(float), geometry.positions.size()));
+    auto* indices = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
+        mesh, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), geometry.triangles.size()));
+    if (!vertices || !indices) {
+      rtcReleaseGeometry(mesh);
+      check("allocate the mesh buffers");
+      throw Error(Status::out_of_memory, where, "Embree could not allocate the mesh buffers");
+    }
+    for (std::size_t i = 0; i < geometry.positions.size(); ++i) {
+      const glm::vec3& p = geometry.positions[i];
+      vertices[4 * i + 0] = p.x;
+      vertices[4 * i + 1] = p.y;
+      vertices[4 * i + 2] = p.z;
+      vertices[4 * i + 3] = 0.0f;
+    }
+    const std::uint32_t vertex_count = static_cast<std::uint32_t>(geometry.positions.size());
+    for (std::size_t i = 0; i < geometry.triangles.size(); ++i) {
+      const glm::uvec3& t = geometry.triangles[i];
+      if (t.x >= vertex_count || t.y >= vertex_count || t.z >= vertex_count) {
+        rtcReleaseGeometry(mesh);
+        throw Error(Status::internal, where,
+                    "triangle " + std::to_string(i) + " refers to a vertex past the end");
+      }
+      indices[3 * i + 0] = t.x;
+      indices[3 * i + 1] = t.y;
+      indices[3 * i + 2] = t.z;
+    }
+    rtcCommitGeometry(mesh);
+    // Geometry id 0: the only geometry, so prim ids are triangle indices.
+    rtcAttachGeometryByID(scene, mesh, 0);
+    rtcReleaseGeometry(mesh);
+    check("set up the triangle mesh");
+  }
+
+  d.progress = progress;
+  d.owner = std::this_thread::get_id();
+  rtcSetSceneProgressMonitorFunction(scene, on_progress, &d);
+  rtcCommitScene(scene);
+  rtcSetSceneProgressMonitorFunction(scene, nullptr, nullptr);
+  d.progress = nullptr;
+  check("build the BVH");
+  if (progress) progress->check_cancelled();
+}
+
+RayScene::~RayScene() {
+  if (scene_) rtcReleaseScene(static_cast<RTCScene>(scene_));
+}
+
+RayScene::RayScene(RayScene&& other) noexcept
+    : device_(std::move(other.device_)),
+      scene_(std::exchange(other.scene_, nullptr)),
+      triangle_count_(other.triangle_count_),
+      extent_(other.extent_) {}
+
+RayScene& RayScene::operator=(RayScene&& other) noexcept {
+  if (this != &other) {
+    if (scene_) rtcReleaseScene(static_cast<RTCScene>(scene_));
+    scene_ = std::exchange(other.scene_, nullptr);
+    device_ = std::move(other.device_);
+    triangle_count_ = other.triangle_count_;
+    extent_ = other.extent_;
+  }
+  return *this;
+}
+
+namespace {
+
+inline void set_ray(RTCRay& r, const glm::vec3& o, const glm::vec3& d, float t_min, float t_max) {
+  r.org_x = o.x;
+  r.org_y = o.y;
+  r.org_z = o.z;
+  r.tnear = t_min;
+  r.dir_x = d.x;
+  r.dir_y = d.y;
+  r.dir_z = d.z;
+  r.time = 0.0f;
+  r.tfar = t_max;
+  r.mask = 0xffffffffu;
+  r.id = 0;
+  r.flags = 0;
+}
+
+inline RayScene::Hit to_hit(const RTCRayHit& rh) {
+  RayScene::Hit h;
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
+  h.t = rh.ray.tfar;
+  h.triangle = rh.hit.primID;
+  h.u = rh.hit.u;
+  h.v = rh.hit.v;
+  return h;
+}
+
+}  // namespace
+
+RayScene::Hit RayScene::intersect(const Ray& ray, float t_min, float t_max) const {
+  if (!scene_) return {};
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit rh;
+  set_ray(rh.ray, ray.origin, ray.direction, t_min, t_max);
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(static_cast<RTCScene>(scene_), &context, &rh);
+  return to_hit(rh);
+}
+
+bool RayScene::occluded(const glm::vec3& origin, const glm::vec3& direction, float t_max) const {
+  if (!scene_) return false;
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRay r;
+  set_ray(r, origin, direction, 0.0f, t_max);
+  rtcOccluded1(static_cast<RTCScene>(scene_), &context, &r);
+  // Embree marks an occluded ray by setting tfar to -infinity.
+  return r.tfar < 0.0f;
+}
+
+void RayScene::intersect(std::span<const Ray> rays, std::span<Hit> hits, float t_min, float t_max,
+                         bool coherent) const {
+  if (hits.size() < rays.size())
+    throw Error(Status::internal, "RayScene::intersect", "fewer hit slots than rays");
+  if (!scene_) {
+    std::fill(hits.begin(), hits.begin() + static_cast<std::ptrdiff_t>(rays.size()), Hit{});
+    return;
+  }
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  // Streams are traced in chunks so the RTCRayHit staging stays on the stack.
+  constexpr std::size_t kChunk = 256;
+  alignas(64) RTCRayHit staging[kChunk];
+  for (std::size_t begin = 0; begin < rays.size(); begin += kChunk) {
+    const std::size_t n = std::min(kChunk, rays.size() - begin);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Ray& ray = rays[begin + i];
+      set_ray(staging[i].ray, ray.origin, ray.direction, t_min, t_max);
+      staging[i].hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      staging[i].hit.primID = RTC_INVALID_GEOMETRY_ID;
+      staging[i].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect1M(static_cast<RTCScene>(scene_), &context, staging, static_cast<unsigned>(n),
+                   sizeof(RTCRayHit));
+    for (std::size_t i = 0; i < n; ++i) hits[begin + i] = to_hit(staging[i]);
+  }
+}
+
+float RayScene::offset_distance(const glm::vec3& p) const {
+  const float magnitude = std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+  return kOffsetScale * (magnitude + extent_);
+}
+
+glm::vec3 RayScene::offset_ray_origin(const glm::vec3& p, const glm::vec3& geometric_normal,
+                                      Side side) const {
+  const float d = offset_distance(p);
+  return side == Side::front ? p + d * geometric_normal : p - d * geometric_normal;
+}
+
+}  // namespace illum

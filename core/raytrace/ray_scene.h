@@ -1,0 +1,122 @@
+#pragma once
+// RayScene: one Embree 3 device and one Embree scene holding every triangle of
+// a SceneGeometry, built once and then queried from any number of threads.
+// The ray tracer and radiosity's visibility queries share it (see
+// RayTracer::ray_scene and shared_ray_scene in core/raytrace/ray_tracer.h).
+//
+// Triangle indices ("prim ids") are indices into SceneGeometry::triangles, so
+// SceneGeometry::triangle_material[hit.triangle] and friends apply directly.
+// The scene copies the vertex and index data, so it does not depend on the
+// SceneGeometry staying alive (but it is stale once the geometry changes).
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <span>
+
+#include <glm/glm.hpp>
+
+#include "core/geometry/camera_model.h"  // Ray
+#include "core/geometry/scene_geometry.h"
+#include "core/util/parallel.h"
+
+namespace illum {
+
+class RayScene {
+ public:
+  // The result of a nearest-hit query.
+  struct Hit {
+    // Ray parameter of the hit, in units of the ray direction's length (world
+    // units for a unit direction); +infinity when nothing was hit.
+    float t = std::numeric_limits<float>::infinity();
+    // Index into SceneGeometry::triangles; kNoTriangle when nothing was hit.
+    std::uint32_t triangle = kNoTriangle;
+    // Barycentric coordinates of the hit: the point is
+    // (1 - u - v) * v0 + u * v1 + v * v2 for triangle (v0, v1, v2).
+    float u = 0.0f, v = 0.0f;
+
+    bool hit() const { return triangle != kNoTriangle; }
+  };
+  static constexpr std::uint32_t kNoTriangle = 0xffffffffu;
+
+  // Builds the Embree scene (Embree's default-quality BVH, robust mode so that rays
+  // through shared edges and vertices never slip between two triangles).
+  // `progress`, when given, is polled from Embree's build-progress monitor:
+  // cancellation aborts the build with Error(Status::cancelled), and the
+  // fraction is reported when the monitor runs on the constructing thread.
+  // Throws Error(out_of_memory) when the estimated size exceeds the memory cap
+  // (core/util/memory_limit.h) and turns every Embree error into an Error.
+  explicit RayScene(const SceneGeometry& geometry, Progress* progress = nullptr);
+  ~RayScene();
+  RayScene(const RayScene&) = delete;
+  RayScene& operator=(const RayScene&) = delete;
+  RayScene(RayScene&& other) noexcept;
+  RayScene& operator=(RayScene&& other) noexcept;
+
+  // Nearest hit of origin + t * direction for t in [t_min, t_max].
+  // `direction` need not be unit; t is in units of its length. Thread-safe.
+  Hit intersect(const Ray& ray, float t_min = 0.0f,
+                float t_max = std::numeric_limits<float>::infinity()) const;
+
+  // Whether any triangle lies on origin + t * direction for t in [0, t_max]
+  // (t_max = +infinity for a ray to infinity). Cheaper than intersect: stops
+  // at the first hit found. Thread-safe.
+  bool occluded(const glm::vec3& origin, const glm::vec3& direction,
+                float t_max = std::numeric_limits<float>::infinity()) const;
+
+  // Nearest hits of many rays at once through Embree's ray streams
+  // (rtcIntersect1M), all with the same [t_min, t_max]. `coherent` tells
+  // Embree that neighbouring rays travel alike (primary rays of a tile),
+  // which lets it trace them as packets. `hits` must be as long as `rays`.
+  void intersect(std::span<const Ray> rays, std::span<Hit> hits, float t_min = 0.0f,
+                 float t_max = std::numeric_limits<float>::infinity(),
+                 bool coherent = false) const;
+
+  // --- The self-intersection offset ---
+  //
+  // A hit point computed as origin + t * direction in float is off the true
+  // surface by a few ulps of the coordinates involved: of the point itself
+  // (the rounding of p) and of the distances travelled and the vertex
+  // coordinates the triangle was intersected with (both bounded by the
+  // scene's extent). A secondary ray started exactly at p may therefore hit
+  // its own triangle again at t ~ 0 ("shadow acne"). Instead of a fixed
+  // epsilon (1e-4 is far too large for a millimetre-sized scene and far too
+  // small for one at 1e6 units), the origin is pushed along the geometric
+  // normal by
+  //     offset_distance(p) = kOffsetScale * (max_i |p_i| + extent)
+  // where extent is the largest side of the scene's bounding box and
+  // kOffsetScale = 2^-18 (about 32 float ulps at that magnitude: float's
+  // relative precision is 2^-23, and triangle intersection and the hit
+  // position each add a few ulps). The offset is relative, so scaling a
+  // scene by any factor scales it with the scene.
+  static constexpr float kOffsetScale = 1.0f / 262144.0f;  // 2^-18
+
+  // Which side of the surface a new ray leaves from: `front` is the side the
+  // geometric normal points to.
+  enum class Side { front, back };
+
+  // p moved off its surface by offset_distance(p) along +geometric_normal
+  // (front) or -geometric_normal (back). geometric_normal must be unit.
+  // A reflected or shadow ray leaves from the side the incoming ray came
+  // from; a transmitted ray from the other.
+  glm::vec3 offset_ray_origin(const glm::vec3& p, const glm::vec3& geometric_normal,
+                              Side side) const;
+  float offset_distance(const glm::vec3& p) const;
+
+  std::size_t triangle_count() const { return triangle_count_; }
+
+  // Implementation detail: the RTCDevice and what its callbacks record.
+  struct Device;
+  // The largest side of the scene's bounding box (world units).
+  float extent() const { return extent_; }
+
+ private:
+  void build(const SceneGeometry& geometry, Progress* progress);
+
+  std::unique_ptr<Device> device_;
+  void* scene_ = nullptr;           // RTCScene, released before the device
+  std::size_t triangle_count_ = 0;
+  float extent_ = 0.0f;
+};
+
+}  // namespace illum

@@ -1,0 +1,163 @@
+#include "core/raytrace/ray_scene.h"
+
+#include <atomic>
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/util/error.h"
+
+namespace illum {
+namespace {
+
+// A unit square [0,1]^2 at height z, facing +Z, as two triangles:
+// (0,0)-(1,0)-(1,1) and (0,0)-(1,1)-(0,1).
+SceneGeometry square_at(float z, float scale = 1.0f) {
+  SceneGeometry g;
+  g.positions = {{0, 0, z}, {scale, 0, z}, {scale, scale, z}, {0, scale, z}};
+  g.normals.assign(4, glm::vec3(0, 0, 1));
+  g.triangles = {{0, 1, 2}, {0, 2, 3}};
+  g.face_normals.assign(2, glm::vec3(0, 0, 1));
+  g.triangle_material = {0, 0};
+  g.triangle_object = {0, 0};
+  g.triangle_source = {0, 1};
+  g.object_first_vertex = {0, 4};
+  g.bounds_min = {0, 0, z};
+  g.bounds_max = {scale, scale, z};
+  return g;
+}
+
+TEST(RayScene, NearestHitGivesDistanceTriangleAndBarycentrics) {
+  const RayScene scene(square_at(0.0f));
+  // (0.75, 0.25) lies in triangle 0 = (0,0,0),(1,0,0),(1,1,0):
+  // p = (1-u-v) v0 + u v1 + v v2 -> x = u + v, y = v -> v = 0.25, u = 0.5.
+  const RayScene::Hit h = scene.intersect({{0.75f, 0.25f, 2.0f}, {0, 0, -1}});
+  ASSERT_TRUE(h.hit());
+  EXPECT_FLOAT_EQ(h.t, 2.0f);
+  EXPECT_EQ(h.triangle, 0u);
+  EXPECT_NEAR(h.u, 0.5f, 1e-6f);
+  EXPECT_NEAR(h.v, 0.25f, 1e-6f);
+  // (0.25, 0.75) lies in triangle 1 = (0,0,0),(1,1,0),(0,1,0): x = u, y = u + v.
+  const RayScene::Hit h1 = scene.intersect({{0.25f, 0.75f, 2.0f}, {0, 0, -1}});
+  ASSERT_TRUE(h1.hit());
+  EXPECT_EQ(h1.triangle, 1u);
+  EXPECT_NEAR(h1.u, 0.25f, 1e-6f);
+  EXPECT_NEAR(h1.v, 0.5f, 1e-6f);
+}
+
+TEST(RayScene, RespectsTheParameterInterval) {
+  const RayScene scene(square_at(0.0f));
+  const Ray ray{{0.5f, 0.2f, 2.0f}, {0, 0, -1}};
+  EXPECT_FALSE(scene.intersect(ray, 0.0f, 1.5f).hit());
+  EXPECT_FALSE(scene.intersect(ray, 2.5f).hit());
+  EXPECT_TRUE(scene.intersect(ray, 1.5f, 2.5f).hit());
+  EXPECT_FALSE(scene.intersect({{0.5f, 0.2f, 2.0f}, {0, 0, 1}}).hit());
+  EXPECT_FALSE(scene.intersect({{1.5f, 0.2f, 2.0f}, {0, 0, -1}}).hit());
+}
+
+TEST(RayScene, OccludedMatchesASegmentTest) {
+  const RayScene scene(square_at(0.0f));
+  EXPECT_TRUE(scene.occluded({0.5f, 0.2f, 1.0f}, {0, 0, -1}, 2.0f));
+  EXPECT_FALSE(scene.occluded({0.5f, 0.2f, 1.0f}, {0, 0, -1}, 0.5f));
+  EXPECT_TRUE(scene.occluded({0.5f, 0.2f, 1.0f}, {0, 0, -1}));  // to infinity
+  EXPECT_FALSE(scene.occluded({0.5f, 0.2f, 1.0f}, {0, 0, 1}));
+}
+
+TEST(RayScene, StreamQueryAgreesWithSingleRays) {
+  const RayScene scene(square_at(0.0f));
+  std::vector<Ray> rays;
+  for (int i = 0; i < 600; ++i) {
+    const float x = -0.2f + 1.4f * static_cast<float>(i % 30) / 29.0f;
+    const float y = -0.2f + 1.4f * static_cast<float>(i / 30) / 19.0f;
+    rays.push_back({{x, y, 3.0f}, glm::normalize(glm::vec3(0.1f, 0.0f, -1.0f))});
+  }
+  std::vector<RayScene::Hit> hits(rays.size());
+  scene.intersect(rays, hits, 0.0f, 100.0f, true);
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    const RayScene::Hit single = scene.intersect(rays[i], 0.0f, 100.0f);
+    ASSERT_EQ(hits[i].triangle, single.triangle) << i;
+    if (single.hit()) {
+      EXPECT_EQ(hits[i].t, single.t) << i;
+    }
+  }
+}
+
+TEST(RayScene, EmptyGeometryHitsNothing) {
+  const RayScene scene(SceneGeometry{});
+  EXPECT_FALSE(scene.intersect({{0, 0, 1}, {0, 0, -1}}).hit());
+  EXPECT_FALSE(scene.occluded({0, 0, 1}, {0, 0, -1}));
+}
+
+TEST(RayScene, MovedSceneStillAnswers) {
+  RayScene a(square_at(0.0f));
+  RayScene b(std::move(a));
+  EXPECT_TRUE(b.intersect({{0.5f, 0.2f, 1.0f}, {0, 0, -1}}).hit());
+  RayScene c(square_at(5.0f));
+  c = std::move(b);
+  EXPECT_FLOAT_EQ(c.intersect({{0.5f, 0.2f, 1.0f}, {0, 0, -1}}).t, 1.0f);
+}
+
+TEST(RayScene, OffsetScalesWithPointAndExtent) {
+  const RayScene small(square_at(0.0f, 1e-3f));
+  const RayScene big(square_at(0.0f, 1e3f));
+  const glm::vec3 n(0, 0, 1);
+  const glm::vec3 p_small(5e-4f, 5e-4f, 0.0f), p_big(5e2f, 5e2f, 0.0f);
+  // offset = 2^-18 (max|p_i| + extent), independently computed.
+  EXPECT_FLOAT_EQ(small.offset_distance(p_small), (5e-4f + 1e-3f) / 262144.0f);
+  EXPECT_FLOAT_EQ(big.offset_distance(p_big), (5e2f + 1e3f) / 262144.0f);
+  EXPECT_FLOAT_EQ(big.offset_ray_origin(p_big, n, RayScene::Side::front).z, (5e2f + 1e3f) / 262144.0f);
+  EXPECT_FLOAT_EQ(big.offset_ray_origin(p_big, n, RayScene::Side::back).z, -(5e2f + 1e3f) / 262144.0f);
+}
+
+TEST(RayScene, OffsetOriginsDoNotHitTheirOwnSurface) {
+  // Points on a tilted square far from the origin: a ray leaving from the
+  // offset origin away from the surface must not hit it again.
+  SceneGeometry g = square_at(0.0f, 100.0f);
+  const glm::mat3 tilt = glm::mat3(glm::vec3(1, 0, 0), glm::vec3(0, 0.8f, 0.6f), glm::vec3(0, -0.6f, 0.8f));
+  for (glm::vec3& p : g.positions) p = tilt * p + glm::vec3(1000.0f, -2000.0f, 500.0f);
+  g.bounds_min = glm::vec3(1e9f);
+  g.bounds_max = glm::vec3(-1e9f);
+  for (const glm::vec3& p : g.positions) {
+    g.bounds_min = glm::min(g.bounds_min, p);
+    g.bounds_max = glm::max(g.bounds_max, p);
+  }
+  const glm::vec3 n = glm::normalize(glm::cross(g.positions[1] - g.positions[0], g.positions[2] - g.positions[0]));
+  const RayScene scene(g);
+  int self_hits = 0;
+  for (int i = 0; i < 400; ++i) {
+    const glm::vec3 eye = glm::vec3(1050.0f, -2000.0f, 500.0f) + 300.0f * n;
+    const glm::vec3 target = g.positions[0] + (g.positions[1] - g.positions[0]) * (0.05f + 0.9f * (i % 20) / 19.0f) +
+                             (g.positions[3] - g.positions[0]) * (0.05f + 0.9f * (i / 20) / 19.0f);
+    const glm::vec3 dir = glm::normalize(target - eye);
+    const RayScene::Hit h = scene.intersect({eye, dir});
+    ASSERT_TRUE(h.hit());
+    const glm::vec3 p = eye + h.t * dir;
+    const glm::vec3 origin = scene.offset_ray_origin(p, n, RayScene::Side::front);
+    const glm::vec3 reflected = dir - 2.0f * glm::dot(dir, n) * n;
+    // Nearly grazing and straight-out directions alike.
+    if (scene.intersect({origin, reflected}).hit()) ++self_hits;
+    if (scene.occluded(origin, glm::normalize(n + 0.01f * dir))) ++self_hits;
+  }
+  EXPECT_EQ(self_hits, 0);
+}
+
+TEST(RayScene, CancelledBuildThrowsCancelled) {
+  std::atomic<int> flag{1};
+  Progress progress(nullptr, &flag);
+  try {
+    RayScene scene(square_at(0.0f), &progress);
+    FAIL() << "expected cancellation";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.status(), Status::cancelled);
+  }
+}
+
+TEST(RayScene, VertexIndexPastTheEndIsAnError) {
+  SceneGeometry g = square_at(0.0f);
+  g.triangles[1] = {0, 2, 7};
+  EXPECT_THROW(RayScene{g}, Error);
+}
+
+}  // namespace
+}  // namespace illum
