@@ -18,12 +18,25 @@ glm::mat3 checked_normal_matrix(const glm::mat4& world_from_object, std::size_t 
   return normal_matrix(world_from_object);
 }
 
+// GL_RESCALE_NORMAL's factor f = 1/sqrt(m31^2 + m32^2 + m33^2), m being the
+// inverse of the modelview's upper 3x3 (OpenGL 2.1 section 2.11.3). The
+// modelview is camera_from_world * world_from_object; with a rigid view the
+// eye-space normal f R A^-T n is, in world space, f A^-T n.
+float rescale_factor(const Scene& scene, const glm::mat4& world_from_object) {
+  const glm::mat3 modelview = glm::mat3(glm::inverse(scene.camera.world_from_camera)) * glm::mat3(world_from_object);
+  const glm::mat3 inv = glm::inverse(modelview);
+  return 1.0f / std::sqrt(inv[0][2] * inv[0][2] + inv[1][2] * inv[1][2] + inv[2][2] * inv[2][2]);
+}
+
 // Transforms object i's vertices into geometry's arrays starting at `first`.
-void transform_object(SceneGeometry& g, const Object& object, std::size_t object_index, std::size_t first,
+void transform_object(SceneGeometry& g, const Scene& scene, std::size_t object_index, std::size_t first,
                       NormalWeighting weighting) {
+  const Object& object = scene.objects[object_index];
   const Mesh& mesh = object.mesh;
   const glm::mat4& m = object.world_from_object;
   const glm::mat3 n_matrix = checked_normal_matrix(m, object_index);
+  const bool rescale = geometry_depends_on_camera(scene.render);
+  const float f = rescale ? rescale_factor(scene, m) : 1.0f;
   std::vector<glm::vec3> computed;
   const std::vector<glm::vec3>* normals = &mesh.normals;
   if (mesh.normals.empty()) {
@@ -32,10 +45,13 @@ void transform_object(SceneGeometry& g, const Object& object, std::size_t object
   }
   for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
     g.positions[first + v] = glm::vec3(m * glm::vec4(mesh.positions[v], 1.0f));
-    // A^-T n, renormalized: the seed's "Vertex Normal Vectors".
+    // A^-T n, renormalized: the seed's "Vertex Normal Vectors" (or rescaled).
     const glm::vec3 n = n_matrix * (*normals)[v];
     const float len = glm::length(n);
-    g.normals[first + v] = len > 0.0f ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);
+    if (rescale)
+      g.normals[first + v] = f * n;
+    else
+      g.normals[first + v] = len > 0.0f ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);
   }
 }
 
@@ -93,7 +109,7 @@ SceneGeometry build_scene_geometry(const Scene& scene, NormalWeighting weighting
     const Object& object = scene.objects[i];
     const Mesh& mesh = object.mesh;
     g.object_first_vertex.push_back(static_cast<std::uint32_t>(first));
-    transform_object(g, object, i, first, weighting);
+    transform_object(g, scene, i, first, weighting);
     for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
       const glm::uvec3 tri = mesh.triangles[t];
       // Zero-area triangles are skipped (and counted), never a NaN normal.
@@ -117,7 +133,7 @@ SceneGeometry build_scene_geometry(const Scene& scene, NormalWeighting weighting
 }
 
 void update_object_transform(SceneGeometry& g, const Scene& scene, std::size_t object_index) {
-  transform_object(g, scene.objects[object_index], object_index, g.object_first_vertex[object_index],
+  transform_object(g, scene, object_index, g.object_first_vertex[object_index],
                    scene.render.normal_weighting);
   compute_face_normals(g, scene);
   update_bounds(g);

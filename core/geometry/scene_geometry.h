@@ -26,9 +26,16 @@ struct SceneGeometry {
   glm::vec3 bounds_min{0.0f}, bounds_max{0.0f};
 };
 
+// True when vertex normals depend on the camera: the OpenGL model with
+// GL_RESCALE_NORMAL emulation (the factor comes from the modelview matrix).
+inline bool geometry_depends_on_camera(const RenderSettings& r) {
+  return r.model == Model::opengl && r.opengl_normals == NormalRescale::rescale;
+}
+
 // Transforms every object to world space: positions by world_from_object,
 // normals (given, or computed with `weighting`) by its inverse transpose and
-// renormalized. Throws Error for a singular transform.
+// renormalized (or rescaled, see NormalRescale). Throws Error for a singular
+// transform.
 SceneGeometry build_scene_geometry(const Scene& scene, NormalWeighting weighting,
                                    Progress* progress = nullptr);
 

@@ -125,9 +125,8 @@ void Session::set_ambient(Rgb ambient, Rgb background) {
 }
 
 void Session::set_render_settings(const RenderSettings& settings) {
-  const bool geometry_changed = settings.normal_weighting != scene_.render.normal_weighting;
   scene_.render = settings;
-  invalidate(geometry_changed ? SceneChange::geometry : SceneChange::settings);
+  invalidate(SceneChange::settings);  // geometry() notices a changed normal weighting itself
 }
 
 void Session::set_object_transform(std::size_t index, const glm::mat4& world_from_object) {
@@ -144,10 +143,20 @@ void Session::replace_scene(Scene scene) {
 }
 
 const SceneGeometry& Session::geometry(Progress* progress) {
-  if (!geometry_ || geometry_weighting_ != scene_.render.normal_weighting) {
+  // The geometry depends on the normal weighting and, for GL_RESCALE_NORMAL
+  // emulation only, on the camera; anything else leaves it valid.
+  GeometryKey key{scene_.render.normal_weighting, geometry_depends_on_camera(scene_.render),
+                  scene_.camera.world_from_camera};
+  if (!key.camera_dependent) key.world_from_camera = glm::mat4(1.0f);
+  if (geometry_ && !(geometry_key_ == key)) {
+    geometry_.reset();
+    for (auto& r : renderers_)
+      if (r) r->invalidate(SceneChange::geometry);
+  }
+  if (!geometry_) {
     geometry_ = std::make_unique<SceneGeometry>(
         build_scene_geometry(scene_, scene_.render.normal_weighting, progress));
-    geometry_weighting_ = scene_.render.normal_weighting;
+    geometry_key_ = key;
   }
   return *geometry_;
 }

@@ -62,7 +62,13 @@ class Session {
 
   Scene scene_;
   std::unique_ptr<SceneGeometry> geometry_;
-  NormalWeighting geometry_weighting_ = NormalWeighting::equal;
+  struct GeometryKey {
+    NormalWeighting weighting = NormalWeighting::equal;
+    bool camera_dependent = false;
+    glm::mat4 world_from_camera{1.0f};
+    bool operator==(const GeometryKey&) const = default;
+  };
+  GeometryKey geometry_key_;
   std::unique_ptr<Renderer> renderers_[3];
 };
 

@@ -96,6 +96,13 @@ enum class Shading { flat, gouraud, phong };
 // How vertex normals are averaged when a mesh has none (Issue: equal is the
 // seed's "usually good enough" choice and the format's default).
 enum class NormalWeighting { equal, area, angle };
+// How the OpenGL model restores unit normals after the inverse transpose
+// (OpenGL 2.1 section 2.11.3): `normalize` is GL_NORMALIZE (exact for any
+// transform); `rescale` is GL_RESCALE_NORMAL, one factor derived from the
+// modelview matrix, exact only for uniform scaling (non-uniform scaling leaves
+// normals that are not unit length, as real OpenGL does). Phong's model always
+// normalizes.
+enum class NormalRescale { normalize, rescale };
 
 struct RadiositySettings {
   float max_patch_size = 0.0f;  // world units; 0 = derived from the scene's bounds
@@ -113,6 +120,7 @@ struct RenderSettings {
   int max_depth = 5;    // >= 0
   int threads = 0;      // 0 = all cores
   NormalWeighting normal_weighting = NormalWeighting::equal;  // extension
+  NormalRescale opengl_normals = NormalRescale::normalize;    // extension
   RadiositySettings radiosity;
 };
 
