@@ -77,6 +77,14 @@ void apply_overrides(const RenderOverrides& o, Camera& camera, RenderSettings& r
 Session::Session(Scene scene) : scene_(std::move(scene)) {}
 Session::~Session() = default;
 
+std::unique_lock<std::mutex> Session::lock_for_edit() {
+  editors_waiting_.fetch_add(1);
+  interrupt_.store(1);
+  std::unique_lock lock(mutex_);
+  if (editors_waiting_.fetch_sub(1) == 1) interrupt_.store(0);
+  return lock;
+}
+
 void Session::invalidate(SceneChange change) {
   if (has_change(change, SceneChange::geometry)) geometry_.reset();
   for (auto& r : renderers_)
@@ -84,52 +92,61 @@ void Session::invalidate(SceneChange change) {
 }
 
 std::size_t Session::add_material(Material material) {
+  const auto lock = lock_for_edit();
   scene_.materials.push_back(std::move(material));
   invalidate(SceneChange::materials);
   return scene_.materials.size() - 1;
 }
 
 std::size_t Session::add_light(Light light) {
+  const auto lock = lock_for_edit();
   scene_.lights.push_back(std::move(light));
   invalidate(SceneChange::lights);
   return scene_.lights.size() - 1;
 }
 
 std::size_t Session::add_object(Object object) {
+  const auto lock = lock_for_edit();
   scene_.objects.push_back(std::move(object));
   invalidate(SceneChange::geometry);
   return scene_.objects.size() - 1;
 }
 
 void Session::set_material(std::size_t index, Material material) {
+  const auto lock = lock_for_edit();
   check_index(index, scene_.materials.size(), "materials");
   scene_.materials[index] = std::move(material);
   invalidate(SceneChange::materials);
 }
 
 void Session::set_light(std::size_t index, Light light) {
+  const auto lock = lock_for_edit();
   check_index(index, scene_.lights.size(), "lights");
   scene_.lights[index] = std::move(light);
   invalidate(SceneChange::lights);
 }
 
 void Session::set_camera(const Camera& camera) {
+  const auto lock = lock_for_edit();
   scene_.camera = camera;
   invalidate(SceneChange::camera);
 }
 
 void Session::set_ambient(Rgb ambient, Rgb background) {
+  const auto lock = lock_for_edit();
   scene_.ambient = ambient;
   scene_.background = background;
   invalidate(SceneChange::lights);
 }
 
 void Session::set_render_settings(const RenderSettings& settings) {
+  const auto lock = lock_for_edit();
   scene_.render = settings;
   invalidate(SceneChange::settings);  // geometry() notices a changed normal weighting itself
 }
 
 void Session::set_object_transform(std::size_t index, const glm::mat4& world_from_object) {
+  const auto lock = lock_for_edit();
   check_index(index, scene_.objects.size(), "objects");
   scene_.objects[index].world_from_object = world_from_object;
   if (geometry_) update_object_transform(*geometry_, scene_, index);
@@ -138,6 +155,7 @@ void Session::set_object_transform(std::size_t index, const glm::mat4& world_fro
 }
 
 void Session::replace_scene(Scene scene) {
+  const auto lock = lock_for_edit();
   scene_ = std::move(scene);
   invalidate(SceneChange::geometry);
 }
@@ -168,6 +186,9 @@ Renderer& Session::renderer_for(Method method) {
 }
 
 Image Session::render(const RenderOverrides& overrides, Progress& progress) {
+  std::unique_lock lock(mutex_);
+  progress.set_interrupt_flag(&interrupt_);
+  progress.check_cancelled();
   // The overrides apply to this render only: they are swapped into the scene
   // and back out, so the (possibly large) meshes are never copied.
   const Camera saved_camera = scene_.camera;

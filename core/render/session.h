@@ -3,8 +3,10 @@
 // geometry, each method's renderer with its caches), and takes edits. The C
 // ABI's IllumScene handle, the CLI and the tests all render through it, so a
 // one-shot render and an interactive one are the same code.
+#include <atomic>
 #include <cstddef>
 #include <memory>
+#include <mutex>
 #include <optional>
 
 #include "core/image/image.h"
@@ -27,6 +29,10 @@ struct RenderOverrides {
 // Applies the overrides to a camera and settings (Error names the bad one).
 void apply_overrides(const RenderOverrides& overrides, Camera& camera, RenderSettings& settings);
 
+// Thread safety: edits may come from any thread while a render is in flight.
+// An edit interrupts that render (it ends with Error(Status::cancelled) and
+// leaves no partial image to the caller), waits for it to stop, then applies;
+// the caller renders again. Renders are serialized.
 class Session {
  public:
   explicit Session(Scene scene = {});
@@ -59,6 +65,12 @@ class Session {
  private:
   Renderer& renderer_for(Method method);
   void invalidate(SceneChange change);
+  // Interrupts a render in flight and holds the session for an edit.
+  std::unique_lock<std::mutex> lock_for_edit();
+
+  std::mutex mutex_;
+  std::atomic<int> interrupt_{0};
+  std::atomic<int> editors_waiting_{0};
 
   Scene scene_;
   std::unique_ptr<SceneGeometry> geometry_;

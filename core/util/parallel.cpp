@@ -13,6 +13,7 @@ namespace illum {
 
 bool Progress::should_stop() const {
   if (stop_.load(std::memory_order_relaxed)) return true;
+  if (interrupt_flag_ != nullptr && interrupt_flag_->load(std::memory_order_relaxed) != 0) return true;
   return cancel_flag_ != nullptr && cancel_flag_->load(std::memory_order_relaxed) != 0;
 }
 

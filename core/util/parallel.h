@@ -22,6 +22,10 @@ class Progress {
   Progress(Callback callback, const std::atomic<int>* cancel_flag)
       : callback_(std::move(callback)), cancel_flag_(cancel_flag) {}
 
+  // A second flag that also cancels (a Session interrupting its own render
+  // when an edit arrives). Set it before the operation starts.
+  void set_interrupt_flag(const std::atomic<int>* flag) { interrupt_flag_ = flag; }
+
   // The share [begin, end] of the whole operation that the next stage covers.
   void set_stage(double begin, double end) { stage_begin_ = begin; stage_end_ = end; }
 
@@ -36,6 +40,7 @@ class Progress {
  private:
   Callback callback_;
   const std::atomic<int>* cancel_flag_ = nullptr;
+  const std::atomic<int>* interrupt_flag_ = nullptr;
   std::atomic<bool> stop_{false};
   double stage_begin_ = 0.0, stage_end_ = 1.0;
 };
