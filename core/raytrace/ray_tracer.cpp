@@ -1,0 +1,314 @@
+#include "core/raytrace/ray_tracer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "core/geometry/camera_model.h"
+#include "core/geometry/sample_grid.h"
+#include "core/raytrace/optics.h"
+#include "core/util/error.h"
+
+namespace illum {
+
+// ---------------------------------------------------------------------------
+// The shared registry of Embree scenes.
+
+namespace {
+
+// 64-bit hash of the words of a buffer (a multiply-rotate mix; collisions
+// between two geometries of the same vertex and triangle counts are
+// vanishingly unlikely, and the counts are compared as well).
+std::uint64_t hash_bytes(std::uint64_t h, const void* data, std::size_t bytes) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  auto mix = [&](std::uint64_t word) {
+    h ^= word;
+    h *= 0x9e3779b97f4a7c15ull;
+    h ^= h >> 29;
+  };
+  std::size_t i = 0;
+  for (; i + 8 <= bytes; i += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, p + i, 8);
+    mix(word);
+  }
+  std::uint64_t tail = 0;
+  std::memcpy(&tail, p + i, bytes - i);
+  mix(tail ^ (static_cast<std::uint64_t>(bytes) << 56));
+  return h;
+}
+
+struct RegistryEntry {
+  std::uint64_t hash;
+  std::size_t vertices, triangles;
+  std::weak_ptr<const RayScene> scene;
+};
+
+std::mutex registry_mutex;
+std::vector<RegistryEntry> registry;
+
+}  // namespace
+
+std::shared_ptr<const RayScene> shared_ray_scene(const SceneGeometry& geometry, Progress* progress) {
+  std::uint64_t h = 0x243f6a8885a308d3ull;
+  h = hash_bytes(h, geometry.positions.data(), geometry.positions.size() * sizeof(glm::vec3));
+  h = hash_bytes(h, geometry.triangles.data(), geometry.triangles.size() * sizeof(glm::uvec3));
+  h = hash_bytes(h, &geometry.bounds_min, sizeof(glm::vec3));
+  h = hash_bytes(h, &geometry.bounds_max, sizeof(glm::vec3));
+
+  std::lock_guard lock(registry_mutex);
+  std::erase_if(registry, [](const RegistryEntry& e) { return e.scene.expired(); });
+  for (const RegistryEntry& e : registry) {
+    if (e.hash != h || e.vertices != geometry.positions.size() || e.triangles != geometry.triangles.size())
+      continue;
+    if (auto scene = e.scene.lock()) return scene;
+  }
+  auto scene = std::make_shared<const RayScene>(geometry, progress);
+  registry.push_back({h, geometry.positions.size(), geometry.triangles.size(), scene});
+  return scene;
+}
+
+// ---------------------------------------------------------------------------
+// The Whitted recursion.
+
+namespace {
+
+float max_component(const Rgb& c) { return std::max({c.r, c.g, c.b}); }
+
+// The barycentric point (1 - u - v) v0 + u v1 + v v2 of a hit: on the
+// triangle's plane to within the rounding of its vertices, which is more
+// accurate than origin + t * direction far from the ray's origin.
+glm::vec3 hit_position(const SceneGeometry& g, const RayScene::Hit& hit) {
+  const glm::uvec3& tri = g.triangles[hit.triangle];
+  const float w = 1.0f - hit.u - hit.v;
+  return w * g.positions[tri.x] + hit.u * g.positions[tri.y] + hit.v * g.positions[tri.z];
+}
+
+// A feeler crossing more surfaces than this is taken as blocked (only a
+// pathological mesh gets here; it keeps every query finite).
+constexpr int kMaxFeelerCrossings = 4096;
+
+}  // namespace
+
+WhittedIntegrator::WhittedIntegrator(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays,
+                                     const Illumination& illumination, const RayTracerOptions& options)
+    : scene_(scene), geometry_(geometry), rays_(rays), illumination_(illumination), options_(options) {
+  std::vector<bool> transmissive(scene.materials.size());
+  for (std::size_t i = 0; i < scene.materials.size(); ++i) transmissive[i] = scene.materials[i].transmit > 0.0f;
+  for (std::uint32_t m : geometry.triangle_material)
+    if (transmissive[m]) {
+      any_transmissive_ = true;
+      break;
+    }
+}
+
+Rgb WhittedIntegrator::transmittance(glm::vec3 origin, const glm::vec3& direction, float distance,
+                                     RayCounts& counts) const {
+  if (!any_transmissive_) {
+    ++counts.shadow;
+    return rays_.occluded(origin, direction, distance) ? Rgb(0.0f) : Rgb(1.0f);
+  }
+  // Walk through the surfaces along the feeler in order, nearest first.
+  Rgb t(1.0f);
+  float remaining = distance;
+  for (int crossing = 0; crossing < kMaxFeelerCrossings; ++crossing) {
+    ++counts.shadow;
+    const RayScene::Hit hit = rays_.intersect({origin, direction}, 0.0f, remaining);
+    if (!hit.hit()) return t;
+    const Material& m = scene_.materials[geometry_.triangle_material[hit.triangle]];
+    if (!(m.transmit > 0.0f)) return Rgb(0.0f);
+    t *= m.transmit * m.tint;
+    if (max_component(t) <= 0.0f) return Rgb(0.0f);
+    // Continue from just past the crossed surface.
+    const glm::vec3& ng = geometry_.face_normals[hit.triangle];
+    const RayScene::Side far_side =
+        glm::dot(direction, ng) > 0.0f ? RayScene::Side::front : RayScene::Side::back;
+    origin = rays_.offset_ray_origin(hit_position(geometry_, hit), ng, far_side);
+    remaining -= hit.t;
+    if (!(remaining > 0.0f)) return t;
+  }
+  return Rgb(0.0f);
+}
+
+Rgb WhittedIntegrator::trace(const Ray& ray, int depth, RayCounts& counts, float weight) const {
+  return shade(ray, rays_.intersect(ray), depth, counts, weight);
+}
+
+Rgb WhittedIntegrator::shade(const Ray& ray, const RayScene::Hit& hit, int depth, RayCounts& counts,
+                             float weight) const {
+  if (!hit.hit()) return scene_.background;
+  const std::uint32_t tri = hit.triangle;
+  const Material& m = scene_.materials[geometry_.triangle_material[tri]];
+  const glm::vec3 p = hit_position(geometry_, hit);
+  const glm::vec3& ng = geometry_.face_normals[tri];
+  // Inside from outside by the geometric normal: a front face is entered.
+  const bool front = glm::dot(ray.direction, ng) < 0.0f;
+
+  // Smooth shading normal: the interpolated vertex normals, renormalized.
+  glm::vec3 ns = ng;
+  if (geometry_.normals.size() == geometry_.positions.size()) {
+    const glm::uvec3& t = geometry_.triangles[tri];
+    const float w = 1.0f - hit.u - hit.v;
+    const glm::vec3 n = w * geometry_.normals[t.x] + hit.u * geometry_.normals[t.y] + hit.v * geometry_.normals[t.z];
+    const float len = glm::length(n);
+    if (len > 0.0f && std::isfinite(len)) ns = n / len;
+  }
+
+  // Local illumination with shadow feelers.
+  const bool reverse = !front && illumination_.reverses_back_faces();
+  const SurfacePoint sp{p, reverse ? -ns : ns, -ray.direction};
+  Rgb result = illumination_.unshadowed(sp, m);
+  const std::vector<PreparedLight>& lights = illumination_.lights();
+  for (std::size_t i = 0; i < lights.size(); ++i) {
+    const Rgb direct = illumination_.direct(i, sp, m);
+    if (direct == Rgb(0.0f)) continue;  // nothing a feeler could block
+    const LightSample s = sample_light(lights[i], p);
+    const RayScene::Side light_side =
+        glm::dot(s.to_light, ng) >= 0.0f ? RayScene::Side::front : RayScene::Side::back;
+    const glm::vec3 origin = rays_.offset_ray_origin(p, ng, light_side);
+    result += direct * transmittance(origin, s.to_light, s.distance, counts);
+  }
+
+  // Secondary rays have depth + 1; past max_depth they contribute black.
+  if (depth >= scene_.render.max_depth) return result;
+  float kr = m.reflect, kt = m.transmit;
+  if (!(kr > 0.0f) && !(kt > 0.0f)) return result;
+
+  // The normal facing the incoming ray for reflection and refraction: the
+  // shading normal, unless interpolation turned it away from the ray.
+  glm::vec3 n = front ? ns : -ns;
+  if (glm::dot(n, ray.direction) >= 0.0f) n = front ? ng : -ng;
+  const float n1 = front ? 1.0f : m.ior;  // the side the ray comes from
+  const float n2 = front ? m.ior : 1.0f;
+  const std::optional<glm::vec3> refracted =
+      kt > 0.0f ? refract_direction(ray.direction, n, n1 / n2) : std::nullopt;
+  if (m.fresnel) {
+    const float f = fresnel_reflectance(-glm::dot(ray.direction, n), n1, n2);
+    kr *= f;
+    kt *= 1.0f - f;
+  }
+  if (kt > 0.0f && !refracted) {  // total internal reflection
+    kr += kt;
+    kt = 0.0f;
+  }
+
+  const RayScene::Side incoming_side = front ? RayScene::Side::front : RayScene::Side::back;
+  const RayScene::Side outgoing_side = front ? RayScene::Side::back : RayScene::Side::front;
+  if (kr > 0.0f) {
+    const float w = weight * kr;
+    if (w >= options_.min_weight) {
+      const glm::vec3 dir = glm::normalize(reflect_direction(ray.direction, n));
+      ++counts.reflection;
+      result += kr * trace({rays_.offset_ray_origin(p, ng, incoming_side), dir}, depth + 1, counts, w);
+    }
+  }
+  if (kt > 0.0f && refracted) {
+    const Rgb factor = kt * m.tint;
+    const float w = weight * max_component(factor);
+    if (w > 0.0f && w >= options_.min_weight) {
+      const glm::vec3 dir = glm::normalize(*refracted);
+      ++counts.transmission;
+      result += factor * trace({rays_.offset_ray_origin(p, ng, outgoing_side), dir}, depth + 1, counts, w);
+    }
+  }
+  return result;
+}
+
+// ---------------------------------------------------------------------------
+// The renderer.
+
+void RayTracer::invalidate(SceneChange change) {
+  if (has_change(change, SceneChange::geometry)) {
+    ray_scene_.reset();
+    ray_scene_source_ = nullptr;
+    ray_scene_triangles_ = 0;
+  }
+}
+
+std::shared_ptr<const RayScene> RayTracer::ray_scene(const SceneGeometry& geometry, Progress* progress) {
+  if (ray_scene_ && ray_scene_source_ == &geometry && ray_scene_triangles_ == geometry.triangles.size())
+    return ray_scene_;
+  ray_scene_.reset();  // let the registry free a stale scene before a new one is built
+  ray_scene_ = shared_ray_scene(geometry, progress);
+  ray_scene_source_ = &geometry;
+  ray_scene_triangles_ = geometry.triangles.size();
+  return ray_scene_;
+}
+
+Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
+  progress.check_cancelled();
+  const int width = scene.camera.width, height = scene.camera.height;
+  if (width < 1 || height < 1)
+    throw Error(Status::invalid_argument, "camera.resolution",
+                "must be at least 1x1, is " + std::to_string(width) + "x" + std::to_string(height));
+  if (scene.render.samples < 1)
+    throw Error(Status::invalid_argument, "render.samples", "must be at least 1");
+  if (scene.render.max_depth < 0)
+    throw Error(Status::invalid_argument, "render.max_depth", "must be at least 0");
+  if (!(options_.min_weight >= 0.0f && options_.min_weight <= 1.0f))
+    throw Error(Status::invalid_argument, "RayTracerOptions::min_weight", "must be in [0, 1]");
+  if (options_.tile_size < 1)
+    throw Error(Status::invalid_argument, "RayTracerOptions::tile_size", "must be at least 1");
+  if (geometry.triangle_material.size() != geometry.triangles.size() ||
+      geometry.face_normals.size() != geometry.triangles.size())
+    throw Error(Status::internal, "scene geometry", "per-triangle arrays differ in length from the triangles");
+  for (std::size_t i = 0; i < geometry.triangle_material.size(); ++i)
+    if (geometry.triangle_material[i] >= scene.materials.size())
+      throw Error(Status::internal, "scene geometry",
+                  "triangle " + std::to_string(i) + " has material " +
+                      std::to_string(geometry.triangle_material[i]) + " of " +
+                      std::to_string(scene.materials.size()));
+
+  const std::shared_ptr<const RayScene> rays = ray_scene(geometry, &progress);
+  const CameraModel camera(scene.camera, width, height);
+  const Illumination illumination(scene);
+  const WhittedIntegrator integrator(scene, geometry, *rays, illumination, options_);
+  const SampleGrid grid(scene.render.samples);
+  const int samples = grid.count();
+
+  Image image(width, height);
+  const std::vector<Tile> tiles = make_tiles(width, height, options_.tile_size);
+  std::vector<RayCounts> tile_counts(tiles.size());
+  parallel_for(tiles.size(), scene.render.threads, progress, [&](std::size_t index) {
+    const Tile& tile = tiles[index];
+    RayCounts& counts = tile_counts[index];
+    // The tile's primary rays, pixel by pixel and sample by sample, traced
+    // as one coherent stream.
+    std::vector<Ray> primary;
+    primary.reserve(static_cast<std::size_t>(tile.x1 - tile.x0) * (tile.y1 - tile.y0) * samples);
+    for (int y = tile.y0; y < tile.y1; ++y)
+      for (int x = tile.x0; x < tile.x1; ++x)
+        for (int j = 0; j < grid.ny; ++j)
+          for (int i = 0; i < grid.nx; ++i)
+            primary.push_back(camera.primary_ray(static_cast<float>(x) + grid.offset_x(i),
+                                                 static_cast<float>(y) + grid.offset_y(j)));
+    std::vector<RayScene::Hit> hits(primary.size());
+    rays->intersect(primary, hits, 0.0f, std::numeric_limits<float>::infinity(), true);
+    counts.primary += primary.size();
+
+    std::size_t k = 0;
+    for (int y = tile.y0; y < tile.y1; ++y)
+      for (int x = tile.x0; x < tile.x1; ++x) {
+        Rgb sum(0.0f);
+        int covered = 0;
+        for (int s = 0; s < samples; ++s, ++k) {
+          const Rgb c = integrator.shade(primary[k], hits[k], 0, counts);
+          sum += glm::clamp(c, Rgb(0.0f), Rgb(1.0f));
+          if (hits[k].hit()) ++covered;
+        }
+        const float inv = 1.0f / static_cast<float>(samples);
+        image.at(x, y) = glm::vec4(sum * inv, static_cast<float>(covered) * inv);
+      }
+  });
+
+  RayCounts total;
+  for (const RayCounts& c : tile_counts) total += c;
+  last_counts_ = total;
+  return image;
+}
+
+}  // namespace illum

@@ -1,0 +1,158 @@
+#pragma once
+// Whitted ray tracing (the seed: "Ray Tracing", "Shadow feelers",
+// "Reflection Rays", "Transmission Rays") on Embree 3.
+//
+// For each sample of each pixel (the SampleGrid positions, the pixel centre
+// for one sample) the ray CameraModel::primary_ray gives, the same ray the
+// rasterizer's projection implies, is traced to its nearest hit, where
+//   I = I_local + rho_rg I_reflect + rho_tg tint I_xmit
+// is evaluated recursively:
+// - I_local is Illumination::unshadowed (never shadowed: Phong's Ia kd, the
+//   OpenGL model's emission and ambient terms) plus, for every light,
+//   Illumination::direct times the transmittance of its shadow feeler: a
+//   segment to a point or spot light, a ray to infinity along a directional
+//   light. Every surface the feeler crosses multiplies the transmittance by
+//   its material's transmit * tint (0 for an opaque one, so an opaque blocker
+//   leaves exactly the unshadowed term); feelers are not refracted. A closed
+//   glass object therefore weakens a feeler twice, once at each surface, just
+//   as it weakens a transmission ray passing through it.
+// - Back faces (decided by the geometric normal against the ray direction)
+//   are lit with the reversed normal when Illumination::reverses_back_faces,
+//   else with the front one. The shading normal is the renormalized
+//   barycentric interpolation of the vertex normals (the geometric normal
+//   where it vanishes); offsets and inside/outside use the geometric normal.
+// - The reflection ray leaves in the direction of perfect specular
+//   reflection about the shading normal, rho_rg = material.reflect.
+// - The transmission ray (rho_tg = material.transmit > 0) follows Snell's law
+//   with eta = 1/ior when entering (hitting a front face: outside is air,
+//   index 1) and ior when leaving. Past the critical angle the whole
+//   transmitted share goes to the reflection ray (total internal reflection).
+// - With material.fresnel, rho_rg is scaled by the exact unpolarized Fresnel
+//   reflectance F (core/raytrace/optics.h) at the angle of incidence and
+//   rho_tg by the transmittance 1 - F (F = 1 past the critical angle, so the
+//   transmitted share vanishes continuously there).
+// - A ray of depth greater than render.max_depth (the primary ray has depth
+//   0) is not traced and contributes black; a ray that hits nothing returns
+//   the background. max_depth 0 is local illumination with shadows only.
+// Every sample's colour is clamped to [0,1] and the samples are averaged;
+// alpha is the share of samples whose primary ray hit a surface.
+//
+// Tiles are rendered in parallel through parallel_for; every pixel depends
+// only on its own rays, so the image is bit-identical for any thread count.
+#include <atomic>
+#include <cstdint>
+#include <memory>
+
+#include "core/geometry/scene_geometry.h"
+#include "core/image/image.h"
+#include "core/raytrace/ray_scene.h"
+#include "core/render/renderer.h"
+#include "core/scene/scene.h"
+#include "core/shading/illumination.h"
+#include "core/util/parallel.h"
+
+namespace illum {
+
+// Options that are not (yet) part of the scene format.
+struct RayTracerOptions {
+  // Contribution cut-off, like POV-Ray's adc_bailout: a secondary ray whose
+  // weight (the largest channel of the product of the rho_rg / rho_tg tint
+  // factors along its path) falls below min_weight is not traced and
+  // contributes black. 0 (the default) traces every ray up to max_depth, so
+  // results are exact. Range [0, 1].
+  float min_weight = 0.0f;
+  // Side of the square tiles handed to the workers, pixels, >= 1.
+  int tile_size = 32;
+};
+
+// Rays traced by one render, by kind.
+struct RayCounts {
+  std::uint64_t primary = 0;       // one per sample
+  std::uint64_t shadow = 0;        // feeler queries (one per crossed transmissive surface)
+  std::uint64_t reflection = 0;    // incl. total internal reflection
+  std::uint64_t transmission = 0;
+
+  std::uint64_t total() const { return primary + shadow + reflection + transmission; }
+  RayCounts& operator+=(const RayCounts& o) {
+    primary += o.primary;
+    shadow += o.shadow;
+    reflection += o.reflection;
+    transmission += o.transmission;
+    return *this;
+  }
+};
+
+// The RayScene of `geometry`, shared by everyone who asks for the same
+// geometry while someone still holds it: the ray tracer and radiosity's
+// visibility queries use one Embree scene. Geometries are recognized by
+// their content (a 64-bit hash of positions and triangles, plus the counts),
+// so a rebuilt but unchanged SceneGeometry finds the existing scene, and a
+// changed one gets a new scene. The process-wide registry holds only weak
+// references: the scene is freed once the last holder drops it (e.g. on
+// Renderer::invalidate(SceneChange::geometry)). Thread-safe; builds under a
+// lock, so concurrent callers for the same geometry build once.
+std::shared_ptr<const RayScene> shared_ray_scene(const SceneGeometry& geometry,
+                                                 Progress* progress = nullptr);
+
+// One Whitted evaluation of a scene: the recursion above for single rays.
+// Holds references only; everything referenced must outlive it. Thread-safe
+// (const) apart from the caller's RayCounts.
+class WhittedIntegrator {
+ public:
+  WhittedIntegrator(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays,
+                    const Illumination& illumination, const RayTracerOptions& options);
+
+  // The radiance arriving along `ray` (unit direction) from its first hit at
+  // t > 0, for a ray of recursion depth `depth` (0 for primary rays) and
+  // path weight `weight` (1 for primary rays). Not clamped.
+  Rgb trace(const Ray& ray, int depth, RayCounts& counts, float weight = 1.0f) const;
+  // The same for a ray whose nearest hit is already known (primary rays
+  // traced as a stream); a miss returns the background.
+  Rgb shade(const Ray& ray, const RayScene::Hit& hit, int depth, RayCounts& counts,
+            float weight = 1.0f) const;
+
+  // Transmittance of the feeler from `origin` along unit `direction` over
+  // distance `distance` (+infinity for a directional light): the product of
+  // transmit * tint of every surface it crosses, 0 as soon as one is opaque.
+  Rgb transmittance(glm::vec3 origin, const glm::vec3& direction, float distance,
+                    RayCounts& counts) const;
+
+ private:
+  const Scene& scene_;
+  const SceneGeometry& geometry_;
+  const RayScene& rays_;
+  const Illumination& illumination_;
+  RayTracerOptions options_;
+  bool any_transmissive_ = false;  // some triangle's material has transmit > 0
+};
+
+class RayTracer final : public Renderer {
+ public:
+  RayTracer() = default;
+  explicit RayTracer(const RayTracerOptions& options) : options_(options) {}
+
+  Image render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) override;
+  // Drops the RayScene on SceneChange::geometry only: materials, lights,
+  // camera and settings do not touch the Embree scene.
+  void invalidate(SceneChange change) override;
+
+  // The Embree scene of `geometry`: the one kept from earlier renders, else
+  // shared_ray_scene(geometry, progress) (built if nobody holds one). Other
+  // renderers (radiosity) may call shared_ray_scene directly and get the
+  // same object.
+  std::shared_ptr<const RayScene> ray_scene(const SceneGeometry& geometry, Progress* progress = nullptr);
+
+  const RayTracerOptions& options() const { return options_; }
+  void set_options(const RayTracerOptions& options) { options_ = options; }
+  // Rays traced by the last completed render.
+  const RayCounts& last_counts() const { return last_counts_; }
+
+ private:
+  RayTracerOptions options_;
+  std::shared_ptr<const RayScene> ray_scene_;
+  const SceneGeometry* ray_scene_source_ = nullptr;  // the geometry ray_scene_ was taken for
+  std::size_t ray_scene_triangles_ = 0;
+  RayCounts last_counts_;
+};
+
+}  // namespace illum
