@@ -1,0 +1,309 @@
+#include "core/raster/raster_renderer.h"
+
+#include <algorithm>
+#include <atomic>
+#include <limits>
+#include <string>
+#include <variant>
+
+#include "core/geometry/camera_model.h"
+#include "core/shading/illumination.h"
+#include "core/util/error.h"
+#include "core/util/memory_limit.h"
+
+namespace illum {
+namespace {
+
+constexpr std::size_t vertex_chunk = std::size_t{1} << 15;
+constexpr std::size_t triangle_chunk = std::size_t{1} << 16;
+constexpr std::uint32_t no_material = std::numeric_limits<std::uint32_t>::max();
+constexpr std::uint8_t need_front = 1, need_back = 2;
+
+bool same_camera(const Camera& a, const Camera& b) {
+  return a.projection == b.projection && a.world_from_camera == b.world_from_camera && a.fov_y == b.fov_y &&
+         a.ortho_height == b.ortho_height && a.width == b.width && a.height == b.height && a.near == b.near &&
+         a.far == b.far;
+}
+
+Rgb clamp01(const Rgb& c) { return glm::clamp(c, Rgb(0.0f), Rgb(1.0f)); }
+
+// Illumination::shade for a model already taken out of the variant, so the
+// per-sample loops do not dispatch: unshadowed + every light's direct term.
+template <class M>
+inline Rgb shade_with(const M& model, const std::vector<PreparedLight>& lights, const SurfacePoint& p,
+                      const Material& m) {
+  Rgb sum = model.unshadowed(lights, p, m);
+  for (const PreparedLight& light : lights) sum += model.direct(light, p, m);
+  return sum;
+}
+
+// Whether the eye sees the side the face normal points to. Any point of the
+// triangle's plane gives the same sign.
+inline bool front_facing(const CameraModel& camera, const glm::vec3& face_normal, const glm::vec3& on_plane) {
+  const glm::vec3 view = camera.orthographic() ? camera.backward() : camera.eye() - on_plane;
+  return glm::dot(face_normal, view) > 0.0f;
+}
+
+struct ShadeContext {
+  const SceneGeometry& geometry;
+  const std::vector<Material>& materials;
+  const std::vector<PreparedLight>& lights;
+  const CameraModel& camera;
+  bool reverses_back_faces;
+  Rgb background;
+  const VisibilityBuffer& visibility;
+  const std::uint32_t* vertex_material;
+  const glm::vec3* vertex_front;
+  const glm::vec3* vertex_back;
+  Image& image;
+};
+
+// Per-sample colour for one shading method; `Flat` caches the colour of the
+// last triangle it shaded (one evaluation per triangle run).
+template <class M, Shading S>
+struct SampleShader {
+  const ShadeContext& ctx;
+  const M& model;
+  std::uint32_t cached_triangle = no_triangle;
+  Rgb cached_colour{0.0f};
+
+  Rgb corner_colour(std::uint32_t v, bool back, std::uint32_t material) const {
+    if (ctx.vertex_material[v] == material) return back ? ctx.vertex_back[v] : ctx.vertex_front[v];
+    // A vertex on a material boundary: its cached colours are for another
+    // material, so light this corner here.
+    const glm::vec3& p = ctx.geometry.positions[v];
+    const glm::vec3 n = back ? -ctx.geometry.normals[v] : ctx.geometry.normals[v];
+    return clamp01(shade_with(model, ctx.lights, {p, n, ctx.camera.to_eye(p)}, ctx.materials[material]));
+  }
+
+  Rgb operator()(const VisibilitySample& s) {
+    const SceneGeometry& g = ctx.geometry;
+    const std::uint32_t id = s.triangle;
+    if constexpr (S == Shading::flat) {
+      if (id == cached_triangle) return cached_colour;
+    }
+    const glm::uvec3 tri = g.triangles[id];
+    const std::uint32_t material = g.triangle_material[id];
+    const glm::vec3& face_normal = g.face_normals[id];
+    const glm::vec3& p0 = g.positions[tri.x];
+    const bool back = !front_facing(ctx.camera, face_normal, p0) && ctx.reverses_back_faces;
+    const float b0 = 1.0f - s.b1 - s.b2;
+    if constexpr (S == Shading::flat) {
+      const glm::vec3 centroid = (p0 + g.positions[tri.y] + g.positions[tri.z]) * (1.0f / 3.0f);
+      const glm::vec3 n = back ? -face_normal : face_normal;
+      cached_triangle = id;
+      cached_colour =
+          clamp01(shade_with(model, ctx.lights, {centroid, n, ctx.camera.to_eye(centroid)}, ctx.materials[material]));
+      return cached_colour;
+    } else if constexpr (S == Shading::gouraud) {
+      const Rgb c = b0 * corner_colour(tri.x, back, material) + s.b1 * corner_colour(tri.y, back, material) +
+                    s.b2 * corner_colour(tri.z, back, material);
+      return clamp01(c);
+    } else {
+      const glm::vec3 p = b0 * p0 + s.b1 * g.positions[tri.y] + s.b2 * g.positions[tri.z];
+      const glm::vec3 ni = b0 * g.normals[tri.x] + s.b1 * g.normals[tri.y] + s.b2 * g.normals[tri.z];
+      const float len = glm::length(ni);
+      glm::vec3 n = len > 0.0f ? ni / len : face_normal;
+      if (back) n = -n;
+      return clamp01(shade_with(model, ctx.lights, {p, n, ctx.camera.to_eye(p)}, ctx.materials[material]));
+    }
+  }
+};
+
+template <class M, Shading S>
+void shade_tile(const ShadeContext& ctx, const M& model, int t) {
+  const VisibilityBuffer& vis = ctx.visibility;
+  const Tile tile = vis.pixel_tile(t);
+  const VisibilitySample* block = vis.data() + static_cast<std::size_t>(t) * vis.tile_capacity();
+  const int nx = vis.grid().nx, ny = vis.grid().ny, stride = vis.tile_sample_width();
+  const float inv_count = 1.0f / static_cast<float>(nx * ny);
+  SampleShader<M, S> shader{ctx, model};
+  for (int y = tile.y0; y < tile.y1; ++y) {
+    for (int x = tile.x0; x < tile.x1; ++x) {
+      const VisibilitySample* first =
+          block + static_cast<std::size_t>((y - tile.y0) * ny) * stride + static_cast<std::size_t>((x - tile.x0) * nx);
+      Rgb sum(0.0f);
+      int covered = 0;
+      for (int j = 0; j < ny; ++j) {
+        for (int i = 0; i < nx; ++i) {
+          const VisibilitySample& s = first[static_cast<std::size_t>(j) * stride + i];
+          if (s.triangle == no_triangle) {
+            sum += ctx.background;
+          } else {
+            sum += shader(s);
+            ++covered;
+          }
+        }
+      }
+      ctx.image.at(x, y) = glm::vec4(sum * inv_count, static_cast<float>(covered) * inv_count);
+    }
+  }
+}
+
+void check_geometry(const Scene& scene, const SceneGeometry& g) {
+  const std::size_t nv = g.positions.size(), nt = g.triangles.size();
+  if (g.normals.size() != nv)
+    throw Error(Status::invalid_argument, "geometry.normals",
+                std::to_string(g.normals.size()) + " normals for " + std::to_string(nv) + " positions");
+  if (g.face_normals.size() != nt || g.triangle_material.size() != nt)
+    throw Error(Status::invalid_argument, "geometry.triangles",
+                "face normals or triangle materials do not match the " + std::to_string(nt) + " triangles");
+  const std::size_t nm = scene.materials.size();
+  for (std::size_t t = 0; t < nt; ++t)
+    if (g.triangle_material[t] >= nm)
+      throw Error(Status::invalid_argument, "geometry.triangle_material[" + std::to_string(t) + "]",
+                  "material " + std::to_string(g.triangle_material[t]) + " does not exist (the scene has " +
+                      std::to_string(nm) + ")");
+}
+
+}  // namespace
+
+void RasterRenderer::invalidate(SceneChange change) {
+  if (has_change(change, SceneChange::camera) || has_change(change, SceneChange::settings) ||
+      has_change(change, SceneChange::geometry))
+    visibility_valid_ = false;
+  if (has_change(change, SceneChange::geometry)) vertex_material_valid_ = false;
+}
+
+bool RasterRenderer::visibility_matches(const Scene& scene, const SceneGeometry& geometry) const {
+  return visibility_valid_ && same_camera(camera_, scene.camera) && samples_ == scene.render.samples &&
+         geometry_ == &geometry && triangle_count_ == geometry.triangles.size() &&
+         vertex_count_ == geometry.positions.size();
+}
+
+void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeometry& g, Progress& progress) {
+  const std::size_t nv = g.positions.size(), nt = g.triangles.size();
+  const int threads = scene.render.threads;
+  if (!vertex_material_valid_ || material_geometry_ != &g || material_triangles_ != nt ||
+      vertex_material_.size() != nv) {
+    // The lowest-index triangle using each vertex (an atomic minimum, so the
+    // result does not depend on the thread count), then its material.
+    check_memory(nv, sizeof(std::uint32_t), "geometry.positions", "Gouraud vertex materials");
+    vertex_material_.assign(nv, no_material);
+    const std::size_t chunks = (nt + triangle_chunk - 1) / triangle_chunk;
+    parallel_for(chunks, threads, progress, [&](std::size_t c) {
+      const std::size_t end = std::min(nt, (c + 1) * triangle_chunk);
+      for (std::size_t t = c * triangle_chunk; t < end; ++t) {
+        const glm::uvec3 tri = g.triangles[t];
+        for (int k = 0; k < 3; ++k) {
+          std::atomic_ref<std::uint32_t> slot(vertex_material_[tri[k]]);
+          std::uint32_t current = slot.load(std::memory_order_relaxed);
+          const std::uint32_t id = static_cast<std::uint32_t>(t);
+          while (id < current && !slot.compare_exchange_weak(current, id, std::memory_order_relaxed)) {
+          }
+        }
+      }
+    });
+    for (std::uint32_t& m : vertex_material_)
+      if (m != no_material) m = g.triangle_material[m];
+    vertex_material_valid_ = true;
+    material_geometry_ = &g;
+    material_triangles_ = nt;
+  }
+
+  // Which sides of which vertices the visible samples need.
+  check_memory(nv, sizeof(std::uint8_t) + 2 * sizeof(glm::vec3), "geometry.positions", "Gouraud vertex colours");
+  vertex_needed_.assign(nv, 0);
+  vertex_front_.resize(nv);
+  vertex_back_.resize(nv);
+  const CameraModel camera(scene.camera, scene.camera.width, scene.camera.height);
+  const bool reverses = Illumination(scene).reverses_back_faces();
+  const VisibilityBuffer& vis = visibility_;
+  parallel_for(static_cast<std::size_t>(vis.tile_count()), threads, progress, [&](std::size_t t) {
+    const VisibilitySample* block = vis.data() + t * vis.tile_capacity();
+    const Tile tile = vis.pixel_tile(static_cast<int>(t));
+    const int row_samples = (tile.x1 - tile.x0) * vis.grid().nx;
+    const int rows = (tile.y1 - tile.y0) * vis.grid().ny;
+    std::uint32_t last = no_triangle;
+    for (int r = 0; r < rows; ++r) {
+     for (int i = 0; i < row_samples; ++i) {
+      const std::uint32_t id = block[static_cast<std::size_t>(r) * vis.tile_sample_width() + i].triangle;
+      if (id == last || id == no_triangle) continue;
+      last = id;
+      const glm::uvec3 tri = g.triangles[id];
+      const bool back = reverses && !front_facing(camera, g.face_normals[id], g.positions[tri.x]);
+      const std::uint8_t bit = back ? need_back : need_front;
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t v = tri[k];
+        if (vertex_material_[v] != g.triangle_material[id]) continue;
+        std::atomic_ref<std::uint8_t> flags(vertex_needed_[v]);
+        if ((flags.load(std::memory_order_relaxed) & bit) == 0) flags.fetch_or(bit, std::memory_order_relaxed);
+      }
+     }
+    }
+  });
+
+  // The model at each needed vertex (the seed's Gouraud shading), clamped to
+  // [0,1] as the fixed pipeline clamps vertex colours (OpenGL 2.1 section 2.14.8).
+  const Illumination illumination(scene);
+  const std::size_t chunks = (nv + vertex_chunk - 1) / vertex_chunk;
+  parallel_for(chunks, threads, progress, [&](std::size_t c) {
+    std::visit(
+        [&](const auto& model) {
+          const std::size_t end = std::min(nv, (c + 1) * vertex_chunk);
+          for (std::size_t v = c * vertex_chunk; v < end; ++v) {
+            const std::uint8_t need = vertex_needed_[v];
+            if (need == 0) continue;
+            const glm::vec3& p = g.positions[v];
+            const glm::vec3& n = g.normals[v];
+            const Material& m = scene.materials[vertex_material_[v]];
+            const glm::vec3 to_eye = camera.to_eye(p);
+            if (need & need_front) vertex_front_[v] = clamp01(shade_with(model, illumination.lights(), {p, n, to_eye}, m));
+            if (need & need_back) vertex_back_[v] = clamp01(shade_with(model, illumination.lights(), {p, -n, to_eye}, m));
+          }
+        },
+        illumination.model());
+  });
+}
+
+Image RasterRenderer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
+  check_geometry(scene, geometry);
+  const Camera& cam = scene.camera;
+  last_reshaded_ = visibility_matches(scene, geometry);
+  if (!last_reshaded_) {
+    visibility_valid_ = false;
+    rasterizer_.rasterize(cam, scene.render.samples, geometry, scene.render.threads, progress, visibility_);
+    camera_ = cam;
+    samples_ = scene.render.samples;
+    geometry_ = &geometry;
+    triangle_count_ = geometry.triangles.size();
+    vertex_count_ = geometry.positions.size();
+    visibility_valid_ = true;
+  }
+
+  const Shading shading = scene.render.shading;
+  if (shading == Shading::gouraud) shade_gouraud_vertices(scene, geometry, progress);
+
+  const Illumination illumination(scene);
+  const CameraModel camera(cam, cam.width, cam.height);
+  Image image(cam.width, cam.height);
+  const ShadeContext ctx{geometry,
+                         scene.materials,
+                         illumination.lights(),
+                         camera,
+                         illumination.reverses_back_faces(),
+                         clamp01(scene.background),
+                         visibility_,
+                         vertex_material_.data(),
+                         vertex_front_.data(),
+                         vertex_back_.data(),
+                         image};
+  parallel_for(static_cast<std::size_t>(visibility_.tile_count()), scene.render.threads, progress,
+               [&](std::size_t t) {
+                 // The model variant is resolved once per tile, not per sample.
+                 std::visit(
+                     [&](const auto& model) {
+                       using M = std::decay_t<decltype(model)>;
+                       const int tile = static_cast<int>(t);
+                       switch (shading) {
+                         case Shading::flat: shade_tile<M, Shading::flat>(ctx, model, tile); break;
+                         case Shading::gouraud: shade_tile<M, Shading::gouraud>(ctx, model, tile); break;
+                         case Shading::phong: shade_tile<M, Shading::phong>(ctx, model, tile); break;
+                       }
+                     },
+                     illumination.model());
+               });
+  return image;
+}
+
+}  // namespace illum

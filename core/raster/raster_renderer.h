@@ -1,0 +1,64 @@
+#pragma once
+// The z-buffer method (render.method = "raster"): a Rasterizer resolves the
+// nearest triangle per sample into a visibility buffer, then a shading pass
+// applies the illumination model per pixel with the scene's shading method
+// (the seed's "Shading Methods"):
+//   flat     the model once per triangle, at its centroid with its face normal;
+//   gouraud  the model at the vertices, each vertex colour clamped to [0,1] as
+//            the fixed pipeline does, interpolated perspective-correctly;
+//   phong    positions and vertex normals interpolated perspective-correctly,
+//            the normal renormalized, the model per sample.
+// Back faces (the face normal pointing away from the eye) are lit with the
+// reversed normal when Illumination::reverses_back_faces(), else with the
+// front normal (OpenGL without GL_LIGHT_MODEL_TWO_SIDE).
+// `samples` > 1 is the regular SampleGrid per pixel with a box filter; every
+// sample's colour is clamped to [0,1] before averaging. Alpha is the covered
+// share of the samples; uncovered samples take scene.background.
+//
+// The visibility buffer is kept between renders: when only materials or
+// lights changed (invalidate), the next render only re-shades.
+#include <cstdint>
+#include <vector>
+
+#include "core/raster/rasterizer.h"
+#include "core/raster/visibility_buffer.h"
+#include "core/render/renderer.h"
+
+namespace illum {
+
+class RasterRenderer final : public Renderer {
+ public:
+  RasterRenderer() = default;
+
+  Image render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) override;
+  void invalidate(SceneChange change) override;
+
+  // Whether the last render re-used the visibility buffer (re-shade only).
+  bool last_render_reshaded_only() const { return last_reshaded_; }
+
+ private:
+  bool visibility_matches(const Scene& scene, const SceneGeometry& geometry) const;
+  void shade_gouraud_vertices(const Scene& scene, const SceneGeometry& geometry, Progress& progress);
+
+  Rasterizer rasterizer_;
+  VisibilityBuffer visibility_;
+  bool visibility_valid_ = false;
+  bool last_reshaded_ = false;
+  // What the visibility buffer was made from.
+  Camera camera_;
+  int samples_ = 0;
+  const SceneGeometry* geometry_ = nullptr;
+  std::size_t triangle_count_ = 0, vertex_count_ = 0;
+
+  // Gouraud: per vertex, the material its colours are for (that of the
+  // lowest-index triangle using it; kept while the geometry is), which sides
+  // are needed this frame, and the clamped front and back colours.
+  std::vector<std::uint32_t> vertex_material_;
+  bool vertex_material_valid_ = false;
+  const SceneGeometry* material_geometry_ = nullptr;
+  std::size_t material_triangles_ = 0;
+  std::vector<std::uint8_t> vertex_needed_;
+  std::vector<glm::vec3> vertex_front_, vertex_back_;
+};
+
+}  // namespace illum
