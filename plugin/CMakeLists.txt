@@ -6,7 +6,13 @@ target_link_libraries(illum PRIVATE illum::core)
 set_target_properties(illum PROPERTIES
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-target_link_options(illum PRIVATE -Wl,--exclude-libs,ALL)
+# Hidden visibility and --exclude-libs keep internal symbols (ours and the
+# static core libraries') out; the version script also keeps out the weak
+# instantiations of standard-library templates, which default visibility
+# would export. tests/capi checks the result with nm.
+target_link_options(illum PRIVATE -Wl,--exclude-libs,ALL
+  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/illum.map)
+set_property(TARGET illum APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/illum.map)
 
 # The illum command-line tool: same core entry points as the C ABI.
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)

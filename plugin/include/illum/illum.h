@@ -207,6 +207,8 @@ ILLUM_API void illum_init_material_desc(IllumMaterialDesc* desc);
 ILLUM_API void illum_init_light_desc(IllumLightDesc* desc);
 ILLUM_API void illum_init_mesh_desc(IllumMeshDesc* desc);
 ILLUM_API void illum_init_render_settings(IllumRenderSettings* settings);
+/* Sets struct_size (and zeroes the rest) before illum_get_scene_info. */
+ILLUM_API void illum_init_scene_info(IllumSceneInfo* info);
 
 ILLUM_API IllumStatus illum_set_camera(IllumScene scene, const IllumCameraDesc* desc);
 ILLUM_API IllumStatus illum_get_camera(IllumScene scene, IllumCameraDesc* desc);

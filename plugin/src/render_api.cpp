@@ -1,0 +1,151 @@
+// Rendering into the caller's buffer, and writing images.
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstring>
+#include <string>
+#include <thread>
+
+#include "abi_support.h"
+#include "core/image/image.h"
+#include "desc_convert.h"
+
+using namespace illum;
+using namespace illum::abi;
+
+static_assert(sizeof(glm::vec4) == 4 * sizeof(float), "pixels are copied as RGBA floats");
+
+namespace {
+
+// The caller's cancel flag is a plain volatile int that any thread may set;
+// Progress polls a std::atomic. This thread copies the one into the other
+// every millisecond, well inside the 100 ms a cancel may take.
+class CancelWatch {
+ public:
+  explicit CancelWatch(const volatile int32_t* flag) : flag_(flag) {
+    if (!flag_) return;
+    mirror_.store(*flag_ != 0 ? 1 : 0);
+    thread_ = std::thread([this] {
+      std::unique_lock lock(mutex_);
+      while (!done_) {
+        if (*flag_ != 0) mirror_.store(1);
+        wake_.wait_for(lock, std::chrono::milliseconds(1));
+      }
+    });
+  }
+  ~CancelWatch() {
+    if (!thread_.joinable()) return;
+    {
+      std::lock_guard lock(mutex_);
+      done_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+  CancelWatch(const CancelWatch&) = delete;
+  CancelWatch& operator=(const CancelWatch&) = delete;
+
+  const std::atomic<int>* flag() const { return flag_ ? &mirror_ : nullptr; }
+
+ private:
+  const volatile int32_t* flag_;
+  std::atomic<int> mirror_{0};
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool done_ = false;
+  std::thread thread_;
+};
+
+RenderOverrides overrides_from(const IllumRenderOptions& o) {
+  RenderOverrides r;
+  r.method = method_from(o.method, "options.method", true);
+  r.model = model_from(o.model, "options.model", true);
+  r.shading = shading_from(o.shading, "options.shading", true);
+  if (o.samples != 0) r.samples = checked_int(o.samples, "options.samples");
+  if (o.threads != 0) r.threads = checked_int(o.threads, "options.threads");
+  if (o.width != 0) r.width = checked_int(o.width, "options.width");
+  if (o.height != 0) r.height = checked_int(o.height, "options.height");
+  return r;
+}
+
+}  // namespace
+
+extern "C" {
+
+ILLUM_API void illum_init_render_options(IllumRenderOptions* options) {
+  if (!options) return;
+  *options = IllumRenderOptions{};
+  options->struct_size = sizeof(IllumRenderOptions);
+  options->row_order = ILLUM_ROWS_TOP_DOWN;
+  options->method = ILLUM_METHOD_DEFAULT;
+  options->model = ILLUM_MODEL_DEFAULT;
+  options->shading = ILLUM_SHADING_DEFAULT;
+}
+
+ILLUM_API IllumStatus illum_render_image(IllumScene scene, const IllumRenderOptions* options, float* rgba,
+                                         size_t float_count) {
+  return guarded("illum_render_image", [&] {
+    IllumRenderOptions defaults;
+    illum_init_render_options(&defaults);
+    if (options) check_desc(options, "IllumRenderOptions", "options", "illum_init_render_options");
+    const IllumRenderOptions& o = options ? *options : defaults;
+    if (o.row_order != ILLUM_ROWS_TOP_DOWN && o.row_order != ILLUM_ROWS_BOTTOM_UP)
+      throw Error(Status::invalid_argument, "options.row_order",
+                  std::to_string(o.row_order) + " is not one of 0 (top-down), 1 (bottom-up)");
+    const RenderOverrides overrides = overrides_from(o);
+
+    const std::shared_ptr<IllumSceneObject> object = find_scene(scene);
+    std::lock_guard lock(object->mutex);
+    Session& session = object->session;
+
+    const std::size_t width = overrides.width ? *overrides.width : session.scene().camera.width;
+    const std::size_t height = overrides.height ? *overrides.height : session.scene().camera.height;
+    const std::size_t needed = width * height * 4;
+    require_pointer(rgba, "rgba");
+    if (float_count < needed)
+      throw Error(Status::invalid_argument, "float_count",
+                  std::to_string(float_count) + " floats is too short for a " + std::to_string(width) + " x " +
+                      std::to_string(height) + " RGBA image (" + std::to_string(needed) + " floats)");
+
+    CancelWatch watch(o.cancel_flag);
+    Progress::Callback callback;
+    if (o.progress) {
+      const IllumProgressFn fn = o.progress;
+      void* user = o.user_data;
+      callback = [fn, user](double fraction) { return fn(user, static_cast<float>(fraction)) == 0; };
+    }
+    Progress progress(callback, watch.flag());
+    const Image image = session.render(overrides, progress);
+    if (static_cast<std::size_t>(image.width) != width || static_cast<std::size_t>(image.height) != height)
+      throw Error(Status::internal, "illum_render_image",
+                  "the renderer returned " + std::to_string(image.width) + " x " + std::to_string(image.height) +
+                      " pixels instead of " + std::to_string(width) + " x " + std::to_string(height));
+
+    const bool bottom_up = o.row_order == ILLUM_ROWS_BOTTOM_UP;
+    for (std::size_t y = 0; y < height; ++y) {
+      const std::size_t source_row = bottom_up ? height - 1 - y : y;
+      std::memcpy(rgba + y * width * 4, &image.pixels[source_row * width], width * sizeof(glm::vec4));
+    }
+  });
+}
+
+ILLUM_API IllumStatus illum_write_image(const char* path, const float* rgba, uint32_t width, uint32_t height,
+                                        int32_t png_encoding) {
+  return guarded("illum_write_image", [&] {
+    require_pointer(path, "path");
+    require_pointer(rgba, "rgba");
+    if (width == 0 || height == 0)
+      throw Error(Status::invalid_argument, "width, height",
+                  std::to_string(width) + " x " + std::to_string(height) + " is empty");
+    if (png_encoding != ILLUM_PNG_SRGB && png_encoding != ILLUM_PNG_LINEAR)
+      throw Error(Status::invalid_argument, "png_encoding",
+                  std::to_string(png_encoding) + " is not one of 0 (sRGB), 1 (linear)");
+    Image image(checked_int(width, "width"), checked_int(height, "height"));
+    std::memcpy(image.pixels.data(), rgba, image.pixels.size() * sizeof(glm::vec4));
+    ImageWriteOptions options;
+    options.png_encoding = png_encoding == ILLUM_PNG_LINEAR ? PngEncoding::linear : PngEncoding::srgb;
+    write_image(path, image, options);
+  });
+}
+
+}  // extern "C"

@@ -1,0 +1,285 @@
+// Scenes: creation, loading, saving, the description structs, additions and
+// edits. Every entry point runs inside guarded(): see abi_support.h.
+#include <string>
+
+#include "abi_support.h"
+#include "core/scene/default_scene.h"
+#include "core/scene/scene_io.h"
+#include "desc_convert.h"
+
+using namespace illum;
+using namespace illum::abi;
+
+namespace {
+
+// Runs `body(session)` on the live scene behind `handle`, holding its lock.
+template <class Body>
+void with_session(IllumScene handle, Body&& body) {
+  const std::shared_ptr<IllumSceneObject> object = find_scene(handle);
+  std::lock_guard lock(object->mutex);
+  body(object->session);
+}
+
+void new_scene(IllumScene* out, Scene scene) {
+  require_pointer(out, "out_scene");
+  *out = nullptr;
+  auto object = std::make_unique<IllumSceneObject>();
+  object->session.replace_scene(std::move(scene));
+  *out = register_scene(std::move(object));
+}
+
+void check_index(uint32_t index, std::size_t size, const char* what) {
+  if (index >= size)
+    throw Error(Status::invalid_argument, "index",
+                std::to_string(index) + " is out of range (the scene has " + std::to_string(size) + " " + what + ")");
+}
+
+}  // namespace
+
+extern "C" {
+
+ILLUM_API IllumStatus illum_new_scene(IllumScene* out_scene) {
+  return guarded("illum_new_scene", [&] { new_scene(out_scene, Scene{}); });
+}
+
+ILLUM_API IllumStatus illum_load_scene(const char* path, IllumScene* out_scene) {
+  return guarded("illum_load_scene", [&] {
+    require_pointer(out_scene, "out_scene");
+    *out_scene = nullptr;
+    require_pointer(path, "path");
+    new_scene(out_scene, read_scene_file(path));
+  });
+}
+
+ILLUM_API IllumStatus illum_new_default_scene(IllumScene* out_scene) {
+  return guarded("illum_new_default_scene", [&] { new_scene(out_scene, make_default_scene()); });
+}
+
+ILLUM_API IllumStatus illum_release_scene(IllumScene scene) {
+  return guarded("illum_release_scene", [&] { unregister_scene(scene); });
+}
+
+ILLUM_API IllumStatus illum_save_scene(IllumScene scene, const char* path, int binary_buffers) {
+  return guarded("illum_save_scene", [&] {
+    require_pointer(path, "path");
+    if (binary_buffers != 0 && binary_buffers != 1)
+      throw Error(Status::invalid_argument, "binary_buffers", "must be 0 or 1, got " + std::to_string(binary_buffers));
+    with_session(scene, [&](Session& s) {
+      SceneWriteOptions options;
+      options.binary_buffers = binary_buffers == 1;
+      write_scene_file(s.scene(), path, options);
+    });
+  });
+}
+
+// ---- defaults: the core's own defaults, so the two never disagree --------
+
+ILLUM_API void illum_init_camera_desc(IllumCameraDesc* desc) {
+  if (!desc) return;
+  *desc = IllumCameraDesc{};
+  desc->struct_size = sizeof(IllumCameraDesc);
+  desc_from_camera(Camera{}, *desc);
+}
+
+ILLUM_API void illum_init_world_desc(IllumWorldDesc* desc) {
+  if (!desc) return;
+  *desc = IllumWorldDesc{};
+  desc->struct_size = sizeof(IllumWorldDesc);
+  const Scene defaults;
+  store_vec3(defaults.ambient, desc->ambient);
+  store_vec3(defaults.background, desc->background);
+}
+
+ILLUM_API void illum_init_material_desc(IllumMaterialDesc* desc) {
+  if (!desc) return;
+  *desc = IllumMaterialDesc{};
+  desc->struct_size = sizeof(IllumMaterialDesc);
+  desc_from_material(Material{}, *desc);
+}
+
+ILLUM_API void illum_init_light_desc(IllumLightDesc* desc) {
+  if (!desc) return;
+  *desc = IllumLightDesc{};
+  desc->struct_size = sizeof(IllumLightDesc);
+  desc_from_light(Light{}, *desc);
+}
+
+ILLUM_API void illum_init_mesh_desc(IllumMeshDesc* desc) {
+  if (!desc) return;
+  *desc = IllumMeshDesc{};
+  desc->struct_size = sizeof(IllumMeshDesc);
+  rows_from_matrix(Object{}.world_from_object, desc->world_from_object);
+}
+
+ILLUM_API void illum_init_render_settings(IllumRenderSettings* settings) {
+  if (!settings) return;
+  *settings = IllumRenderSettings{};
+  settings->struct_size = sizeof(IllumRenderSettings);
+  desc_from_settings(RenderSettings{}, *settings);
+}
+
+ILLUM_API void illum_init_scene_info(IllumSceneInfo* info) {
+  if (!info) return;
+  *info = IllumSceneInfo{};
+  info->struct_size = sizeof(IllumSceneInfo);
+}
+
+// ---- camera, world, settings --------------------------------------------
+
+ILLUM_API IllumStatus illum_set_camera(IllumScene scene, const IllumCameraDesc* desc) {
+  return guarded("illum_set_camera", [&] {
+    check_desc(desc, "IllumCameraDesc", "desc", "illum_init_camera_desc");
+    const Camera camera = camera_from_desc(*desc);
+    with_session(scene, [&](Session& s) {
+      Scene check = Scene{};
+      check.camera = camera;
+      validate_all_but_objects(check);
+      s.set_camera(camera);
+    });
+  });
+}
+
+ILLUM_API IllumStatus illum_get_camera(IllumScene scene, IllumCameraDesc* desc) {
+  return guarded("illum_get_camera", [&] {
+    check_desc(desc, "IllumCameraDesc", "desc", "illum_init_camera_desc");
+    with_session(scene, [&](Session& s) { desc_from_camera(s.scene().camera, *desc); });
+  });
+}
+
+ILLUM_API IllumStatus illum_set_world(IllumScene scene, const IllumWorldDesc* desc) {
+  return guarded("illum_set_world", [&] {
+    check_desc(desc, "IllumWorldDesc", "desc", "illum_init_world_desc");
+    with_session(scene, [&](Session& s) {
+      Scene check = Scene{};
+      check.ambient = vec3_from(desc->ambient);
+      check.background = vec3_from(desc->background);
+      validate_all_but_objects(check);
+      s.set_ambient(check.ambient, check.background);
+    });
+  });
+}
+
+ILLUM_API IllumStatus illum_set_render_settings(IllumScene scene, const IllumRenderSettings* settings) {
+  return guarded("illum_set_render_settings", [&] {
+    check_desc(settings, "IllumRenderSettings", "settings", "illum_init_render_settings");
+    with_session(scene, [&](Session& s) {
+      Scene check = Scene{};
+      check.render = settings_from_desc(*settings, s.scene().render);
+      validate_all_but_objects(check);
+      s.set_render_settings(check.render);
+    });
+  });
+}
+
+ILLUM_API IllumStatus illum_get_render_settings(IllumScene scene, IllumRenderSettings* settings) {
+  return guarded("illum_get_render_settings", [&] {
+    check_desc(settings, "IllumRenderSettings", "settings", "illum_init_render_settings");
+    with_session(scene, [&](Session& s) { desc_from_settings(s.scene().render, *settings); });
+  });
+}
+
+// ---- materials, lights, meshes -------------------------------------------
+
+ILLUM_API IllumStatus illum_add_material(IllumScene scene, const IllumMaterialDesc* desc, uint32_t* out_index) {
+  return guarded("illum_add_material", [&] {
+    check_desc(desc, "IllumMaterialDesc", "desc", "illum_init_material_desc");
+    Material material = material_from_desc(*desc);
+    with_session(scene, [&](Session& s) {
+      // Checked with the others for its ranges and its name's uniqueness.
+      Scene check;
+      check.materials = s.scene().materials;
+      check.materials.push_back(material);
+      validate_all_but_objects(check);
+      const std::size_t index = s.add_material(std::move(material));
+      if (out_index) *out_index = static_cast<uint32_t>(index);
+    });
+  });
+}
+
+ILLUM_API IllumStatus illum_set_material(IllumScene scene, uint32_t index, const IllumMaterialDesc* desc) {
+  return guarded("illum_set_material", [&] {
+    check_desc(desc, "IllumMaterialDesc", "desc", "illum_init_material_desc");
+    Material material = material_from_desc(*desc);
+    with_session(scene, [&](Session& s) {
+      check_index(index, s.scene().materials.size(), "materials");
+      Scene check;
+      check.materials = s.scene().materials;
+      check.materials[index] = material;
+      validate_all_but_objects(check);
+      s.set_material(index, std::move(material));
+    });
+  });
+}
+
+ILLUM_API IllumStatus illum_add_light(IllumScene scene, const IllumLightDesc* desc, uint32_t* out_index) {
+  return guarded("illum_add_light", [&] {
+    check_desc(desc, "IllumLightDesc", "desc", "illum_init_light_desc");
+    Light light = light_from_desc(*desc);
+    with_session(scene, [&](Session& s) {
+      Scene check;
+      check.lights = s.scene().lights;
+      check.lights.push_back(light);
+      validate_all_but_objects(check);
+      const std::size_t index = s.add_light(std::move(light));
+      if (out_index) *out_index = static_cast<uint32_t>(index);
+    });
+  });
+}
+
+ILLUM_API IllumStatus illum_set_light(IllumScene scene, uint32_t index, const IllumLightDesc* desc) {
+  return guarded("illum_set_light", [&] {
+    check_desc(desc, "IllumLightDesc", "desc", "illum_init_light_desc");
+    Light light = light_from_desc(*desc);
+    with_session(scene, [&](Session& s) {
+      check_index(index, s.scene().lights.size(), "lights");
+      Scene check;
+      check.lights = s.scene().lights;
+      check.lights[index] = light;
+      validate_all_but_objects(check);
+      s.set_light(index, std::move(light));
+    });
+  });
+}
+
+ILLUM_API IllumStatus illum_add_mesh(IllumScene scene, const IllumMeshDesc* desc, uint32_t* out_index) {
+  return guarded("illum_add_mesh", [&] {
+    check_desc(desc, "IllumMeshDesc", "desc", "illum_init_mesh_desc");
+    with_session(scene, [&](Session& s) {
+      Object object = object_from_desc(*desc, s.scene().materials.size());
+      const std::size_t index = s.add_object(std::move(object));
+      if (out_index) *out_index = static_cast<uint32_t>(index);
+    });
+  });
+}
+
+ILLUM_API IllumStatus illum_set_mesh_transform(IllumScene scene, uint32_t index, const float world_from_object[16]) {
+  return guarded("illum_set_mesh_transform", [&] {
+    const glm::mat4 m = matrix_from_rows(world_from_object, "world_from_object");
+    with_session(scene, [&](Session& s) {
+      check_index(index, s.scene().objects.size(), "meshes");
+      s.set_object_transform(index, m);
+    });
+  });
+}
+
+ILLUM_API IllumStatus illum_get_scene_info(IllumScene scene, IllumSceneInfo* info) {
+  return guarded("illum_get_scene_info", [&] {
+    check_desc(info, "IllumSceneInfo", "info", "illum_init_scene_info");
+    with_session(scene, [&](Session& s) {
+      const SceneSummary summary = summarize_scene(s.scene());
+      info->object_count = static_cast<uint32_t>(summary.objects);
+      info->material_count = static_cast<uint32_t>(summary.materials);
+      info->light_count = static_cast<uint32_t>(summary.lights);
+      info->vertex_count = summary.vertices;
+      info->triangle_count = summary.triangles;
+      // Degenerate triangles are found when the world-space geometry is built,
+      // which needs a valid scene.
+      validate_scene(s.scene());
+      info->degenerate_triangle_count = s.geometry().degenerate_triangles;
+      store_vec3(summary.bounds_min, info->bounds_min);
+      store_vec3(summary.bounds_max, info->bounds_max);
+    });
+  });
+}
+
+}  // extern "C"
