@@ -5,10 +5,12 @@
 //   "objects[3].mesh.triangles[17]: vertex index 912 is out of range (the mesh has 900 vertices)".
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 
 #include "core/scene/scene.h"
+#include "core/util/error.h"
 
 namespace illum {
 
@@ -49,5 +51,26 @@ struct SceneSummary {
 };
 SceneSummary summarize_scene(const Scene& scene);
 std::string format_summary(const SceneSummary& summary);
+
+// The enumerations' names as the scene file spells them, turned back into
+// values (method_name() and friends in scene.h go the other way); nullopt
+// for any other text. For the command line's --method/--model/--shading.
+std::optional<Method> method_from_name(std::string_view name);
+std::optional<Model> model_from_name(std::string_view name);
+std::optional<Shading> shading_from_name(std::string_view name);
+std::optional<NormalWeighting> normal_weighting_from_name(std::string_view name);
+const char* normal_weighting_name(NormalWeighting w);  // "equal", "area", "angle"
+
+// A camera-to-world matrix made rigid, as the reader does with a file's
+// `camera.matrix` (Blender's camera matrices may carry scale): the view axis
+// (local -Z) is kept, +Y is made orthogonal to it (Gram-Schmidt), +X
+// completes a right-handed frame, translation is kept; scale, shear and a
+// mirror are dropped. A matrix that is already rigid to float precision
+// (columns orthonormal within 1e-6) is returned unchanged, so writing a scene
+// and reading it back gives the same matrix bit for bit. Throws
+// Error(status, "camera.matrix", ...) when the last row is not [0, 0, 0, 1]
+// or the rotation part is singular.
+glm::mat4 rigid_camera_matrix(const glm::mat4& world_from_camera,
+                              Status status = Status::invalid_argument);
 
 }  // namespace illum

@@ -1,0 +1,602 @@
+// Reading a scene file (format version 1, tests/scenes/README.md): the JSON
+// is parsed with nlohmann-json, its structure (keys, types, references,
+// buffers) is checked here, and every value rule is left to validate_scene so
+// that files and scenes built in code obey the same code.
+#include <algorithm>
+#include <bit>
+#include <cerrno>
+#include <climits>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <initializer_list>
+#include <map>
+#include <memory>
+#include <string>
+#include <unordered_map>
+
+#include "core/scene/look_at.h"
+#include "core/scene/scene_detail.h"
+#include "core/scene/scene_io.h"
+#include "core/util/memory_limit.h"
+
+namespace illum {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace scene_detail;
+
+constexpr Status bad = Status::parse_error;
+
+static_assert(sizeof(glm::vec3) == 3 * sizeof(float) && sizeof(glm::uvec3) == 3 * sizeof(std::uint32_t),
+              "mesh arrays are read straight into glm vectors");
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) { throw Error(bad, path, what); }
+
+std::string type_phrase(const Json& j) {
+  switch (j.type()) {
+    case Json::value_t::null: return "null";
+    case Json::value_t::boolean: return j.get<bool>() ? "true" : "false";
+    case Json::value_t::string: return "a string";
+    case Json::value_t::number_integer:
+    case Json::value_t::number_unsigned: return "the number " + j.dump();
+    case Json::value_t::number_float: return "the number " + format_number(j.get<float>());
+    case Json::value_t::array: return "an array of " + std::to_string(j.size()) + " values";
+    case Json::value_t::object: return "an object";
+    default: return "something else";
+  }
+}
+
+bool is_extension_key(const std::string& key) { return key.size() >= 2 && key[0] == 'x' && key[1] == '_'; }
+
+void check_keys(const Json& object, const std::string& path, std::initializer_list<const char*> allowed) {
+  for (auto it = object.begin(); it != object.end(); ++it) {
+    const std::string& key = it.key();
+    if (is_extension_key(key)) continue;
+    if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) {
+      std::string list;
+      for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+      fail(child(path, key), "unknown key (known here: " + list + "; keys starting with x_ are free for extensions)");
+    }
+  }
+}
+
+const Json& expect_object(const Json& j, const std::string& path) {
+  if (!j.is_object()) fail(path, "expected an object, got " + type_phrase(j));
+  return j;
+}
+
+const Json* find(const Json& object, const char* key) {
+  const auto it = object.find(key);
+  return it == object.end() ? nullptr : &*it;
+}
+
+const Json& require(const Json& object, const std::string& path, const char* key) {
+  const Json* value = find(object, key);
+  if (!value) fail(child(path, key), "required but missing");
+  return *value;
+}
+
+float number(const Json& j, const std::string& path) {
+  float value;
+  if (const float* f = j.get_ptr<const float*>()) value = *f;
+  else if (const std::uint64_t* u = j.get_ptr<const std::uint64_t*>()) value = static_cast<float>(*u);
+  else if (const std::int64_t* i = j.get_ptr<const std::int64_t*>()) value = static_cast<float>(*i);
+  else fail(path, "expected a number, got " + type_phrase(j));
+  check_finite(value, path, bad);
+  return value;
+}
+
+// JSON has one kind of number, so 4.0 counts as the integer 4; 4.5 does not.
+std::int64_t integer(const Json& j, const std::string& path) {
+  if (const std::uint64_t* u = j.get_ptr<const std::uint64_t*>()) {
+    if (*u > static_cast<std::uint64_t>(INT64_MAX)) fail(path, j.dump() + " is too large");
+    return static_cast<std::int64_t>(*u);
+  }
+  if (const std::int64_t* i = j.get_ptr<const std::int64_t*>()) return *i;
+  if (const float* f = j.get_ptr<const float*>()) {
+    if (std::isfinite(*f) && *f == std::floor(*f) && std::fabs(*f) < 9e18f) return static_cast<std::int64_t>(*f);
+    fail(path, "expected an integer, got " + format_number(*f));
+  }
+  fail(path, "expected an integer, got " + type_phrase(j));
+}
+
+int int_field(const Json& j, const std::string& path) {
+  const std::int64_t value = integer(j, path);
+  if (value > INT_MAX) fail(path, std::to_string(value) + " is too large (the largest allowed is " + std::to_string(INT_MAX) + ")");
+  if (value < INT_MIN) fail(path, std::to_string(value) + " is too small");
+  return static_cast<int>(value);
+}
+
+bool boolean(const Json& j, const std::string& path) {
+  if (!j.is_boolean()) fail(path, "expected true or false, got " + type_phrase(j));
+  return j.get<bool>();
+}
+
+const std::string& string(const Json& j, const std::string& path) {
+  if (!j.is_string()) fail(path, "expected a string, got " + type_phrase(j));
+  return j.get_ref<const std::string&>();
+}
+
+glm::vec3 triple(const Json& j, const std::string& path, const char* what) {
+  if (!j.is_array() || j.size() != 3) fail(path, std::string("expected ") + what + ", got " + type_phrase(j));
+  return {number(j[0], element(path, 0)), number(j[1], element(path, 1)), number(j[2], element(path, 2))};
+}
+
+Rgb rgb(const Json& j, const std::string& path) { return triple(j, path, "an RGB triple [r, g, b]"); }
+glm::vec3 vec3(const Json& j, const std::string& path) { return triple(j, path, "a vector [x, y, z]"); }
+
+// Four rows of four numbers acting on column vectors; glm is column-major, so
+// row r, column c goes to m[c][r].
+glm::mat4 matrix(const Json& j, const std::string& path) {
+  if (!j.is_array() || j.size() != 4)
+    fail(path, "expected a 4x4 matrix (four rows of four numbers), got " + type_phrase(j));
+  glm::mat4 m(1.0f);
+  for (int r = 0; r < 4; ++r) {
+    const Json& row = j[r];
+    const std::string row_path = element(path, r);
+    if (!row.is_array() || row.size() != 4) fail(row_path, "expected a row of four numbers, got " + type_phrase(row));
+    for (int c = 0; c < 4; ++c) m[c][r] = number(row[c], element(row_path, c));
+  }
+  return m;
+}
+
+// A string that must be one of `names`; returns its position in the list.
+std::size_t choice(const Json& j, const std::string& path, std::initializer_list<const char*> names) {
+  const std::string& text = string(j, path);
+  std::size_t index = 0;
+  std::string list;
+  for (const char* name : names) {
+    if (text == name) return index;
+    list += (list.empty() ? "\"" : ", \"") + std::string(name) + "\"";
+    ++index;
+  }
+  fail(path, "\"" + text + "\" is not one of " + list);
+}
+
+template <class T>
+T byteswap_value(T value) {
+  unsigned char bytes[sizeof(T)];
+  std::memcpy(bytes, &value, sizeof(T));
+  std::reverse(bytes, bytes + sizeof(T));
+  std::memcpy(&value, bytes, sizeof(T));
+  return value;
+}
+
+struct FileCloser {
+  void operator()(std::FILE* f) const { std::fclose(f); }
+};
+
+// The parts of a scene file that need state: buffer files (opened once each)
+// and the running total of geometry bytes checked against the memory cap.
+class SceneReader {
+ public:
+  explicit SceneReader(const fs::path& base_dir) : base_dir_(base_dir.empty() ? fs::path(".") : base_dir) {}
+
+  Scene read(const Json& root, const std::string& source_name);
+
+ private:
+  Camera read_camera(const Json& j);
+  Material read_material(const Json& j, const std::string& path);
+  Light read_light(const Json& j, const std::string& path);
+  Object read_object(const Json& j, const std::string& path);
+  RenderSettings read_render(const Json& j);
+
+  // A mesh array: inline flat values or a buffer, into `out` (whose element
+  // is a group of `group` values of type T).
+  template <class T, class V>
+  void read_array(const Json& j, const std::string& path, std::vector<V>& out, const char* group_meaning);
+  template <class T>
+  T inline_value(const Json& j, const std::string& path, std::size_t i);
+  template <class T, class V>
+  void read_buffer(const Json& j, const std::string& path, std::vector<V>& out, const char* group_meaning);
+  fs::path resolve_uri(const std::string& uri, const std::string& path);
+  std::FILE* open_buffer_file(const fs::path& file, const std::string& uri, const std::string& path);
+  void reserve_geometry(std::uint64_t count, std::uint64_t size, const std::string& path);
+
+  fs::path base_dir_;
+  fs::path canonical_base_;
+  std::map<std::string, std::unique_ptr<std::FILE, FileCloser>> files_;
+  std::unordered_map<std::string, std::uint32_t> material_index_;
+  std::uint64_t geometry_bytes_ = 0;
+};
+
+Scene SceneReader::read(const Json& root, const std::string& source_name) {
+  if (!root.is_object())
+    throw Error(bad, source_name, "expected a JSON object at the top level, got " + type_phrase(root));
+  Scene scene;
+  // The version first: a newer file may well use keys this build does not know.
+  const Json* version = find(root, "illum");
+  if (!version) fail("illum", "required but missing (the format version; this build reads version 1)");
+  scene.version = int_field(*version, "illum");
+  check_version(scene.version, bad);
+  check_keys(root, "", {"illum", "camera", "ambient", "background", "materials", "lights", "objects", "render"});
+
+  scene.camera = read_camera(require(root, "", "camera"));
+  if (const Json* a = find(root, "ambient")) scene.ambient = rgb(*a, "ambient");
+  if (const Json* b = find(root, "background")) scene.background = rgb(*b, "background");
+
+  const Json& materials = require(root, "", "materials");
+  if (!materials.is_array()) fail("materials", "expected an array of materials, got " + type_phrase(materials));
+  scene.materials.reserve(materials.size());
+  for (std::size_t i = 0; i < materials.size(); ++i) {
+    scene.materials.push_back(read_material(materials[i], element("materials", i)));
+    material_index_.emplace(scene.materials.back().name, static_cast<std::uint32_t>(i));
+  }
+
+  if (const Json* lights = find(root, "lights")) {
+    if (!lights->is_array()) fail("lights", "expected an array of lights, got " + type_phrase(*lights));
+    scene.lights.reserve(lights->size());
+    for (std::size_t i = 0; i < lights->size(); ++i)
+      scene.lights.push_back(read_light((*lights)[i], element("lights", i)));
+  }
+
+  const Json& objects = require(root, "", "objects");
+  if (!objects.is_array()) fail("objects", "expected an array of objects, got " + type_phrase(objects));
+  scene.objects.reserve(objects.size());
+  for (std::size_t i = 0; i < objects.size(); ++i)
+    scene.objects.push_back(read_object(objects[i], element("objects", i)));
+
+  if (const Json* render = find(root, "render")) scene.render = read_render(*render);
+
+  validate_scene(scene, bad);
+  return scene;
+}
+
+Camera SceneReader::read_camera(const Json& j) {
+  const std::string path = "camera";
+  expect_object(j, path);
+  check_keys(j, path, {"type", "position", "look_at", "up", "matrix", "fov_y", "ortho_height", "resolution", "near", "far"});
+  Camera camera;
+  if (const Json* type = find(j, "type"))
+    camera.projection = choice(*type, "camera.type", {"perspective", "orthographic"}) == 0
+                            ? Camera::Projection::perspective
+                            : Camera::Projection::orthographic;
+  const Json* position = find(j, "position");
+  const Json* look_at = find(j, "look_at");
+  const Json* up = find(j, "up");
+  const Json* m = find(j, "matrix");
+  const bool any_of_three = position || look_at || up;
+  if (m && any_of_three) fail(path, "give position, look_at and up, or matrix, not both");
+  if (m) {
+    camera.world_from_camera = rigid_camera_matrix(matrix(*m, "camera.matrix"), bad);
+  } else if (position && look_at && up) {
+    camera.world_from_camera = look_at_matrix(vec3(*position, "camera.position"), vec3(*look_at, "camera.look_at"),
+                                              vec3(*up, "camera.up"), bad);
+  } else {
+    std::string missing;
+    for (const auto& [value, name] : {std::pair{position, "position"}, {look_at, "look_at"}, {up, "up"}})
+      if (!value) missing += (missing.empty() ? "" : ", ") + std::string(name);
+    fail(path, "give position, look_at and up, or matrix" +
+                   (any_of_three ? " (" + missing + " missing)" : std::string(" (neither is there)")));
+  }
+  if (const Json* v = find(j, "fov_y")) camera.fov_y = number(*v, "camera.fov_y");
+  if (const Json* v = find(j, "ortho_height")) camera.ortho_height = number(*v, "camera.ortho_height");
+  if (const Json* v = find(j, "resolution")) {
+    if (!v->is_array() || v->size() != 2)
+      fail("camera.resolution", "expected [width, height] in pixels, got " + type_phrase(*v));
+    camera.width = int_field((*v)[0], "camera.resolution[0]");
+    camera.height = int_field((*v)[1], "camera.resolution[1]");
+  }
+  if (const Json* v = find(j, "near")) camera.near = number(*v, "camera.near");
+  if (const Json* v = find(j, "far")) camera.far = number(*v, "camera.far");
+  return camera;
+}
+
+Material SceneReader::read_material(const Json& j, const std::string& path) {
+  expect_object(j, path);
+  check_keys(j, path, {"name", "kd", "ks", "n", "ka", "emission", "reflect", "transmit", "ior", "tint", "fresnel"});
+  Material m;
+  m.name = string(require(j, path, "name"), child(path, "name"));
+  if (const Json* v = find(j, "kd")) m.kd = rgb(*v, child(path, "kd"));
+  if (const Json* v = find(j, "ks")) m.ks = rgb(*v, child(path, "ks"));
+  if (const Json* v = find(j, "n")) m.n = number(*v, child(path, "n"));
+  if (const Json* v = find(j, "ka")) m.ka = rgb(*v, child(path, "ka"));
+  if (const Json* v = find(j, "emission")) m.emission = rgb(*v, child(path, "emission"));
+  if (const Json* v = find(j, "reflect")) m.reflect = number(*v, child(path, "reflect"));
+  if (const Json* v = find(j, "transmit")) m.transmit = number(*v, child(path, "transmit"));
+  if (const Json* v = find(j, "ior")) m.ior = number(*v, child(path, "ior"));
+  if (const Json* v = find(j, "tint")) m.tint = rgb(*v, child(path, "tint"));
+  if (const Json* v = find(j, "fresnel")) m.fresnel = boolean(*v, child(path, "fresnel"));
+  return m;
+}
+
+Light SceneReader::read_light(const Json& j, const std::string& path) {
+  expect_object(j, path);
+  check_keys(j, path, {"type", "position", "direction", "color", "ambient", "diffuse", "specular", "attenuation",
+                       "falloff", "cutoff", "exponent", "eye_space"});
+  const std::size_t type = choice(require(j, path, "type"), child(path, "type"), {"point", "directional", "spot"});
+  const char* type_text = type == 0 ? "a point light" : type == 1 ? "a directional light" : "a spot light";
+  // Keys of another kind of light are a mistake (a wrong type, most likely),
+  // not something to ignore.
+  auto not_for_this_type = [&](const char* key, const char* which) {
+    if (find(j, key)) fail(child(path, key), std::string(type_text) + " has no " + key + " (only " + which + " do)");
+  };
+  auto direction = [&]() {
+    const std::string p = child(path, "direction");
+    const glm::vec3 d = vec3(require(j, path, "direction"), p);
+    // The length in double so that large components do not overflow; a zero
+    // vector stays zero and validate_scene names it.
+    const double length = std::sqrt(double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z);
+    return length > 0.0 ? glm::vec3(glm::dvec3(d) / length) : d;
+  };
+  Light light;
+  if (type == 0) {
+    not_for_this_type("direction", "directional and spot lights");
+    not_for_this_type("cutoff", "spot lights");
+    not_for_this_type("exponent", "spot lights");
+    light.kind = PointLight{vec3(require(j, path, "position"), child(path, "position"))};
+  } else if (type == 1) {
+    not_for_this_type("position", "point and spot lights");
+    not_for_this_type("cutoff", "spot lights");
+    not_for_this_type("exponent", "spot lights");
+    light.kind = DirectionalLight{direction()};
+  } else {
+    SpotLight spot;
+    spot.position = vec3(require(j, path, "position"), child(path, "position"));
+    spot.direction = direction();
+    spot.cutoff = number(require(j, path, "cutoff"), child(path, "cutoff"));
+    if (const Json* v = find(j, "exponent")) spot.exponent = number(*v, child(path, "exponent"));
+    light.kind = spot;
+  }
+  if (const Json* v = find(j, "color")) light.color = rgb(*v, child(path, "color"));
+  if (const Json* v = find(j, "ambient")) light.ambient = rgb(*v, child(path, "ambient"));
+  if (const Json* v = find(j, "diffuse")) light.diffuse = rgb(*v, child(path, "diffuse"));
+  if (const Json* v = find(j, "specular")) light.specular = rgb(*v, child(path, "specular"));
+  if (const Json* v = find(j, "attenuation"))
+    light.attenuation = triple(*v, child(path, "attenuation"), "[kc, kl, kq]");
+  if (const Json* v = find(j, "falloff"))
+    light.falloff = choice(*v, child(path, "falloff"), {"none", "linear"}) == 0 ? Falloff::none : Falloff::linear;
+  if (const Json* v = find(j, "eye_space")) light.eye_space = boolean(*v, child(path, "eye_space"));
+  return light;
+}
+
+Object SceneReader::read_object(const Json& j, const std::string& path) {
+  expect_object(j, path);
+  check_keys(j, path, {"name", "material", "materials", "transform", "mesh"});
+  Object object;
+  object.name = string(require(j, path, "name"), child(path, "name"));
+
+  auto resolve_material = [&](const Json& name, const std::string& name_path) {
+    const std::string& text = string(name, name_path);
+    const auto it = material_index_.find(text);
+    if (it == material_index_.end()) fail(name_path, "no material is named \"" + text + "\"");
+    return it->second;
+  };
+  const Json* material = find(j, "material");
+  const Json* materials = find(j, "materials");
+  if (material && materials) fail(path, "give material or materials, not both");
+  if (material) {
+    object.materials.push_back(resolve_material(*material, child(path, "material")));
+  } else if (materials) {
+    const std::string list = child(path, "materials");
+    if (!materials->is_array()) fail(list, "expected an array of material names, got " + type_phrase(*materials));
+    if (materials->empty()) fail(list, "is empty (an object needs at least one material)");
+    for (std::size_t k = 0; k < materials->size(); ++k)
+      object.materials.push_back(resolve_material((*materials)[k], element(list, k)));
+  } else {
+    fail(child(path, "material"), "required but missing (or give materials with mesh.material_indices)");
+  }
+
+  if (const Json* t = find(j, "transform")) object.world_from_object = matrix(*t, child(path, "transform"));
+
+  const std::string mesh_path = child(path, "mesh");
+  const Json& mesh = expect_object(require(j, path, "mesh"), mesh_path);
+  check_keys(mesh, mesh_path, {"positions", "triangles", "normals", "material_indices"});
+  const std::string positions = child(mesh_path, "positions");
+  read_array<float>(require(mesh, mesh_path, "positions"), positions, object.mesh.positions,
+                    "each vertex has x, y, z");
+  read_array<std::uint32_t>(require(mesh, mesh_path, "triangles"), child(mesh_path, "triangles"),
+                            object.mesh.triangles, "each triangle has three vertex indices");
+  if (const Json* n = find(mesh, "normals"))
+    read_array<float>(*n, child(mesh_path, "normals"), object.mesh.normals, "each normal has x, y, z");
+  if (const Json* slots = find(mesh, "material_indices")) {
+    const std::string slots_path = child(mesh_path, "material_indices");
+    if (!materials) fail(slots_path, "needs the object's list of materials (" + child(path, "materials") + ")");
+    read_array<std::uint32_t>(*slots, slots_path, object.mesh.material_indices, "");
+  }
+  return object;
+}
+
+RenderSettings SceneReader::read_render(const Json& j) {
+  const std::string path = "render";
+  expect_object(j, path);
+  check_keys(j, path, {"method", "model", "shading", "local_viewer", "two_sided", "samples", "max_depth", "threads",
+                       "radiosity", "normal_weighting"});
+  RenderSettings r;
+  if (const Json* v = find(j, "method"))
+    r.method = static_cast<Method>(choice(*v, "render.method", {"raster", "raytrace", "radiosity"}));
+  if (const Json* v = find(j, "model")) r.model = static_cast<Model>(choice(*v, "render.model", {"phong", "opengl"}));
+  if (const Json* v = find(j, "shading"))
+    r.shading = static_cast<Shading>(choice(*v, "render.shading", {"flat", "gouraud", "phong"}));
+  if (const Json* v = find(j, "local_viewer")) r.local_viewer = boolean(*v, "render.local_viewer");
+  if (const Json* v = find(j, "two_sided")) r.two_sided = boolean(*v, "render.two_sided");
+  if (const Json* v = find(j, "samples")) r.samples = int_field(*v, "render.samples");
+  if (const Json* v = find(j, "max_depth")) r.max_depth = int_field(*v, "render.max_depth");
+  if (const Json* v = find(j, "threads")) r.threads = int_field(*v, "render.threads");
+  if (const Json* v = find(j, "normal_weighting"))
+    r.normal_weighting =
+        static_cast<NormalWeighting>(choice(*v, "render.normal_weighting", {"equal", "area", "angle"}));
+  if (const Json* v = find(j, "radiosity")) {
+    const std::string rp = "render.radiosity";
+    expect_object(*v, rp);
+    check_keys(*v, rp, {"max_patch_size", "tolerance", "max_iterations"});
+    if (const Json* x = find(*v, "max_patch_size")) r.radiosity.max_patch_size = number(*x, child(rp, "max_patch_size"));
+    if (const Json* x = find(*v, "tolerance")) r.radiosity.tolerance = number(*x, child(rp, "tolerance"));
+    if (const Json* x = find(*v, "max_iterations")) r.radiosity.max_iterations = int_field(*x, child(rp, "max_iterations"));
+  }
+  return r;
+}
+
+void SceneReader::reserve_geometry(std::uint64_t count, std::uint64_t size, const std::string& path) {
+  check_memory(count, size, path, "its " + std::to_string(count) + " values");
+  geometry_bytes_ += count * size;
+  check_memory(geometry_bytes_, 1, path, "the scene's geometry up to here");
+}
+
+template <class T>
+T SceneReader::inline_value(const Json& j, const std::string& path, std::size_t i) {
+  if constexpr (std::is_same_v<T, float>) {
+    // Values are checked for finiteness afterwards, in one tight pass.
+    if (const float* f = j.get_ptr<const float*>()) return *f;
+    if (const std::uint64_t* u = j.get_ptr<const std::uint64_t*>()) return static_cast<float>(*u);
+    if (const std::int64_t* s = j.get_ptr<const std::int64_t*>()) return static_cast<float>(*s);
+    fail(element(path, i), "expected a number, got " + type_phrase(j));
+  } else {
+    if (const std::uint64_t* u = j.get_ptr<const std::uint64_t*>())
+      if (*u <= UINT32_MAX) return static_cast<std::uint32_t>(*u);
+    if (const float* f = j.get_ptr<const float*>())
+      if (*f >= 0.0f && *f <= 4294967295.0f && *f == std::floor(*f)) return static_cast<std::uint32_t>(*f);
+    fail(element(path, i), "expected an index (a whole number from 0 to 4294967295), got " + type_phrase(j));
+  }
+}
+
+template <class T, class V>
+void SceneReader::read_array(const Json& j, const std::string& path, std::vector<V>& out, const char* group_meaning) {
+  constexpr std::size_t group = sizeof(V) / sizeof(T);
+  if (j.is_object()) return read_buffer<T>(j, path, out, group_meaning);
+  if (!j.is_array())
+    fail(path, "expected a flat array of numbers or a buffer {\"uri\", \"byte_offset\", \"count\"}, got " +
+                   type_phrase(j));
+  const std::size_t count = j.size();
+  if (count % group != 0)
+    fail(path, std::to_string(count) + " values is not a multiple of 3 (" + group_meaning + ")");
+  reserve_geometry(count, sizeof(T), path);
+  out.resize(count / group);
+  T* values = reinterpret_cast<T*>(out.data());
+  const auto& array = j.template get_ref<const Json::array_t&>();
+  for (std::size_t i = 0; i < count; ++i) values[i] = inline_value<T>(array[i], path, i);
+}
+
+template <class T, class V>
+void SceneReader::read_buffer(const Json& j, const std::string& path, std::vector<V>& out, const char* group_meaning) {
+  constexpr std::size_t group = sizeof(V) / sizeof(T);
+  check_keys(j, path, {"uri", "byte_offset", "count"});
+  const std::string uri_path = child(path, "uri");
+  const std::string& uri = string(require(j, path, "uri"), uri_path);
+  const std::string count_path = child(path, "count");
+  const std::int64_t count = integer(require(j, path, "count"), count_path);
+  if (count < 0) fail(count_path, std::to_string(count) + " is negative");
+  std::int64_t offset = 0;
+  if (const Json* o = find(j, "byte_offset")) {
+    offset = integer(*o, child(path, "byte_offset"));
+    if (offset < 0) fail(child(path, "byte_offset"), std::to_string(offset) + " is negative");
+  }
+  if (static_cast<std::uint64_t>(count) % group != 0)
+    fail(count_path, std::to_string(count) + " values is not a multiple of 3 (" + group_meaning + ")");
+  // Declared sizes against the cap before the file is even opened.
+  reserve_geometry(static_cast<std::uint64_t>(count), sizeof(T), path);
+
+  const fs::path file = resolve_uri(uri, uri_path);
+  std::FILE* f = open_buffer_file(file, uri, uri_path);
+  std::error_code ec;
+  const std::uintmax_t file_size = fs::file_size(file, ec);
+  if (ec) throw Error(Status::io_error, uri_path, "cannot read the size of \"" + uri + "\": " + ec.message());
+  const std::uint64_t bytes = static_cast<std::uint64_t>(count) * sizeof(T);
+  if (static_cast<std::uint64_t>(offset) > file_size || bytes > file_size - static_cast<std::uint64_t>(offset))
+    fail(path, "\"" + uri + "\" is too short: the buffer needs bytes " + std::to_string(offset) + " to " +
+                   std::to_string(static_cast<std::uint64_t>(offset) + bytes) + " (" + std::to_string(count) +
+                   " values of " + std::to_string(sizeof(T)) + " bytes from byte_offset " + std::to_string(offset) +
+                   ") but the file has " + std::to_string(file_size) + " bytes");
+
+  out.resize(static_cast<std::size_t>(count) / group);
+  if (count == 0) return;
+  if (fseeko(f, static_cast<off_t>(offset), SEEK_SET) != 0 || std::fread(out.data(), 1, bytes, f) != bytes)
+    throw Error(Status::io_error, uri_path, "cannot read \"" + uri + "\": " + std::strerror(errno));
+  if constexpr (std::endian::native == std::endian::big) {
+    // The format's buffers are little-endian.
+    T* values = reinterpret_cast<T*>(out.data());
+    for (std::int64_t i = 0; i < count; ++i) values[i] = byteswap_value(values[i]);
+  }
+}
+
+// True when `inner` is `outer` or lies below it; both canonical.
+bool is_inside(const fs::path& outer, const fs::path& inner) {
+  auto o = outer.begin(), i = inner.begin();
+  for (; o != outer.end(); ++o, ++i) {
+    if (o->empty() && std::next(o) == outer.end()) break;  // a trailing separator
+    if (i == inner.end() || *o != *i) return false;
+  }
+  return true;
+}
+
+fs::path SceneReader::resolve_uri(const std::string& uri, const std::string& path) {
+  if (uri.empty()) fail(path, "is empty (give the buffer file's path relative to the scene file)");
+  const fs::path relative(uri);
+  if (relative.is_absolute() || relative.has_root_path())
+    fail(path, "\"" + uri + "\" is an absolute path (buffer uris are relative to the scene file's folder)");
+  std::error_code ec;
+  if (canonical_base_.empty()) {
+    canonical_base_ = fs::weakly_canonical(fs::absolute(base_dir_, ec), ec);
+    if (ec) throw Error(Status::io_error, path, "cannot resolve the scene's folder: " + ec.message());
+  }
+  // weakly_canonical follows symlinks, so a link that points out of the
+  // folder is caught as surely as "../".
+  const fs::path full = fs::weakly_canonical(canonical_base_ / relative, ec);
+  if (ec) throw Error(Status::io_error, path, "cannot resolve \"" + uri + "\": " + ec.message());
+  if (!is_inside(canonical_base_, full))
+    fail(path, "\"" + uri + "\" leaves the scene file's folder (buffers must lie inside " + canonical_base_.string() + ")");
+  return full;
+}
+
+std::FILE* SceneReader::open_buffer_file(const fs::path& file, const std::string& uri, const std::string& path) {
+  const std::string key = file.string();
+  if (const auto it = files_.find(key); it != files_.end()) return it->second.get();
+  std::error_code ec;
+  const fs::file_status status = fs::status(file, ec);
+  if (!fs::exists(status))
+    throw Error(Status::io_error, path, "\"" + uri + "\" does not exist (looked for " + key + ")");
+  if (!fs::is_regular_file(status)) throw Error(Status::io_error, path, "\"" + uri + "\" is not a regular file");
+  std::FILE* f = std::fopen(key.c_str(), "rb");
+  if (!f) throw Error(Status::io_error, path, "cannot open \"" + uri + "\": " + std::strerror(errno));
+  files_.emplace(key, std::unique_ptr<std::FILE, FileCloser>(f));
+  return f;
+}
+
+// nlohmann reports the byte position of the last character it read (1 for
+// the first); messages give a line and column instead.
+std::string line_column(std::string_view text, std::size_t byte) {
+  const std::size_t pos = std::min(byte == 0 ? 0 : byte - 1, text.size());
+  std::size_t line = 1, line_start = 0;
+  for (std::size_t i = 0; i < pos; ++i)
+    if (text[i] == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+  return std::to_string(line) + ":" + std::to_string(pos - line_start + 1);
+}
+
+}  // namespace
+
+Scene parse_scene(std::string_view json_text, const std::filesystem::path& base_dir, const std::string& source_name) {
+  // A rough bound on the DOM: a JSON value is 16 bytes and the shortest
+  // array element ("0,") two characters.
+  check_memory(json_text.size(), 8, source_name, "parsing " + std::to_string(json_text.size()) + " bytes of JSON");
+  Json root;
+  try {
+    root = Json::parse(json_text.begin(), json_text.end());
+  } catch (const Json::parse_error& e) {
+    std::string detail = e.what();
+    // "[json.exception.parse_error.101] parse error at line 1, column 5: syntax error ..." -> "syntax error ..."
+    if (const std::size_t at = detail.find("parse error"); at != std::string::npos)
+      if (const std::size_t colon = detail.find(": ", at); colon != std::string::npos) detail = detail.substr(colon + 2);
+    throw Error(bad, source_name + ":" + line_column(json_text, e.byte), "malformed JSON: " + detail);
+  }
+  return SceneReader(base_dir).read(root, source_name);
+}
+
+Scene read_scene_file(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw Error(Status::io_error, name, "is a folder, not a scene file");
+  std::unique_ptr<std::FILE, FileCloser> f(std::fopen(name.c_str(), "rb"));
+  if (!f) throw Error(Status::io_error, name, std::string("cannot open: ") + std::strerror(errno));
+  std::string text;
+  char buf[1 << 16];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f.get())) > 0;) text.append(buf, n);
+  if (std::ferror(f.get())) throw Error(Status::io_error, name, std::string("cannot read: ") + std::strerror(errno));
+  return parse_scene(text, path.parent_path(), name);
+}
+
+}  // namespace illum

@@ -1,0 +1,241 @@
+// validate_scene: every rule of the scene format (tests/scenes/README.md)
+// that a Scene value can break, checked with the JSON path the value would
+// have in a file. The reader calls it too, so a rule lives only here.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <unordered_map>
+
+#include "core/scene/scene_detail.h"
+#include "core/scene/scene_io.h"
+#include "core/util/memory_limit.h"
+
+namespace illum {
+namespace scene_detail {
+namespace {
+
+constexpr float inf = std::numeric_limits<float>::infinity();
+
+}  // namespace
+
+void check_version(int version, Status status) {
+  if (version > 1)
+    throw Error(Status::unsupported, "illum",
+                "format version " + std::to_string(version) + " is newer than this build supports (1)");
+  if (version < 1)
+    throw Error(status, "illum", std::to_string(version) + " is not a format version (this build reads version 1)");
+}
+
+namespace {
+
+void check_camera(const Camera& camera, Status status) {
+  check_affine(camera.world_from_camera, "camera.matrix", status);
+  const glm::mat3 r(camera.world_from_camera);
+  // Rigid to float precision: the reader's rigid_camera_matrix output, or a
+  // look-at frame, is orthonormal within a few ulps; 1e-4 leaves room for
+  // matrices made in other programs without letting scale or shear through.
+  const float tol = 1e-4f;
+  bool rigid = glm::determinant(r) > 0.0f;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      rigid = rigid && std::fabs(glm::dot(r[i], r[j]) - (i == j ? 1.0f : 0.0f)) <= tol;
+  if (!rigid)
+    throw Error(status, "camera.matrix",
+                "is not a rigid transform (it has scale, shear or a mirror; rigid_camera_matrix() makes it one)");
+  if (camera.projection != Camera::Projection::perspective && camera.projection != Camera::Projection::orthographic)
+    throw Error(status, "camera.type", "is not \"perspective\" or \"orthographic\"");
+  check_open(camera.fov_y, 0.0f, 180.0f, "camera.fov_y", status);
+  check_open(camera.ortho_height, 0.0f, inf, "camera.ortho_height", status);
+  check_int_at_least(camera.width, 1, "camera.resolution[0]", status);
+  check_int_at_least(camera.height, 1, "camera.resolution[1]", status);
+  check_open(camera.near, 0.0f, inf, "camera.near", status);
+  check_finite(camera.far, "camera.far", status);
+  if (!(camera.far > camera.near))
+    throw Error(status, "camera.far",
+                format_number(camera.far) + " is not greater than camera.near (" + format_number(camera.near) + ")");
+}
+
+void check_materials(const std::vector<Material>& materials, Status status) {
+  std::unordered_map<std::string, std::size_t> seen;
+  seen.reserve(materials.size());
+  for (std::size_t i = 0; i < materials.size(); ++i) {
+    const Material& m = materials[i];
+    const std::string path = element("materials", i);
+    if (m.name.empty()) throw Error(status, child(path, "name"), "is empty (materials are referenced by name)");
+    const auto [it, fresh] = seen.emplace(m.name, i);
+    if (!fresh)
+      throw Error(status, child(path, "name"),
+                  "\"" + m.name + "\" is also the name of " + element("materials", it->second) +
+                      " (material names must be unique)");
+    check_rgb(m.kd, 0.0f, 1.0f, child(path, "kd"), status);
+    check_rgb(m.ks, 0.0f, 1.0f, child(path, "ks"), status);
+    check_closed(m.n, 0.0f, inf, child(path, "n"), status);
+    if (m.ka) check_rgb(*m.ka, 0.0f, 1.0f, child(path, "ka"), status);
+    check_rgb(m.emission, 0.0f, inf, child(path, "emission"), status);
+    check_closed(m.reflect, 0.0f, 1.0f, child(path, "reflect"), status);
+    check_closed(m.transmit, 0.0f, 1.0f, child(path, "transmit"), status);
+    check_closed(m.ior, 1.0f, inf, child(path, "ior"), status);
+    check_rgb(m.tint, 0.0f, 1.0f, child(path, "tint"), status);
+  }
+}
+
+void check_direction(const glm::vec3& d, const std::string& path, Status status) {
+  check_finite_vec3(d, path, status);
+  const float length = glm::length(d);
+  if (!(length > 0.0f)) throw Error(status, path, "is the zero vector (a direction needs a length)");
+  if (std::fabs(length - 1.0f) > 1e-4f)
+    throw Error(status, path, "is not a unit vector (its length is " + format_number(length) + ")");
+}
+
+void check_lights(const std::vector<Light>& lights, Status status) {
+  for (std::size_t i = 0; i < lights.size(); ++i) {
+    const Light& light = lights[i];
+    const std::string path = element("lights", i);
+    if (const auto* p = std::get_if<PointLight>(&light.kind)) {
+      check_finite_vec3(p->position, child(path, "position"), status);
+    } else if (const auto* d = std::get_if<DirectionalLight>(&light.kind)) {
+      check_direction(d->direction, child(path, "direction"), status);
+    } else if (const auto* s = std::get_if<SpotLight>(&light.kind)) {
+      check_finite_vec3(s->position, child(path, "position"), status);
+      check_direction(s->direction, child(path, "direction"), status);
+      check_closed(s->cutoff, 0.0f, 90.0f, child(path, "cutoff"), status);
+      check_closed(s->exponent, 0.0f, inf, child(path, "exponent"), status);
+    }
+    check_rgb(light.color, 0.0f, 1.0f, child(path, "color"), status);
+    check_rgb(light.ambient, 0.0f, 1.0f, child(path, "ambient"), status);
+    if (light.diffuse) check_rgb(*light.diffuse, 0.0f, 1.0f, child(path, "diffuse"), status);
+    if (light.specular) check_rgb(*light.specular, 0.0f, 1.0f, child(path, "specular"), status);
+    const std::string att = child(path, "attenuation");
+    check_rgb(light.attenuation, 0.0f, inf, att, status);
+    // OpenGL 2.1 section 2.14.1: the attenuation is 1/(kc + kl d + kq d^2).
+    if (light.attenuation == glm::vec3(0.0f))
+      throw Error(status, att, "[0, 0, 0] would divide by zero (give kc, kl or kq above 0)");
+    if (light.falloff != Falloff::none && light.falloff != Falloff::linear)
+      throw Error(status, child(path, "falloff"), "is not \"none\" or \"linear\"");
+  }
+}
+
+// Finds the first non-finite value of a float array; only called once a
+// branch-free pass has found one, so the common case stays a tight loop.
+void check_finite_values(const float* values, std::size_t count, const std::string& path, Status status) {
+  bool all_finite = true;
+  for (std::size_t i = 0; i < count; ++i) all_finite &= is_finite_bits(values[i]);
+  if (all_finite) return;
+  for (std::size_t i = 0; i < count; ++i) check_finite(values[i], element(path, i), status);
+}
+
+void check_mesh(const Object& object, const std::string& object_path, Status status) {
+  const Mesh& mesh = object.mesh;
+  const std::string path = child(object_path, "mesh");
+  const std::string positions = child(path, "positions");
+  check_finite_values(reinterpret_cast<const float*>(mesh.positions.data()), mesh.positions.size() * 3, positions, status);
+
+  const std::string triangles = child(path, "triangles");
+  const std::uint32_t* indices = reinterpret_cast<const std::uint32_t*>(mesh.triangles.data());
+  const std::size_t index_count = mesh.triangles.size() * 3;
+  std::uint32_t max_index = 0;
+  for (std::size_t i = 0; i < index_count; ++i) max_index = std::max(max_index, indices[i]);
+  if (index_count > 0 && max_index >= mesh.positions.size()) {
+    for (std::size_t i = 0; i < index_count; ++i)
+      if (indices[i] >= mesh.positions.size())
+        throw Error(status, element(triangles, i),
+                    "vertex index " + std::to_string(indices[i]) + " is out of range (the mesh has " +
+                        std::to_string(mesh.positions.size()) + " vertices)");
+  }
+
+  if (!mesh.normals.empty()) {
+    const std::string normals = child(path, "normals");
+    if (mesh.normals.size() != mesh.positions.size())
+      throw Error(status, normals,
+                  std::to_string(mesh.normals.size() * 3) + " values for " +
+                      std::to_string(mesh.positions.size() * 3) +
+                      " position values (give one normal per vertex, or none)");
+    check_finite_values(reinterpret_cast<const float*>(mesh.normals.data()), mesh.normals.size() * 3, normals, status);
+  }
+
+  if (!mesh.material_indices.empty()) {
+    const std::string slots = child(path, "material_indices");
+    if (mesh.material_indices.size() != mesh.triangles.size())
+      throw Error(status, slots,
+                  std::to_string(mesh.material_indices.size()) + " values for " +
+                      std::to_string(mesh.triangles.size()) + " triangles (give one per triangle, or none)");
+    const std::uint32_t max_slot = *std::max_element(mesh.material_indices.begin(), mesh.material_indices.end());
+    if (max_slot >= object.materials.size()) {
+      for (std::size_t i = 0; i < mesh.material_indices.size(); ++i)
+        if (mesh.material_indices[i] >= object.materials.size())
+          throw Error(status, element(slots, i),
+                      "material slot " + std::to_string(mesh.material_indices[i]) +
+                          " is out of range (the object lists " + std::to_string(object.materials.size()) +
+                          " materials)");
+    }
+  }
+}
+
+void check_objects(const Scene& scene, Status status) {
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    const Object& object = scene.objects[i];
+    const std::string path = element("objects", i);
+    if (object.materials.empty())
+      throw Error(status, child(path, "material"), "required but missing (every object needs a material)");
+    for (std::size_t k = 0; k < object.materials.size(); ++k) {
+      if (object.materials[k] >= scene.materials.size())
+        throw Error(status,
+                    object.materials.size() == 1 ? child(path, "material") : element(child(path, "materials"), k),
+                    "material index " + std::to_string(object.materials[k]) + " is out of range (the scene has " +
+                        std::to_string(scene.materials.size()) + " materials)");
+    }
+    const std::string transform = child(path, "transform");
+    check_affine(object.world_from_object, transform, status);
+    const glm::mat3 a(object.world_from_object);
+    const float scale = glm::length(a[0]) * glm::length(a[1]) * glm::length(a[2]);
+    // Normals go through the inverse transpose, which needs an inverse.
+    if (!(std::fabs(glm::determinant(a)) > 1e-9f * scale))
+      throw Error(status, transform, "is singular (its 3x3 part has no inverse, so normals cannot be transformed)");
+    check_mesh(object, path, status);
+  }
+}
+
+void check_render(const RenderSettings& render, Status status) {
+  if (std::string_view(method_name(render.method)) == "unknown")
+    throw Error(status, "render.method", "is not one of \"raster\", \"raytrace\", \"radiosity\"");
+  if (std::string_view(model_name(render.model)) == "unknown")
+    throw Error(status, "render.model", "is not one of \"phong\", \"opengl\"");
+  if (std::string_view(shading_name(render.shading)) == "unknown")
+    throw Error(status, "render.shading", "is not one of \"flat\", \"gouraud\", \"phong\"");
+  if (std::string_view(normal_weighting_name(render.normal_weighting)) == "unknown")
+    throw Error(status, "render.normal_weighting", "is not one of \"equal\", \"area\", \"angle\"");
+  check_int_at_least(render.samples, 1, "render.samples", status);
+  check_int_at_least(render.max_depth, 0, "render.max_depth", status);
+  check_int_at_least(render.threads, 0, "render.threads", status);
+  check_closed(render.radiosity.max_patch_size, 0.0f, inf, "render.radiosity.max_patch_size", status);
+  check_open(render.radiosity.tolerance, 0.0f, inf, "render.radiosity.tolerance", status);
+  check_int_at_least(render.radiosity.max_iterations, 1, "render.radiosity.max_iterations", status);
+}
+
+}  // namespace
+
+void validate_scene(const Scene& scene, Status status) {
+  check_version(scene.version, status);
+  check_camera(scene.camera, status);
+  check_rgb(scene.ambient, 0.0f, 1.0f, "ambient", status);
+  check_rgb(scene.background, 0.0f, 1.0f, "background", status);
+  check_materials(scene.materials, status);
+  check_lights(scene.lights, status);
+  check_objects(scene, status);
+  check_render(scene.render, status);
+  // A rough floor on what any method needs for the image: an RGBA float
+  // (16 bytes) per sample. Checked here so an oversized resolution fails when
+  // the scene is read, before a renderer allocates anything.
+  const Camera& c = scene.camera;
+  check_memory(static_cast<std::uint64_t>(c.width) * static_cast<std::uint64_t>(c.height),
+               16ull * static_cast<std::uint64_t>(scene.render.samples), "camera.resolution",
+               "a " + std::to_string(c.width) + "x" + std::to_string(c.height) + " image at " +
+                   std::to_string(scene.render.samples) + " samples per pixel (16 bytes per sample)");
+}
+
+}  // namespace scene_detail
+
+void validate_scene(const Scene& scene) { scene_detail::validate_scene(scene, Status::invalid_argument); }
+
+}  // namespace illum
