@@ -1,0 +1,444 @@
+// Writing a scene file (format version 1, tests/scenes/README.md). Every
+// float is written as the shortest decimal that reads back (strtof) as the
+// same float, so read(write(s)) == s bit for bit; the camera is written as
+// its matrix. Files appear atomically: each is written to a temporary file in
+// the same folder and renamed over the target only once complete.
+#include <unistd.h>
+
+#include <atomic>
+#include <bit>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/scene/scene_detail.h"
+#include "core/scene/scene_io.h"
+
+namespace illum {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace scene_detail;
+
+// A file that exists under its name only once it is complete.
+class AtomicFile {
+ public:
+  explicit AtomicFile(fs::path target) : target_(std::move(target)) {
+    static std::atomic<unsigned> counter{0};
+    const fs::path dir = target_.parent_path();
+    temp_ = (dir.empty() ? fs::path(".") : dir) /
+            ("." + target_.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
+             std::to_string(counter.fetch_add(1)));
+    file_ = std::fopen(temp_.c_str(), "wb");
+    if (!file_)
+      throw Error(Status::io_error, target_.string(),
+                  std::string("cannot create a temporary file beside it: ") + std::strerror(errno));
+  }
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  ~AtomicFile() {
+    if (file_) std::fclose(file_);
+    if (!committed_) {
+      std::error_code ec;
+      fs::remove(temp_, ec);
+    }
+  }
+
+  // Bytes written so far.
+  std::uint64_t size() const { return size_; }
+
+  void write(const void* data, std::size_t bytes) {
+    if (bytes == 0) return;
+    if (std::fwrite(data, 1, bytes, file_) != bytes) fail_io("cannot write");
+    size_ += bytes;
+  }
+
+  // Flushes and closes the temporary file; errors (a full disk) show here.
+  void finish() {
+    std::FILE* f = file_;
+    file_ = nullptr;
+    if (std::fflush(f) != 0) {
+      std::fclose(f);
+      fail_io("cannot write");
+    }
+    if (std::fclose(f) != 0) fail_io("cannot write");
+  }
+
+  // Renames the finished temporary file over the target.
+  void commit() {
+    std::error_code ec;
+    fs::rename(temp_, target_, ec);
+    if (ec) throw Error(Status::io_error, target_.string(), "cannot replace it: " + ec.message());
+    committed_ = true;
+  }
+
+ private:
+  [[noreturn]] void fail_io(const char* what) {
+    throw Error(Status::io_error, target_.string(), std::string(what) + ": " + std::strerror(errno));
+  }
+
+  fs::path target_, temp_;
+  std::FILE* file_ = nullptr;
+  std::uint64_t size_ = 0;
+  bool committed_ = false;
+};
+
+void append_number(std::string& out, float value) {
+  // "-0" would read back as the integer 0; "-0.0" keeps the sign bit.
+  if (value == 0.0f && std::signbit(value)) {
+    out += "-0.0";
+    return;
+  }
+  char buf[32];
+  const auto result = std::to_chars(buf, buf + sizeof buf, value);
+  out.append(buf, result.ptr);
+}
+
+void append_number(std::string& out, std::uint32_t value) {
+  char buf[16];
+  const auto result = std::to_chars(buf, buf + sizeof buf, value);
+  out.append(buf, result.ptr);
+}
+
+std::string json_string(const std::string& text) {
+  return Json(text).dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
+// Indented JSON text: objects and matrices one entry per line, number
+// vectors and mesh arrays on one line.
+class Emitter {
+ public:
+  explicit Emitter(std::string& out) : out_(out) {}
+
+  void open(char bracket) {
+    out_ += bracket;
+    first_.push_back(true);
+  }
+  void close(char bracket) {
+    const bool empty = first_.back();
+    first_.pop_back();
+    if (!empty) newline();
+    out_ += bracket;
+  }
+  void key(const char* name) {
+    next();
+    out_ += '"';
+    out_ += name;
+    out_ += "\": ";
+  }
+  void item() { next(); }
+
+  void raw(std::string_view text) { out_ += text; }
+  void string(const std::string& text) { out_ += json_string(text); }
+  void boolean(bool value) { out_ += value ? "true" : "false"; }
+  void integer(long long value) { out_ += std::to_string(value); }
+  void number(float value) { append_number(out_, value); }
+  template <class T>
+  void values(const T* data, std::size_t count) {
+    out_ += '[';
+    for (std::size_t i = 0; i < count; ++i) {
+      if (i) out_ += ", ";
+      append_number(out_, data[i]);
+    }
+    out_ += ']';
+  }
+  void vec3(const glm::vec3& v) { values(&v.x, 3); }
+  // Rows of the matrix, from glm's columns: row r, column c is m[c][r].
+  void matrix(const glm::mat4& m) {
+    open('[');
+    for (int r = 0; r < 4; ++r) {
+      item();
+      const float row[4] = {m[0][r], m[1][r], m[2][r], m[3][r]};
+      values(row, 4);
+    }
+    close(']');
+  }
+
+ private:
+  void next() {
+    if (!first_.back()) out_ += ',';
+    first_.back() = false;
+    newline();
+  }
+  void newline() {
+    out_ += '\n';
+    out_.append(2 * first_.size(), ' ');
+  }
+
+  std::string& out_;
+  std::vector<bool> first_;
+};
+
+// Where mesh arrays go: inline, or appended to the binary file as buffers.
+class ArraySink {
+ public:
+  ArraySink(AtomicFile* bin, std::string uri) : bin_(bin), uri_(std::move(uri)) {}
+
+  template <class T>
+  void write(Emitter& e, const T* data, std::size_t count) {
+    if (!bin_) return e.values(data, count);
+    const std::uint64_t offset = bin_->size();
+    static_assert(sizeof(T) == 4);
+    if constexpr (std::endian::native == std::endian::little) {
+      bin_->write(data, count * sizeof(T));
+    } else {
+      for (std::size_t i = 0; i < count; ++i) {
+        unsigned char bytes[4];
+        std::memcpy(bytes, data + i, 4);
+        const unsigned char le[4] = {bytes[3], bytes[2], bytes[1], bytes[0]};
+        bin_->write(le, 4);
+      }
+    }
+    e.raw("{\"uri\": " + json_string(uri_) + ", \"byte_offset\": " + std::to_string(offset) +
+          ", \"count\": " + std::to_string(count) + "}");
+  }
+
+ private:
+  AtomicFile* bin_;
+  std::string uri_;
+};
+
+void emit_camera(Emitter& e, const Camera& c) {
+  e.open('{');
+  e.key("type");
+  e.string(projection_name(c.projection));
+  e.key("matrix");
+  e.matrix(c.world_from_camera);
+  e.key("fov_y");
+  e.number(c.fov_y);
+  e.key("ortho_height");
+  e.number(c.ortho_height);
+  e.key("resolution");
+  e.raw("[" + std::to_string(c.width) + ", " + std::to_string(c.height) + "]");
+  e.key("near");
+  e.number(c.near);
+  e.key("far");
+  e.number(c.far);
+  e.close('}');
+}
+
+void emit_material(Emitter& e, const Material& m) {
+  e.open('{');
+  e.key("name");
+  e.string(m.name);
+  e.key("kd");
+  e.vec3(m.kd);
+  e.key("ks");
+  e.vec3(m.ks);
+  e.key("n");
+  e.number(m.n);
+  if (m.ka) {
+    e.key("ka");
+    e.vec3(*m.ka);
+  }
+  e.key("emission");
+  e.vec3(m.emission);
+  e.key("reflect");
+  e.number(m.reflect);
+  e.key("transmit");
+  e.number(m.transmit);
+  e.key("ior");
+  e.number(m.ior);
+  e.key("tint");
+  e.vec3(m.tint);
+  e.key("fresnel");
+  e.boolean(m.fresnel);
+  e.close('}');
+}
+
+void emit_light(Emitter& e, const Light& light) {
+  e.open('{');
+  e.key("type");
+  e.string(light_type_name(light.kind));
+  if (const auto* p = std::get_if<PointLight>(&light.kind)) {
+    e.key("position");
+    e.vec3(p->position);
+  } else if (const auto* d = std::get_if<DirectionalLight>(&light.kind)) {
+    e.key("direction");
+    e.vec3(d->direction);
+  } else if (const auto* s = std::get_if<SpotLight>(&light.kind)) {
+    e.key("position");
+    e.vec3(s->position);
+    e.key("direction");
+    e.vec3(s->direction);
+    e.key("cutoff");
+    e.number(s->cutoff);
+    e.key("exponent");
+    e.number(s->exponent);
+  }
+  e.key("color");
+  e.vec3(light.color);
+  e.key("ambient");
+  e.vec3(light.ambient);
+  if (light.diffuse) {
+    e.key("diffuse");
+    e.vec3(*light.diffuse);
+  }
+  if (light.specular) {
+    e.key("specular");
+    e.vec3(*light.specular);
+  }
+  e.key("attenuation");
+  e.vec3(light.attenuation);
+  e.key("falloff");
+  e.string(falloff_name(light.falloff));
+  e.key("eye_space");
+  e.boolean(light.eye_space);
+  e.close('}');
+}
+
+void emit_object(Emitter& e, const Object& object, const Scene& scene, ArraySink& sink) {
+  const Mesh& mesh = object.mesh;
+  e.open('{');
+  e.key("name");
+  e.string(object.name);
+  if (object.materials.size() == 1 && mesh.material_indices.empty()) {
+    e.key("material");
+    e.string(scene.materials[object.materials[0]].name);
+  } else {
+    e.key("materials");
+    e.raw("[");
+    for (std::size_t k = 0; k < object.materials.size(); ++k) {
+      if (k) e.raw(", ");
+      e.string(scene.materials[object.materials[k]].name);
+    }
+    e.raw("]");
+  }
+  e.key("transform");
+  e.matrix(object.world_from_object);
+  e.key("mesh");
+  e.open('{');
+  e.key("positions");
+  sink.write(e, reinterpret_cast<const float*>(mesh.positions.data()), mesh.positions.size() * 3);
+  e.key("triangles");
+  sink.write(e, reinterpret_cast<const std::uint32_t*>(mesh.triangles.data()), mesh.triangles.size() * 3);
+  if (!mesh.normals.empty()) {
+    e.key("normals");
+    sink.write(e, reinterpret_cast<const float*>(mesh.normals.data()), mesh.normals.size() * 3);
+  }
+  if (!mesh.material_indices.empty()) {
+    e.key("material_indices");
+    sink.write(e, mesh.material_indices.data(), mesh.material_indices.size());
+  }
+  e.close('}');
+  e.close('}');
+}
+
+void emit_render(Emitter& e, const RenderSettings& r) {
+  e.open('{');
+  e.key("method");
+  e.string(method_name(r.method));
+  e.key("model");
+  e.string(model_name(r.model));
+  e.key("shading");
+  e.string(shading_name(r.shading));
+  e.key("local_viewer");
+  e.boolean(r.local_viewer);
+  e.key("two_sided");
+  e.boolean(r.two_sided);
+  e.key("samples");
+  e.integer(r.samples);
+  e.key("max_depth");
+  e.integer(r.max_depth);
+  e.key("threads");
+  e.integer(r.threads);
+  e.key("normal_weighting");
+  e.string(normal_weighting_name(r.normal_weighting));
+  e.key("radiosity");
+  e.open('{');
+  e.key("max_patch_size");
+  e.number(r.radiosity.max_patch_size);
+  e.key("tolerance");
+  e.number(r.radiosity.tolerance);
+  e.key("max_iterations");
+  e.integer(r.radiosity.max_iterations);
+  e.close('}');
+  e.close('}');
+}
+
+std::string emit_scene(const Scene& scene, ArraySink& sink) {
+  std::string out;
+  Emitter e(out);
+  e.open('{');
+  e.key("illum");
+  e.integer(scene.version);
+  e.key("camera");
+  emit_camera(e, scene.camera);
+  e.key("ambient");
+  e.vec3(scene.ambient);
+  e.key("background");
+  e.vec3(scene.background);
+  e.key("materials");
+  e.open('[');
+  for (const Material& m : scene.materials) {
+    e.item();
+    emit_material(e, m);
+  }
+  e.close(']');
+  e.key("lights");
+  e.open('[');
+  for (const Light& light : scene.lights) {
+    e.item();
+    emit_light(e, light);
+  }
+  e.close(']');
+  e.key("objects");
+  e.open('[');
+  for (const Object& object : scene.objects) {
+    e.item();
+    emit_object(e, object, scene, sink);
+  }
+  e.close(']');
+  e.key("render");
+  emit_render(e, scene.render);
+  e.close('}');
+  out += '\n';
+  return out;
+}
+
+}  // namespace
+
+std::string scene_to_json(const Scene& scene) {
+  // Only a valid scene is written: no NaN (which JSON cannot hold) and no
+  // dangling material index.
+  validate_scene(scene);
+  ArraySink inline_arrays(nullptr, "");
+  return emit_scene(scene, inline_arrays);
+}
+
+void write_scene_file(const Scene& scene, const std::filesystem::path& path, const SceneWriteOptions& options) {
+  validate_scene(scene);
+  if (path.filename().empty())
+    throw Error(Status::invalid_argument, path.string(), "names a folder, not a scene file");
+  if (!options.binary_buffers) {
+    ArraySink inline_arrays(nullptr, "");
+    const std::string text = emit_scene(scene, inline_arrays);
+    AtomicFile json(path);
+    json.write(text.data(), text.size());
+    json.finish();
+    json.commit();
+    return;
+  }
+  const fs::path bin_path = fs::path(path).replace_extension(".bin");
+  if (bin_path.filename() == path.filename())
+    throw Error(Status::invalid_argument, path.string(),
+                "the scene file would overwrite its own buffer file (give it another extension, e.g. .json)");
+  // Both files are complete before either replaces anything, so an error
+  // leaves the old pair as it was.
+  AtomicFile bin(bin_path);
+  ArraySink buffers(&bin, bin_path.filename().string());
+  const std::string text = emit_scene(scene, buffers);
+  AtomicFile json(path);
+  json.write(text.data(), text.size());
+  bin.finish();
+  json.finish();
+  bin.commit();
+  json.commit();
+}
+
+}  // namespace illum
