@@ -1,0 +1,270 @@
+# SPDX-License-Identifier: MIT
+"""The whole export: an evaluated depsgraph into an Illum scene handle.
+
+Objects come from depsgraph.object_instances, so modifiers are applied and
+instances (collection instances, particles, geometry-node instances) are
+included, each with its own world matrix; an instanced mesh's arrays are
+computed once and handed to the library again for every instance. Arrays go
+to the library by pointer (illum_add_mesh copies them).
+
+The result keeps the maps from Blender's datablocks to the library's indices,
+so the viewport can send edits (a material, a light, a transform) without
+exporting again.
+"""
+import re
+import time
+
+import numpy as np
+
+from .. import capi
+from . import camera as camera_export
+from . import light as light_export
+from . import material as material_export
+from . import mesh as mesh_export
+from . import world as world_export
+
+GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "META", "FONT", "CURVES", "POINTCLOUD"}
+
+
+class ExportError(Exception):
+    """A problem found while exporting, named for the artist (the Blender
+    datablock and the field)."""
+
+
+class Cancelled(Exception):
+    pass
+
+
+def render_settings(scene_props, for_viewport):
+    s = capi.render_settings()
+    s.method = capi.METHODS[scene_props.method]
+    s.model = capi.MODELS[scene_props.model]
+    s.shading = capi.SHADINGS[scene_props.shading]
+    s.local_viewer = 1 if scene_props.local_viewer else 0
+    s.two_sided = 1 if scene_props.two_sided else 0
+    s.samples = scene_props.preview_samples if for_viewport else scene_props.samples
+    s.max_depth = scene_props.max_depth
+    s.threads = scene_props.threads
+    s.radiosity_max_patch_size = scene_props.radiosity_max_patch_size
+    s.radiosity_tolerance = scene_props.radiosity_tolerance
+    return s
+
+
+_MATERIAL_PATH = re.compile(r"materials\[(\d+)\]")
+
+
+class ExportedScene:
+    """An Illum scene built from a depsgraph, and what maps back to Blender."""
+
+    def __init__(self):
+        self.scene = capi.Scene.new()
+        self.warnings = []
+        self.material_index = {}  # Blender material name (or the default's) -> library index
+        self.material_names = []  # library index -> Blender material name
+        self.object_meshes = {}  # Blender object name -> [(library mesh index, is_instance)]
+        self.mesh_objects = []  # library mesh index -> (Blender object name, mesh arrays)
+        self.light_index = {}  # Blender object name -> library light index
+        self.light_names = []
+        self.camera_desc = None
+        self.triangle_count = 0
+        self.vertex_count = 0
+        self.seconds = 0.0
+
+    def close(self):
+        self.scene.close()
+
+    # -- errors named for the artist --
+
+    def name_material_paths(self, message):
+        """Replaces 'materials[3]' in a library message by the Blender name."""
+
+        def repl(m):
+            i = int(m.group(1))
+            if i < len(self.material_names):
+                return "material '%s' (%s)" % (self.material_names[i], m.group(0))
+            return m.group(0)
+
+        return _MATERIAL_PATH.sub(repl, message)
+
+    # -- materials --
+
+    def material(self, material):
+        name = material.name if material is not None else material_export.DEFAULT_NAME
+        index = self.material_index.get(name)
+        if index is None:
+            desc = material_export.export_material(material)
+            try:
+                index = self.scene.add_material(desc)
+            except capi.IllumError as e:
+                raise ExportError("Material '%s': %s" % (name, e)) from e
+            self.material_index[name] = index
+            self.material_names.append(name)
+        return index
+
+    def update_material(self, material):
+        """Sends a changed material's values; False if it is not in the scene."""
+        index = self.material_index.get(material.name)
+        if index is None:
+            return False
+        try:
+            self.scene.set_material(index, material_export.export_material(material))
+        except capi.IllumError as e:
+            raise ExportError("Material '%s': %s" % (material.name, e)) from e
+        return True
+
+    # -- lights --
+
+    def add_light(self, obj, matrix, name):
+        desc = light_export.light_desc(obj.data, matrix, name, self.warnings)
+        try:
+            index = self.scene.add_light(desc)
+        except capi.IllumError as e:
+            raise ExportError("Light '%s': %s" % (name, e)) from e
+        self.light_index[name] = index
+        self.light_names.append(name)
+
+    def update_light(self, obj):
+        index = self.light_index.get(obj.name)
+        if index is None:
+            return False
+        desc = light_export.light_desc(obj.data, obj.matrix_world, obj.name, self.warnings)
+        try:
+            self.scene.set_light(index, desc)
+        except capi.IllumError as e:
+            raise ExportError("Light '%s': %s" % (obj.name, e)) from e
+        return True
+
+    # -- meshes --
+
+    def add_mesh(self, name, owner, arrays, slot_materials, matrix, is_instance):
+        materials = np.array([self.material(m) for m in slot_materials] or [self.material(None)],
+                             dtype=np.uint32)
+        d = capi.mesh_desc()
+        d.name = name.encode("utf-8")
+        d.world_from_object[:] = camera_export.matrix16(matrix)
+        d.positions = capi.float_ptr(arrays.positions)
+        d.vertex_count = arrays.vertex_count
+        d.triangles = capi.uint32_ptr(arrays.triangles)
+        d.triangle_count = arrays.triangle_count
+        d.normals = capi.float_ptr(arrays.normals)
+        d.materials = capi.uint32_ptr(materials)
+        d.material_count = len(materials)
+        if len(materials) > 1:
+            d.material_indices = capi.uint32_ptr(arrays.material_indices)
+        try:
+            index = self.scene.add_mesh(d)
+        except capi.IllumError as e:
+            raise ExportError("Object '%s': %s" % (name, self.name_material_paths(str(e)))) from e
+        self.object_meshes.setdefault(owner, []).append((index, is_instance))
+        self.mesh_objects.append((owner, arrays))
+        self.triangle_count += arrays.triangle_count
+        self.vertex_count += arrays.vertex_count
+        return index
+
+    def update_transform(self, obj):
+        """Moves a (non-instanced) object's meshes; False if it is not simple."""
+        entries = self.object_meshes.get(obj.name)
+        if not entries or any(inst for _i, inst in entries):
+            return False
+        m = camera_export.matrix16(obj.matrix_world)
+        for index, _inst in entries:
+            self.scene.set_mesh_transform(index, m)
+        return True
+
+    # -- camera and world --
+
+    def set_camera(self, desc):
+        self.scene.set_camera(desc)
+        self.camera_desc = desc
+
+
+def _slot_materials(obj):
+    return [slot.material for slot in obj.material_slots]
+
+
+def _mesh_of(obj):
+    """(mesh, cleanup) for an evaluated object with geometry, or (None, None)."""
+    if obj.type == "MESH":
+        return obj.data, None
+    try:
+        mesh = obj.to_mesh()
+    except RuntimeError:
+        return None, None
+    return mesh, obj.to_mesh_clear
+
+
+def export_depsgraph(depsgraph, camera_desc=None, for_viewport=False, test_break=None):
+    """Exports the evaluated scene. camera_desc None: the scene camera at the
+    render resolution. Raises ExportError (with the datablock's name),
+    capi.IllumError, or Cancelled when test_break() returns True."""
+    start = time.perf_counter()
+    bscene = depsgraph.scene
+    out = ExportedScene()
+    try:
+        out.scene.set_render_settings(render_settings(bscene.illum, for_viewport))
+        if camera_desc is None:
+            cam = bscene.camera
+            if cam is None:
+                raise ExportError("The scene has no camera: add one, or set Scene > Camera")
+            cam_eval = cam.evaluated_get(depsgraph)
+            width, height = camera_export.resolution(bscene.render)
+            camera_desc = camera_export.camera_desc(cam_eval, width, height, out.warnings)
+        try:
+            out.set_camera(camera_desc)
+        except capi.IllumError as e:
+            raise ExportError("Camera: %s" % e) from e
+        try:
+            out.scene.set_world(world_export.world_desc(bscene.world))
+        except capi.IllumError as e:
+            raise ExportError("World: %s" % e) from e
+
+        cache = {}
+        count = 0
+        for inst in depsgraph.object_instances:
+            count += 1
+            if test_break is not None and count % 64 == 0 and test_break():
+                raise Cancelled()
+            obj = inst.object
+            if obj.type == "LIGHT":
+                name = obj.name
+                if inst.is_instance:
+                    name = "%s/%s#%d" % (inst.parent.name, obj.name, inst.persistent_id[0])
+                out.add_light(obj, inst.matrix_world.copy(), name)
+                continue
+            if obj.type not in GEOMETRY_TYPES:
+                continue
+            key = (obj.name, obj.data.name if obj.data is not None else "", obj.type)
+            if key not in cache:
+                mesh, cleanup = _mesh_of(obj)
+                if mesh is None:
+                    cache[key] = None
+                else:
+                    try:
+                        cache[key] = mesh_export.mesh_arrays(mesh, len(obj.material_slots))
+                    finally:
+                        if cleanup is not None:
+                            cleanup()
+            arrays = cache[key]
+            if arrays is None:
+                continue
+            if inst.is_instance:
+                name = "%s/%s#%d" % (inst.parent.name, obj.name, inst.persistent_id[0])
+                owner = inst.parent.original.name
+            else:
+                name, owner = obj.name, obj.name
+            out.add_mesh(name, owner, arrays, _slot_materials(obj), inst.matrix_world.copy(), inst.is_instance)
+    except BaseException:
+        out.close()
+        raise
+    out.seconds = time.perf_counter() - start
+    return out
+
+
+def save_scene_file(depsgraph, path, binary_buffers=True):
+    """Writes the evaluated scene as an Illum scene file (illum_save_scene)."""
+    exported = export_depsgraph(depsgraph)
+    try:
+        exported.scene.save(path, binary_buffers)
+        return exported.warnings
+    finally:
+        exported.close()

@@ -1,0 +1,207 @@
+# SPDX-License-Identifier: MIT
+"""Panels for Illum's settings, and which of Blender's own panels apply."""
+import bpy
+
+
+ENGINE = "ILLUM"
+
+# Blender's panels written for any engine (they list BLENDER_RENDER) that do
+# not apply to Illum.
+EXCLUDED = {
+    "RENDER_PT_freestyle", "RENDER_PT_gpencil", "RENDER_PT_simplify_greasepencil", "MATERIAL_PT_freestyle_line",
+    "DATA_PT_lightprobe", "DATA_PT_lightprobe_display", "DATA_PT_lightprobe_parallax",
+    "DATA_PT_lightprobe_visibility", "DATA_PT_context_lightprobe", "DATA_PT_area",
+}
+# Panels written for EEVEE that show what Illum reads (material slots, the
+# surface nodes its defaults come from, the world colour, previews).
+INCLUDED = {
+    "EEVEE_MATERIAL_PT_context_material", "EEVEE_MATERIAL_PT_surface", "MATERIAL_PT_preview",
+    "EEVEE_WORLD_PT_surface",
+}
+
+
+def compatible_panels():
+    for panel in bpy.types.Panel.__subclasses__():
+        engines = getattr(panel, "COMPAT_ENGINES", None)
+        if engines is None:
+            continue
+        name = panel.__name__
+        if name in INCLUDED or ("BLENDER_RENDER" in engines and name not in EXCLUDED
+                                and not name.startswith("VIEWLAYER_PT_freestyle")):
+            yield panel
+
+
+class IllumPanel:
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    COMPAT_ENGINES = {ENGINE}
+
+    @classmethod
+    def poll(cls, context):
+        return context.engine in cls.COMPAT_ENGINES
+
+
+class ILLUM_PT_render(IllumPanel, bpy.types.Panel):
+    bl_label = "Illum"
+    bl_context = "render"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        s = context.scene.illum
+        layout.prop(s, "method")
+        layout.prop(s, "model")
+        row = layout.row()
+        row.active = s.method == "RASTER"
+        row.prop(s, "shading")
+        if s.model == "OPENGL":
+            col = layout.column(heading="OpenGL")
+            col.prop(s, "local_viewer")
+            col.prop(s, "two_sided")
+        col = layout.column(align=True)
+        col.prop(s, "samples", text="Samples Render")
+        col.prop(s, "preview_samples", text="Viewport")
+        row = layout.row()
+        row.active = s.method == "RAYTRACE"
+        row.prop(s, "max_depth")
+        layout.prop(s, "threads")
+
+
+class ILLUM_PT_radiosity(IllumPanel, bpy.types.Panel):
+    bl_label = "Radiosity"
+    bl_context = "render"
+    bl_parent_id = "ILLUM_PT_render"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        s = context.scene.illum
+        layout.active = s.method == "RADIOSITY"
+        layout.prop(s, "radiosity_max_patch_size")
+        layout.prop(s, "radiosity_tolerance")
+        layout.operator("illum.bake_radiosity", icon="RENDER_STILL")
+
+
+class ILLUM_PT_tools(IllumPanel, bpy.types.Panel):
+    bl_label = "Compare and Export"
+    bl_context = "render"
+    bl_parent_id = "ILLUM_PT_render"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        layout = self.layout
+        layout.operator("illum.compare_povray", icon="IMAGE_REFERENCE")
+        layout.operator("export_scene.illum", icon="EXPORT")
+
+
+class ILLUM_PT_material(IllumPanel, bpy.types.Panel):
+    bl_label = "Illum Material"
+    bl_context = "material"
+
+    @classmethod
+    def poll(cls, context):
+        return super().poll(context) and context.material is not None
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        mat = context.material
+        p = mat.illum
+        if not p.initialized:
+            layout.label(text="Values follow the Blender material until edited", icon="INFO")
+        layout.prop(p, "kd")
+        layout.prop(p, "ks")
+        layout.prop(p, "n")
+        layout.prop(p, "use_ka")
+        row = layout.row()
+        row.active = p.use_ka
+        row.prop(p, "ka")
+        layout.prop(p, "emission")
+        col = layout.column(heading="Ray Tracing")
+        col.prop(p, "reflect")
+        col.prop(p, "transmit")
+        col.prop(p, "ior")
+        col.prop(p, "tint")
+        col.prop(p, "fresnel")
+        layout.operator("illum.material_from_blender", icon="FILE_REFRESH")
+
+
+class ILLUM_PT_light(IllumPanel, bpy.types.Panel):
+    bl_label = "Illum Light"
+    bl_context = "data"
+
+    @classmethod
+    def poll(cls, context):
+        return super().poll(context) and context.light is not None
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        light = context.light
+        p = light.illum
+        layout.prop(p, "intensity")
+        layout.prop(p, "falloff")
+        col = layout.column(heading="OpenGL")
+        col.prop(p, "ambient")
+        col.prop(p, "use_separate_colors")
+        sub = col.column()
+        sub.active = p.use_separate_colors
+        sub.prop(p, "diffuse")
+        sub.prop(p, "specular")
+        if light.type != "SUN":
+            col.prop(p, "attenuation")
+        if light.type == "SPOT":
+            col = layout.column(heading="Spot")
+            col.prop(p, "use_blender_spot")
+            sub = col.column()
+            sub.active = not p.use_blender_spot
+            sub.prop(p, "cutoff")
+            sub.prop(p, "exponent")
+        layout.prop(p, "eye_space")
+
+
+class ILLUM_PT_world(IllumPanel, bpy.types.Panel):
+    bl_label = "Illum World"
+    bl_context = "world"
+
+    @classmethod
+    def poll(cls, context):
+        return super().poll(context) and context.world is not None
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        p = context.world.illum
+        layout.prop(p, "use_world_color")
+        col = layout.column()
+        col.active = not p.use_world_color
+        col.prop(p, "ambient")
+        col.prop(p, "background")
+
+
+def menu_export(self, context):
+    self.layout.operator("export_scene.illum", text="Illum Scene (.json)")
+
+
+classes = (ILLUM_PT_render, ILLUM_PT_radiosity, ILLUM_PT_tools, ILLUM_PT_material, ILLUM_PT_light, ILLUM_PT_world)
+
+
+def register():
+    for cls in classes:
+        bpy.utils.register_class(cls)
+    for panel in compatible_panels():
+        panel.COMPAT_ENGINES.add(ENGINE)
+    bpy.types.TOPBAR_MT_file_export.append(menu_export)
+
+
+def unregister():
+    bpy.types.TOPBAR_MT_file_export.remove(menu_export)
+    for panel in compatible_panels():
+        panel.COMPAT_ENGINES.discard(ENGINE)
+    for cls in reversed(classes):
+        bpy.utils.unregister_class(cls)
+
+

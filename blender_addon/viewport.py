@@ -1,0 +1,191 @@
+# SPDX-License-Identifier: MIT
+"""The Rendered viewport (RenderEngine.view_update / view_draw).
+
+One library scene is kept per viewport engine. view_update sends only what
+changed: a material's values (illum_set_material: the library re-shades
+without re-exporting), a light (illum_set_light), an object's transform
+(illum_set_mesh_transform), the world and the render settings. A change of
+geometry, or objects added or removed, exports the scene again, because
+illum.h version 1 has no call that replaces or removes one mesh. view_draw
+reads the view from the region (a camera move never re-exports geometry),
+renders synchronously with the viewport sample count, and draws the image as a
+gpu texture between bind_display_space_shader and unbind_display_space_shader,
+so Blender's colour management applies. While the region is being resized
+the previous image is stretched and the new size is rendered only once the
+size has stayed the same for RESIZE_DEBOUNCE seconds.
+"""
+import time
+
+import bpy
+import gpu
+from gpu_extras.presets import draw_texture_2d
+
+from . import capi
+from . import render as final_render
+from .export import camera as camera_export
+from .export import scene as scene_export
+from .export import world as world_export
+
+RESIZE_DEBOUNCE = 0.15
+
+# Figures of the last viewport draw, for the viewport benchmark/test.
+last_stats = {}
+
+
+def _camera_key(desc):
+    return (desc.orthographic, tuple(desc.world_from_camera), round(desc.fov_y, 6), round(desc.ortho_height, 6),
+            desc.width, desc.height, round(desc.near_clip, 7), round(desc.far_clip, 3))
+
+
+class ViewportSession:
+    def __init__(self):
+        self.exported = None
+        self.needs_export = True
+        self.dirty = True
+        self.camera_key = None
+        self.texture = None
+        self.texture_size = None
+        self.size = None
+        self.size_changed_at = 0.0
+        self.error = None
+        self.last_update_time = 0.0
+
+    def free(self):
+        if self.exported is not None:
+            self.exported.close()
+            self.exported = None
+        self.texture = None
+
+    # -- view_update --
+
+    def update(self, engine, context, depsgraph):
+        self.last_update_time = time.perf_counter()
+        if self.exported is None or self.needs_export:
+            self._export(engine, context, depsgraph)
+            return
+        try:
+            rebuild = self._apply_updates(depsgraph)
+        except (scene_export.ExportError, capi.IllumError) as e:
+            self._set_error(engine, str(e))
+            return
+        if rebuild:
+            self._export(engine, context, depsgraph)
+
+    def _export(self, engine, context, depsgraph):
+        if self.exported is not None:
+            self.exported.close()
+            self.exported = None
+        region = context.region
+        try:
+            cam = camera_export.view_camera_desc(context.region_data, region.width, region.height)
+            self.exported = scene_export.export_depsgraph(depsgraph, camera_desc=cam, for_viewport=True)
+            self.camera_key = _camera_key(cam)
+            self.error = None
+        except (scene_export.ExportError, capi.IllumError) as e:
+            self._set_error(engine, str(e))
+        self.needs_export = False
+        self.dirty = True
+
+    def _set_error(self, engine, message):
+        self.error = message
+        self.dirty = True
+        engine.report({"ERROR"}, "Illum: %s" % message)
+
+    def _apply_updates(self, depsgraph):
+        """Sends each update to the kept scene; True when it must be exported again."""
+        ex = self.exported
+        for update in depsgraph.updates:
+            id_ = update.id
+            if isinstance(id_, bpy.types.Material):
+                if not ex.update_material(id_):
+                    return True
+            elif isinstance(id_, bpy.types.Object):
+                if id_.type == "LIGHT":
+                    if not ex.update_light(id_):
+                        return True
+                elif id_.type in scene_export.GEOMETRY_TYPES:
+                    if update.is_updated_geometry:
+                        return True
+                    if update.is_updated_transform and not ex.update_transform(id_):
+                        return True
+                    if update.is_updated_shading:
+                        for slot in id_.material_slots:
+                            if slot.material is not None and slot.material.name not in ex.material_index:
+                                return True
+            elif isinstance(id_, bpy.types.Light):
+                for obj in depsgraph.objects:
+                    if obj.type == "LIGHT" and obj.data.name == id_.name and not ex.update_light(obj):
+                        return True
+            elif isinstance(id_, (bpy.types.Mesh, bpy.types.Curve, bpy.types.Collection)):
+                return True
+            elif isinstance(id_, bpy.types.World):
+                ex.scene.set_world(world_export.world_desc(id_))
+            elif isinstance(id_, bpy.types.Scene):
+                ex.scene.set_render_settings(scene_export.render_settings(id_.illum, True))
+                ex.scene.set_world(world_export.world_desc(id_.world))
+            self.dirty = True
+        self.dirty = True
+        return False
+
+    # -- view_draw --
+
+    def draw(self, engine, context, depsgraph):
+        region = context.region
+        size = (region.width, region.height)
+        now = time.perf_counter()
+        if size != self.size:
+            self.size = size
+            self.size_changed_at = now
+        if self.exported is None:
+            return
+        if self.texture is not None and size != self.texture_size and now - self.size_changed_at < RESIZE_DEBOUNCE:
+            # Still resizing: stretch the last image, look again shortly.
+            self._draw_texture(engine, depsgraph.scene, size)
+            bpy.app.timers.register(_redraw_later(engine), first_interval=RESIZE_DEBOUNCE)
+            return
+
+        t0 = time.perf_counter()
+        cam = camera_export.view_camera_desc(context.region_data, size[0], size[1])
+        key = _camera_key(cam)
+        if key != self.camera_key:
+            try:
+                self.exported.set_camera(cam)
+            except capi.IllumError as e:
+                self._set_error(engine, "Camera: %s" % e)
+                return
+            self.camera_key = key
+            self.dirty = True
+        if self.dirty or self.texture is None:
+            try:
+                pixels = final_render.render_pixels(self.exported, size[0], size[1])
+            except capi.IllumError as e:
+                self._set_error(engine, self.exported.name_material_paths(str(e)))
+                return
+            t1 = time.perf_counter()
+            buffer = gpu.types.Buffer("FLOAT", len(pixels), pixels)
+            self.texture = gpu.types.GPUTexture(size, format="RGBA16F", data=buffer)
+            self.texture_size = size
+            self.dirty = False
+            self.error = None
+            t2 = time.perf_counter()
+            last_stats.update(render=t1 - t0, upload=t2 - t1, width=size[0], height=size[1],
+                              since_update=t2 - self.last_update_time, draws=last_stats.get("draws", 0) + 1)
+        self._draw_texture(engine, depsgraph.scene, size)
+
+    def _draw_texture(self, engine, scene, size):
+        gpu.state.blend_set("ALPHA_PREMULT")
+        engine.bind_display_space_shader(scene)
+        draw_texture_2d(self.texture, (0, 0), size[0], size[1])
+        engine.unbind_display_space_shader()
+        gpu.state.blend_set("NONE")
+
+
+def _redraw_later(engine):
+    def redraw():
+        try:
+            engine.tag_redraw()
+        except ReferenceError:
+            pass
+        return None
+
+    return redraw
