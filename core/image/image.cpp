@@ -86,6 +86,11 @@ void check_destination(const fs::path& path) {
     throw Error(Status::io_error, quoted(path), "cannot write: it is a folder");
 }
 
+Error unknown_format(const fs::path& path) {
+  return Error(Status::invalid_argument, quoted(path),
+               "no image format is known for the extension '" + path.extension().string() + "' (use .png or .exr)");
+}
+
 }  // namespace
 
 Image::Image(int w, int h, glm::vec4 fill) {
@@ -110,6 +115,14 @@ float linear_from_srgb(float encoded) {
   return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
 }
 
+void check_image_path(const fs::path& path) {
+  check_destination(path);
+  if (!OIIO::ImageOutput::create(path.string())) {
+    OIIO::geterror();  // clear OpenImageIO's pending message; ours says more
+    throw unknown_format(path);
+  }
+}
+
 void write_image(const fs::path& path, const Image& image, const ImageWriteOptions& options) {
   using OIIO::TypeDesc;
   check_destination(path);
@@ -127,10 +140,8 @@ void write_image(const fs::path& path, const Image& image, const ImageWriteOptio
   const std::string tmp = temporary.path().string();
   auto out = OIIO::ImageOutput::create(tmp);
   if (!out) {
-    OIIO::geterror();  // clear OpenImageIO's pending message; ours says more
-    throw Error(Status::invalid_argument, quoted(path),
-                "no image format is known for the extension '" + path.extension().string() +
-                    "' (use .png or .exr)");
+    OIIO::geterror();
+    throw unknown_format(path);
   }
 
   const bool floats = is_float_format(path.extension().string());

@@ -40,6 +40,11 @@ struct ImageWriteOptions {
 float srgb_from_linear(float linear);
 float linear_from_srgb(float encoded);
 
+// Throws the errors write_image would throw for `path` before anything is
+// rendered: a missing folder, a folder in the way, an extension no format
+// handles. (Permissions are only found out by writing.)
+void check_image_path(const std::filesystem::path& path);
+
 // Writes by extension (.exr: linear float; .png: 16-bit; anything OpenImageIO
 // supports). Atomic: written to a temporary file in the same folder, then
 // renamed, so an error never leaves a partial file. Throws Error(io_error)
