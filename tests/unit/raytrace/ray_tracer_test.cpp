@@ -1,0 +1,495 @@
+#include "core/raytrace/ray_tracer.h"
+
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/geometry/scene_geometry.h"
+#include "core/raytrace/optics.h"
+#include "core/scene/look_at.h"
+#include "core/scene/primitives.h"
+#include "core/util/error.h"
+
+namespace illum {
+namespace {
+
+constexpr float kTol = 1e-5f;
+
+// A planar quad p0 p1 p2 p3, counter-clockwise seen from the front, with the
+// face normal at every vertex.
+Mesh quad(glm::vec3 p0, glm::vec3 p1, glm::vec3 p2, glm::vec3 p3) {
+  Mesh m;
+  m.positions = {p0, p1, p2, p3};
+  m.triangles = {{0, 1, 2}, {0, 2, 3}};
+  const glm::vec3 n = glm::normalize(glm::cross(p1 - p0, p2 - p0));
+  m.normals.assign(4, n);
+  return m;
+}
+
+Mesh triangle(glm::vec3 p0, glm::vec3 p1, glm::vec3 p2) {
+  Mesh m;
+  m.positions = {p0, p1, p2};
+  m.triangles = {{0, 1, 2}};
+  m.normals.assign(3, glm::normalize(glm::cross(p1 - p0, p2 - p0)));
+  return m;
+}
+
+// Axis-aligned quads facing along +-axis at `at`, spanning [lo, hi] in the
+// other two coordinates (in cyclic order after the axis).
+Mesh facing_z(float z, float lo, float hi, bool up) {
+  return up ? quad({lo, lo, z}, {hi, lo, z}, {hi, hi, z}, {lo, hi, z})
+            : quad({lo, lo, z}, {lo, hi, z}, {hi, hi, z}, {hi, lo, z});
+}
+Mesh facing_x(float x, float lo, float hi, bool plus) {
+  return plus ? quad({x, lo, lo}, {x, hi, lo}, {x, hi, hi}, {x, lo, hi})
+              : quad({x, lo, lo}, {x, lo, hi}, {x, hi, hi}, {x, hi, lo});
+}
+
+std::size_t add_material(Scene& s, Material m) {
+  m.name = "m" + std::to_string(s.materials.size());
+  s.materials.push_back(m);
+  return s.materials.size() - 1;
+}
+
+void add_object(Scene& s, Mesh mesh, std::size_t material) {
+  Object o;
+  o.name = "o" + std::to_string(s.objects.size());
+  o.materials = {static_cast<std::uint32_t>(material)};
+  o.mesh = std::move(mesh);
+  s.objects.push_back(std::move(o));
+}
+
+Material matte(Rgb kd) {
+  Material m;
+  m.kd = kd;
+  m.ks = Rgb(0.0f);
+  return m;
+}
+
+Material black_with(float reflect, float transmit, float ior = 1.0f, Rgb tint = Rgb(1.0f)) {
+  Material m;
+  m.kd = Rgb(0.0f);
+  m.ks = Rgb(0.0f);
+  m.reflect = reflect;
+  m.transmit = transmit;
+  m.ior = ior;
+  m.tint = tint;
+  return m;
+}
+
+Light directional(glm::vec3 direction, Rgb color = Rgb(1.0f)) {
+  Light l;
+  l.kind = DirectionalLight{glm::normalize(direction)};
+  l.color = color;
+  return l;
+}
+
+Light point(glm::vec3 position, Rgb color = Rgb(1.0f)) {
+  Light l;
+  l.kind = PointLight{position};
+  l.color = color;
+  return l;
+}
+
+// Orthographic camera at `eye` looking at `target`, w x h pixels.
+void ortho_camera(Scene& s, glm::vec3 eye, glm::vec3 target, glm::vec3 up, int w = 9, int h = 9) {
+  s.camera.projection = Camera::Projection::orthographic;
+  s.camera.world_from_camera = look_at_matrix(eye, target, up);
+  s.camera.ortho_height = 0.5f;
+  s.camera.width = w;
+  s.camera.height = h;
+}
+
+void perspective_camera(Scene& s, glm::vec3 eye, glm::vec3 target, glm::vec3 up, int w = 9, int h = 9) {
+  s.camera.projection = Camera::Projection::perspective;
+  s.camera.world_from_camera = look_at_matrix(eye, target, up);
+  s.camera.fov_y = 10.0f;
+  s.camera.width = w;
+  s.camera.height = h;
+}
+
+Image render(const Scene& s, int threads = 1) {
+  Scene copy = s;
+  copy.render.method = Method::raytrace;
+  copy.render.threads = threads;
+  const SceneGeometry g = build_scene_geometry(copy, NormalWeighting::equal);
+  RayTracer tracer;
+  Progress progress;
+  return tracer.render(copy, g, progress);
+}
+
+Rgb rgb(const glm::vec4& c) { return Rgb(c); }
+
+void expect_rgb_near(const Rgb& actual, const Rgb& expected, float tol = kTol) {
+  EXPECT_NEAR(actual.r, expected.r, tol);
+  EXPECT_NEAR(actual.g, expected.g, tol);
+  EXPECT_NEAR(actual.b, expected.b, tol);
+}
+
+// Traces one ray through a scene with the Whitted integrator.
+struct SingleRay {
+  Scene scene;
+  SceneGeometry geometry;
+  std::unique_ptr<RayScene> rays;
+  std::unique_ptr<Illumination> illumination;
+  RayTracerOptions options;
+
+  explicit SingleRay(Scene s) : scene(std::move(s)) {
+    geometry = build_scene_geometry(scene, NormalWeighting::equal);
+    rays = std::make_unique<RayScene>(geometry);
+    illumination = std::make_unique<Illumination>(scene);
+  }
+  Rgb trace(glm::vec3 origin, glm::vec3 direction, RayCounts* counts = nullptr) {
+    RayCounts local;
+    const WhittedIntegrator integrator(scene, geometry, *rays, *illumination, options);
+    return integrator.trace({origin, glm::normalize(direction)}, 0, counts ? *counts : local);
+  }
+};
+
+// --- Optics ---
+
+TEST(Optics, FresnelMatchesTheSineAndTangentForms) {
+  // Fresnel's equations in the form r_s = -sin(i - t)/sin(i + t),
+  // r_p = tan(i - t)/tan(i + t) (Born & Wolf 1.5.2), with sin t from Snell.
+  const float n1 = 1.0f, n2 = 1.5f;
+  for (float deg : {5.0f, 20.0f, 45.0f, 56.0f, 70.0f, 85.0f}) {
+    const double i = deg * M_PI / 180.0;
+    const double t = std::asin(n1 / n2 * std::sin(i));
+    const double rs = -std::sin(i - t) / std::sin(i + t);
+    const double rp = std::tan(i - t) / std::tan(i + t);
+    EXPECT_NEAR(fresnel_reflectance(static_cast<float>(std::cos(i)), n1, n2), 0.5 * (rs * rs + rp * rp), 1e-5)
+        << deg;
+  }
+  // Normal incidence: ((n1 - n2) / (n1 + n2))^2 = 0.04 for glass.
+  EXPECT_NEAR(fresnel_reflectance(1.0f, 1.0f, 1.5f), 0.04f, 1e-6f);
+  EXPECT_NEAR(fresnel_reflectance(1.0f, 1.5f, 1.0f), 0.04f, 1e-6f);
+  // Grazing incidence reflects everything; so does glass past the critical angle.
+  EXPECT_NEAR(fresnel_reflectance(0.0f, 1.0f, 1.5f), 1.0f, 1e-6f);
+  EXPECT_EQ(fresnel_reflectance(std::cos(glm::radians(45.0f)), 1.5f, 1.0f), 1.0f);
+}
+
+TEST(Optics, RefractionObeysSnellsLaw) {
+  const glm::vec3 n(0, 0, 1);
+  const float phi = glm::radians(50.0f);
+  const glm::vec3 d(std::sin(phi), 0.0f, -std::cos(phi));
+  const auto t = refract_direction(d, n, 1.0f / 1.33f);
+  ASSERT_TRUE(t.has_value());
+  EXPECT_NEAR(glm::length(*t), 1.0f, 1e-6f);
+  // n sin(phi) = n' sin(phi'), same plane, bent towards the normal.
+  EXPECT_NEAR(1.0f * std::sin(phi), 1.33f * t->x, 1e-6f);
+  EXPECT_NEAR(t->y, 0.0f, 1e-7f);
+  EXPECT_LT(t->z, 0.0f);
+  // Leaving glass (n = 1.5) at 45 degrees exceeds asin(1/1.5) = 41.8 degrees.
+  EXPECT_FALSE(refract_direction(glm::normalize(glm::vec3(1, 0, -1)), n, 1.5f).has_value());
+  EXPECT_TRUE(refract_direction(glm::normalize(glm::vec3(1, 0, -1)), n, 1.2f).has_value());
+}
+
+// --- Whitted ray tracing ---
+
+// A mirror at 45 degrees turns the camera's view onto a matte wall; the
+// mirror pixel shows exactly the wall's colour Ia kd + Ip kd cos(phi).
+TEST(RayTracer, MirrorShowsTheMirroredObjectsColourExactly) {
+  Scene s;
+  s.ambient = Rgb(0.2f);
+  s.background = Rgb(0.9f, 0.0f, 0.9f);
+  const Rgb kd(0.6f, 0.3f, 0.1f);
+  const Rgb ip(0.8f, 0.7f, 0.9f);
+  // Mirror in the plane x = z facing (-1, 0, 1), x in [-1, 1].
+  add_object(s, quad({-1, -1, -1}, {1, -1, 1}, {1, 1, 1}, {-1, 1, -1}), add_material(s, black_with(1.0f, 0.0f)));
+  add_object(s, facing_x(-5.0f, -5.0f, 5.0f, true), add_material(s, matte(kd)));
+  // Light travelling along (-1, 0, -1): the wall's N.L is cos 45 degrees, and
+  // its feelers run parallel to the mirror.
+  s.lights.push_back(directional({-1, 0, -1}, ip));
+  ortho_camera(s, {0, 0, 10}, {0, 0, 0}, {0, 1, 0});
+  const Image img = render(s);
+  const Rgb expected = s.ambient * kd + ip * kd * std::sqrt(0.5f);
+  expect_rgb_near(rgb(img.at(4, 4)), expected);
+  EXPECT_EQ(img.at(4, 4).a, 1.0f);
+}
+
+// A point light above the floor, an opaque blocker between: inside the
+// shadow the floor is exactly the unshadowed term, in both models.
+TEST(RayTracer, ShadowInsideIsExactlyTheAmbientTerm) {
+  for (Model model : {Model::phong, Model::opengl}) {
+    Scene s;
+    s.render.model = model;
+    s.ambient = Rgb(0.15f, 0.2f, 0.25f);
+    Material floor = matte(Rgb(0.5f, 0.6f, 0.7f));
+    floor.ks = Rgb(0.3f);
+    floor.n = 10.0f;
+    floor.ka = Rgb(0.4f, 0.3f, 0.2f);
+    floor.emission = Rgb(0.01f, 0.02f, 0.03f);
+    add_object(s, facing_z(0.0f, -10.0f, 10.0f, true), add_material(s, floor));
+    add_object(s, facing_z(2.0f, -1.0f, 1.0f, true), add_material(s, matte(Rgb(0.9f))));
+    Light l = point({0, 0, 5});
+    l.ambient = Rgb(0.1f, 0.05f, 0.0f);
+    s.lights.push_back(l);
+    // Looking at the floor under the blocker from the side, below it.
+    perspective_camera(s, {6, 0, 1}, {0, 0, 0}, {0, 0, 1});
+    const Image img = render(s);
+    // Phong: Ia kd. OpenGL: e + ka a_global + att ka a_light (att = 1).
+    const Rgb expected = model == Model::phong ? s.ambient * floor.kd
+                                               : floor.emission + *floor.ka * s.ambient + *floor.ka * l.ambient;
+    expect_rgb_near(rgb(img.at(4, 4)), expected, 1e-6f);
+    // Far from the blocker the light reaches the floor.
+    s.objects.pop_back();
+    const Image lit = render(s);
+    EXPECT_GT(lit.at(4, 4).r, expected.r + 0.1f);
+  }
+}
+
+// A slab of glass (thickness h, index n) between a ray and a striped
+// backdrop moves the hit along x by h (tan(phi) - tan(phi')): the lateral
+// displacement D = h sin(phi - phi') / cos(phi') divided by cos(phi).
+TEST(RayTracer, GlassSlabDisplacesARayBySnellsLaw) {
+  Scene s;
+  s.ambient = Rgb(1.0f);  // the backdrop shows exactly its kd
+  const float h = 0.5f, ior = 1.5f;
+  // Slab z in [0, h]: top facing +z, bottom facing -z, (open sides far away).
+  const std::size_t glass = add_material(s, black_with(0.0f, 1.0f, ior));
+  add_object(s, facing_z(h, -50.0f, 50.0f, true), glass);
+  add_object(s, facing_z(0.0f, -50.0f, 50.0f, false), glass);
+  // Backdrop at z = -1: 2000 strips of width 0.002 over x in [-2, 2], each
+  // coloured by its index.
+  const int strips = 2000;
+  const float x0 = -2.0f, width = 4.0f / strips;
+  Mesh backdrop;
+  for (int i = 0; i < strips; ++i) {
+    const float a = x0 + width * i, b = a + width;
+    const std::uint32_t k = static_cast<std::uint32_t>(backdrop.positions.size());
+    backdrop.positions.insert(backdrop.positions.end(), {{a, -5, -1}, {b, -5, -1}, {b, 5, -1}, {a, 5, -1}});
+    backdrop.triangles.push_back({k, k + 1, k + 2});
+    backdrop.triangles.push_back({k, k + 2, k + 3});
+    backdrop.material_indices.push_back(static_cast<std::uint32_t>(i));
+    backdrop.material_indices.push_back(static_cast<std::uint32_t>(i));
+  }
+  backdrop.normals.assign(backdrop.positions.size(), glm::vec3(0, 0, 1));
+  Object o;
+  o.name = "backdrop";
+  for (int i = 0; i < strips; ++i) {
+    o.materials.push_back(static_cast<std::uint32_t>(
+        add_material(s, matte(Rgb((i % 50 + 0.5f) / 50.0f, (i / 50 + 0.5f) / 50.0f, 0.25f)))));
+  }
+  o.mesh = std::move(backdrop);
+  s.objects.push_back(std::move(o));
+  auto strip_centre = [&](const Rgb& c) {
+    const int i = static_cast<int>(std::floor(c.g * 50.0f)) * 50 + static_cast<int>(std::floor(c.r * 50.0f));
+    return x0 + width * (i + 0.5f);
+  };
+
+  SingleRay tracer(s);
+  for (float deg : {0.0f, 20.0f, 45.0f, 60.0f}) {
+    const float phi = glm::radians(deg);
+    const glm::vec3 d(std::sin(phi), 0.0f, -std::cos(phi));
+    // Enters the slab's top at x = -0.5.
+    const glm::vec3 origin = glm::vec3(-0.5f, 0.0f, h) - d / std::cos(phi);
+    const float x_straight = -0.5f + (h + 1.0f) * std::tan(phi);
+    const float phi_t = std::asin(std::sin(phi) / ior);
+    const float displacement = h * std::sin(phi - phi_t) / std::cos(phi_t);
+    const float expected = x_straight - displacement / std::cos(phi);
+    const Rgb c = tracer.trace(origin, d);
+    EXPECT_NEAR(strip_centre(c), expected, width) << deg << " degrees";
+    if (deg > 0.0f) {
+      EXPECT_GT(x_straight - strip_centre(c), 5.0f * width);
+    }
+  }
+}
+
+// A right-angle prism: a ray entering a leg face straight on meets the
+// hypotenuse at 45 degrees. For n = 1.5 (critical angle 41.8 degrees) it
+// reflects totally down through the other leg onto the floor; for n = 1.2
+// (critical angle 56.4 degrees) it leaves through the hypotenuse onto the wall.
+TEST(RayTracer, RayInsideGlassPastTheCriticalAngleReflectsTotally) {
+  for (float ior : {1.5f, 1.2f}) {
+    Scene s;
+    s.ambient = Rgb(1.0f);
+    s.background = Rgb(0.5f);
+    const Rgb tint(1.0f, 0.8f, 0.6f);
+    const std::size_t glass = add_material(s, black_with(0.0f, 1.0f, ior, tint));
+    // Cross-section A = (0,0), B = (1,0), C = (0,1) in (x, z), y in [-1, 1].
+    // Every face has its own vertices so that the normals are flat.
+    const glm::vec3 a0(0, -1, 0), b0(1, -1, 0), c0(0, -1, 1), a1(0, 1, 0), b1(1, 1, 0), c1(0, 1, 1);
+    add_object(s, triangle(a0, b0, c0), glass);     // cap y = -1, facing -y
+    add_object(s, triangle(a1, c1, b1), glass);     // cap y = 1, facing +y
+    add_object(s, quad(a0, a1, b1, b0), glass);     // leg z = 0, facing -z
+    add_object(s, quad(a0, c0, c1, a1), glass);     // leg x = 0, facing -x
+    add_object(s, quad(b0, b1, c1, c0), glass);     // hypotenuse, facing (1, 0, 1)
+    const Rgb floor_kd(0.2f, 0.9f, 0.4f), wall_kd(0.7f, 0.1f, 0.3f);
+    add_object(s, facing_z(-2.0f, -5.0f, 2.9f, true), add_material(s, matte(floor_kd)));
+    add_object(s, facing_x(3.0f, -5.0f, 5.0f, false), add_material(s, matte(wall_kd)));
+    SingleRay tracer(s);
+    // Check the prism's faces point outwards as intended.
+    for (std::size_t i = 0; i < 8; ++i) {
+      const glm::vec3 n = tracer.geometry.face_normals[i];
+      const glm::vec3 c = (tracer.geometry.positions[tracer.geometry.triangles[i].x] +
+                           tracer.geometry.positions[tracer.geometry.triangles[i].y] +
+                           tracer.geometry.positions[tracer.geometry.triangles[i].z]) / 3.0f;
+      ASSERT_GT(glm::dot(n, c - glm::vec3(0.33f, 0.0f, 0.33f)), 0.0f) << i;
+    }
+    RayCounts counts;
+    const Rgb c = tracer.trace({-1.0f, 0.0f, 0.3f}, {1, 0, 0}, &counts);
+    // Entering and leaving each tint once; the total reflection does not.
+    if (ior == 1.5f) {
+      expect_rgb_near(c, floor_kd * tint * tint);
+      EXPECT_EQ(counts.reflection, 1u);
+    } else {
+      expect_rgb_near(c, wall_kd * tint * tint);
+      EXPECT_EQ(counts.reflection, 0u);
+    }
+    EXPECT_EQ(counts.transmission, 2u);
+  }
+}
+
+// Two parallel partial mirrors A (below, looked at) and B (above): with only
+// ambient light La = Ia kd_A and Lb = Ia kd_B, depth 0 gives La, depth 1
+// La + rA Lb, depth 2 La + rA Lb + rA rB La, depth 3 adds rA rB rA Lb.
+TEST(RayTracer, RecursionDepthsGiveTheDocumentedSums) {
+  Scene s;
+  s.ambient = Rgb(0.5f);
+  s.background = Rgb(0.3f);  // must not appear: cut-off rays are black
+  const float ra = 0.5f, rb = 0.25f;
+  Material a = black_with(ra, 0.0f), b = black_with(rb, 0.0f);
+  a.kd = Rgb(0.4f, 0.2f, 0.6f);
+  b.kd = Rgb(0.8f, 0.6f, 0.2f);
+  add_object(s, facing_z(0.0f, -100.0f, 100.0f, true), add_material(s, a));
+  add_object(s, facing_z(2.0f, -100.0f, 100.0f, false), add_material(s, b));
+  ortho_camera(s, {0, 0, 1}, {0, 0, 0}, {0, 1, 0});
+  const Rgb la = s.ambient * a.kd, lb = s.ambient * b.kd;
+  const Rgb sums[] = {la, la + ra * lb, la + ra * lb + ra * rb * la, la + ra * lb + ra * rb * la + ra * rb * ra * lb};
+  for (int depth = 0; depth < 4; ++depth) {
+    s.render.max_depth = depth;
+    expect_rgb_near(rgb(render(s).at(4, 4)), sums[depth]);
+  }
+  // A ray that leaves the scene returns the background.
+  s.objects.pop_back();
+  s.render.max_depth = 5;
+  expect_rgb_near(rgb(render(s).at(4, 4)), la + ra * s.background);
+}
+
+// A transmissive sheet between a directional light and the floor: the
+// shadow carries the sheet's transmit * tint, one factor per sheet.
+TEST(RayTracer, TransmissiveOccluderShadowCarriesItsTint) {
+  Scene s;
+  s.ambient = Rgb(0.1f);
+  const Rgb kd(0.6f, 0.7f, 0.8f);
+  const Rgb tint(1.0f, 0.5f, 0.25f);
+  const float transmit = 0.5f;
+  add_object(s, facing_z(0.0f, -10.0f, 10.0f, true), add_material(s, matte(kd)));
+  const std::size_t sheet = add_material(s, black_with(0.0f, transmit, 1.0f, tint));
+  add_object(s, facing_z(1.0f, -2.0f, 2.0f, true), sheet);
+  s.lights.push_back(directional({0, 0, -1}));
+  perspective_camera(s, {6, 0, 0.5f}, {0, 0, 0}, {0, 0, 1});
+  const Rgb one = s.ambient * kd + kd * (transmit * tint);
+  expect_rgb_near(rgb(render(s).at(4, 4)), one);
+  // A second sheet above multiplies its factor in.
+  add_object(s, facing_z(1.5f, -2.0f, 2.0f, false), sheet);
+  const Rgb two = s.ambient * kd + kd * (transmit * tint) * (transmit * tint);
+  expect_rgb_near(rgb(render(s).at(4, 4)), two);
+}
+
+// With fresnel on, a glass surface seen at normal incidence reflects
+// F(0) = 0.04 of what lies behind the viewer and transmits 0.96.
+TEST(RayTracer, FresnelScalesReflectionAndTransmission) {
+  Scene s;
+  s.ambient = Rgb(1.0f);
+  Material glass = black_with(1.0f, 1.0f, 1.5f);
+  glass.fresnel = true;
+  // A thin sheet (single surface, entering) over a matte floor; the sky behind the eye.
+  add_object(s, facing_z(1.0f, -10.0f, 10.0f, true), add_material(s, glass));
+  const Rgb floor_kd(0.2f, 0.4f, 0.6f);
+  add_object(s, facing_z(0.0f, -10.0f, 10.0f, true), add_material(s, matte(floor_kd)));
+  s.background = Rgb(0.5f, 0.25f, 1.0f);
+  ortho_camera(s, {0, 0, 5}, {0, 0, 0}, {0, 1, 0});
+  const float f = 0.04f;  // ((1 - 1.5) / (1 + 1.5))^2
+  expect_rgb_near(rgb(render(s).at(4, 4)), f * s.background + (1.0f - f) * floor_kd);
+}
+
+TEST(RayTracer, AlphaIsCoverageAndBackgroundWhereNothingIsHit) {
+  Scene s;
+  s.background = Rgb(0.25f, 0.5f, 0.75f);
+  add_object(s, facing_z(0.0f, -0.1f, 0.1f, true), add_material(s, matte(Rgb(0.5f))));
+  ortho_camera(s, {0, 0, 5}, {0, 0, 0}, {0, 1, 0});
+  const Image img = render(s);
+  EXPECT_EQ(img.at(4, 4).a, 1.0f);
+  EXPECT_EQ(img.at(0, 0).a, 0.0f);
+  expect_rgb_near(rgb(img.at(0, 0)), s.background, 0.0f);
+}
+
+// A scene with shadows, reflection and refraction renders bit-identically on
+// 1, 2 and 3 threads.
+TEST(RayTracer, OutputIsBitIdenticalForAnyThreadCount) {
+  Scene s;
+  s.ambient = Rgb(0.1f);
+  s.background = Rgb(0.05f, 0.1f, 0.2f);
+  Material glass = black_with(0.1f, 0.9f, 1.5f, Rgb(0.9f, 1.0f, 0.9f));
+  glass.fresnel = true;
+  glass.ks = Rgb(0.5f);
+  glass.n = 50.0f;
+  add_object(s, make_uv_sphere(48, 24, 1.0f), add_material(s, glass));
+  Object mirror;
+  mirror.name = "mirror";
+  mirror.materials = {static_cast<std::uint32_t>(add_material(s, black_with(0.8f, 0.0f)))};
+  mirror.mesh = facing_x(-3.0f, -4.0f, 4.0f, true);
+  s.objects.push_back(mirror);
+  add_object(s, facing_z(-1.0f, -6.0f, 6.0f, true), add_material(s, matte(Rgb(0.7f, 0.6f, 0.5f))));
+  s.lights.push_back(point({2, 3, 5}));
+  s.lights.push_back(directional({-0.3f, 0.2f, -1.0f}, Rgb(0.3f)));
+  perspective_camera(s, {6, -5, 3}, {0, 0, 0}, {0, 0, 1}, 96, 64);
+  s.camera.fov_y = 45.0f;
+  s.render.samples = 2;
+  const Image one = render(s, 1);
+  for (int threads : {2, 3}) {
+    const Image other = render(s, threads);
+    ASSERT_EQ(other.pixels.size(), one.pixels.size());
+    for (std::size_t i = 0; i < one.pixels.size(); ++i) {
+      ASSERT_EQ(std::memcmp(&one.pixels[i], &other.pixels[i], sizeof(glm::vec4)), 0) << "pixel " << i;
+    }
+  }
+}
+
+TEST(RayTracer, KeepsTheRaySceneUntilGeometryChanges) {
+  Scene s;
+  add_object(s, facing_z(0.0f, -1.0f, 1.0f, true), add_material(s, matte(Rgb(0.5f))));
+  ortho_camera(s, {0, 0, 5}, {0, 0, 0}, {0, 1, 0});
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  RayTracer tracer;
+  Progress progress;
+  tracer.render(s, g, progress);
+  const std::shared_ptr<const RayScene> first = tracer.ray_scene(g);
+  EXPECT_EQ(first->triangle_count(), 2u);
+  tracer.invalidate(SceneChange::materials | SceneChange::lights | SceneChange::camera | SceneChange::settings);
+  EXPECT_EQ(tracer.ray_scene(g), first);
+  // Radiosity asking for the same geometry gets the same Embree scene.
+  EXPECT_EQ(shared_ray_scene(g), first);
+  // A different geometry gets its own.
+  Scene s2 = s;
+  add_object(s2, facing_z(1.0f, -1.0f, 1.0f, true), 0);
+  const SceneGeometry g2 = build_scene_geometry(s2, NormalWeighting::equal);
+  EXPECT_NE(shared_ray_scene(g2), first);
+  tracer.invalidate(SceneChange::geometry);
+  const std::shared_ptr<const RayScene> rebuilt = tracer.ray_scene(g2);
+  EXPECT_EQ(rebuilt->triangle_count(), 4u);
+}
+
+TEST(RayTracer, CancelledRenderThrowsCancelled) {
+  Scene s;
+  add_object(s, facing_z(0.0f, -1.0f, 1.0f, true), add_material(s, matte(Rgb(0.5f))));
+  ortho_camera(s, {0, 0, 5}, {0, 0, 0}, {0, 1, 0}, 256, 256);
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  std::atomic<int> flag{1};
+  Progress progress(nullptr, &flag);
+  RayTracer tracer;
+  try {
+    tracer.render(s, g, progress);
+    FAIL() << "expected cancellation";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.status(), Status::cancelled);
+  }
+}
+
+}  // namespace
+}  // namespace illum
