@@ -1,0 +1,138 @@
+#include "core/radiosity/radiosity_solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/util/error.h"
+
+namespace illum {
+
+std::size_t RadiosityHierarchy::memory_bytes() const {
+  return parent.capacity() * sizeof(std::uint32_t) + first_child.capacity() * sizeof(std::uint32_t) +
+         child_count.capacity() + area.capacity() * sizeof(float) + is_cluster.capacity() +
+         receivers.capacity() * sizeof(std::uint32_t) + link_begin.capacity() * sizeof(std::uint32_t) +
+         link_source.capacity() * sizeof(std::uint32_t) + link_factor.capacity() * sizeof(float);
+}
+
+namespace {
+
+struct Solver {
+  const RadiosityHierarchy& h;
+  std::span<const Rgb> rho, emission, irradiance;
+  std::vector<Rgb>& b;
+
+  Rgb gathered(std::uint32_t e) const {
+    glm::dvec3 sum(0.0);
+    for (std::uint32_t k = h.link_begin[e]; k < h.link_begin[e + 1]; ++k)
+      sum += static_cast<double>(h.link_factor[k]) * glm::dvec3(b[h.link_source[k]]);
+    return Rgb(sum);
+  }
+
+  // Gather at e, push `down` (what e's ancestors gathered) to the leaves and
+  // pull their new brightness back up; writes B of the whole subtree.
+  Rgb update(std::uint32_t e, const Rgb& down) {
+    const Rgb total = down + gathered(e);
+    const std::uint32_t n = h.child_count[e];
+    if (n == 0) {
+      b[e] = emission[e] + rho[e] * (irradiance[e] + total);
+      return b[e];
+    }
+    Rgb sum(0.0f);
+    for (std::uint32_t c = h.first_child[e]; c < h.first_child[e] + n; ++c) sum += h.area[c] * update(c, total);
+    b[e] = sum / h.area[e];
+    return b[e];
+  }
+
+  // The same evaluation without writing: the largest |T(B) - B| over e's
+  // leaves, where T(B) = E + rho (H + M B) is one Jacobi step.
+  float residual(std::uint32_t e, const Rgb& down) const {
+    const Rgb total = down + gathered(e);
+    const std::uint32_t n = h.child_count[e];
+    if (n == 0) {
+      const Rgb r = glm::abs(emission[e] + rho[e] * (irradiance[e] + total) - b[e]);
+      return std::max({r.x, r.y, r.z});
+    }
+    float worst = 0.0f;
+    for (std::uint32_t c = h.first_child[e]; c < h.first_child[e] + n; ++c)
+      worst = std::max(worst, residual(c, total));
+    return worst;
+  }
+
+  // max over leaves of max_channel(rho) * (sum of the factors of the leaf's
+  // links and its ancestors').
+  float m_norm(std::uint32_t e, double down) const {
+    double f = down;
+    for (std::uint32_t k = h.link_begin[e]; k < h.link_begin[e + 1]; ++k) f += h.link_factor[k];
+    const std::uint32_t n = h.child_count[e];
+    if (n == 0) return static_cast<float>(f) * std::max({rho[e].x, rho[e].y, rho[e].z});
+    float worst = 0.0f;
+    for (std::uint32_t c = h.first_child[e]; c < h.first_child[e] + n; ++c) worst = std::max(worst, m_norm(c, f));
+    return worst;
+  }
+
+  void pull_ancestors(std::uint32_t e) {
+    for (std::uint32_t a = h.parent[e]; a != RadiosityHierarchy::kNone; a = h.parent[a]) {
+      Rgb sum(0.0f);
+      for (std::uint32_t c = h.first_child[a]; c < h.first_child[a] + h.child_count[a]; ++c) sum += h.area[c] * b[c];
+      b[a] = sum / h.area[a];
+    }
+  }
+};
+
+// Inner elements' brightness from their leaves, for a fresh start.
+Rgb pull_all(const RadiosityHierarchy& h, std::vector<Rgb>& b, std::uint32_t e) {
+  const std::uint32_t n = h.child_count[e];
+  if (n == 0) return b[e];
+  Rgb sum(0.0f);
+  for (std::uint32_t c = h.first_child[e]; c < h.first_child[e] + n; ++c) sum += h.area[c] * pull_all(h, b, c);
+  b[e] = sum / h.area[e];
+  return b[e];
+}
+
+}  // namespace
+
+SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const Rgb> reflectance,
+                            std::span<const Rgb> emission, std::span<const Rgb> irradiance,
+                            const SolverSettings& settings, std::vector<Rgb>& brightness,
+                            Progress& progress) {
+  const std::size_t n = hierarchy.element_count();
+  if (reflectance.size() != n || emission.size() != n || irradiance.size() != n ||
+      hierarchy.link_begin.size() != n + 1)
+    throw Error(Status::internal, "solve_radiosity", "per-element arrays disagree in length");
+  if (brightness.size() != n) {
+    brightness.assign(emission.begin(), emission.end());
+    for (std::uint32_t e = 0; e < n; ++e)
+      if (hierarchy.parent[e] == RadiosityHierarchy::kNone) pull_all(hierarchy, brightness, e);
+  }
+  Solver s{hierarchy, reflectance, emission, irradiance, brightness};
+
+  SolveReport report;
+  for (std::uint32_t r : hierarchy.receivers) report.m_norm = std::max<double>(report.m_norm, s.m_norm(r, 0.0));
+  const double contraction = 1.0 - report.m_norm;
+  auto measure = [&] {
+    float worst = 0.0f;
+    for (std::uint32_t r : hierarchy.receivers) worst = std::max(worst, s.residual(r, Rgb(0.0f)));
+    report.residual = worst;
+    report.error_bound = contraction > 0.0 ? report.residual / contraction : std::numeric_limits<double>::infinity();
+    report.converged = report.error_bound < settings.tolerance;
+  };
+  measure();
+  // Gauss–Seidel over the receivers' trees: each tree gathers from the
+  // current brightness of everything, including trees already updated in
+  // this sweep, and its clusters are brought up to date at once.
+  while (!report.converged && report.iterations < settings.max_iterations) {
+    for (std::size_t i = 0; i < hierarchy.receivers.size(); ++i) {
+      if ((i & 255) == 0) progress.check_cancelled();
+      const std::uint32_t r = hierarchy.receivers[i];
+      s.update(r, Rgb(0.0f));
+      s.pull_ancestors(r);
+    }
+    ++report.iterations;
+    measure();
+    progress.report(std::min(1.0, static_cast<double>(report.iterations) / settings.max_iterations));
+  }
+  return report;
+}
+
+}  // namespace illum
