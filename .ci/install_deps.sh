@@ -12,6 +12,7 @@ packages=(
   python3 python3-numpy
   povray
   blender xvfb libgl1-mesa-dri xauth
+  libosmesa6-dev
   chromium
 )
 
