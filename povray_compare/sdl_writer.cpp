@@ -1,0 +1,608 @@
+#include "povray_compare/sdl_writer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <sstream>
+#include <unordered_map>
+
+#include "core/geometry/camera_model.h"
+#include "core/geometry/sample_grid.h"
+#include "core/shading/illumination.h"
+#include "core/util/error.h"
+#include "povray_compare/pov_text.h"
+
+namespace illum::pov {
+namespace {
+
+// POV-Ray multiplies ambient and emission by the pigment, so the OpenGL
+// model's ka and emission are written divided by kd; a zero channel would
+// divide by zero (issue 6: 1e-6 for zero channels).
+constexpr float kTinyPigment = 1e-6f;
+
+Rgb pigment_of(const Rgb& kd) { return glm::max(kd, Rgb(kTinyPigment)); }
+
+bool channels_equal(const Rgb& c) {
+  return std::max({c.r, c.g, c.b}) - std::min({c.r, c.g, c.b}) <= 1e-6f;
+}
+float channel_mean(const Rgb& c) { return (c.r + c.g + c.b) / 3.0f; }
+
+std::string index_path(const char* array, std::size_t i) {
+  return std::string(array) + "[" + std::to_string(i) + "]";
+}
+
+void check_file_name(const std::string& name, const char* what) {
+  const bool ok = !name.empty() && name.size() < 200 && std::all_of(name.begin(), name.end(), [](char c) {
+                    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                           c == '_' || c == '.' || c == '+' || c == '-';
+                  });
+  if (!ok || name[0] == '-' || name[0] == '+')
+    throw Error(Status::invalid_argument, what,
+                "\"" + comment_text(name) +
+                    "\" cannot be named in a POV-Ray ini file: use letters, digits and _ . + - only");
+}
+
+// The colour of item `index` in the id pass: three base-6 digits, each
+// channel in {1/6, ..., 1}, so that neighbours differ by at least 1/6 in a
+// channel and nothing is black like the background.
+Rgb id_colour(std::size_t index) {
+  const std::size_t j = index % 216;
+  return Rgb(static_cast<float>(j % 6 + 1), static_cast<float>(j / 6 % 6 + 1), static_cast<float>(j / 36 + 1)) /
+         6.0f;
+}
+
+// One POV-Ray light_source. fade_distance > 0 turns on POV-Ray's
+// attenuation 2 / (1 + (d / fade_distance)^fade_power).
+struct PovLight {
+  PreparedLight::Kind kind = PreparedLight::Kind::point;
+  glm::dvec3 position{0.0}, point_at{0.0};
+  glm::dvec3 colour{1.0};
+  double cutoff_degrees = 0.0, tightness = 0.0;
+  double fade_distance = 0.0, fade_power = 0.0;
+};
+
+class SdlBuilder {
+ public:
+  SdlBuilder(const Scene& scene, const SceneGeometry& geometry, const ExportOptions& options, SdlExport& out)
+      : scene_(scene),
+        geometry_(geometry),
+        options_(options),
+        out_(out),
+        lights_(prepare_lights(scene)),
+        id_pass_(options.pass == Pass::id),
+        raster_(scene.render.method == Method::raster),
+        raytrace_(scene.render.method == Method::raytrace),
+        radiosity_(scene.render.method == Method::radiosity),
+        baked_(raster_ && scene.render.shading == Shading::gouraud),
+        opengl_(scene.render.model == Model::opengl) {
+    const glm::vec3 extent = geometry.bounds_max - geometry.bounds_min;
+    centre_ = glm::dvec3(geometry.bounds_min + geometry.bounds_max) * 0.5;
+    radius_ = 0.5 * glm::length(glm::dvec3(extent)) + 1.0;
+    for (std::size_t t = 0; t < geometry.triangles.size(); ++t) used_materials_.push_back(geometry.triangle_material[t]);
+    std::sort(used_materials_.begin(), used_materials_.end());
+    used_materials_.erase(std::unique(used_materials_.begin(), used_materials_.end()), used_materials_.end());
+  }
+
+  void build() {
+    header();
+    global_settings();
+    camera();
+    if (!(baked_ && !id_pass_) && !(radiosity_ && id_pass_)) lights();
+    if (!id_pass_ && !baked_) textures();
+    meshes();
+    notes();
+  }
+
+ private:
+  // Gives the nearest equivalent a name, or refuses it under --strict.
+  void approximate(const std::string& where, const std::string& what) {
+    if (options_.strict)
+      throw Error(Status::unsupported, where,
+                  "POV-Ray cannot represent this exactly (" + what + "); drop --strict to export the nearest equivalent");
+    for (const Approximation& a : out_.approximations)
+      if (a.where == where && a.what == what) return;
+    out_.approximations.push_back({where, what});
+  }
+
+  bool any_specular() const {
+    if (baked_ || radiosity_) return false;
+    for (std::uint32_t m : used_materials_)
+      if (scene_.materials[m].ks != Rgb(0.0f)) return true;
+    return false;
+  }
+
+  void header() {
+    std::ostringstream s;
+    s << "// Written by illum (povray_compare) for POV-Ray 3.7: "
+      << (id_pass_ ? "the silhouette (id) pass of " : "") << "method " << method_name(scene_.render.method)
+      << ", model " << model_name(scene_.render.model) << ", shading " << shading_name(scene_.render.shading)
+      << ".\n// Render it with the ini file written beside it (antialiasing off, gamma 1, 16-bit PNG).\n"
+      << "#version 3.7;\n\n";
+    sdl_ += s.str();
+  }
+
+  void global_settings() {
+    Rgb ambient(0.0f);
+    if (!id_pass_ && !baked_ && !radiosity_) {
+      ambient = scene_.ambient;
+      if (opengl_) {
+        // OpenGL adds every light's ambient term a_cm a_cli; POV-Ray has one
+        // ambient_light, which neither attenuation nor a spot cone scales.
+        for (std::size_t i = 0; i < lights_.size(); ++i) {
+          const PreparedLight& l = lights_[i];
+          if (l.ambient == Rgb(0.0f)) continue;
+          ambient += l.ambient;
+          const bool scaled = l.kind == PreparedLight::Kind::spot ||
+                              (l.kind == PreparedLight::Kind::point && l.attenuation != glm::vec3(1.0f, 0.0f, 0.0f));
+          if (scaled)
+            approximate(index_path("lights", i) + ".ambient",
+                        "added to POV-Ray's ambient_light without the light's attenuation and spot factor");
+        }
+      }
+    }
+    // A ray cut off at the depth limit returns black, as ours does: no
+    // adaptive bailout, and POV-Ray counts the eye ray as level 1.
+    const int trace_level = raytrace_ ? scene_.render.max_depth + 1 : (radiosity_ ? 5 : 1);
+    sdl_ += "global_settings {\n  assumed_gamma 1.0\n  max_trace_level " + std::to_string(trace_level) +
+            "\n  adc_bailout 0\n  ambient_light rgb " + vec3(ambient) + "\n";
+    if (radiosity_ && !id_pass_) {
+      // Issue 6: high-quality irradiance caching; recursion_limit counts
+      // bounces, and ours solves B = E + M B to convergence.
+      sdl_ +=
+          "  radiosity {\n    pretrace_start 0.08\n    pretrace_end 0.002\n    count 1000\n"
+          "    nearest_count 20\n    error_bound 0.1\n    low_error_factor 0.5\n    recursion_limit 8\n"
+          "    gray_threshold 0\n    minimum_reuse 0.005\n    brightness 1\n    adc_bailout 0.0001\n"
+          "    always_sample off\n  }\n";
+    }
+    sdl_ += "}\n\n";
+    sdl_ += "background { rgb " + vec3(id_pass_ ? Rgb(0.0f) : scene_.background) + " }\n\n";
+  }
+
+  void camera() {
+    const Camera& c = scene_.camera;
+    const glm::dmat4 m(c.world_from_camera);
+    const glm::dvec3 location(m[3]);
+    const glm::dvec3 forward = -glm::normalize(glm::dvec3(m[2]));
+    const glm::dvec3 up = glm::normalize(glm::dvec3(m[1]));
+    const glm::dvec3 right = glm::cross(forward, up);
+    const double aspect = static_cast<double>(c.width) / static_cast<double>(c.height);
+    // POV-Ray's ray through screen position (x, y) in [-0.5, 0.5]^2 is
+    // direction + x right + y up; its default right is 1.33, not 4/3.
+    std::string s = "camera {\n";
+    if (c.projection == Camera::Projection::orthographic) {
+      s += "  orthographic\n  location " + vec3(location) + "\n  direction " + vec3(forward) + "\n  right " +
+           vec3(right * (c.ortho_height * aspect)) + "\n  up " + vec3(up * static_cast<double>(c.ortho_height)) +
+           "\n";
+    } else {
+      const double focal = 0.5 / std::tan(glm::radians(static_cast<double>(c.fov_y)) * 0.5);
+      s += "  perspective\n  location " + vec3(location) + "\n  direction " + vec3(forward * focal) + "\n  right " +
+           vec3(right * aspect) + "\n  up " + vec3(up) + "\n";
+    }
+    sdl_ += s + "}\n\n";
+  }
+
+  void write_light(const PovLight& l, const std::string& comment) {
+    std::string s = "light_source {  // " + comment + "\n  " + vec3(l.position) + ", rgb " + vec3(l.colour) + "\n";
+    if (l.kind == PreparedLight::Kind::spot) {
+      // radius = falloff = cutoff: POV-Ray's spot factor is then
+      // cos^tightness inside the cone and 0 outside, OpenGL 2.1 eq. 2.5.
+      s += "  spotlight\n  point_at " + vec3(l.point_at) + "\n  radius " + number(l.cutoff_degrees) +
+           "\n  falloff " + number(l.cutoff_degrees) + "\n  tightness " + number(l.tightness) + "\n";
+    } else if (l.kind == PreparedLight::Kind::directional) {
+      s += "  parallel\n  point_at " + vec3(l.point_at) + "\n";
+    }
+    if (l.fade_distance > 0.0)
+      s += "  fade_distance " + number(l.fade_distance) + "\n  fade_power " + number(l.fade_power) + "\n";
+    sdl_ += s + "}\n";
+  }
+
+  // The smallest distance the fade mapping uses where an exact mapping
+  // would need 0: relative to the scene's size, so the error it causes
+  // (about eps/d) stays far below one grey level.
+  double tiny_distance() const { return 1e-7 * radius_; }
+
+  void lights() {
+    const bool specular = any_specular();
+    for (std::size_t i = 0; i < lights_.size(); ++i) {
+      const PreparedLight& pl = lights_[i];
+      const Light& light = scene_.lights[i];
+      const std::string path = index_path("lights", i);
+      PovLight base;
+      base.kind = pl.kind;
+      if (pl.kind == PreparedLight::Kind::directional) {
+        // A parallel light's shadow rays end at the plane through its
+        // location: put it outside the scene's bounding sphere.
+        base.position = centre_ - glm::dvec3(pl.direction) * (2.0 * radius_);
+        base.point_at = base.position + glm::dvec3(pl.direction);
+      } else {
+        base.position = glm::dvec3(pl.position);
+        base.point_at = base.position + glm::dvec3(pl.direction);
+      }
+      if (const auto* spot = std::get_if<SpotLight>(&light.kind)) {
+        base.cutoff_degrees = spot->cutoff;
+        base.tightness = spot->exponent;
+      }
+      const std::string comment = "light " + std::to_string(i);
+      if (id_pass_) {
+        base.colour = glm::dvec3(1.0 / static_cast<double>(lights_.size()));
+        base.tightness = 0.0;
+        write_light(base, comment);
+        continue;
+      }
+      if (!opengl_) {
+        base.colour = glm::dvec3(pl.color);
+        if (pl.linear_falloff && pl.kind != PreparedLight::Kind::directional) {
+          // Phong's 1/d: 2/(1 + d/e) scaled by 1/(2e) is 1/(d + e).
+          const double e = tiny_distance();
+          base.colour /= 2.0 * e;
+          base.fade_distance = e;
+          base.fade_power = 1.0;
+          if (specular)
+            approximate(path + ".falloff",
+                        "POV-Ray's fade divides the highlight by d as well, Phong's model only the diffuse term");
+        }
+        write_light(base, comment);
+        continue;
+      }
+      base.colour = glm::dvec3(pl.diffuse);
+      if (specular && pl.specular != pl.diffuse)
+        approximate(path + ".specular", "POV-Ray lights have one colour: the diffuse colour lights the highlights too");
+      if (pl.kind == PreparedLight::Kind::directional || pl.attenuation == glm::vec3(1.0f, 0.0f, 0.0f)) {
+        write_light(base, comment);
+        continue;
+      }
+      write_attenuated(base, glm::dvec3(pl.attenuation), path, comment);
+    }
+    sdl_ += "\n";
+  }
+
+  // OpenGL's 1/(kc + kl d + kq d^2) through POV-Ray's fade (issue 6):
+  //   kc + kl d:        fade_power 1, fade_distance kc/kl, colour/(2 kc);
+  //   kc + kq d^2:      fade_power 2, fade_distance sqrt(kc/kq), colour/(2 kc);
+  //   all three:        kq (d + a)(d + b) with a, b the roots of
+  //                     kq r^2 - kl r + kc, and 1/((d+a)(d+b)) =
+  //                     (1/(d+a) - 1/(d+b)) / (b - a): two co-located
+  //                     linear lights of opposite sign.
+  void write_attenuated(PovLight base, const glm::dvec3& k, const std::string& path, const std::string& comment) {
+    const double kc = k.x, kl = k.y, kq = k.z;
+    const double eps = tiny_distance();
+    const glm::dvec3 colour = base.colour;
+    auto linear = [&](double a, double scale, const std::string& suffix) {
+      // scale / (d + a) = scale/(2a) * 2/(1 + d/a)
+      const double fd = std::max(a, eps);
+      PovLight l = base;
+      l.colour = colour * (scale / (2.0 * fd));
+      l.fade_distance = fd;
+      l.fade_power = 1.0;
+      write_light(l, comment + suffix);
+    };
+    if (kl == 0.0 && kq == 0.0) {
+      base.colour = colour / kc;
+      write_light(base, comment);
+    } else if (kq == 0.0) {
+      linear(kc / kl, 1.0 / kl, "");
+    } else if (kl == 0.0) {
+      const double fd = std::max(std::sqrt(kc / kq), eps);
+      base.colour = colour / (2.0 * kq * fd * fd);
+      base.fade_distance = fd;
+      base.fade_power = 2.0;
+      write_light(base, comment);
+    } else {
+      const double disc = kl * kl - 4.0 * kq * kc;
+      if (disc < 0.0) {
+        // Complex roots: keep the constant and quadratic terms exactly and
+        // fold kl into them at the scene's typical distance.
+        approximate(path + ".attenuation",
+                    "kc + kl d + kq d^2 has complex roots; POV-Ray gets kc + kq' d^2 with kq' = kq + kl / D at the "
+                    "light's distance D from the scene's centre");
+        const double dist = std::max(glm::length(base.position - centre_), eps);
+        const double kq2 = kq + kl / dist;
+        const double fd = std::max(std::sqrt(kc / kq2), eps);
+        base.colour = colour / (2.0 * kq2 * fd * fd);
+        base.fade_distance = fd;
+        base.fade_power = 2.0;
+        write_light(base, comment);
+        return;
+      }
+      const double root = std::sqrt(disc);
+      // Roots of kq r^2 - kl r + kc, both >= 0; the smaller by Vieta's
+      // formula to avoid cancellation.
+      const double b = (kl + root) / (2.0 * kq);
+      double a = kc / (kq * b);
+      double bb = b;
+      if (bb - a < 1e-2 * bb) {
+        // A double root (kl^2 = 4 kq kc): 1/(d+a)^2 is no sum of POV-Ray
+        // fades; split it into a +- 1% (error below 1e-4 relative).
+        const double mid = 0.5 * (a + bb);
+        a = mid * 0.995;
+        bb = mid * 1.005;
+        out_.notes.push_back(path + ".attenuation has a double root: exported as two lights with roots 0.5% apart "
+                                    "(relative error below 1e-4)");
+      }
+      const double scale = 1.0 / (kq * (bb - a));
+      linear(a, scale, " (attenuation, term 1 of 2)");
+      linear(bb, -scale, " (attenuation, term 2 of 2)");
+    }
+  }
+
+  std::string material_finish(const Material& m, std::size_t index, Rgb& pigment, float& transmit) {
+    const std::string path = index_path("materials", index);
+    pigment = pigment_of(m.kd);
+    transmit = 0.0f;
+    std::string f;
+    if (radiosity_) {
+      f = "ambient 0 diffuse 1 emission rgb " + vec3(m.emission / pigment);
+      return f;
+    }
+    if (opengl_) {
+      f = "ambient rgb " + vec3(m.ambient_reflectivity() / pigment) + " diffuse 1";
+      if (m.ks != Rgb(0.0f)) {
+        // Blinn's half vector: POV-Ray's specular with exponent 1/roughness
+        // (roughness 0 gives exponent 0).
+        f += " specular " + number(channel_mean(m.ks)) + " roughness " + number(m.n > 0.0f ? 1.0 / m.n : 0.0);
+        if (!scene_.render.local_viewer)
+          approximate("render.local_viewer",
+                      "POV-Ray's highlights always use the direction to the eye (the OpenGL local viewer)");
+      }
+      if (m.emission != Rgb(0.0f)) f += " emission rgb " + vec3(m.emission / pigment);
+    } else {
+      f = "ambient 1 diffuse 1";
+      if (m.ks != Rgb(0.0f)) f += " phong " + number(channel_mean(m.ks)) + " phong_size " + number(m.n);
+    }
+    if (m.ks != Rgb(0.0f) && !channels_equal(m.ks))
+      approximate(path + ".ks", "POV-Ray takes one specular value: the mean of the three channels");
+    if (raytrace_) {
+      if (m.reflect > 0.0f) {
+        if (m.fresnel) {
+          f += " reflection { 0, " + number(m.reflect) + " fresnel on } conserve_energy";
+          approximate(path + ".fresnel", "POV-Ray's fresnel reflection with conserve_energy");
+        } else {
+          f += " reflection " + number(m.reflect);
+        }
+      }
+      if (m.transmit > 0.0f) {
+        transmit = m.transmit;
+        // POV-Ray scales the ambient and diffuse terms by 1 - transmit; ours
+        // adds rho_tg I_xmit to the whole local term.
+        if (m.transmit < 0.999f) {
+          pigment = pigment / (1.0f - m.transmit);
+        } else if (m.kd != Rgb(0.0f)) {
+          approximate(path + ".transmit",
+                      "a surface that transmits everything shows no diffuse or ambient light in POV-Ray");
+        }
+        if (m.tint != Rgb(1.0f))
+          approximate(path + ".tint", "the tint of transmitted light is not exported (POV-Ray's filter would "
+                                      "tint by the diffuse colour)");
+      }
+    }
+    return f;
+  }
+
+  void textures() {
+    texture_names_.assign(scene_.materials.size(), std::string());
+    for (std::uint32_t k : used_materials_) {
+      const Material& m = scene_.materials[k];
+      Rgb pigment;
+      float transmit;
+      const std::string finish = material_finish(m, k, pigment, transmit);
+      const std::string name = identifier("T", m.name, k);
+      texture_names_[k] = name;
+      std::string pig = transmit > 0.0f ? "rgbt <" + number(pigment.r) + ", " + number(pigment.g) + ", " +
+                                              number(pigment.b) + ", " + number(transmit) + ">"
+                                        : "rgb " + vec3(pigment);
+      sdl_ += "#declare " + name + " = texture {  // material " + std::to_string(k) + " \"" +
+              comment_text(m.name) + "\"\n  pigment { " + pig + " }\n  finish { " + finish + " }\n}\n";
+    }
+    sdl_ += "\n";
+  }
+
+  // The id pass's texture for material slot `slot` of object `object`.
+  std::string id_texture(std::uint32_t material, std::size_t serial) {
+    const Material& m = scene_.materials[material];
+    const Rgb c = id_colour(serial);
+    const bool lit = !baked_ && !radiosity_ && !lights_.empty();
+    std::string finish = lit ? "ambient 0 diffuse 0.5 brilliance 0 emission 0.5" : "ambient 0 diffuse 0 emission 1";
+    std::string pig = "rgb " + vec3(c);
+    if (raytrace_) {
+      if (m.reflect > 0.0f) finish += " reflection " + number(m.reflect);
+      if (m.transmit > 0.0f)
+        pig = "rgbt <" + number(c.r) + ", " + number(c.g) + ", " + number(c.b) + ", " + number(m.transmit) + ">";
+    }
+    return "texture { pigment { " + pig + " } finish { " + finish + " } }";
+  }
+
+  void meshes() {
+    // Triangles of each object, in geometry order.
+    std::vector<std::vector<std::uint32_t>> by_object(scene_.objects.size());
+    for (std::size_t t = 0; t < geometry_.triangles.size(); ++t)
+      by_object[geometry_.triangle_object[t]].push_back(static_cast<std::uint32_t>(t));
+    std::size_t id_serial = 0;
+    std::unique_ptr<Illumination> illumination;
+    std::unique_ptr<CameraModel> camera;
+    if (baked_ && !id_pass_) {
+      illumination = std::make_unique<Illumination>(scene_);
+      camera = std::make_unique<CameraModel>(scene_.camera, scene_.camera.width, scene_.camera.height);
+      sdl_ += "// Gouraud shading: the lit vertex colours, clamped as the fixed pipeline does, which POV-Ray\n"
+              "// interpolates across each triangle.\n#declare F_baked = finish { ambient 0 diffuse 0 emission 1 }\n\n";
+    }
+    for (std::size_t o = 0; o < scene_.objects.size(); ++o) {
+      const std::vector<std::uint32_t>& tris = by_object[o];
+      if (tris.empty()) continue;
+      const Object& object = scene_.objects[o];
+      const std::uint32_t first = geometry_.object_first_vertex[o];
+      const std::uint32_t end = geometry_.object_first_vertex[o + 1];
+      std::string s;
+      s.reserve(64 * (end - first) + 48 * tris.size());
+      s += "mesh2 {  // object " + std::to_string(o) + " \"" + comment_text(object.name) + "\"\n";
+      s += "  vertex_vectors {\n    " + std::to_string(end - first);
+      for (std::uint32_t v = first; v < end; ++v) s += ",\n    " + vec3(geometry_.positions[v]);
+      s += "\n  }\n";
+      const bool smooth = !radiosity_ && !id_pass_ &&
+                          (raytrace_ || (raster_ && scene_.render.shading == Shading::phong));
+      if (smooth) {
+        s += "  normal_vectors {\n    " + std::to_string(end - first);
+        for (std::uint32_t v = first; v < end; ++v) s += ",\n    " + vec3(geometry_.normals[v]);
+        s += "\n  }\n";
+      }
+      // Material slots of this object, in order of first use.
+      std::vector<std::uint32_t> slots;
+      std::vector<std::uint32_t> slot_of(tris.size());
+      for (std::size_t i = 0; i < tris.size(); ++i) {
+        const std::uint32_t m = geometry_.triangle_material[tris[i]];
+        auto it = std::find(slots.begin(), slots.end(), m);
+        if (it == slots.end()) {
+          slots.push_back(m);
+          it = slots.end() - 1;
+        }
+        slot_of[i] = static_cast<std::uint32_t>(it - slots.begin());
+      }
+      if (baked_ && !id_pass_) {
+        s += baked_textures(tris, slot_of, slots, first, *illumination, *camera);
+      } else {
+        std::vector<std::string> list;
+        for (std::uint32_t m : slots)
+          list.push_back(id_pass_ ? id_texture(m, id_serial++) : "texture { " + texture_names_[m] + " }");
+        if (list.size() > 1) {
+          s += "  texture_list {\n    " + std::to_string(list.size());
+          for (const std::string& t : list) s += ",\n    " + t;
+          s += "\n  }\n";
+        }
+        std::string faces = "  face_indices {\n    " + std::to_string(tris.size());
+        for (std::size_t i = 0; i < tris.size(); ++i) {
+          const glm::uvec3 t = geometry_.triangles[tris[i]] - glm::uvec3(first);
+          faces += ",\n    <" + std::to_string(t.x) + ", " + std::to_string(t.y) + ", " + std::to_string(t.z) + ">";
+          if (list.size() > 1) faces += ", " + std::to_string(slot_of[i]);
+        }
+        faces += "\n  }\n";
+        s += faces;
+        if (list.size() == 1) s += "  " + list[0] + "\n";
+      }
+      if (raytrace_) s += interior(o, slots);
+      // Neither the rasterizer nor radiosity's final gather casts shadow
+      // feelers from lights (issue 6: never `shadowless` lights).
+      if (!raytrace_) s += "  no_shadow\n";
+      s += "}\n\n";
+      sdl_ += s;
+    }
+  }
+
+  std::string interior(std::size_t object, const std::vector<std::uint32_t>& slots) {
+    float ior = 0.0f;
+    for (std::uint32_t m : slots) {
+      const Material& mat = scene_.materials[m];
+      if (mat.transmit <= 0.0f) continue;
+      if (ior == 0.0f) {
+        ior = mat.ior;
+      } else if (mat.ior != ior) {
+        approximate(index_path("objects", object) + ".materials",
+                    "POV-Ray has one interior per object: every material of it refracts with ior " + number(ior));
+      }
+    }
+    if (ior == 0.0f) return "";
+    return "  interior { ior " + number(ior) + " }\n";
+  }
+
+  // Per-vertex colours: one texture per (vertex, material slot, side) that
+  // some triangle uses, lit with Illumination as the rasterizer lights a
+  // vertex; a back-facing triangle takes the reversed normal when the model
+  // lights back faces so.
+  std::string baked_textures(const std::vector<std::uint32_t>& tris, const std::vector<std::uint32_t>& slot_of,
+                             const std::vector<std::uint32_t>& slots, std::uint32_t first,
+                             const Illumination& illumination, const CameraModel& camera) {
+    std::unordered_map<std::uint64_t, std::uint32_t> texture_of;
+    std::string list;
+    std::uint32_t count = 0;
+    std::string faces = "  face_indices {\n    " + std::to_string(tris.size());
+    for (std::size_t i = 0; i < tris.size(); ++i) {
+      const glm::uvec3 tri = geometry_.triangles[tris[i]];
+      const glm::vec3& fn = geometry_.face_normals[tris[i]];
+      const bool back = glm::dot(fn, camera.to_eye(geometry_.positions[tri.x])) < 0.0f;
+      const bool flip = back && illumination.reverses_back_faces();
+      const Material& m = scene_.materials[slots[slot_of[i]]];
+      std::uint32_t tex[3];
+      for (int c = 0; c < 3; ++c) {
+        const std::uint32_t v = tri[c];
+        const std::uint64_t key = (static_cast<std::uint64_t>(v) << 32) | (slot_of[i] << 1) | (flip ? 1u : 0u);
+        auto it = texture_of.find(key);
+        if (it == texture_of.end()) {
+          const glm::vec3 p = geometry_.positions[v];
+          const glm::vec3 n = flip ? -geometry_.normals[v] : geometry_.normals[v];
+          const Rgb colour = glm::clamp(illumination.shade({p, n, camera.to_eye(p)}, m), Rgb(0.0f), Rgb(1.0f));
+          list += ",\n    texture { pigment { rgb " + vec3(colour) + " } finish { F_baked } }";
+          it = texture_of.emplace(key, count++).first;
+        }
+        tex[c] = it->second;
+      }
+      const glm::uvec3 t = tri - glm::uvec3(first);
+      faces += ",\n    <" + std::to_string(t.x) + ", " + std::to_string(t.y) + ", " + std::to_string(t.z) + ">, " +
+               std::to_string(tex[0]) + ", " + std::to_string(tex[1]) + ", " + std::to_string(tex[2]);
+    }
+    faces += "\n  }\n";
+    return "  texture_list {\n    " + std::to_string(count) + list + "\n  }\n" + faces;
+  }
+
+  void notes() {
+    if (id_pass_) return;
+    if (radiosity_)
+      out_.notes.push_back(
+          "POV-Ray computes radiosity by Ward-style irradiance caching (count 1000, error_bound 0.1, 8 bounces), "
+          "not by solving B = E + MB over patches: expect agreement at the percent level, not exactness");
+    if (opengl_ && !scene_.render.two_sided && !baked_)
+      out_.notes.push_back(
+          "POV-Ray lights both sides of every surface: a back face the camera sees is lit with its normal "
+          "reversed, where one-sided OpenGL lighting uses the front normal");
+  }
+
+  const Scene& scene_;
+  const SceneGeometry& geometry_;
+  const ExportOptions& options_;
+  SdlExport& out_;
+  std::vector<PreparedLight> lights_;
+  bool id_pass_, raster_, raytrace_, radiosity_, baked_, opengl_;
+  glm::dvec3 centre_{0.0};
+  double radius_ = 1.0;
+  std::vector<std::uint32_t> used_materials_;
+  std::vector<std::string> texture_names_;
+
+ public:
+  std::string sdl_;
+};
+
+}  // namespace
+
+std::string make_ini(const ExportOptions& options, int width, int height) {
+  check_file_name(options.sdl_file, "sdl file name");
+  check_file_name(options.image_file, "image file name");
+  // Every setting the system povray.ini might change is set here (it turns
+  // Display on and writes 8-bit PNG). Version=3.7 here rather than a
+  // Declare= on the command line, which would warn.
+  std::string ini =
+      "; Written by illum (povray_compare). Render with: povray <this file>\n"
+      "Version=3.7\n"
+      "Input_File_Name=\"" + options.sdl_file + "\"\n"
+      "Output_File_Name=\"" + options.image_file + "\"\n"
+      "Output_to_File=on\nOutput_File_Type=N\nBits_Per_Color=16\nOutput_Alpha=off\nFile_Gamma=1.0\n"
+      "Display=off\nPause_When_Done=off\nVerbose=off\n"
+      "Width=" + std::to_string(width) + "\nHeight=" + std::to_string(height) + "\n"
+      "; One ray through each pixel centre.\nAntialias=off\nJitter=off\nDither=off\n"
+      "High_Reproducibility=on\n"
+      "Warning_Level=5\n";
+  if (options.threads > 0) ini += "Work_Threads=" + std::to_string(options.threads) + "\n";
+  return ini;
+}
+
+SdlExport export_scene(const Scene& scene, const SceneGeometry& geometry, const ExportOptions& options) {
+  SdlExport out;
+  const SampleGrid grid(options.pass == Pass::id ? 1 : scene.render.samples);
+  out.samples_x = grid.nx;
+  out.samples_y = grid.ny;
+  out.width = scene.camera.width * grid.nx;
+  out.height = scene.camera.height * grid.ny;
+  out.ini = make_ini(options, out.width, out.height);
+  SdlBuilder builder(scene, geometry, options, out);
+  builder.build();
+  out.sdl = std::move(builder.sdl_);
+  return out;
+}
+
+}  // namespace illum::pov

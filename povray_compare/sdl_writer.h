@@ -1,0 +1,79 @@
+#pragma once
+// A Scene as POV-Ray 3.7 SDL plus the ini file to render it with, mapped so
+// that POV-Ray renders the image this project does as closely as POV-Ray
+// allows (the mapping is issue 6's, established from POV-Ray 3.7.0.10's
+// source and small renders):
+//  - geometry verbatim as one mesh2 per object, in world space as the
+//    renderers see it (SceneGeometry); normal_vectors only where we shade
+//    with interpolated normals;
+//  - the camera as explicit location/direction/right/up vectors;
+//  - Phong's model through ambient/diffuse/phong, the OpenGL model through
+//    ambient/diffuse/specular/emission, OpenGL attenuation through
+//    fade_distance/fade_power (two co-located lights of opposite sign for
+//    kc + kl d + kq d^2 with real roots);
+//  - Gouraud shading baked into per-vertex textures POV-Ray interpolates;
+//  - radiosity as POV-Ray's irradiance caching with emissive surfaces.
+// What POV-Ray cannot represent is exported by the nearest equivalent and
+// listed in SdlExport::approximations, or refused with `strict`.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/geometry/scene_geometry.h"
+#include "core/scene/scene.h"
+
+namespace illum::pov {
+
+// What the SDL draws.
+enum class Pass {
+  // The scene as it should look.
+  beauty,
+  // Flat, unlit colours that change exactly where the image has a
+  // discontinuity: every object and material slot its own colour (through
+  // mirrors and glass too), lights only as on/off (brilliance 0) so shadow
+  // and spotlight edges show. compare uses it to find silhouettes.
+  id,
+};
+
+struct ExportOptions {
+  Pass pass = Pass::beauty;
+  // Refuse (Error(unsupported) naming the field) instead of approximating.
+  bool strict = false;
+  // The file names the ini refers to, relative to the folder POV-Ray runs
+  // in. Only [A-Za-z0-9_.+-] are allowed in them (ini syntax has no escapes).
+  std::string sdl_file = "scene.pov";
+  std::string image_file = "scene.png";
+  // POV-Ray's Work_Threads; 0 leaves POV-Ray's default (all cores).
+  int threads = 0;
+};
+
+// A place where POV-Ray renders something else than we do.
+struct Approximation {
+  std::string where;  // JSON path of what causes it, e.g. "materials[2].ks"
+  std::string what;   // what is exported instead
+};
+
+struct SdlExport {
+  std::string sdl;
+  std::string ini;
+  std::vector<Approximation> approximations;
+  // Exact mappings and expected differences worth knowing (radiosity's
+  // different algorithm, the pixels at silhouettes).
+  std::vector<std::string> notes;
+  // POV-Ray's image size. With samples > 1 it is the scene's resolution times
+  // the SampleGrid (nx, ny): POV-Ray's pixel centres are then exactly our
+  // sample positions, and averaging each nx x ny block gives our pixel.
+  int width = 0, height = 0;
+  int samples_x = 1, samples_y = 1;
+};
+
+// `scene` is the scene as rendered (overrides applied and validated);
+// `geometry` is build_scene_geometry(scene, scene.render.normal_weighting).
+// Throws Error(unsupported) under `strict` for anything POV-Ray cannot
+// represent, Error(invalid_argument, "options", ...) for unusable file names.
+SdlExport export_scene(const Scene& scene, const SceneGeometry& geometry, const ExportOptions& options = {});
+
+// The ini file alone (export_scene fills SdlExport::ini with it).
+std::string make_ini(const ExportOptions& options, int width, int height);
+
+}  // namespace illum::pov
