@@ -1,0 +1,38 @@
+# Headless Blender tests of the add-on (label "blender"). Each test_*.py runs
+# inside `blender -b --factory-startup --python-exit-code 1 --python ...` and
+# enables the add-on from the build's staging folder (the layout the zip
+# unpacks to), so `ninja illum_blender_addon_zip` (part of `all`) must have run.
+# test_viewport.py needs a window: it runs under xvfb-run.
+find_program(BLENDER_EXECUTABLE blender)
+if(NOT BLENDER_EXECUTABLE)
+  message(STATUS "blender not found: the Blender add-on tests are not registered")
+  return()
+endif()
+if(NOT TARGET illum_blender_addon_zip)
+  return()
+endif()
+
+set(illum_blender_env
+  "ILLUM_ADDON_SCRIPTS=${ILLUM_ADDON_SCRIPTS}"
+  "ILLUM_LIBRARY=$<TARGET_FILE:illum>"
+  "ILLUM_CLI=$<TARGET_FILE:illum_cli>"
+  "ILLUM_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/out"
+  "PYTHONDONTWRITEBYTECODE=1")
+
+foreach(name export render cancel subprocess bake)
+  add_test(NAME blender_${name}
+    COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
+            --python ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py)
+  set_tests_properties(blender_${name} PROPERTIES
+    ENVIRONMENT "${illum_blender_env}" LABELS blender TIMEOUT 600)
+endforeach()
+
+find_program(XVFB_RUN xvfb-run)
+if(XVFB_RUN)
+  add_test(NAME blender_viewport
+    COMMAND ${XVFB_RUN} -a -s "-screen 0 1600x900x24"
+            ${BLENDER_EXECUTABLE} --factory-startup --python-exit-code 1
+            --python ${CMAKE_CURRENT_SOURCE_DIR}/test_viewport.py)
+  set_tests_properties(blender_viewport PROPERTIES
+    ENVIRONMENT "${illum_blender_env}" LABELS "blender;viewport" TIMEOUT 600)
+endif()
