@@ -567,6 +567,109 @@ std::string line_column(std::string_view text, std::size_t byte) {
   return std::to_string(line) + ":" + std::to_string(pos - line_start + 1);
 }
 
+// Builds the DOM from nlohmann's SAX events, knowing at every moment the JSON
+// path of the value being read. That path is what a number too large for a
+// float (1e999: nlohmann refuses it rather than making it infinity) and a
+// duplicate key are reported with; syntax errors get a line and column.
+class DomBuilder {
+ public:
+  DomBuilder(Json& root, std::string_view text, const std::string& source_name)
+      : root_(root), text_(text), source_name_(source_name) {}
+
+  bool null() { return add(Json(nullptr)); }
+  bool boolean(bool value) { return add(Json(value)); }
+  bool number_integer(std::int64_t value) { return add(Json(value)); }
+  bool number_unsigned(std::uint64_t value) { return add(Json(value)); }
+  bool number_float(float value, const std::string&) { return add(Json(value)); }
+  bool string(std::string& value) { return add(Json(std::move(value))); }
+  bool binary(Json::binary_t& value) { return add(Json(std::move(value))); }
+  bool start_object(std::size_t) {
+    Json* object = place(Json(Json::value_t::object));
+    stack_.push_back({object, {}});
+    return true;
+  }
+  bool key(std::string& key) {
+    Frame& frame = stack_.back();
+    if (frame.value->contains(key))
+      fail(child(path_of_frame(stack_.size() - 1), key), "appears twice in the same object");
+    frame.key = std::move(key);
+    return true;
+  }
+  bool end_object() {
+    stack_.pop_back();
+    return true;
+  }
+  bool start_array(std::size_t) {
+    Json* array = place(Json(Json::value_t::array));
+    stack_.push_back({array, {}});
+    return true;
+  }
+  bool end_array() {
+    stack_.pop_back();
+    return true;
+  }
+  bool parse_error(std::size_t position, const std::string& last_token, const nlohmann::detail::exception& e) {
+    // 406: a number that does not fit the float type.
+    if (e.id == 406) fail(path_of_next_value(), "not a finite number (" + last_token + " is too large for a float)");
+    std::string detail = e.what();
+    // "[json.exception.parse_error.101] parse error at line 1, column 5: syntax error ..." -> "syntax error ..."
+    if (const std::size_t at = detail.find("parse error"); at != std::string::npos)
+      if (const std::size_t colon = detail.find(": ", at); colon != std::string::npos) detail = detail.substr(colon + 2);
+    throw Error(bad, source_name_ + ":" + line_column(text_, position), "malformed JSON: " + detail);
+  }
+
+ private:
+  struct Frame {
+    Json* value;      // an open object or array
+    std::string key;  // objects: the key of the value being read
+  };
+
+  bool add(Json&& value) {
+    place(std::move(value));
+    return true;
+  }
+
+  Json* place(Json&& value) {
+    if (stack_.empty()) {
+      root_ = std::move(value);
+      return &root_;
+    }
+    Frame& frame = stack_.back();
+    if (frame.value->is_array()) {
+      auto& array = frame.value->get_ref<Json::array_t&>();
+      array.push_back(std::move(value));
+      return &array.back();
+    }
+    auto& object = frame.value->get_ref<Json::object_t&>();
+    // The key is copied, not moved: it names the open child in error paths.
+    return &object.emplace(frame.key, std::move(value)).first->second;
+  }
+
+  // The path of the container that stack_[depth] holds open: frame i holds
+  // the value open in frame i + 1 as its last element (arrays) or under its
+  // current key (objects).
+  std::string path_of_frame(std::size_t depth) const {
+    std::string path;
+    for (std::size_t i = 0; i < depth; ++i) {
+      const Frame& f = stack_[i];
+      path = f.value->is_array() ? element(path, f.value->size() - 1) : child(path, f.key);
+    }
+    return path;
+  }
+
+  std::string path_of_next_value() const {
+    if (stack_.empty()) return source_name_;
+    const Frame& top = stack_.back();
+    const std::string path = path_of_frame(stack_.size() - 1);
+    return top.value->is_array() ? element(path, top.value->size()) : child(path, top.key);
+  }
+
+  Json& root_;
+  std::string_view text_;
+  const std::string& source_name_;
+  std::vector<Frame> stack_;
+};
+
 }  // namespace
 
 Scene parse_scene(std::string_view json_text, const std::filesystem::path& base_dir, const std::string& source_name) {
@@ -574,15 +677,8 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& base_
   // array element ("0,") two characters.
   check_memory(json_text.size(), 8, source_name, "parsing " + std::to_string(json_text.size()) + " bytes of JSON");
   Json root;
-  try {
-    root = Json::parse(json_text.begin(), json_text.end());
-  } catch (const Json::parse_error& e) {
-    std::string detail = e.what();
-    // "[json.exception.parse_error.101] parse error at line 1, column 5: syntax error ..." -> "syntax error ..."
-    if (const std::size_t at = detail.find("parse error"); at != std::string::npos)
-      if (const std::size_t colon = detail.find(": ", at); colon != std::string::npos) detail = detail.substr(colon + 2);
-    throw Error(bad, source_name + ":" + line_column(json_text, e.byte), "malformed JSON: " + detail);
-  }
+  DomBuilder builder(root, json_text, source_name);
+  Json::sax_parse(json_text.begin(), json_text.end(), &builder);
   return SceneReader(base_dir).read(root, source_name);
 }
 
