@@ -176,17 +176,16 @@ TEST(OpenGLRaster, EyeSpaceLightFollowsTheCamera) {
       const glm::vec3 backward = glm::normalize(glm::vec3(camera.world_from_camera[2]));
       const Rgb want = gl_equation(world, s.materials[0], p, p, eye, backward);
       expect_rgb_near(image.at(50, 50), want, 2e-3f, eye_space ? "eye-space light" : "world light");
-      if (eye_space) {
-        // Head-on: N.L = 1 and N.H = 1 at 3 units from the light.
-        const float att = 1.0f / (0.5f + 0.1f * 3.0f + 0.02f * 9.0f);
-        const Material& m = s.materials[0];
-        const Rgb head_on = m.emission + *m.ka * s.ambient + att * (*m.ka * Rgb(0.05f) + m.kd * Rgb(0.8f, 0.7f, 0.6f) +
-                                                                     m.ks * Rgb(0.5f));
+      // Head-on: N.L = 1 and N.H = 1 at 3 units from the light.
+      const float att = 1.0f / (0.5f + 0.1f * 3.0f + 0.02f * 9.0f);
+      const Material& m = s.materials[0];
+      const Rgb head_on =
+          m.emission + *m.ka * s.ambient + att * (*m.ka * Rgb(0.05f) + m.kd * Rgb(0.8f, 0.7f, 0.6f) + m.ks * Rgb(0.5f));
+      if (eye_space || eye == eyes[0]) {
         expect_rgb_near(image.at(50, 50), head_on, 2e-3f, "head-on");
-      } else if (eye != eyes[0]) {
+      } else {
         // Seen from elsewhere, the world light no longer lights this point head-on.
-        const Rgb head_on_from_first = glm::vec3(render(headlight_scene(true)).at(50, 50));
-        EXPECT_LT(image.at(50, 50).r, head_on_from_first.r - 0.1f);
+        EXPECT_LT(image.at(50, 50).r, head_on.r - 0.1f);
       }
     }
   }
