@@ -83,6 +83,22 @@ def render_pixels(exported, width, height, test_break=lambda: False, on_progress
     return pixels
 
 
+def to_blender_alpha(pixels, background, transparent):
+    """The library's pixels are straight colour over the background (rgb is
+    the background where nothing was hit, alpha the hit fraction). Blender's
+    render results are premultiplied: with an opaque film the background is
+    part of the image (alpha 1); with Film > Transparent the background's
+    share is taken out again (rgb - (1 - alpha) background), leaving the
+    surfaces premultiplied by their coverage. In place, vectorized."""
+    px = pixels.reshape(-1, 4)
+    if transparent:
+        px[:, :3] -= (1.0 - px[:, 3:4]) * np.asarray(background, dtype=np.float32)
+        np.maximum(px[:, :3], 0.0, out=px[:, :3])
+    else:
+        px[:, 3] = 1.0
+    return pixels
+
+
 def write_result(engine, pixels, width, height):
     result = engine.begin_result(0, 0, width, height)
     layer = result.layers[0]
@@ -91,6 +107,29 @@ def write_result(engine, pixels, width, height):
     else:
         layer.passes["Combined"].rect.foreach_set(pixels.reshape(-1, 4))
     engine.end_result(result)
+
+
+def load_exr(path, width, height):
+    """The pixels of a linear EXR written by the library, unchanged (rows
+    bottom-up, as Blender stores images)."""
+    import bpy
+
+    image = bpy.data.images.load(path, check_existing=False)
+    try:
+        image.alpha_mode = "PREMUL"  # take the values as they are, no conversion
+        for name in ("Linear", "Linear Rec.709"):  # Blender 3.x / 4.x names
+            try:
+                image.colorspace_settings.name = name
+                break
+            except TypeError:
+                continue
+        if tuple(image.size) != (width, height):
+            raise RenderFailed("the rendered image is %dx%d, expected %dx%d" % (*image.size, width, height))
+        pixels = np.empty(width * height * 4, dtype=np.float32)
+        image.pixels.foreach_get(pixels)
+        return pixels
+    finally:
+        bpy.data.images.remove(image)
 
 
 def fail(engine, message):
@@ -123,7 +162,7 @@ def render_final(engine, depsgraph, use_subprocess=False):
         len(exported.mesh_objects), exported.triangle_count, t1 - t0)
     try:
         if use_subprocess:
-            _render_subprocess(engine, exported, width, height, stats)
+            _render_subprocess(engine, exported, width, height, stats, scene.render.film_transparent)
             return
         engine.update_stats("", stats + " | rendering")
 
@@ -140,6 +179,7 @@ def render_final(engine, depsgraph, use_subprocess=False):
             fail(engine, "Illum render failed: %s" % exported.name_material_paths(str(e)))
             return
         t2 = time.perf_counter()
+        to_blender_alpha(pixels, exported.background, scene.render.film_transparent)
         write_result(engine, pixels, width, height)
         t3 = time.perf_counter()
         last_stats.update(export=t1 - t0, render=t2 - t1, result=t3 - t2, total=t3 - t0,
@@ -208,7 +248,7 @@ def run_cli(args, test_break=lambda: False, poll_seconds=0.02):
     return b"".join(out_chunks).decode("utf-8", "replace")
 
 
-def _render_subprocess(engine, exported, width, height, stats):
+def _render_subprocess(engine, exported, width, height, stats, transparent):
     tmp = tempfile.mkdtemp(prefix="illum_render_")
     try:
         scene_path = os.path.join(tmp, "scene.json")
@@ -227,11 +267,10 @@ def _render_subprocess(engine, exported, width, height, stats):
             fail(engine, "Illum render failed: %s" % exported.name_material_paths(str(e)))
             return
         t2 = time.perf_counter()
-        result = engine.begin_result(0, 0, width, height)
-        result.load_from_file(image_path)
-        engine.end_result(result)
+        pixels = to_blender_alpha(load_exr(image_path, width, height), exported.background, transparent)
+        write_result(engine, pixels, width, height)
         last_stats.update(render=t2 - t1, subprocess=True)
-    except capi.IllumError as e:
+    except (capi.IllumError, RenderFailed) as e:
         fail(engine, "Illum render failed: %s" % e)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)

@@ -161,6 +161,7 @@ class ViewportSession:
             except capi.IllumError as e:
                 self._set_error(engine, self.exported.name_material_paths(str(e)))
                 return
+            final_render.to_blender_alpha(pixels, self.exported.background, depsgraph.scene.render.film_transparent)
             t1 = time.perf_counter()
             buffer = gpu.types.Buffer("FLOAT", len(pixels), pixels)
             self.texture = gpu.types.GPUTexture(size, format="RGBA16F", data=buffer)

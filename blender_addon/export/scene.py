@@ -66,6 +66,7 @@ class ExportedScene:
         self.light_index = {}  # Blender object name -> library light index
         self.light_names = []
         self.camera_desc = None
+        self.background = (0.0, 0.0, 0.0)
         self.triangle_count = 0
         self.vertex_count = 0
         self.seconds = 0.0
@@ -214,7 +215,9 @@ def export_depsgraph(depsgraph, camera_desc=None, for_viewport=False, test_break
         except capi.IllumError as e:
             raise ExportError("Camera: %s" % e) from e
         try:
-            out.scene.set_world(world_export.world_desc(bscene.world))
+            world = world_export.world_desc(bscene.world)
+            out.background = tuple(world.background)
+            out.scene.set_world(world)
         except capi.IllumError as e:
             raise ExportError("World: %s" % e) from e
 
@@ -222,7 +225,7 @@ def export_depsgraph(depsgraph, camera_desc=None, for_viewport=False, test_break
         count = 0
         for inst in depsgraph.object_instances:
             count += 1
-            if test_break is not None and count % 64 == 0 and test_break():
+            if test_break is not None and count % 64 == 1 and test_break():
                 raise Cancelled()
             obj = inst.object
             if obj.type == "LIGHT":

@@ -45,8 +45,9 @@ def heavy_scene():
     sphere = bpy.data.objects["Sphere"]
     sphere.modifiers["Subsurf"].levels = sphere.modifiers["Subsurf"].render_levels = 4
     scene.render.resolution_x, scene.render.resolution_y = 1920, 1080
-    scene.illum.samples = 64
-    scene.illum.shading = "PHONG"
+    # About 12 s of ray tracing on this 2-core machine.
+    scene.illum.method = "RAYTRACE"
+    scene.illum.samples = 16
     return scene
 
 

@@ -33,8 +33,10 @@ def cli_render(scene_path, image_path):
 
 
 class RenderMatchesCli(unittest.TestCase):
-    def check(self, tag, camera="PERSP", method="RASTER", model="PHONG", shading="GOURAUD", samples=1):
+    def check(self, tag, camera="PERSP", method="RASTER", model="PHONG", shading="GOURAUD", samples=1,
+              transparent=False):
         scene = T.build_scene(camera)
+        scene.render.film_transparent = transparent
         s = scene.illum
         s.method, s.model, s.shading, s.samples = method, model, shading, samples
         f12_path = os.path.join(OUT, tag + "_f12.exr")
@@ -45,17 +47,26 @@ class RenderMatchesCli(unittest.TestCase):
                 self.skipTest("%s is not available in this libillum: %s" % (method, e))
             raise
         self.assertEqual(f12.shape, (120, 160, 4))
-        hit = f12[..., 3] > 0.5
-        self.assertGreater(hit.mean(), 0.3, "the scene should cover much of the frame")
-        self.assertGreater(float(f12[..., :3][hit].std()), 0.02, "shading should vary across the surfaces")
-
         scene_path = os.path.join(OUT, tag + ".json")
         self.assertEqual(bpy.ops.export_scene.illum(filepath=scene_path), {"FINISHED"})
         cli = cli_render(scene_path, os.path.join(OUT, tag + "_cli.exr"))
-        diff = np.abs(f12 - cli)
+        hit = cli[..., 3] > 0.5
+        self.assertGreater(hit.mean(), 0.3, "the scene should cover much of the frame")
+        self.assertGreater(float(cli[..., :3][hit].std()), 0.02, "shading should vary across the surfaces")
+        if transparent:
+            # Premultiplied: the background's share taken out (render.py).
+            bg = np.array(bpy.context.scene.world.color, dtype=np.float32)
+            expected = np.concatenate((np.maximum(cli[..., :3] - (1.0 - cli[..., 3:]) * bg, 0.0), cli[..., 3:]), axis=2)
+        else:
+            # An opaque film: the library's colour everywhere, alpha 1.
+            expected = np.concatenate((cli[..., :3], np.ones_like(cli[..., 3:])), axis=2)
+        diff = np.abs(f12 - expected)
         self.assertLessEqual(float(diff.max()), TOLERANCE,
                              "%s: F12 and illum render differ by up to %g at %s"
                              % (tag, diff.max(), np.unravel_index(diff.argmax(), diff.shape)))
+
+    def test_transparent_film(self):
+        self.check("raster_transparent", shading="PHONG", samples=4, transparent=True)
 
     def test_raster_phong_model_each_shading(self):
         for shading in ("FLAT", "GOURAUD", "PHONG"):
