@@ -2,6 +2,8 @@
 // is parsed with nlohmann-json, its structure (keys, types, references,
 // buffers) is checked here, and every value rule is left to validate_scene so
 // that files and scenes built in code obey the same code.
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <bit>
 #include <cerrno>
@@ -162,6 +164,24 @@ T byteswap_value(T value) {
   std::reverse(bytes, bytes + sizeof(T));
   std::memcpy(&value, bytes, sizeof(T));
   return value;
+}
+
+// Sizes `v` to `n` elements. Large arrays are first advised onto transparent
+// huge pages: a 2 MiB page faults in once instead of 512 times, and page
+// faults, not copying, dominate reading a big buffer.
+template <class V>
+void resize_for_bulk(std::vector<V>& v, std::size_t n) {
+  v.clear();
+  v.reserve(n);
+  const std::size_t bytes = n * sizeof(V);
+  if (bytes >= (std::size_t{4} << 20)) {
+    const std::uintptr_t page = 4096;
+    const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(v.data()) + page - 1) & ~(page - 1);
+    const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(v.data()) + bytes) & ~(page - 1);
+    // Only a hint: where it fails, the array is simply faulted in 4 KiB pages.
+    if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+  }
+  v.resize(n);
 }
 
 struct FileCloser {
@@ -463,7 +483,7 @@ void SceneReader::read_array(const Json& j, const std::string& path, std::vector
   if (count % group != 0)
     fail(path, std::to_string(count) + " values is not a multiple of 3 (" + group_meaning + ")");
   reserve_geometry(count, sizeof(T), path);
-  out.resize(count / group);
+  resize_for_bulk(out, count / group);
   T* values = reinterpret_cast<T*>(out.data());
   const auto& array = j.template get_ref<const Json::array_t&>();
   for (std::size_t i = 0; i < count; ++i) values[i] = inline_value<T>(array[i], path, i);
@@ -500,7 +520,7 @@ void SceneReader::read_buffer(const Json& j, const std::string& path, std::vecto
                    " values of " + std::to_string(sizeof(T)) + " bytes from byte_offset " + std::to_string(offset) +
                    ") but the file has " + std::to_string(file_size) + " bytes");
 
-  out.resize(static_cast<std::size_t>(count) / group);
+  resize_for_bulk(out, static_cast<std::size_t>(count) / group);
   if (count == 0) return;
   if (fseeko(f, static_cast<off_t>(offset), SEEK_SET) != 0 || std::fread(out.data(), 1, bytes, f) != bytes)
     throw Error(Status::io_error, uri_path, "cannot read \"" + uri + "\": " + std::strerror(errno));
