@@ -136,7 +136,9 @@ void RayScene::build(const SceneGeometry& geometry, Progress* progress) {
   RTCScene scene = rtcNewScene(d.device);
   scene_ = scene;
   check("create the scene");
-  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+  // Context filter functions let occluded(..., pass_through, ...) skip
+  // triangles without a filter on every other query.
+  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
   rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
 
   if (!geometry.triangles.empty()) {
@@ -260,6 +262,47 @@ bool RayScene::occluded(const glm::vec3& origin, const glm::vec3& direction, flo
   set_ray(r, origin, direction, 0.0f, t_max);
   rtcOccluded1(static_cast<RTCScene>(scene_), &context, &r);
   // Embree marks an occluded ray by setting tfar to -infinity.
+  return r.tfar < 0.0f;
+}
+
+namespace {
+
+// An intersect context carrying the pass-through table: Embree hands the
+// context pointer to the filter, and `base` is the first member.
+struct PassThroughContext {
+  RTCIntersectContext base;
+  const std::uint8_t* pass_through;
+  std::size_t count;
+  bool crossed;
+};
+
+void pass_through_filter(const RTCFilterFunctionNArguments* args) {
+  auto* context = reinterpret_cast<PassThroughContext*>(const_cast<RTCIntersectContext*>(args->context));
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+    if (prim < context->count && context->pass_through[prim] != 0) {
+      args->valid[i] = 0;  // reject: the query goes on past this triangle
+      context->crossed = true;
+    }
+  }
+}
+
+}  // namespace
+
+bool RayScene::occluded(const glm::vec3& origin, const glm::vec3& direction, float t_max,
+                        std::span<const std::uint8_t> pass_through, bool& crossed) const {
+  if (!scene_) return false;
+  PassThroughContext context;
+  rtcInitIntersectContext(&context.base);
+  context.base.filter = pass_through_filter;
+  context.pass_through = pass_through.data();
+  context.count = pass_through.size();
+  context.crossed = false;
+  RTCRay r;
+  set_ray(r, origin, direction, 0.0f, t_max);
+  rtcOccluded1(static_cast<RTCScene>(scene_), &context.base, &r);
+  if (context.crossed) crossed = true;
   return r.tfar < 0.0f;
 }
 

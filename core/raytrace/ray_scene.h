@@ -64,6 +64,15 @@ class RayScene {
   bool occluded(const glm::vec3& origin, const glm::vec3& direction,
                 float t_max = std::numeric_limits<float>::infinity()) const;
 
+  // The same with some triangles passing light: those with
+  // pass_through[triangle] != 0 never block the segment; `crossed` is set to
+  // true when the segment meets one (and left alone otherwise). Triangles
+  // past the end of pass_through block. Lets the ray tracer test opaque
+  // occluders with an any-hit query and walk through transmissive surfaces
+  // only where the segment actually crosses one.
+  bool occluded(const glm::vec3& origin, const glm::vec3& direction, float t_max,
+                std::span<const std::uint8_t> pass_through, bool& crossed) const;
+
   // Nearest hits of many rays at once through Embree's ray streams
   // (rtcIntersect1M), all with the same [t_min, t_max]. `coherent` tells
   // Embree that neighbouring rays travel alike (primary rays of a tile),

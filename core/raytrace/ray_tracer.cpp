@@ -97,22 +97,29 @@ constexpr int kMaxFeelerCrossings = 4096;
 WhittedIntegrator::WhittedIntegrator(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays,
                                      const Illumination& illumination, const RayTracerOptions& options)
     : scene_(scene), geometry_(geometry), rays_(rays), illumination_(illumination), options_(options) {
-  std::vector<bool> transmissive(scene.materials.size());
-  for (std::size_t i = 0; i < scene.materials.size(); ++i) transmissive[i] = scene.materials[i].transmit > 0.0f;
+  std::vector<std::uint8_t> by_material(scene.materials.size());
+  for (std::size_t i = 0; i < scene.materials.size(); ++i) by_material[i] = scene.materials[i].transmit > 0.0f;
   for (std::uint32_t m : geometry.triangle_material)
-    if (transmissive[m]) {
+    if (by_material[m]) {
       any_transmissive_ = true;
       break;
     }
+  if (any_transmissive_) {
+    transmissive_.resize(geometry.triangle_material.size());
+    for (std::size_t i = 0; i < transmissive_.size(); ++i) transmissive_[i] = by_material[geometry.triangle_material[i]];
+  }
 }
 
 Rgb WhittedIntegrator::transmittance(glm::vec3 origin, const glm::vec3& direction, float distance,
                                      RayCounts& counts) const {
-  if (!any_transmissive_) {
-    ++counts.shadow;
-    return rays_.occluded(origin, direction, distance) ? Rgb(0.0f) : Rgb(1.0f);
-  }
-  // Walk through the surfaces along the feeler in order, nearest first.
+  ++counts.shadow;
+  if (!any_transmissive_) return rays_.occluded(origin, direction, distance) ? Rgb(0.0f) : Rgb(1.0f);
+  // First an any-hit query for opaque occluders (the common case ends here),
+  // then, only if it crossed a transmissive surface, a walk through the
+  // surfaces in order, nearest first.
+  bool crossed = false;
+  if (rays_.occluded(origin, direction, distance, transmissive_, crossed)) return Rgb(0.0f);
+  if (!crossed) return Rgb(1.0f);
   Rgb t(1.0f);
   float remaining = distance;
   for (int crossing = 0; crossing < kMaxFeelerCrossings; ++crossing) {

@@ -42,6 +42,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "core/geometry/scene_geometry.h"
 #include "core/image/image.h"
@@ -124,6 +125,7 @@ class WhittedIntegrator {
   const Illumination& illumination_;
   RayTracerOptions options_;
   bool any_transmissive_ = false;  // some triangle's material has transmit > 0
+  std::vector<std::uint8_t> transmissive_;  // per triangle: its material has transmit > 0
 };
 
 class RayTracer final : public Renderer {
