@@ -216,20 +216,20 @@ void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeome
     const int rows = (tile.y1 - tile.y0) * vis.grid().ny;
     std::uint32_t last = no_triangle;
     for (int r = 0; r < rows; ++r) {
-     for (int i = 0; i < row_samples; ++i) {
-      const std::uint32_t id = block[static_cast<std::size_t>(r) * vis.tile_sample_width() + i].triangle;
-      if (id == last || id == no_triangle) continue;
-      last = id;
-      const glm::uvec3 tri = g.triangles[id];
-      const bool back = reverses && !front_facing(camera, g.face_normals[id], g.positions[tri.x]);
-      const std::uint8_t bit = back ? need_back : need_front;
-      for (int k = 0; k < 3; ++k) {
-        const std::uint32_t v = tri[k];
-        if (vertex_material_[v] != g.triangle_material[id]) continue;
-        std::atomic_ref<std::uint8_t> flags(vertex_needed_[v]);
-        if ((flags.load(std::memory_order_relaxed) & bit) == 0) flags.fetch_or(bit, std::memory_order_relaxed);
+      for (int i = 0; i < row_samples; ++i) {
+        const std::uint32_t id = block[static_cast<std::size_t>(r) * vis.tile_sample_width() + i].triangle;
+        if (id == last || id == no_triangle) continue;
+        last = id;
+        const glm::uvec3 tri = g.triangles[id];
+        const bool back = reverses && !front_facing(camera, g.face_normals[id], g.positions[tri.x]);
+        const std::uint8_t bit = back ? need_back : need_front;
+        for (int k = 0; k < 3; ++k) {
+          const std::uint32_t v = tri[k];
+          if (vertex_material_[v] != g.triangle_material[id]) continue;
+          std::atomic_ref<std::uint8_t> flags(vertex_needed_[v]);
+          if ((flags.load(std::memory_order_relaxed) & bit) == 0) flags.fetch_or(bit, std::memory_order_relaxed);
+        }
       }
-     }
     }
   });
 
@@ -248,8 +248,10 @@ void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeome
             const glm::vec3& n = g.normals[v];
             const Material& m = scene.materials[vertex_material_[v]];
             const glm::vec3 to_eye = camera.to_eye(p);
-            if (need & need_front) vertex_front_[v] = clamp01(shade_with(model, illumination.lights(), {p, n, to_eye}, m));
-            if (need & need_back) vertex_back_[v] = clamp01(shade_with(model, illumination.lights(), {p, -n, to_eye}, m));
+            if (need & need_front)
+              vertex_front_[v] = clamp01(shade_with(model, illumination.lights(), {p, n, to_eye}, m));
+            if (need & need_back)
+              vertex_back_[v] = clamp01(shade_with(model, illumination.lights(), {p, -n, to_eye}, m));
           }
         },
         illumination.model());
@@ -288,21 +290,26 @@ Image RasterRenderer::render(const Scene& scene, const SceneGeometry& geometry, 
                          vertex_front_.data(),
                          vertex_back_.data(),
                          image};
-  parallel_for(static_cast<std::size_t>(visibility_.tile_count()), scene.render.threads, progress,
-               [&](std::size_t t) {
-                 // The model variant is resolved once per tile, not per sample.
-                 std::visit(
-                     [&](const auto& model) {
-                       using M = std::decay_t<decltype(model)>;
-                       const int tile = static_cast<int>(t);
-                       switch (shading) {
-                         case Shading::flat: shade_tile<M, Shading::flat>(ctx, model, tile); break;
-                         case Shading::gouraud: shade_tile<M, Shading::gouraud>(ctx, model, tile); break;
-                         case Shading::phong: shade_tile<M, Shading::phong>(ctx, model, tile); break;
-                       }
-                     },
-                     illumination.model());
-               });
+  parallel_for(static_cast<std::size_t>(visibility_.tile_count()), scene.render.threads, progress, [&](std::size_t t) {
+    // The model variant is resolved once per tile, not per sample.
+    std::visit(
+        [&](const auto& model) {
+          using M = std::decay_t<decltype(model)>;
+          const int tile = static_cast<int>(t);
+          switch (shading) {
+            case Shading::flat:
+              shade_tile<M, Shading::flat>(ctx, model, tile);
+              break;
+            case Shading::gouraud:
+              shade_tile<M, Shading::gouraud>(ctx, model, tile);
+              break;
+            case Shading::phong:
+              shade_tile<M, Shading::phong>(ctx, model, tile);
+              break;
+          }
+        },
+        illumination.model());
+  });
   return image;
 }
 

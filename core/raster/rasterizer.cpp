@@ -36,7 +36,7 @@ using ClippedTriangle = Rasterizer::ClippedTriangle;
 
 constexpr std::uint32_t clipped_flag = 0x80000000u;
 constexpr std::int64_t one = std::int64_t{1} << Rasterizer::subpixel_bits;  // one sample
-constexpr std::int64_t half = one / 2;                                       // a sample's centre
+constexpr std::int64_t half = one / 2;                                      // a sample's centre
 constexpr std::size_t vertex_chunk = std::size_t{1} << 15;
 constexpr std::size_t min_triangle_chunk = std::size_t{1} << 14;
 constexpr std::size_t max_chunks = 64;
@@ -71,8 +71,7 @@ inline glm::vec4 clip_position(const glm::mat4& clip_from_world, const glm::vec3
 }
 
 inline std::uint8_t outcode(const glm::vec4& c, float guard) {
-  if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z) || !std::isfinite(c.w))
-    return out_invalid;
+  if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z) || !std::isfinite(c.w)) return out_invalid;
   std::uint8_t code = 0;
   if (c.x < -c.w) code |= out_left;
   if (c.x > c.w) code |= out_right;
@@ -222,12 +221,18 @@ struct ClipVertex {
 // four guard-band planes.
 inline float plane_distance(int plane, const glm::vec4& c, float guard) {
   switch (plane) {
-    case 0: return c.z + c.w;
-    case 1: return c.w - c.z;
-    case 2: return guard * c.w + c.x;
-    case 3: return guard * c.w - c.x;
-    case 4: return guard * c.w + c.y;
-    default: return guard * c.w - c.y;
+    case 0:
+      return c.z + c.w;
+    case 1:
+      return c.w - c.z;
+    case 2:
+      return guard * c.w + c.x;
+    case 3:
+      return guard * c.w - c.x;
+    case 4:
+      return guard * c.w + c.y;
+    default:
+      return guard * c.w - c.y;
   }
 }
 
@@ -319,8 +324,8 @@ void Rasterizer::rasterize_counting(const Camera& camera, int samples, const Sce
   run(camera, samples, geometry, threads, progress, out, &counts);
 }
 
-void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geometry, int threads,
-                     Progress& progress, VisibilityBuffer& out, std::vector<std::uint32_t>* counts) {
+void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geometry, int threads, Progress& progress,
+                     VisibilityBuffer& out, std::vector<std::uint32_t>* counts) {
   if (camera.width < 1 || camera.height < 1)
     throw Error(Status::invalid_argument, "camera.resolution",
                 "must be at least 1 x 1, got " + std::to_string(camera.width) + " x " + std::to_string(camera.height));
@@ -335,8 +340,7 @@ void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geo
                     ") exceeds the rasterizer's limit of " + std::to_string(max_sample_extent) + " samples per side");
   const std::size_t vertex_count = geometry.positions.size();
   const std::size_t triangle_count = geometry.triangles.size();
-  if (triangle_count >= clipped_flag)
-    throw Error(Status::invalid_argument, "geometry", "more than 2^31 triangles");
+  if (triangle_count >= clipped_flag) throw Error(Status::invalid_argument, "geometry", "more than 2^31 triangles");
 
   out.reset(camera.width, camera.height, samples);
   if (counts) counts->assign(out.size(), 0u);
@@ -347,9 +351,8 @@ void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geo
   vp.half_w = 0.5 * static_cast<double>(sample_w) * static_cast<double>(one);
   vp.half_h = 0.5 * static_cast<double>(sample_h) * static_cast<double>(one);
   // |ndc| <= guard keeps |screen| <= (guard + 1) * extent / 2 <= 2^20 samples.
-  vp.guard = static_cast<float>(static_cast<double>(2 * max_sample_extent) /
-                                    static_cast<double>(std::max(sample_w, sample_h)) -
-                                1.0);
+  vp.guard = static_cast<float>(
+      static_cast<double>(2 * max_sample_extent) / static_cast<double>(std::max(sample_w, sample_h)) - 1.0);
 
   const CameraModel model(camera, camera.width, camera.height);
   const glm::mat4 clip_from_world = model.clip_from_camera() * model.camera_from_world();
@@ -465,7 +468,18 @@ void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geo
       std::fill_n(r.block + static_cast<std::size_t>(y) * r.stride, r.x1 - r.x0,
                   VisibilitySample{std::numeric_limits<float>::infinity(), no_triangle, 0.0f, 0.0f});
     Setup s;
-    for (std::uint32_t i = tile_begin_[t]; i < tile_begin_[t + 1]; ++i) {
+    const std::uint32_t first = tile_begin_[t], last = tile_begin_[t + 1];
+    for (std::uint32_t i = first; i < last; ++i) {
+      // Small triangles make this loop latency-bound on the triangle and
+      // vertex fetches: prefetch the corners a few entries ahead, and the
+      // triangles further ahead so their indices are there by then.
+      if (i + 16 < last && !(bins_[i + 16] & clipped_flag)) __builtin_prefetch(&geometry.triangles[bins_[i + 16]]);
+      if (i + 8 < last && !(bins_[i + 8] & clipped_flag)) {
+        const glm::uvec3& ahead = geometry.triangles[bins_[i + 8]];
+        __builtin_prefetch(&vertices_[ahead.x]);
+        __builtin_prefetch(&vertices_[ahead.y]);
+        __builtin_prefetch(&vertices_[ahead.z]);
+      }
       const std::uint32_t e = bins_[i];
       if (e & clipped_flag) {
         const ClippedTriangle& piece = clipped_[e & ~clipped_flag];

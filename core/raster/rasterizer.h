@@ -22,9 +22,8 @@
 //    order within each tile), and the output is bit-identical for any thread
 //    count.
 #include <cstdint>
-#include <vector>
-
 #include <glm/glm.hpp>
+#include <vector>
 
 #include "core/geometry/scene_geometry.h"
 #include "core/raster/visibility_buffer.h"
@@ -45,8 +44,8 @@ class Rasterizer {
   // workers (0 = all cores); cancellation via `progress` (Status::cancelled).
   // Throws Error(invalid_argument) for a bad resolution, sample count or
   // vertex index, Error(out_of_memory) over the memory cap.
-  void rasterize(const Camera& camera, int samples, const SceneGeometry& geometry, int threads,
-                 Progress& progress, VisibilityBuffer& out);
+  void rasterize(const Camera& camera, int samples, const SceneGeometry& geometry, int threads, Progress& progress,
+                 VisibilityBuffer& out);
 
   // Test hook: like rasterize, but also counts per sample (indexed like
   // out.index) every triangle piece whose coverage test passes, ignoring

@@ -3,16 +3,17 @@
 // depth ties. Expected values come from the camera's formulas (rays through
 // sample centres intersected with the triangles' planes), not from the code
 // under test.
+#include "core/raster/rasterizer.h"
+
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdint>
-#include <vector>
-
 #include <glm/glm.hpp>
-#include <gtest/gtest.h>
+#include <vector>
 
 #include "core/geometry/camera_model.h"
 #include "core/geometry/sample_grid.h"
-#include "core/raster/rasterizer.h"
 #include "core/util/error.h"
 
 namespace illum {
@@ -251,7 +252,8 @@ void expect_matches_ray_cast(const Camera& camera, const glm::vec3 (&v)[3], floa
       const float view_depth = -hit.z;
       const float edge = std::min({b.x, b.y, b.z});
       const bool expected = t > 0.0f && edge > 0.0f && view_depth > camera.near && view_depth < camera.far;
-      const bool clear = std::abs(edge) > 1e-3f && std::abs(view_depth - camera.near) > 1e-3f && std::abs(denom) > 1e-3f;
+      const bool clear =
+          std::abs(edge) > 1e-3f && std::abs(view_depth - camera.near) > 1e-3f && std::abs(denom) > 1e-3f;
       const VisibilitySample& s = r.vis.at(x, y);
       ASSERT_LE(r.counts[r.vis.index(x, y)], 1u);
       if (clear) {
