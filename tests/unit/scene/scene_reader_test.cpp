@@ -339,6 +339,33 @@ TEST(SceneReader, EmptyListsAreFine) {
   EXPECT_TRUE(s.materials.empty());
 }
 
+TEST(SceneReader, TheFormatDocumentsExampleReads) {
+  // The example at the end of tests/scenes/README.md, with its cube.bin made
+  // here: 8 corners of the unit cube and its 12 triangles.
+  const std::string doc = scene_test::read_text(std::filesystem::path(ILLUM_SOURCE_DIR) / "tests/scenes/README.md");
+  const std::size_t heading = doc.find("## An example");
+  ASSERT_NE(heading, std::string::npos);
+  const std::size_t begin = doc.find("```json\n", heading) + 8;
+  const std::size_t end = doc.find("```", begin);
+  ASSERT_LT(begin, end);
+  TempDir dir;
+  std::vector<float> corners;
+  for (int i = 0; i < 8; ++i)
+    for (int axis = 0; axis < 3; ++axis) corners.push_back(float((i >> axis) & 1) - 0.5f);
+  const std::vector<std::uint32_t> faces{0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4,
+                                         2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
+  std::vector<unsigned char> bytes;
+  scene_test::append_values(bytes, corners);
+  scene_test::append_values(bytes, faces);
+  scene_test::write_bytes(dir / "cube.bin", bytes);
+  scene_test::write_text(dir / "example.json", doc.substr(begin, end - begin));
+  const Scene s = read_scene_file(dir / "example.json");
+  EXPECT_EQ(s.objects.size(), 2u);
+  EXPECT_EQ(s.objects[1].mesh.triangles.size(), 12u);
+  EXPECT_EQ(s.objects[1].materials, std::vector<std::uint32_t>{1});
+  EXPECT_EQ(s.render.shading, Shading::phong);
+}
+
 TEST(SceneNames, NamesRoundTrip) {
   for (Method m : {Method::raster, Method::raytrace, Method::radiosity})
     EXPECT_EQ(method_from_name(method_name(m)), m);
