@@ -28,6 +28,7 @@
 #include "core/render/session.h"
 #include "core/scene/look_at.h"
 #include "core/scene/primitives.h"
+#include "core/shading/illumination.h"
 #include "tests/opengl/gl_reference.h"
 
 namespace illum {
@@ -99,7 +100,7 @@ Comparison compare(const std::string& name, const Image& ours, const Image& gl, 
       }
     }
   std::printf("[%s] compared %zu pixels (excluded %zu on edges/silhouettes, %zu background); "
-              "max |ours - OpenGL| = %.6f = %.3f/255\n",
+              "max |ours - reference| = %.6f = %.3f/255\n",
               name.c_str(), c.compared, c.excluded, c.background, double(c.max_difference),
               double(c.max_difference * 255.0f));
   if ((expect_match && c.max_difference > tolerance) || std::getenv("ILLUM_OPENGL_WRITE_IMAGES"))
@@ -380,6 +381,104 @@ TEST(OpenGLReference, ComparisonDetectsEachLightModelSwitch) {
     const Renders r = render_both(ours, gl);
     const Comparison result = compare(c.name, r.ours, r.gl, r.ids, false);
     EXPECT_GT(result.max_difference, 8.0f * tolerance) << c.name;
+  }
+}
+
+// OpenGL's local viewer looks from the eye-space origin (0,0,0,1) whatever
+// the projection (OpenGL 2.1 section 2.14.1), so with an orthographic camera
+// the view direction still varies over the image. Ours takes the camera's
+// backward axis there (CameraModel::to_eye): measured 21/255 apart.
+TEST(OpenGLReference, OrthographicCameraLocalViewer) {
+  Scene s = base_scene();
+  s.camera.projection = Camera::Projection::orthographic;
+  s.camera.ortho_height = 4.5f;
+  s.render.local_viewer = true;
+  s.objects = {sphere(32), ground()};
+  s.lights = {spot_light(), point_light({-1.2f, -2.0f, 2.5f}, {0.3f, 0.25f, 0.08f})};
+  if (!std::getenv("ILLUM_OPENGL_KNOWN_DEVIATIONS"))
+    GTEST_SKIP() << "known deviation: the OpenGL model's local viewer under an orthographic camera uses the "
+                    "backward axis, OpenGL the direction to the eye point (set ILLUM_OPENGL_KNOWN_DEVIATIONS=1 "
+                    "to run)";
+  expect_matches_opengl("orthographic_local_viewer", s);
+}
+
+// Phong shading has no fixed-function equivalent (the seed: it is what shading
+// languages were made for), so it is compared with the model evaluated here
+// per pixel instead: the pixel centre's primary ray meets the triangle OpenGL
+// drew there, the vertex normals (A^-T n, unit) are interpolated with the
+// hit's barycentrics and renormalized, reversed on a back face when lighting
+// is two-sided, and Illumination::shade (checked term by term against the
+// specification in tests/unit/shading) gives the colour, clamped to [0,1].
+// The same pixel mask and 1/255 bound as for OpenGL apply.
+Image phong_per_pixel(const Scene& s, const std::vector<std::int32_t>& ids) {
+  struct Triangle {
+    glm::vec3 p[3], n[3];
+    std::uint32_t material;
+  };
+  std::vector<Triangle> triangles;
+  for (const Object& o : s.objects) {
+    const glm::mat3 normal_from_object = glm::transpose(glm::inverse(glm::mat3(o.world_from_object)));
+    for (std::size_t t = 0; t < o.mesh.triangles.size(); ++t) {
+      Triangle tri;
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t v = o.mesh.triangles[t][k];
+        tri.p[k] = glm::vec3(o.world_from_object * glm::vec4(o.mesh.positions[v], 1.0f));
+        tri.n[k] = glm::normalize(normal_from_object * o.mesh.normals.at(v));
+      }
+      tri.material = o.materials.at(o.mesh.material_indices.empty() ? 0u : o.mesh.material_indices[t]);
+      triangles.push_back(tri);
+    }
+  }
+  const CameraModel camera(s.camera, s.camera.width, s.camera.height);
+  const Illumination illumination(s);
+  Image out(s.camera.width, s.camera.height, glm::vec4(s.background, 0.0f));
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x) {
+      const std::int32_t id = ids[std::size_t(y) * out.width + x];
+      if (id < 0) continue;
+      const Triangle& tri = triangles[std::size_t(id)];
+      const Ray ray = camera.primary_ray(float(x) + 0.5f, float(y) + 0.5f);
+      // Moller-Trumbore: o + t d = p0 + b1 e1 + b2 e2.
+      const glm::vec3 e1 = tri.p[1] - tri.p[0], e2 = tri.p[2] - tri.p[0];
+      const glm::vec3 q = glm::cross(ray.direction, e2);
+      const float inv_det = 1.0f / glm::dot(e1, q);
+      const glm::vec3 o = ray.origin - tri.p[0];
+      const float b1 = glm::dot(o, q) * inv_det;
+      const glm::vec3 r = glm::cross(o, e1);
+      const float b2 = glm::dot(ray.direction, r) * inv_det;
+      const float t = glm::dot(e2, r) * inv_det;
+      const glm::vec3 p = ray.origin + t * ray.direction;
+      glm::vec3 n = glm::normalize((1.0f - b1 - b2) * tri.n[0] + b1 * tri.n[1] + b2 * tri.n[2]);
+      const bool back = glm::dot(glm::cross(e1, e2), camera.to_eye(tri.p[0])) < 0.0f;
+      if (back && illumination.reverses_back_faces()) n = -n;
+      const Rgb c = illumination.shade({p, n, camera.to_eye(p)}, s.materials[tri.material]);
+      out.at(x, y) = glm::vec4(glm::clamp(c, Rgb(0.0f), Rgb(1.0f)), 1.0f);
+    }
+  return out;
+}
+
+TEST(OpenGLReference, PhongShadingMatchesThePerPixelModel) {
+  Scene spot = base_scene();
+  spot.objects = {sphere(16), ground(6)};
+  spot.lights = {spot_light(), point_light({-1.2f, -2.0f, 2.5f}, {0.3f, 0.25f, 0.08f})};
+  spot.render.local_viewer = true;
+  Scene bowl_scene = base_scene();
+  bowl_scene.render.two_sided = true;
+  bowl_scene.camera.world_from_camera =
+      look_at_matrix({0.2f, -1.7f, 2.2f}, {0.0f, 0.0f, -0.4f}, {0.0f, 0.0f, 1.0f});
+  Object b = bowl();
+  b.world_from_object = glm::scale(b.world_from_object, glm::vec3(1.3f, 0.8f, 1.0f));
+  bowl_scene.objects = {b};
+  bowl_scene.lights = {point_light({0.4f, 0.8f, 2.5f}, {1.0f, 0.05f, 0.0f}), directional_light({0.2f, -0.3f, -1.0f})};
+  for (Scene* s : {&spot, &bowl_scene}) {
+    s->render.shading = Shading::phong;
+    Progress progress;
+    const Image ours = Session(*s).render(RenderOverrides{}, progress);
+    const std::vector<std::int32_t> ids = gl_reference::render_triangle_ids(*s);
+    const std::string name = s == &spot ? "phong_spot_sphere" : "phong_two_sided_bowl";
+    const Comparison c = compare(name, ours, phong_per_pixel(*s, ids), ids);
+    EXPECT_LE(c.max_difference, tolerance) << name << " worst pixel (" << c.worst_x << "," << c.worst_y << ")";
+    EXPECT_GT(c.compared, std::size_t(s->camera.width) * s->camera.height / 20) << name;
   }
 }
 
