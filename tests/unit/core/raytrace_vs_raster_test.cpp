@@ -111,7 +111,7 @@ void expect_agreement(Model model) {
       }
     }
   EXPECT_GT(compared, 2000);
-  RecordProperty("compared_pixels", compared);
+  ::testing::Test::RecordProperty("compared_pixels", compared);
   EXPECT_LE(worst, 1.0f / 255.0f) << model_name(model) << ": worst pixel (" << worst_x << ", " << worst_y << ")";
 }
 
