@@ -26,6 +26,7 @@
 #include "core/geometry/camera_model.h"
 #include "core/image/image.h"
 #include "core/render/session.h"
+#include "core/scene/default_scene.h"
 #include "core/scene/look_at.h"
 #include "core/scene/primitives.h"
 #include "core/shading/illumination.h"
@@ -479,6 +480,22 @@ TEST(OpenGLReference, PhongShadingMatchesThePerPixelModel) {
     const Comparison c = compare(name, ours, phong_per_pixel(*s, ids), ids);
     EXPECT_LE(c.max_difference, tolerance) << name << " worst pixel (" << c.worst_x << "," << c.worst_y << ")";
     EXPECT_GT(c.compared, std::size_t(s->camera.width) * s->camera.height / 20) << name;
+  }
+}
+
+// The scene `illum render` draws without a scene file (a point light and a
+// spotlight with attenuation over a sphere, a torus, a box and a floor), with
+// the OpenGL model and every setting of it.
+TEST(OpenGLReference, DefaultSceneWithTheOpenGLModel) {
+  for (int variant = 0; variant < 3; ++variant) {
+    Scene s = make_default_scene();
+    s.render.model = Model::opengl;
+    s.render.shading = Shading::gouraud;
+    s.render.samples = 1;
+    s.render.local_viewer = variant >= 1;
+    s.render.two_sided = variant >= 2;
+    s.render.opengl_normals = variant >= 2 ? NormalRescale::rescale : NormalRescale::normalize;
+    expect_matches_opengl("default_scene_" + std::to_string(variant), s);
   }
 }
 
