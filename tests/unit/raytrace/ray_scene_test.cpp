@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include "core/scene/primitives.h"
 #include "core/util/error.h"
+#include "core/util/memory_limit.h"
 
 namespace illum {
 namespace {
@@ -151,6 +153,50 @@ TEST(RayScene, CancelledBuildThrowsCancelled) {
   } catch (const Error& e) {
     EXPECT_EQ(e.status(), Status::cancelled);
   }
+}
+
+// A grid large enough that Embree's build reports progress: the callback's
+// "stop" cancels the build itself.
+SceneGeometry big_grid(int n) {
+  const Mesh mesh = make_grid(n, n, 10.0f, 10.0f);
+  SceneGeometry g;
+  g.positions = mesh.positions;
+  g.triangles = mesh.triangles;
+  g.normals.assign(g.positions.size(), glm::vec3(0, 0, 1));
+  g.face_normals.assign(g.triangles.size(), glm::vec3(0, 0, 1));
+  g.triangle_material.assign(g.triangles.size(), 0);
+  g.bounds_min = {-5, -5, 0};
+  g.bounds_max = {5, 5, 0};
+  return g;
+}
+
+TEST(RayScene, ProgressCallbackCanCancelTheBuild) {
+  const SceneGeometry g = big_grid(400);  // 320,000 triangles
+  int calls = 0;
+  Progress progress([&](double) { return ++calls < 2; }, nullptr);
+  try {
+    RayScene scene(g, &progress);
+    FAIL() << "expected cancellation, the callback ran " << calls << " times";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.status(), Status::cancelled);
+  }
+  EXPECT_GE(calls, 2);
+}
+
+TEST(RayScene, BuildBeyondTheMemoryCapIsOutOfMemory) {
+  const SceneGeometry g = big_grid(100);  // 20,000 triangles: ~2.5 MB of BVH
+  const std::uint64_t saved = memory_limit_bytes();
+  set_memory_limit_bytes(1u << 20);
+  try {
+    RayScene scene(g);
+    set_memory_limit_bytes(saved);
+    FAIL() << "expected out_of_memory";
+  } catch (const Error& e) {
+    set_memory_limit_bytes(saved);
+    EXPECT_EQ(e.status(), Status::out_of_memory);
+  }
+  // Within the cap it builds.
+  EXPECT_EQ(RayScene(g).triangle_count(), 20000u);
 }
 
 TEST(RayScene, VertexIndexPastTheEndIsAnError) {

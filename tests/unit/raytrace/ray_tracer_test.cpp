@@ -419,6 +419,28 @@ TEST(RayTracer, AlphaIsCoverageAndBackgroundWhereNothingIsHit) {
   expect_rgb_near(rgb(img.at(0, 0)), s.background, 0.0f);
 }
 
+// With 4 samples (the 2x2 SampleGrid at offsets 1/4 and 3/4) a pixel whose
+// centre lies on a quad's edge has two samples on the quad and two on the
+// background: alpha 1/2 and the mean of the clamped colours.
+TEST(RayTracer, SamplesAreTheSampleGridAveragedAfterClamping) {
+  Scene s;
+  s.ambient = Rgb(1.0f);
+  s.background = Rgb(0.2f, 0.4f, 0.6f);
+  Material bright = matte(Rgb(1.0f, 0.5f, 0.0f));
+  bright.emission = Rgb(0.0f);
+  s.lights.push_back(directional({0, 0, -1}));  // kd (Ia + Ip) = (2, 1, 0): clamped to (1, 1, 0)
+  // Orthographic, 9 pixels over 0.5 units: pixel 4's centre is x = 0; the
+  // quad covers x >= 0.
+  add_object(s, quad({0, -5, 0}, {5, -5, 0}, {5, 5, 0}, {0, 5, 0}), add_material(s, bright));
+  ortho_camera(s, {0, 0, 5}, {0, 0, 0}, {0, 1, 0});
+  s.render.samples = 4;
+  const Image img = render(s);
+  EXPECT_FLOAT_EQ(img.at(4, 4).a, 0.5f);
+  expect_rgb_near(rgb(img.at(4, 4)), 0.5f * (Rgb(1.0f, 1.0f, 0.0f) + s.background));
+  EXPECT_FLOAT_EQ(img.at(6, 4).a, 1.0f);
+  EXPECT_FLOAT_EQ(img.at(2, 4).a, 0.0f);
+}
+
 // A scene with shadows, reflection and refraction renders bit-identically on
 // 1, 2 and 3 threads.
 TEST(RayTracer, OutputIsBitIdenticalForAnyThreadCount) {
