@@ -1,0 +1,575 @@
+#include "core/radiosity/radiosity_mesh.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "core/radiosity/direct_light.h"
+#include "core/radiosity/form_factor.h"
+#include "core/shading/illumination.h"
+#include "core/util/error.h"
+#include "core/util/memory_limit.h"
+
+namespace illum {
+
+void cell_sample_points(const PatchRoot& root, const Cell& cell, int depth, std::vector<glm::dvec3>& out) {
+  if (depth == 0) {
+    std::array<glm::dvec3, 4> poly;
+    const int n = cell_polygon(root, cell, poly);
+    glm::dvec3 c(0.0);
+    for (int k = 0; k < n; ++k) c += poly[k];
+    out.push_back(c / static_cast<double>(n));
+    return;
+  }
+  for (const Cell& child : cell_children(cell, !root.is_quad())) cell_sample_points(root, child, depth - 1, out);
+}
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// A source of a link: a cluster, or a cell of any root.
+struct Source {
+  std::uint32_t cluster = kNoIndex;
+  Cell cell;
+};
+
+struct LocalNode {
+  Cell cell;
+  std::uint32_t first_child = kNoIndex;  // four consecutive nodes
+};
+
+struct LocalLink {
+  std::uint32_t node;
+  Source source;
+  float factor;
+};
+
+// What one base patch's refinement produced: its own subtree and its links.
+struct ReceiverTree {
+  std::vector<LocalNode> nodes;
+  std::vector<LocalLink> links;
+  std::uint64_t rays = 0;
+};
+
+struct CellInfo {
+  std::array<glm::dvec3, 4> poly;
+  int sides;
+  double area;
+  glm::dvec3 centre;
+};
+
+class Builder {
+ public:
+  Builder(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays, const RadiosityOptions& options,
+          RadiosityMesh& mesh)
+      : scene_(scene), geometry_(geometry), rays_(rays), options_(options), mesh_(mesh),
+        illumination_(scene) {}
+
+  void run(Progress& progress) {
+    const PatchMesh& pm = mesh_.patches;
+    const std::size_t nb = pm.base_patches.size();
+    const int threads = scene_.render.threads;
+    const double size = pm.max_patch_size;
+    min_area_ = size * size / std::pow(4.0, options_.max_levels) * 0.5;
+    // Per base patch: area, centre and the brightness estimate E + rho H
+    // (H at the centre).
+    progress.set_stage(0.0, 0.05);
+    base_area_.resize(nb);
+    base_centre_.resize(nb);
+    base_estimate_.resize(nb);
+    std::vector<std::uint64_t> chunk_rays((nb + 1023) / 1024, 0);
+    parallel_for(chunk_rays.size(), threads, progress, [&](std::size_t chunk) {
+      for (std::size_t i = chunk * 1024; i < std::min(nb, (chunk + 1) * 1024); ++i) {
+        const Cell& c = pm.base_patches[i];
+        const PatchRoot& root = pm.roots[c.root];
+        const CellInfo info = cell_info(c);
+        base_area_[i] = info.area;
+        base_centre_[i] = info.centre;
+        const Material& m = scene_.materials[root.material];
+        const Rgb h = lamp_irradiance(illumination_, rays_, glm::vec3(info.centre), root.normal, chunk_rays[chunk]);
+        const Rgb b = m.emission + m.kd * h;
+        base_estimate_[i] = std::max({b.x, b.y, b.z});
+      }
+    });
+    for (std::uint64_t r : chunk_rays) mesh_.stats.rays += r;
+    // The oracle's reference brightness: the area-weighted mean estimate plus
+    // the classic ambient estimate of the interreflected light, rho/(1-rho)
+    // times the mean (Cohen, Chen, Wallace & Greenberg 1988).
+    double sum_a = 0.0, sum_ab = 0.0, sum_ar = 0.0;
+    for (std::size_t i = 0; i < nb; ++i) {
+      const Rgb kd = scene_.materials[pm.roots[pm.base_patches[i].root].material].kd;
+      sum_a += base_area_[i];
+      sum_ab += base_area_[i] * base_estimate_[i];
+      sum_ar += base_area_[i] * std::max({kd.x, kd.y, kd.z});
+    }
+    const double mean = sum_a > 0.0 ? sum_ab / sum_a : 0.0;
+    const double rho = sum_a > 0.0 ? std::min(0.95, sum_ar / sum_a) : 0.0;
+    ambient_ = mean * rho / (1.0 - rho);
+    reference_ = std::max(mean + ambient_, 1e-12);
+    threshold_ = options_.link_error * reference_ * size * size;
+    lamp_threshold_ = options_.lamp_error * reference_;
+    // Per root, the brightest of its base patches (the oracle's B_j for cells).
+    root_estimate_.assign(pm.roots.size(), 0.0f);
+    for (std::size_t i = 0; i < nb; ++i) {
+      float& r = root_estimate_[pm.base_patches[i].root];
+      r = std::max(r, base_estimate_[i] + static_cast<float>(ambient_));
+    }
+    build_clusters();
+    progress.check_cancelled();
+
+    // Refinement, one task per base patch: each writes only its own tree.
+    progress.set_stage(0.05, 0.9);
+    check_memory(nb, sizeof(ReceiverTree) + 64, "radiosity", "the link refinement");
+    std::vector<ReceiverTree> trees(nb);
+    parallel_for(nb, threads, progress, [&](std::size_t i) { trees[i] = refine_receiver(static_cast<std::uint32_t>(i)); });
+    progress.set_stage(0.9, 1.0);
+    assemble(trees, progress);
+  }
+
+ private:
+  CellInfo cell_info(const Cell& c) const {
+    CellInfo info;
+    const PatchRoot& root = mesh_.patches.roots[c.root];
+    info.sides = cell_polygon(root, c, info.poly);
+    info.area = polygon_area(std::span<const glm::dvec3>(info.poly.data(), info.sides));
+    info.centre = glm::dvec3(0.0);
+    for (int k = 0; k < info.sides; ++k) info.centre += info.poly[k];
+    info.centre /= info.sides;
+    return info;
+  }
+
+  bool splittable(const Cell& c, double area) const {
+    const PatchRoot& root = mesh_.patches.roots[c.root];
+    const int base = root.is_quad() ? 0 : root.nu;
+    return c.level < base + options_.max_levels && c.level < kLatticeBits && area > min_area_;
+  }
+
+  // --- Clusters: a median-split bounding volume hierarchy of base patches ---
+  void build_clusters() {
+    const std::size_t nb = mesh_.patches.base_patches.size();
+    mesh_.bvh_order.resize(nb);
+    for (std::uint32_t i = 0; i < nb; ++i) mesh_.bvh_order[i] = i;
+    if (nb > 1) {
+      mesh_.clusters.reserve(nb);
+      build_node(0, static_cast<std::uint32_t>(nb));
+    }
+    bvh_position_.resize(nb);
+    for (std::uint32_t k = 0; k < nb; ++k) bvh_position_[mesh_.bvh_order[k]] = k;
+  }
+
+  std::uint32_t build_node(std::uint32_t first, std::uint32_t count) {
+    const std::uint32_t index = static_cast<std::uint32_t>(mesh_.clusters.size());
+    mesh_.clusters.emplace_back();
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+    glm::vec3 clo = lo, chi = hi;
+    for (std::uint32_t k = first; k < first + count; ++k) {
+      const std::uint32_t b = mesh_.bvh_order[k];
+      const Cell& c = mesh_.patches.base_patches[b];
+      const PatchRoot& root = mesh_.patches.roots[c.root];
+      std::array<glm::dvec3, 4> poly;
+      const int n = cell_polygon(root, c, poly);
+      for (int j = 0; j < n; ++j) {
+        lo = glm::min(lo, glm::vec3(poly[j]));
+        hi = glm::max(hi, glm::vec3(poly[j]));
+      }
+      clo = glm::min(clo, glm::vec3(base_centre_[b]));
+      chi = glm::max(chi, glm::vec3(base_centre_[b]));
+    }
+    const glm::vec3 ext = chi - clo;
+    const int axis = ext.x >= ext.y ? (ext.x >= ext.z ? 0 : 2) : (ext.y >= ext.z ? 1 : 2);
+    const std::uint32_t half = count / 2;
+    auto begin = mesh_.bvh_order.begin() + first;
+    // Ties broken by index, so the split is the same on every run.
+    std::nth_element(begin, begin + half, begin + count, [&](std::uint32_t a, std::uint32_t b) {
+      const double ca = base_centre_[a][axis], cb = base_centre_[b][axis];
+      return ca < cb || (ca == cb && a < b);
+    });
+    std::array<std::uint32_t, 2> child{};
+    const std::uint32_t ranges[2][2] = {{first, half}, {first + half, count - half}};
+    for (int s = 0; s < 2; ++s) {
+      const auto [f, n] = ranges[s];
+      child[s] = n == 1 ? (mesh_.bvh_order[f] | kBaseFlag) : build_node(f, n);
+    }
+    ClusterNode& node = mesh_.clusters[index];
+    node.lo = lo;
+    node.hi = hi;
+    node.first = first;
+    node.count = count;
+    node.child = child;
+    double area = 0.0, ab = 0.0;
+    std::array<double, 6> facing{};
+    for (std::uint32_t k = first; k < first + count; ++k) {
+      const std::uint32_t b = mesh_.bvh_order[k];
+      const glm::vec3 n = mesh_.patches.roots[mesh_.patches.base_patches[b].root].normal;
+      area += base_area_[b];
+      ab += base_area_[b] * base_estimate_[b];
+      for (int a = 0; a < 3; ++a) {
+        facing[2 * a] += base_area_[b] * std::max(0.0f, -n[a]);
+        facing[2 * a + 1] += base_area_[b] * std::max(0.0f, n[a]);
+      }
+    }
+    node.area = static_cast<float>(area);
+    for (int k = 0; k < 6; ++k) node.facing[k] = static_cast<float>(facing[k]);
+    node.brightness_estimate = static_cast<float>((area > 0.0 ? ab / area : 0.0) + ambient_);
+    return index;
+  }
+
+  // Projected area of cluster c seen from direction d (unit, from the
+  // cluster towards the viewer).
+  static double facing_area(const ClusterNode& c, const glm::dvec3& d) {
+    double sum = 0.0;
+    for (int a = 0; a < 3; ++a) sum += std::abs(d[a]) * c.facing[2 * a + (d[a] > 0.0 ? 1 : 0)];
+    return sum;
+  }
+
+  // --- Refinement of one receiver ---
+  struct Task {
+    ReceiverTree tree;
+    std::vector<glm::dvec3> pa, pb;
+  };
+
+  ReceiverTree refine_receiver(std::uint32_t base) {
+    Task t;
+    const Cell& cell = mesh_.patches.base_patches[base];
+    t.tree.nodes.push_back({cell, kNoIndex});
+    if (!illumination_.lights().empty()) refine_lamps(t, 0);
+    Source top;
+    if (!mesh_.clusters.empty()) top.cluster = 0;
+    else top.cell = cell;  // a single base patch: nothing to link to
+    if (top.cluster != kNoIndex) refine(t, 0, top, base);
+    return std::move(t.tree);
+  }
+
+  void split(Task& t, std::uint32_t node) {
+    if (t.tree.nodes[node].first_child != kNoIndex) return;
+    const Cell c = t.tree.nodes[node].cell;
+    const bool tri = !mesh_.patches.roots[c.root].is_quad();
+    const std::uint32_t first = static_cast<std::uint32_t>(t.tree.nodes.size());
+    for (const Cell& ch : cell_children(c, tri)) t.tree.nodes.push_back({ch, kNoIndex});
+    t.tree.nodes[node].first_child = first;
+  }
+
+  // Splits receivers where the lamps' light varies across them.
+  void refine_lamps(Task& t, std::uint32_t node) {
+    const Cell c = t.tree.nodes[node].cell;
+    const PatchRoot& root = mesh_.patches.roots[c.root];
+    const CellInfo info = cell_info(c);
+    if (!splittable(c, info.area)) return;
+    t.pa.clear();
+    cell_sample_points(root, c, 1, t.pa);
+    const Rgb kd = scene_.materials[root.material].kd;
+    float lo = std::numeric_limits<float>::max(), hi = 0.0f;
+    for (const glm::dvec3& p : t.pa) {
+      const Rgb b = kd * lamp_irradiance(illumination_, rays_, glm::vec3(p), root.normal, t.tree.rays);
+      const float v = std::max({b.x, b.y, b.z});
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+    if (hi - lo <= lamp_threshold_) return;
+    split(t, node);
+    const std::uint32_t first = t.tree.nodes[node].first_child;
+    for (std::uint32_t k = 0; k < 4; ++k) refine_lamps(t, first + k);
+  }
+
+  // The fraction of rays from receiver points to source points that arrive.
+  double visibility(Task& t, const Cell& r, const glm::vec3& nr, const Source& s, int depth) {
+    const PatchRoot& rroot = mesh_.patches.roots[r.root];
+    t.pa.clear();
+    cell_sample_points(rroot, r, depth, t.pa);
+    t.pb.clear();
+    std::vector<glm::vec3> target_normals;
+    const std::size_t n = t.pa.size();
+    if (s.cluster == kNoIndex) {
+      cell_sample_points(mesh_.patches.roots[s.cell.root], s.cell, depth, t.pb);
+    } else {
+      // Representative base patches spread over the cluster's range.
+      // Representative base patches spread over the cluster's range, each
+      // the first from its spot on that faces the receiver (the facing area
+      // already accounts for the others).
+      const ClusterNode& c = mesh_.clusters[s.cluster];
+      const glm::dvec3 rc = t.pa.empty() ? glm::dvec3(0.0) : t.pa[0];
+      for (std::size_t k = 0; k < n; ++k) {
+        std::uint32_t at = c.first + static_cast<std::uint32_t>((k * 2 + 1) * c.count / (2 * n));
+        for (std::uint32_t step = 0; step < 8 && at + 1 < c.first + c.count; ++step, ++at) {
+          const std::uint32_t b = mesh_.bvh_order[at];
+          const glm::vec3 bn = mesh_.patches.roots[mesh_.patches.base_patches[b].root].normal;
+          if (glm::dot(glm::dvec3(bn), rc - base_centre_[b]) > 0.0) break;
+        }
+        const std::uint32_t b = mesh_.bvh_order[at];
+        t.pb.push_back(base_centre_[b]);
+        target_normals.push_back(mesh_.patches.roots[mesh_.patches.base_patches[b].root].normal);
+      }
+    }
+    const glm::vec3 ns = s.cluster == kNoIndex ? mesh_.patches.roots[s.cell.root].normal : glm::vec3(0.0f);
+    // Receiver point k looks at source point (7k + 5) mod n: the pairs cover
+    // both patches without lining up.
+    std::size_t visible = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t j = n == 1 ? 0 : (7 * k + 5) % n;
+      const glm::vec3 o = rays_.offset_ray_origin(glm::vec3(t.pa[k]), nr, RayScene::Side::front);
+      const glm::vec3 tn = s.cluster == kNoIndex ? ns : target_normals[j];
+      const glm::vec3 e = rays_.offset_ray_origin(glm::vec3(t.pb[j]), tn, RayScene::Side::front);
+      ++t.tree.rays;
+      if (!rays_.occluded(o, e - o, 1.0f)) ++visible;
+    }
+    return static_cast<double>(visible) / static_cast<double>(n);
+  }
+
+  int depth_for(int rays) const {
+    int d = 0;
+    while ((1 << (2 * d)) < rays && d < 3) ++d;
+    return d;
+  }
+
+  void refine(Task& t, std::uint32_t node, const Source& s, std::uint32_t base) {
+    const Cell rc = t.tree.nodes[node].cell;
+    const PatchRoot& rroot = mesh_.patches.roots[rc.root];
+    const glm::dvec3 nr(rroot.normal);
+    const CellInfo r = cell_info(rc);
+    const bool can_r = splittable(rc, r.area);
+
+    if (s.cluster != kNoIndex) {
+      const ClusterNode& c = mesh_.clusters[s.cluster];
+      // Entirely behind the receiver's plane: nothing to exchange.
+      double front = -std::numeric_limits<double>::max();
+      for (int k = 0; k < 8; ++k) {
+        const glm::dvec3 corner(k & 1 ? c.hi.x : c.lo.x, k & 2 ? c.hi.y : c.lo.y, k & 4 ? c.hi.z : c.lo.z);
+        front = std::max(front, glm::dot(corner - r.centre, nr));
+      }
+      if (front <= 0.0) return;
+      const glm::dvec3 centre = 0.5 * (glm::dvec3(c.lo) + glm::dvec3(c.hi));
+      const double radius = 0.5 * glm::length(glm::dvec3(c.hi - c.lo));
+      const double rr = std::sqrt(r.area);
+      const glm::dvec3 d = centre - r.centre;
+      const double dist = glm::length(d);
+      const std::uint32_t at = bvh_position_[base];
+      const bool contains = at >= c.first && at < c.first + c.count;
+      const double cos_r = dist > 0.0 ? glm::dot(d, nr) / dist : 0.0;
+      bool open = contains || dist < 2.0 * radius + rr || cos_r <= 0.0;
+      double f = 0.0;
+      if (!open) {
+        f = cos_r * facing_area(c, -d / dist) / (kPi * dist * dist);
+        open = c.brightness_estimate * f * r.area > threshold_ && (c.area >= r.area || !can_r);
+        if (!open && c.brightness_estimate * f * r.area > threshold_) {
+          split(t, node);
+          const std::uint32_t first = t.tree.nodes[node].first_child;
+          for (std::uint32_t k = 0; k < 4; ++k) refine(t, first + k, s, base);
+          return;
+        }
+      }
+      if (open) {
+        for (std::uint32_t ch : c.child) {
+          Source cs;
+          if (ch & kBaseFlag) cs.cell = mesh_.patches.base_patches[ch & ~kBaseFlag];
+          else cs.cluster = ch;
+          refine(t, node, cs, base);
+        }
+        return;
+      }
+      const double v = visibility(t, rc, rroot.normal, s, depth_for(options_.visibility_rays));
+      if (v > 0.0) t.tree.links.push_back({node, s, static_cast<float>(std::min(1.0, f * v))});
+      return;
+    }
+
+    // Patch to patch.
+    if (s.cell.root == rc.root) return;  // coplanar parts of one root
+    const PatchRoot& sroot = mesh_.patches.roots[s.cell.root];
+    const CellInfo si = cell_info(s.cell);
+    const glm::dvec3 ns(sroot.normal);
+    bool any_front = false, any_facing = false;
+    for (int k = 0; k < si.sides; ++k) any_front |= glm::dot(si.poly[k] - r.centre, nr) > 0.0 || glm::dot(si.poly[k] - r.poly[0], nr) > 0.0;
+    for (int k = 0; k < r.sides; ++k) any_facing |= glm::dot(r.poly[k] - si.poly[0], ns) > 0.0;
+    if (!any_front || !any_facing) return;
+    const double f = polygon_form_factor(std::span<const glm::dvec3>(r.poly.data(), r.sides),
+                                         std::span<const glm::dvec3>(si.poly.data(), si.sides),
+                                         options_.quadrature_order);
+    if (f <= 0.0) return;
+    const double bfa = root_estimate_[s.cell.root] * f * r.area;
+    const bool can_s = splittable(s.cell, si.area);
+    auto descend = [&] {
+      if (can_r && (!can_s || r.area >= si.area)) {
+        split(t, node);
+        const std::uint32_t first = t.tree.nodes[node].first_child;
+        for (std::uint32_t k = 0; k < 4; ++k) refine(t, first + k, s, base);
+      } else {
+        for (const Cell& ch : cell_children(s.cell, !sroot.is_quad())) refine(t, node, Source{kNoIndex, ch}, base);
+      }
+    };
+    if (bfa > threshold_ && (can_r || can_s)) {
+      descend();
+      return;
+    }
+    double v = visibility(t, rc, rroot.normal, s, depth_for(options_.visibility_rays));
+    if (v > 0.0 && v < 1.0) {
+      if (bfa * v > 0.25 * threshold_ && (can_r || can_s)) {
+        descend();
+        return;
+      }
+      v = visibility(t, rc, rroot.normal, s, depth_for(options_.partial_rays));
+    }
+    if (v > 0.0) t.tree.links.push_back({node, s, static_cast<float>(f * v)});
+  }
+
+  // --- Assembly of the global hierarchy ---
+  void assemble(std::vector<ReceiverTree>& trees, Progress& progress) {
+    const PatchMesh& pm = mesh_.patches;
+    const std::size_t nb = pm.base_patches.size();
+    std::unordered_map<Cell, std::uint32_t, CellHash> base_of;
+    base_of.reserve(nb);
+    for (std::uint32_t i = 0; i < nb; ++i) base_of.emplace(pm.base_patches[i], i);
+    // Cells each base patch's tree must have: its own refinement and every
+    // deeper cell some link takes light from.
+    std::vector<std::unordered_set<Cell, CellHash>> needed(nb);
+    std::size_t link_total = 0;
+    for (std::uint32_t i = 0; i < nb; ++i) {
+      for (const LocalNode& n : trees[i].nodes) needed[i].insert(n.cell);
+      link_total += trees[i].links.size();
+      mesh_.stats.rays += trees[i].rays;
+    }
+    check_memory(link_total, 2 * sizeof(std::uint32_t) + sizeof(float), "radiosity",
+                 std::to_string(link_total) + " links");
+    for (std::uint32_t i = 0; i < nb; ++i) {
+      if ((i & 1023) == 0) progress.check_cancelled();
+      for (const LocalLink& l : trees[i].links) {
+        if (l.source.cluster != kNoIndex) continue;
+        Cell c = l.source.cell;
+        const bool tri = !pm.roots[c.root].is_quad();
+        const int base_level = tri ? pm.roots[c.root].nu : 0;
+        std::vector<Cell> chain;
+        while (c.level > base_level) {
+          chain.push_back(c);
+          c = cell_parent(c, tri);
+        }
+        auto& set = needed[base_of.at(c)];
+        for (const Cell& x : chain) set.insert(x);
+      }
+    }
+    // Element ids breadth first from the top, so that every element's
+    // children are consecutive.
+    RadiosityHierarchy& h = mesh_.hierarchy;
+    std::unordered_map<Cell, std::uint32_t, CellHash> id_of;
+    std::vector<std::uint32_t> cluster_id(mesh_.clusters.size(), kNoIndex);
+    struct Item {
+      std::uint32_t cluster;  // kNoIndex for a cell
+      Cell cell;
+      std::uint32_t base;
+    };
+    std::vector<Item> order;
+    order.reserve(nb * 2);
+    if (!mesh_.clusters.empty()) order.push_back({0, Cell{}, kNoIndex});
+    else
+      for (std::uint32_t i = 0; i < nb; ++i) order.push_back({kNoIndex, pm.base_patches[i], i});
+    h.parent.assign(order.size(), RadiosityHierarchy::kNone);
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      if ((k & 4095) == 0) progress.check_cancelled();
+      const Item it = order[k];
+      const std::uint32_t id = static_cast<std::uint32_t>(k);
+      h.first_child.push_back(static_cast<std::uint32_t>(order.size()));
+      if (it.cluster != kNoIndex) {
+        cluster_id[it.cluster] = id;
+        h.child_count.push_back(2);
+        h.is_cluster.push_back(1);
+        mesh_.element_cell.push_back(Cell{kNoIndex, 0, false, 0, 0});
+        for (std::uint32_t ch : mesh_.clusters[it.cluster].child) {
+          if (ch & kBaseFlag) order.push_back({kNoIndex, pm.base_patches[ch & ~kBaseFlag], ch & ~kBaseFlag});
+          else order.push_back({ch, Cell{}, kNoIndex});
+          h.parent.push_back(id);
+        }
+        continue;
+      }
+      id_of.emplace(it.cell, id);
+      h.is_cluster.push_back(0);
+      mesh_.element_cell.push_back(it.cell);
+      const bool tri = !pm.roots[it.cell.root].is_quad();
+      const std::array<Cell, 4> children = cell_children(it.cell, tri);
+      bool any = false;
+      for (const Cell& ch : children) any |= needed[it.base].count(ch) != 0;
+      if (any && it.cell.level < kLatticeBits) {
+        h.child_count.push_back(4);
+        for (const Cell& ch : children) {
+          order.push_back({kNoIndex, ch, it.base});
+          h.parent.push_back(id);
+        }
+      } else {
+        h.child_count.push_back(0);
+        mesh_.leaves.push_back(id);
+      }
+    }
+    const std::size_t n = order.size();
+    check_memory(n, 64, "radiosity", std::to_string(n) + " elements");
+    // Areas bottom-up (children have larger ids).
+    h.area.assign(n, 0.0f);
+    std::vector<double> area(n, 0.0);
+    for (std::size_t k = n; k-- > 0;) {
+      if (h.child_count[k] == 0) {
+        const Cell& c = mesh_.element_cell[k];
+        area[k] = cell_info(c).area;
+      }
+      if (h.parent[k] != RadiosityHierarchy::kNone) area[h.parent[k]] += area[k];
+    }
+    for (std::size_t k = 0; k < n; ++k) h.area[k] = static_cast<float>(area[k]);
+    // Inner cells keep their exact area too (sums of exact children agree up
+    // to rounding); receivers are the base patches in index order.
+    h.receivers.resize(nb);
+    for (std::uint32_t i = 0; i < nb; ++i) h.receivers[i] = id_of.at(pm.base_patches[i]);
+    // Links in compressed rows.
+    std::vector<std::uint32_t> count(n + 1, 0);
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> src;  // (receiver, source) in tree order
+    for (std::uint32_t i = 0; i < nb; ++i)
+      for (const LocalLink& l : trees[i].links) ++count[id_of.at(trees[i].nodes[l.node].cell) + 1];
+    for (std::size_t k = 0; k < n; ++k) count[k + 1] += count[k];
+    h.link_begin = count;
+    h.link_source.resize(link_total);
+    h.link_factor.resize(link_total);
+    std::vector<std::uint32_t> fill(count.begin(), count.end() - 1);
+    for (std::uint32_t i = 0; i < nb; ++i) {
+      for (const LocalLink& l : trees[i].links) {
+        const std::uint32_t r = id_of.at(trees[i].nodes[l.node].cell);
+        const std::uint32_t s = l.source.cluster != kNoIndex ? cluster_id[l.source.cluster] : id_of.at(l.source.cell);
+        const std::uint32_t at = fill[r]++;
+        h.link_source[at] = s;
+        h.link_factor[at] = l.factor;
+      }
+      trees[i] = ReceiverTree{};
+    }
+    mesh_.stats.base_patches = nb;
+    mesh_.stats.clusters = mesh_.clusters.size();
+    mesh_.stats.elements = n;
+    mesh_.stats.leaves = mesh_.leaves.size();
+    mesh_.stats.links = link_total;
+    mesh_.stats.memory_bytes = h.memory_bytes() + mesh_.element_cell.capacity() * sizeof(Cell) +
+                               mesh_.leaves.capacity() * 4 + mesh_.clusters.capacity() * sizeof(ClusterNode) +
+                               mesh_.bvh_order.capacity() * 4 + pm.base_patches.capacity() * sizeof(Cell) +
+                               pm.roots.capacity() * sizeof(PatchRoot) + pm.triangle_root.capacity() * 4;
+  }
+
+  const Scene& scene_;
+  const SceneGeometry& geometry_;
+  const RayScene& rays_;
+  const RadiosityOptions& options_;
+  RadiosityMesh& mesh_;
+  Illumination illumination_;
+  std::vector<double> base_area_;
+  std::vector<glm::dvec3> base_centre_;
+  std::vector<float> base_estimate_;
+  std::vector<float> root_estimate_;
+  std::vector<std::uint32_t> bvh_position_;  // inverse of bvh_order
+  double min_area_ = 0.0, ambient_ = 0.0, reference_ = 1.0, threshold_ = 0.0, lamp_threshold_ = 0.0;
+};
+
+}  // namespace
+
+RadiosityMesh build_radiosity_mesh(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays,
+                                   const RadiosityOptions& options, Progress& progress) {
+  RadiosityMesh mesh;
+  progress.set_stage(0.0, 0.02);
+  mesh.patches = build_patch_mesh(geometry, scene.render.radiosity.max_patch_size, progress);
+  Builder(scene, geometry, rays, options, mesh).run(progress);
+  return mesh;
+}
+
+}  // namespace illum

@@ -1,0 +1,87 @@
+#pragma once
+// The geometry-only part of a radiosity solution: patches (step 1), the
+// cluster hierarchy over them, and the links with their form factors and
+// visibility (step 2). Built once per geometry; material edits re-solve on it
+// without casting a ray.
+//
+// Links are refined hierarchically (Hanrahan, Salzman & Aupperle 1991) from
+// one link between every base patch and the root cluster: a link whose
+// estimated transfer B_j F_ij A_i exceeds a threshold is replaced by links of
+// the children of the larger side (patches split in four, clusters in two).
+// Clusters (Smits, Arvo & Greenberg 1994) group base patches by a bounding
+// volume hierarchy; a patch gathers from a far cluster as from a point
+// source whose projected area in the patch's direction is the area-weighted
+// sum of its patches' facing areas. The number of links grows about linearly
+// with the number of patches.
+#include <cstdint>
+#include <vector>
+
+#include "core/radiosity/patch_mesh.h"
+#include "core/radiosity/radiosity_solver.h"
+#include "core/raytrace/ray_scene.h"
+#include "core/scene/scene.h"
+#include "core/util/parallel.h"
+
+namespace illum {
+
+struct RadiosityOptions {
+  // Link refinement threshold: a link is accepted once its transfer
+  // B_j F_ij A_i is below link_error * (mean brightness) * max_patch_size^2.
+  double link_error = 0.02;
+  // Partly occluded links are refined further while above a quarter of it.
+  // Elements are split at most this many levels below the base patches.
+  int max_levels = 4;
+  // Gauss–Legendre points per direction on the receiver for patch-to-patch
+  // form factors (the inner integral is exact).
+  int quadrature_order = 2;
+  // Visibility rays per link; partly occluded links get `partial_rays`.
+  int visibility_rays = 4;
+  int partial_rays = 16;
+  // Receivers are split where the lamps' light across them varies by more
+  // than lamp_error * (mean brightness) (shadow boundaries of point lamps).
+  double lamp_error = 0.05;
+};
+
+struct ClusterNode {
+  glm::vec3 lo{0.0f}, hi{0.0f};
+  float area = 0.0f;
+  // Area-weighted facing areas along -x, +x, -y, +y, -z, +z: sum over patches
+  // of A max(0, +-n_axis).
+  std::array<float, 6> facing{};
+  std::uint32_t first = 0, count = 0;  // range in RadiosityMesh::bvh_order
+  // Children: a cluster index, or a base patch index with kBaseFlag set.
+  std::array<std::uint32_t, 2> child{};
+  float brightness_estimate = 0.0f;  // area-weighted mean, for the oracle
+};
+inline constexpr std::uint32_t kBaseFlag = 0x80000000u;
+
+struct RadiosityMeshStats {
+  std::size_t base_patches = 0, clusters = 0, elements = 0, leaves = 0, links = 0;
+  std::uint64_t rays = 0;
+  std::size_t memory_bytes = 0;
+};
+
+struct RadiosityMesh {
+  PatchMesh patches;
+  std::vector<ClusterNode> clusters;      // clusters[0] is the top when any
+  std::vector<std::uint32_t> bvh_order;   // base patch indices in cluster order
+  RadiosityHierarchy hierarchy;
+  // Per element: its cell (clusters: root = kNoIndex).
+  std::vector<Cell> element_cell;
+  std::vector<std::uint32_t> leaves;  // element ids of the patch leaves
+  RadiosityMeshStats stats;
+};
+
+// Builds patches, clusters and links for `geometry`. `scene` gives the
+// brightness estimate E + rho H the refinement is driven by (emission, kd and
+// lamps; the links are kept when they change later). Rays go through `rays`.
+// Throws Error(out_of_memory) against the memory cap and Error(cancelled).
+RadiosityMesh build_radiosity_mesh(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays,
+                                   const RadiosityOptions& options, Progress& progress);
+
+// The centroids of the 4^depth descendants of a cell at `depth` levels below
+// (depth 0: the cell's own centroid), in a fixed order; the points where
+// visibility and lamp light are sampled.
+void cell_sample_points(const PatchRoot& root, const Cell& cell, int depth, std::vector<glm::dvec3>& out);
+
+}  // namespace illum

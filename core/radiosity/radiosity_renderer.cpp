@@ -1,0 +1,197 @@
+#include "core/radiosity/radiosity_renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <string>
+
+#include "core/geometry/camera_model.h"
+#include "core/geometry/sample_grid.h"
+#include "core/radiosity/direct_light.h"
+#include "core/raytrace/ray_scene.h"
+#include "core/raytrace/ray_tracer.h"
+#include "core/shading/illumination.h"
+#include "core/util/error.h"
+#include "core/util/memory_limit.h"
+
+namespace illum {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+bool has_eye_space_lights(const Scene& scene) {
+  return std::any_of(scene.lights.begin(), scene.lights.end(), [](const Light& l) { return l.eye_space; });
+}
+
+}  // namespace
+
+RadiosityRenderer::RadiosityRenderer() = default;
+RadiosityRenderer::~RadiosityRenderer() = default;
+
+void RadiosityRenderer::invalidate(SceneChange change) {
+  if (has_change(change, SceneChange::geometry)) {
+    mesh_.reset();
+    rays_.reset();
+    irradiance_.clear();
+    brightness_.clear();
+    lit_ = false;
+    solved_ = false;
+    vertex_brightness_ = VertexBrightness();
+    return;
+  }
+  if (has_change(change, SceneChange::lights)) {
+    lit_ = false;
+    solved_ = false;
+  }
+  if (has_change(change, SceneChange::materials)) solved_ = false;
+}
+
+void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
+  stats_.remeshed = stats_.relit = stats_.resolved = false;
+  const RadiositySettings& settings = scene.render.radiosity;
+  if (!(settings.tolerance > 0.0f))
+    throw Error(Status::invalid_argument, "render.radiosity.tolerance", "must be > 0");
+  if (settings.max_iterations < 1)
+    throw Error(Status::invalid_argument, "render.radiosity.max_iterations", "must be >= 1");
+  for (std::size_t m = 0; m < scene.materials.size(); ++m)
+    if (glm::any(glm::greaterThan(scene.materials[m].kd, Rgb(1.0f))) ||
+        glm::any(glm::lessThan(scene.materials[m].kd, Rgb(0.0f))))
+      throw Error(Status::invalid_argument, "materials[" + std::to_string(m) + "].kd",
+                  "must be in [0, 1] for radiosity (it is the reflectance rho)");
+
+  // Steps 1 and 2: geometry only.
+  if (!mesh_ || mesh_patch_size_ != settings.max_patch_size) {
+    const auto t0 = std::chrono::steady_clock::now();
+    mesh_.reset();
+    lit_ = solved_ = false;
+    brightness_.clear();
+    progress.set_stage(0.0, 0.05);
+    if (!rays_) rays_ = shared_ray_scene(geometry, &progress);
+    progress.set_stage(0.05, 0.7);
+    mesh_ = std::make_unique<RadiosityMesh>(build_radiosity_mesh(scene, geometry, *rays_, options_, progress));
+    mesh_patch_size_ = settings.max_patch_size;
+    object_first_vertex_ = geometry.object_first_vertex;
+    stats_.mesh = mesh_->stats;
+    stats_.mesh_seconds = seconds_since(t0);
+    stats_.remeshed = true;
+  }
+  const RadiosityHierarchy& h = mesh_->hierarchy;
+  const std::size_t n = h.element_count();
+
+  // Lamps: shadow feelers from the leaves' sample points.
+  if (!lit_ || (has_eye_space_lights(scene) && lit_camera_ != scene.camera.world_from_camera)) {
+    const auto t0 = std::chrono::steady_clock::now();
+    progress.set_stage(0.7, 0.85);
+    check_memory(n, sizeof(Rgb), "radiosity", "the lamp irradiance");
+    irradiance_.assign(n, Rgb(0.0f));
+    const Illumination illumination(scene);
+    const std::size_t leaves = mesh_->leaves.size();
+    const std::size_t chunk = 256;
+    std::vector<std::uint64_t> rays((leaves + chunk - 1) / chunk, 0);
+    if (!illumination.lights().empty()) {
+      parallel_for(rays.size(), scene.render.threads, progress, [&](std::size_t c) {
+        std::vector<glm::dvec3> points;
+        for (std::size_t i = c * chunk; i < std::min(leaves, (c + 1) * chunk); ++i) {
+          const std::uint32_t e = mesh_->leaves[i];
+          const Cell& cell = mesh_->element_cell[e];
+          const PatchRoot& root = mesh_->patches.roots[cell.root];
+          points.clear();
+          cell_sample_points(root, cell, 1, points);
+          Rgb sum(0.0f);
+          for (const glm::dvec3& p : points) sum += lamp_irradiance(illumination, *rays_, glm::vec3(p), root.normal, rays[c]);
+          irradiance_[e] = sum / static_cast<float>(points.size());
+        }
+      });
+    }
+    stats_.lamp_rays = 0;
+    for (std::uint64_t r : rays) stats_.lamp_rays += r;
+    lit_ = true;
+    lit_camera_ = scene.camera.world_from_camera;
+    solved_ = false;
+    stats_.lamp_seconds = seconds_since(t0);
+    stats_.relit = true;
+  }
+
+  // Step 3.
+  if (!solved_ || solved_settings_.tolerance != settings.tolerance ||
+      solved_settings_.max_iterations != settings.max_iterations) {
+    const auto t0 = std::chrono::steady_clock::now();
+    progress.set_stage(0.85, 0.95);
+    std::vector<Rgb> rho(n, Rgb(0.0f)), emission(n, Rgb(0.0f));
+    for (std::size_t e = 0; e < n; ++e) {
+      if (h.is_cluster[e]) continue;
+      const Material& m = scene.materials.at(mesh_->patches.roots[mesh_->element_cell[e].root].material);
+      rho[e] = m.kd;
+      emission[e] = m.emission;
+    }
+    SolverSettings s;
+    s.tolerance = settings.tolerance;
+    s.max_iterations = settings.max_iterations;
+    stats_.solve = solve_radiosity(h, rho, emission, irradiance_, s, brightness_, progress);
+    solved_settings_ = settings;
+    vertex_brightness_ = VertexBrightness(*mesh_, brightness_, geometry.positions.size());
+    solved_ = true;
+    stats_.solve_seconds = seconds_since(t0);
+    stats_.resolved = true;
+  }
+  stats_.memory_bytes = mesh_->stats.memory_bytes + (irradiance_.capacity() + brightness_.capacity()) * sizeof(Rgb) +
+                        vertex_brightness_.memory_bytes();
+}
+
+Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
+  solve(scene, geometry, progress);
+  const auto t0 = std::chrono::steady_clock::now();
+  progress.set_stage(0.95, 1.0);
+  const int width = scene.camera.width, height = scene.camera.height;
+  Image image(width, height);
+  const CameraModel camera(scene.camera, width, height);
+  const SampleGrid grid(std::max(1, scene.render.samples));
+  const std::vector<Tile> tiles = make_tiles(width, height);
+  const glm::vec4 background(scene.background, 0.0f);
+  std::vector<std::uint64_t> rays(tiles.size(), 0);
+  // Step 4 for the view: the first surface along each sample's primary ray,
+  // and the vertex brightness interpolated at the hit.
+  parallel_for(tiles.size(), scene.render.threads, progress, [&](std::size_t ti) {
+    const Tile& t = tiles[ti];
+    for (int y = t.y0; y < t.y1; ++y)
+      for (int x = t.x0; x < t.x1; ++x) {
+        glm::vec4 sum(0.0f);
+        for (int j = 0; j < grid.ny; ++j)
+          for (int i = 0; i < grid.nx; ++i) {
+            const Ray ray = camera.primary_ray(static_cast<float>(x) + grid.offset_x(i),
+                                               static_cast<float>(y) + grid.offset_y(j));
+            const RayScene::Hit hit = rays_->intersect(ray);
+            ++rays[ti];
+            if (!hit.hit()) {
+              sum += background;
+              continue;
+            }
+            const glm::uvec3& tri = geometry.triangles[hit.triangle];
+            const glm::vec3 p = (1.0f - hit.u - hit.v) * geometry.positions[tri.x] + hit.u * geometry.positions[tri.y] +
+                                hit.v * geometry.positions[tri.z];
+            const Rgb b = vertex_brightness_.at(*mesh_, mesh_->patches.triangle_root[hit.triangle], p);
+            sum += glm::vec4(glm::clamp(b, Rgb(0.0f), Rgb(1.0f)), 1.0f);
+          }
+        image.at(x, y) = glm::clamp(sum / static_cast<float>(grid.count()), glm::vec4(0.0f), glm::vec4(1.0f));
+      }
+  });
+  stats_.render_rays = 0;
+  for (std::uint64_t r : rays) stats_.render_rays += r;
+  stats_.render_seconds = seconds_since(t0);
+  return image;
+}
+
+std::vector<Rgb> RadiosityRenderer::vertex_radiosity(std::size_t object_index) const {
+  if (!solved_ || !mesh_)
+    throw Error(Status::invalid_argument, "vertex_radiosity", "there is no radiosity solution yet: render or solve first");
+  if (object_index + 1 >= object_first_vertex_.size())
+    throw Error(Status::invalid_argument, "objects[" + std::to_string(object_index) + "]",
+                "is out of range (the solution has " +
+                    std::to_string(object_first_vertex_.empty() ? 0 : object_first_vertex_.size() - 1) + " objects)");
+  const std::vector<Rgb>& v = vertex_brightness_.input_vertices();
+  return std::vector<Rgb>(v.begin() + object_first_vertex_[object_index],
+                          v.begin() + object_first_vertex_[object_index + 1]);
+}
+
+}  // namespace illum

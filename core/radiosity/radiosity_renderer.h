@@ -1,0 +1,98 @@
+#pragma once
+// The radiosity method (render.method = "radiosity"): the seed's four steps.
+//   1. mesh the scene into patches (core/radiosity/patch_mesh.h),
+//   2. form factors with visibility, hierarchically linked
+//      (core/radiosity/form_factor.h, radiosity_mesh.h),
+//   3. solve (I - M) B = E per channel, lamps entering as direct irradiance
+//      (radiosity_solver.h, direct_light.h),
+//   4. vertex brightness and Gouraud / bilinear interpolation for a view
+//      (vertex_brightness.h), primary visibility per pixel through the same
+//      Embree scene as the ray tracer (CameraModel::primary_ray).
+//
+// The solution is view-independent and kept between renders; what is rebuilt
+// depends on what changed (Renderer::invalidate):
+//   camera    -> re-render only (lamps with eye_space also re-light);
+//   materials -> re-solve only, from the previous solution: no rays are cast
+//                for meshing, links or lamps;
+//   lights    -> lamp irradiance again (shadow feelers only), then re-solve;
+//   geometry  -> everything.
+// A change of render.radiosity.max_patch_size re-meshes; of tolerance or
+// max_iterations re-solves. Only diffuse light is modelled: kd is the
+// reflectance rho, emission is E; ks, the scene's ambient term and the
+// illumination model's specular terms play no part. Patches are one-sided
+// (the front, counter-clockwise side, emits and receives); a back face seen
+// by the camera shows its front's brightness. Pixels are the brightness
+// clamped to [0, 1].
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/radiosity/radiosity_mesh.h"
+#include "core/radiosity/radiosity_solver.h"
+#include "core/radiosity/vertex_brightness.h"
+#include "core/render/renderer.h"
+
+namespace illum {
+
+class RayScene;
+
+// What the last solve and render did. Times are wall-clock seconds of the
+// last run of each stage (0 when the stage was not needed).
+struct RadiosityStats {
+  RadiosityMeshStats mesh;        // patches, elements, links, rays of meshing and linking
+  SolveReport solve;              // iterations, residual, error bound, converged
+  std::uint64_t lamp_rays = 0;    // shadow feelers of the last lamp pass
+  std::uint64_t render_rays = 0;  // primary rays of the last render
+  double mesh_seconds = 0.0, lamp_seconds = 0.0, solve_seconds = 0.0, render_seconds = 0.0;
+  std::size_t memory_bytes = 0;   // mesh, links, solution and vertex brightness
+  bool remeshed = false, relit = false, resolved = false;  // what the last call redid
+};
+
+class RadiosityRenderer final : public Renderer {
+ public:
+  RadiosityRenderer();
+  ~RadiosityRenderer() override;
+
+  Image render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) override;
+  void invalidate(SceneChange change) override;
+
+  // Brings the solution up to date without rendering an image (what the C
+  // ABI's bake path needs). Throws Error like render.
+  void solve(const Scene& scene, const SceneGeometry& geometry, Progress& progress);
+
+  // The solution's brightness at the vertices of scene.objects[object_index]
+  // (same order as its mesh.positions): for each vertex the area-weighted
+  // average of the brightness of the patches sharing it, in the units of
+  // emission (linear RGB, not clamped). A vertex used by no patch (only by
+  // degenerate triangles) gets 0. Throws Error(invalid_argument) when there
+  // is no solution yet (call solve or render first) or the index is out of
+  // range.
+  std::vector<Rgb> vertex_radiosity(std::size_t object_index) const;
+
+  // True when a solution for the current geometry exists.
+  bool has_solution() const { return solved_; }
+
+  const RadiosityStats& stats() const { return stats_; }
+  const RadiosityOptions& options() const { return options_; }
+  // New options take effect at the next remesh (set before the first render,
+  // or invalidate(SceneChange::geometry) after).
+  void set_options(const RadiosityOptions& options) { options_ = options; }
+
+ private:
+  RadiosityOptions options_;
+  RadiosityStats stats_;
+  std::shared_ptr<const RayScene> rays_;
+  std::unique_ptr<RadiosityMesh> mesh_;
+  float mesh_patch_size_ = -1.0f;        // the setting mesh_ was built for
+  std::vector<Rgb> irradiance_;          // lamps' H per element (leaves)
+  bool lit_ = false;
+  glm::mat4 lit_camera_{0.0f};           // for eye_space lamps
+  std::vector<Rgb> brightness_;          // B per element
+  bool solved_ = false;
+  RadiositySettings solved_settings_{};
+  VertexBrightness vertex_brightness_;
+  std::vector<std::uint32_t> object_first_vertex_;
+};
+
+}  // namespace illum

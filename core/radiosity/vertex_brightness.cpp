@@ -1,0 +1,192 @@
+#include "core/radiosity/vertex_brightness.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include "core/util/memory_limit.h"
+
+namespace illum {
+namespace {
+
+struct NodeKey {
+  std::uint32_t root;
+  std::uint32_t a, b;
+  bool operator==(const NodeKey&) const = default;
+};
+struct NodeKeyHash {
+  std::size_t operator()(const NodeKey& k) const {
+    std::uint64_t h = static_cast<std::uint64_t>(k.root) * 0x9e3779b97f4a7c15ull;
+    h ^= (static_cast<std::uint64_t>(k.a) << 32 | k.b) * 0xc2b2ae3d27d4eb4full;
+    return static_cast<std::size_t>(h ^ (h >> 31));
+  }
+};
+struct NodeValue {
+  glm::dvec3 weighted{0.0};
+  double weight = 0.0;
+  Rgb value{0.0f};
+};
+using NodeMap = std::unordered_map<NodeKey, NodeValue, NodeKeyHash>;
+
+NodeKey key_of(std::uint32_t root, const glm::u64vec2& l) {
+  return {root, static_cast<std::uint32_t>(l.x), static_cast<std::uint32_t>(l.y)};
+}
+
+// Sets the nodes strictly inside edge l0-l1 to the linear interpolation of
+// its ends. A node exists strictly inside only if the midpoint does (the
+// neighbour across the edge is subdivided there), so bisecting finds them all.
+void fix_edge(NodeMap& nodes, std::uint32_t root, glm::u64vec2 l0, glm::u64vec2 l1, Rgb v0, Rgb v1) {
+  const std::uint64_t ax = l0.x + l1.x, ay = l0.y + l1.y;
+  if ((ax & 1) || (ay & 1)) return;
+  const glm::u64vec2 mid(ax / 2, ay / 2);
+  if (mid == l0 || mid == l1) return;
+  auto it = nodes.find(key_of(root, mid));
+  if (it == nodes.end()) return;
+  const Rgb vm = 0.5f * (v0 + v1);
+  it->second.value = vm;
+  fix_edge(nodes, root, l0, mid, v0, vm);
+  fix_edge(nodes, root, mid, l1, vm, v1);
+}
+
+// Which of cell_children(c) holds lattice point (x, y).
+int child_containing(const Cell& c, bool triangle, double x, double y) {
+  const double s = c.size(), h = s / 2;
+  const double lx = x - c.a, ly = y - c.b;
+  if (!triangle) return (lx >= h ? 1 : 0) + (ly >= h ? 2 : 0);
+  if (!c.down) {
+    if (lx >= h) return 1;
+    if (ly >= h) return 2;
+    return lx + ly < h ? 0 : 3;
+  }
+  if (ly < h) return 0;
+  if (lx < h) return 2;
+  return lx + ly >= s + h ? 1 : 3;
+}
+
+}  // namespace
+
+VertexBrightness::VertexBrightness(const RadiosityMesh& mesh, std::span<const Rgb> brightness,
+                                   std::size_t vertex_count) {
+  const PatchMesh& pm = mesh.patches;
+  const RadiosityHierarchy& h = mesh.hierarchy;
+  check_memory(mesh.leaves.size(), 4 * (sizeof(Rgb) + sizeof(NodeKey) + sizeof(NodeValue) + 16), "radiosity",
+               "the vertex brightness");
+  root_first_base_.assign(pm.roots.size(), kNoIndex);
+  for (std::uint32_t i = static_cast<std::uint32_t>(pm.base_patches.size()); i-- > 0;)
+    root_first_base_[pm.base_patches[i].root] = i;
+
+  // Leaf corners: area-weighted sums.
+  NodeMap nodes;
+  nodes.reserve(mesh.leaves.size() * 2);
+  std::array<glm::u64vec2, 4> l;
+  for (std::uint32_t e : mesh.leaves) {
+    const Cell& c = mesh.element_cell[e];
+    const int n = cell_lattice_corners(c, !pm.roots[c.root].is_quad(), l);
+    for (int k = 0; k < n; ++k) {
+      NodeValue& v = nodes[key_of(c.root, l[k])];
+      v.weighted += static_cast<double>(h.area[e]) * glm::dvec3(brightness[e]);
+      v.weight += h.area[e];
+    }
+  }
+  // Input vertices: every root corner that is one.
+  std::vector<glm::dvec3> vw(vertex_count, glm::dvec3(0.0));
+  std::vector<double> vwt(vertex_count, 0.0);
+  auto root_corner = [&](const PatchRoot& r, int k) {
+    const std::uint64_t L = kLatticeSize;
+    if (!r.is_quad()) return k == 0 ? glm::u64vec2(0, 0) : k == 1 ? glm::u64vec2(L, 0) : glm::u64vec2(0, L);
+    const std::uint64_t U = L * r.nu, V = L * r.nv;
+    return k == 0 ? glm::u64vec2(0, 0) : k == 1 ? glm::u64vec2(U, 0) : k == 2 ? glm::u64vec2(U, V) : glm::u64vec2(0, V);
+  };
+  for (std::uint32_t ri = 0; ri < pm.roots.size(); ++ri) {
+    const PatchRoot& r = pm.roots[ri];
+    for (int k = 0; k < r.sides; ++k) {
+      auto it = nodes.find(key_of(ri, root_corner(r, k)));
+      if (it == nodes.end() || r.vertices[k] >= vertex_count) continue;
+      vw[r.vertices[k]] += it->second.weighted;
+      vwt[r.vertices[k]] += it->second.weight;
+    }
+  }
+  vertices_.assign(vertex_count, Rgb(0.0f));
+  for (std::size_t v = 0; v < vertex_count; ++v)
+    if (vwt[v] > 0.0) vertices_[v] = Rgb(vw[v] / vwt[v]);
+  for (auto& [key, v] : nodes) v.value = v.weight > 0.0 ? Rgb(v.weighted / v.weight) : Rgb(0.0f);
+  for (std::uint32_t ri = 0; ri < pm.roots.size(); ++ri) {
+    const PatchRoot& r = pm.roots[ri];
+    for (int k = 0; k < r.sides; ++k) {
+      auto it = nodes.find(key_of(ri, root_corner(r, k)));
+      if (it != nodes.end() && r.vertices[k] < vertex_count) it->second.value = vertices_[r.vertices[k]];
+    }
+  }
+  // T-vertices, larger leaves first so that a leaf's corners are final when
+  // its edges are interpolated.
+  std::vector<std::uint32_t> order(mesh.leaves.begin(), mesh.leaves.end());
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
+    return mesh.element_cell[x].level < mesh.element_cell[y].level;
+  });
+  for (std::uint32_t e : order) {
+    const Cell& c = mesh.element_cell[e];
+    const int n = cell_lattice_corners(c, !pm.roots[c.root].is_quad(), l);
+    std::array<Rgb, 4> v{};
+    for (int k = 0; k < n; ++k) v[k] = nodes.at(key_of(c.root, l[k])).value;
+    for (int k = 0; k < n; ++k) fix_edge(nodes, c.root, l[k], l[(k + 1) % n], v[k], v[(k + 1) % n]);
+  }
+  leaf_slot_.assign(h.element_count(), kNoIndex);
+  corners_.resize(mesh.leaves.size() * 4);
+  for (std::size_t i = 0; i < mesh.leaves.size(); ++i) {
+    const std::uint32_t e = mesh.leaves[i];
+    leaf_slot_[e] = static_cast<std::uint32_t>(i);
+    const Cell& c = mesh.element_cell[e];
+    const int n = cell_lattice_corners(c, !pm.roots[c.root].is_quad(), l);
+    for (int k = 0; k < n; ++k) corners_[4 * i + k] = nodes.at(key_of(c.root, l[k])).value;
+  }
+}
+
+Rgb VertexBrightness::at(const RadiosityMesh& mesh, std::uint32_t root, const glm::vec3& p) const {
+  const PatchMesh& pm = mesh.patches;
+  const RadiosityHierarchy& h = mesh.hierarchy;
+  const PatchRoot& r = pm.roots[root];
+  const bool tri = !r.is_quad();
+  const glm::dvec2 q = root_lattice_coordinates(r, glm::dvec3(p));
+  // The base patch holding q.
+  std::uint32_t base;
+  if (!tri) {
+    const std::uint32_t i = std::min<std::uint32_t>(static_cast<std::uint32_t>(q.x / kLatticeSize), r.nu - 1u);
+    const std::uint32_t j = std::min<std::uint32_t>(static_cast<std::uint32_t>(q.y / kLatticeSize), r.nv - 1u);
+    base = root_first_base_[root] + j * r.nu + i;
+  } else {
+    Cell c{root, 0, false, 0, 0};
+    std::uint32_t index = 0;
+    for (int level = 0; level < r.nu; ++level) {
+      const int k = child_containing(c, true, q.x, q.y);
+      c = cell_children(c, true)[k];
+      index = index * 4 + static_cast<std::uint32_t>(k);
+    }
+    base = root_first_base_[root] + index;
+  }
+  std::uint32_t e = h.receivers[base];
+  while (h.child_count[e] > 0) e = h.first_child[e] + child_containing(mesh.element_cell[e], tri, q.x, q.y);
+  const Cell& c = mesh.element_cell[e];
+  const Rgb* v = &corners_[4 * static_cast<std::size_t>(leaf_slot_[e])];
+  const double s = c.size();
+  const double x = std::clamp((q.x - c.a) / s, 0.0, 1.0), y = std::clamp((q.y - c.b) / s, 0.0, 1.0);
+  if (!tri) {
+    // Bilinear over corners (0,0), (1,0), (1,1), (0,1).
+    return static_cast<float>((1 - x) * (1 - y)) * v[0] + static_cast<float>(x * (1 - y)) * v[1] +
+           static_cast<float>(x * y) * v[2] + static_cast<float>((1 - x) * y) * v[3];
+  }
+  if (!c.down) {
+    // Corners (0,0), (1,0), (0,1).
+    const double w0 = std::max(0.0, 1 - x - y);
+    return static_cast<float>(w0) * v[0] + static_cast<float>(x) * v[1] + static_cast<float>(y) * v[2];
+  }
+  // Corners (1,0), (1,1), (0,1): weights 1 - y, x + y - 1, 1 - x.
+  const double w1 = std::max(0.0, x + y - 1);
+  return static_cast<float>(1 - y) * v[0] + static_cast<float>(w1) * v[1] + static_cast<float>(1 - x) * v[2];
+}
+
+std::size_t VertexBrightness::memory_bytes() const {
+  return root_first_base_.capacity() * 4 + leaf_slot_.capacity() * 4 + corners_.capacity() * sizeof(Rgb) +
+         vertices_.capacity() * sizeof(Rgb);
+}
+
+}  // namespace illum

@@ -1,0 +1,45 @@
+#pragma once
+// Step 4 of the seed's radiosity: "compute patch vertex brightness as
+// weighted averages of patch brightness levels. Then use Gouraud shading to
+// smooth by interpolation (bilinear interpolation for quadrilateral
+// patches)."
+//
+// A vertex's brightness is the area-weighted average of the leaves that have
+// it as a corner; the corners of a root that are input vertices average over
+// every root sharing that vertex, so a smooth mesh stays smooth across its
+// triangles. A T-vertex (a small leaf's corner inside the edge of a larger
+// neighbour) takes the value interpolated along that edge, so brightness has
+// no cracks where refinement levels meet. A point is then interpolated from
+// its leaf's corners: bilinearly in quads, linearly in triangles.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/radiosity/radiosity_mesh.h"
+
+namespace illum {
+
+class VertexBrightness {
+ public:
+  VertexBrightness() = default;
+  // `brightness` per element of mesh.hierarchy; `vertex_count` is the number
+  // of SceneGeometry positions.
+  VertexBrightness(const RadiosityMesh& mesh, std::span<const Rgb> brightness, std::size_t vertex_count);
+
+  // The interpolated brightness at world point p on root `root`.
+  Rgb at(const RadiosityMesh& mesh, std::uint32_t root, const glm::vec3& p) const;
+
+  // Per SceneGeometry position: the area-weighted average brightness of the
+  // leaves touching it (0 for a vertex no patch uses).
+  const std::vector<Rgb>& input_vertices() const { return vertices_; }
+
+  std::size_t memory_bytes() const;
+
+ private:
+  std::vector<std::uint32_t> root_first_base_;  // per root, its first base patch
+  std::vector<std::uint32_t> leaf_slot_;        // per element, index into corners_ / 4
+  std::vector<Rgb> corners_;                    // 4 per leaf, in cell_lattice_corners order
+  std::vector<Rgb> vertices_;
+};
+
+}  // namespace illum
