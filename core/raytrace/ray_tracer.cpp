@@ -256,6 +256,10 @@ Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progr
     throw Error(Status::invalid_argument, "render.samples", "must be at least 1");
   if (scene.render.max_depth < 0)
     throw Error(Status::invalid_argument, "render.max_depth", "must be at least 0");
+  if (scene.render.max_depth > kMaxSupportedDepth)
+    throw Error(Status::unsupported, "render.max_depth",
+                "is " + std::to_string(scene.render.max_depth) + "; the ray tracer supports at most " +
+                    std::to_string(kMaxSupportedDepth) + " levels of recursion");
   if (!(options_.min_weight >= 0.0f && options_.min_weight <= 1.0f))
     throw Error(Status::invalid_argument, "RayTracerOptions::min_weight", "must be in [0, 1]");
   if (options_.tile_size < 1)
@@ -298,7 +302,10 @@ Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progr
     counts.primary += primary.size();
 
     std::size_t k = 0;
-    for (int y = tile.y0; y < tile.y1; ++y)
+    for (int y = tile.y0; y < tile.y1; ++y) {
+      // Deep recursion can make one tile slow: stop within a row once
+      // cancelled (parallel_for then throws Status::cancelled).
+      if (progress.should_stop()) return;
       for (int x = tile.x0; x < tile.x1; ++x) {
         Rgb sum(0.0f);
         int covered = 0;
@@ -310,6 +317,7 @@ Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progr
         const float inv = 1.0f / static_cast<float>(samples);
         image.at(x, y) = glm::vec4(sum * inv, static_cast<float>(covered) * inv);
       }
+    }
   });
 
   RayCounts total;

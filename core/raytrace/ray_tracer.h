@@ -130,6 +130,11 @@ class WhittedIntegrator {
 
 class RayTracer final : public Renderer {
  public:
+  // The recursion runs on the workers' stacks, one frame pair per level:
+  // deeper max_depth is refused with Status::unsupported (POV-Ray's own
+  // max_trace_level stops at 256).
+  static constexpr int kMaxSupportedDepth = 1000;
+
   RayTracer() = default;
   explicit RayTracer(const RayTracerOptions& options) : options_(options) {}
 

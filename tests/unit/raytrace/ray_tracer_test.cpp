@@ -370,6 +370,50 @@ TEST(RayTracer, RecursionDepthsGiveTheDocumentedSums) {
   expect_rgb_near(rgb(render(s).at(4, 4)), la + ra * s.background);
 }
 
+// The contribution cut-off (off by default) drops rays whose path weight
+// falls below it: with rA = 0.5, rB = 0.25 and min_weight 0.3 the ray back
+// from B (weight 0.125) is not traced.
+TEST(RayTracer, ContributionCutOffDropsLightRays) {
+  Scene s;
+  s.ambient = Rgb(0.5f);
+  Material a = black_with(0.5f, 0.0f), b = black_with(0.25f, 0.0f);
+  a.kd = Rgb(0.4f, 0.2f, 0.6f);
+  b.kd = Rgb(0.8f, 0.6f, 0.2f);
+  add_object(s, facing_z(0.0f, -100.0f, 100.0f, true), add_material(s, a));
+  add_object(s, facing_z(2.0f, -100.0f, 100.0f, false), add_material(s, b));
+  ortho_camera(s, {0, 0, 1}, {0, 0, 0}, {0, 1, 0});
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  RayTracerOptions options;
+  options.min_weight = 0.3f;
+  RayTracer tracer(options);
+  Progress progress;
+  const Image img = tracer.render(s, g, progress);
+  expect_rgb_near(rgb(img.at(4, 4)), s.ambient * a.kd + 0.5f * s.ambient * b.kd);
+  EXPECT_EQ(tracer.last_counts().reflection, 81u);  // one per pixel
+}
+
+// Two perfect mirrors facing each other at the deepest supported recursion:
+// A (La = 0.001) is hit at depths 0, 2, ..., 1000, i.e. 501 times.
+TEST(RayTracer, DeepestSupportedRecursionCompletesAndDeeperIsRefused) {
+  Scene s;
+  s.ambient = Rgb(1.0f);
+  Material a = black_with(1.0f, 0.0f), b = black_with(1.0f, 0.0f);
+  a.kd = Rgb(0.001f);
+  add_object(s, facing_z(0.0f, -100.0f, 100.0f, true), add_material(s, a));
+  add_object(s, facing_z(2.0f, -100.0f, 100.0f, false), add_material(s, b));
+  ortho_camera(s, {0, 0, 1}, {0, 0, 0}, {0, 1, 0}, 2, 2);
+  s.render.max_depth = RayTracer::kMaxSupportedDepth;
+  EXPECT_NEAR(render(s, 2).at(0, 0).r, 0.501f, 1e-4f);
+  s.render.max_depth = RayTracer::kMaxSupportedDepth + 1;
+  try {
+    render(s);
+    FAIL() << "expected unsupported";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.status(), Status::unsupported);
+    EXPECT_NE(std::string(e.what()).find("render.max_depth"), std::string::npos);
+  }
+}
+
 // A transmissive sheet between a directional light and the floor: the
 // shadow carries the sheet's transmit * tint, one factor per sheet.
 TEST(RayTracer, TransmissiveOccluderShadowCarriesItsTint) {
