@@ -100,13 +100,18 @@ def to_blender_alpha(pixels, background, transparent):
 
 
 def write_result(engine, pixels, width, height):
+    t0 = time.perf_counter()
     result = engine.begin_result(0, 0, width, height)
     layer = result.layers[0]
+    t1 = time.perf_counter()
     if len(layer.passes) == 1:
         layer.passes.foreach_set("rect", pixels)
     else:
         layer.passes["Combined"].rect.foreach_set(pixels.reshape(-1, 4))
+    t2 = time.perf_counter()
     engine.end_result(result)
+    t3 = time.perf_counter()
+    last_stats.update(begin_result=t1 - t0, foreach_set=t2 - t1, end_result=t3 - t2)
 
 
 def load_exr(path, width, height):

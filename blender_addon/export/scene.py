@@ -150,7 +150,7 @@ class ExportedScene:
         d.normals = capi.float_ptr(arrays.normals)
         d.materials = capi.uint32_ptr(materials)
         d.material_count = len(materials)
-        if len(materials) > 1:
+        if arrays.material_indices is not None and len(materials) > 1:
             d.material_indices = capi.uint32_ptr(arrays.material_indices)
         try:
             index = self.scene.add_mesh(d)
