@@ -25,7 +25,7 @@ bool same_camera(const Camera& a, const Camera& b) {
          a.far == b.far;
 }
 
-Rgb clamp01(const Rgb& c) { return glm::clamp(c, Rgb(0.0f), Rgb(1.0f)); }
+[[gnu::always_inline]] inline Rgb clamp01(const Rgb& c) { return glm::clamp(c, Rgb(0.0f), Rgb(1.0f)); }
 
 // Illumination::shade for a model already taken out of the variant, so the
 // per-sample loops do not dispatch: unshadowed + every light's direct term.
@@ -171,7 +171,9 @@ bool RasterRenderer::visibility_matches(const Scene& scene, const SceneGeometry&
          vertex_count_ == geometry.positions.size();
 }
 
-void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeometry& g, Progress& progress) {
+void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeometry& g,
+                                            const Illumination& illumination, const CameraModel& camera,
+                                            Progress& progress) {
   const std::size_t nv = g.positions.size(), nt = g.triangles.size();
   const int threads = scene.render.threads;
   if (!vertex_material_valid_ || material_geometry_ != &g || material_triangles_ != nt ||
@@ -206,8 +208,7 @@ void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeome
   vertex_needed_.assign(nv, 0);
   vertex_front_.resize(nv);
   vertex_back_.resize(nv);
-  const CameraModel camera(scene.camera, scene.camera.width, scene.camera.height);
-  const bool reverses = Illumination(scene).reverses_back_faces();
+  const bool reverses = illumination.reverses_back_faces();
   const VisibilityBuffer& vis = visibility_;
   parallel_for(static_cast<std::size_t>(vis.tile_count()), threads, progress, [&](std::size_t t) {
     const VisibilitySample* block = vis.data() + t * vis.tile_capacity();
@@ -235,7 +236,6 @@ void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeome
 
   // The model at each needed vertex (the seed's Gouraud shading), clamped to
   // [0,1] as the fixed pipeline clamps vertex colours (OpenGL 2.1 section 2.14.8).
-  const Illumination illumination(scene);
   const std::size_t chunks = (nv + vertex_chunk - 1) / vertex_chunk;
   parallel_for(chunks, threads, progress, [&](std::size_t c) {
     std::visit(
@@ -273,11 +273,10 @@ Image RasterRenderer::render(const Scene& scene, const SceneGeometry& geometry, 
     visibility_valid_ = true;
   }
 
-  const Shading shading = scene.render.shading;
-  if (shading == Shading::gouraud) shade_gouraud_vertices(scene, geometry, progress);
-
   const Illumination illumination(scene);
   const CameraModel camera(cam, cam.width, cam.height);
+  const Shading shading = scene.render.shading;
+  if (shading == Shading::gouraud) shade_gouraud_vertices(scene, geometry, illumination, camera, progress);
   Image image(cam.width, cam.height);
   const ShadeContext ctx{geometry,
                          scene.materials,

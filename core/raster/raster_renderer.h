@@ -20,9 +20,11 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/geometry/camera_model.h"
 #include "core/raster/rasterizer.h"
 #include "core/raster/visibility_buffer.h"
 #include "core/render/renderer.h"
+#include "core/shading/illumination.h"
 
 namespace illum {
 
@@ -38,7 +40,9 @@ class RasterRenderer final : public Renderer {
 
  private:
   bool visibility_matches(const Scene& scene, const SceneGeometry& geometry) const;
-  void shade_gouraud_vertices(const Scene& scene, const SceneGeometry& geometry, Progress& progress);
+  // Lights the vertices the visible samples need (front and/or back side).
+  void shade_gouraud_vertices(const Scene& scene, const SceneGeometry& geometry, const Illumination& illumination,
+                              const CameraModel& camera, Progress& progress);
 
   Rasterizer rasterizer_;
   VisibilityBuffer visibility_;

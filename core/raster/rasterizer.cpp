@@ -40,6 +40,7 @@ constexpr std::int64_t half = one / 2;                                      // a
 constexpr std::size_t vertex_chunk = std::size_t{1} << 15;
 constexpr std::size_t min_triangle_chunk = std::size_t{1} << 14;
 constexpr std::size_t max_chunks = 64;
+constexpr std::uint32_t cancel_check_interval = 1024;  // triangles between polls inside one task
 
 // Clip-space outcodes. The first six are the view volume -w <= x, y, z <= w
 // (OpenGL 2.1 section 2.12): a triangle with all vertices beyond one of them
@@ -391,6 +392,8 @@ void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geo
     std::size_t next_check = memory_check_interval;
     const std::size_t end = std::min(triangle_count, (c + 1) * chunk_size);
     for (std::size_t t = c * chunk_size; t < end; ++t) {
+      // Huge triangles can make one chunk slow: keep cancel within 100 ms.
+      if ((t & (cancel_check_interval - 1)) == 0) progress.check_cancelled();
       const glm::uvec3 tri = geometry.triangles[t];
       if (tri.x >= vertex_count || tri.y >= vertex_count || tri.z >= vertex_count)
         throw Error(Status::invalid_argument, "geometry.triangles[" + std::to_string(t) + "]",
@@ -470,6 +473,8 @@ void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geo
     Setup s;
     const std::uint32_t first = tile_begin_[t], last = tile_begin_[t + 1];
     for (std::uint32_t i = first; i < last; ++i) {
+      // A tile holding many triangles is one long task: check cancel inside.
+      if (((i - first) & (cancel_check_interval - 1)) == cancel_check_interval - 1) progress.check_cancelled();
       // Small triangles make this loop latency-bound on the triangle and
       // vertex fetches: prefetch the corners a few entries ahead, and the
       // triangles further ahead so their indices are there by then.
