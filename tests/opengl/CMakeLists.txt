@@ -15,6 +15,17 @@ target_link_libraries(illum_gl_reference PUBLIC illum_geometry illum_image PRIVA
 
 add_executable(opengl_reference_test opengl_reference_test.cpp)
 target_link_libraries(opengl_reference_test PRIVATE illum_gl_reference illum::core GTest::gtest_main)
-target_compile_definitions(opengl_reference_test PRIVATE ILLUM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_compile_definitions(opengl_reference_test PRIVATE
+  ILLUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ILLUM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+# Twice: against llvmpipe (Mesa's default, LLVM-compiled fixed-function
+# shaders) and softpipe (the interpreted reference driver), two independent
+# implementations of the same pipeline.
 gtest_discover_tests(opengl_reference_test DISCOVERY_MODE PRE_TEST
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES LABELS opengl)
+gtest_discover_tests(opengl_reference_test DISCOVERY_MODE PRE_TEST TEST_PREFIX "softpipe."
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES LABELS opengl ENVIRONMENT GALLIUM_DRIVER=softpipe)
+
+# Renders a scene file with OpenGL's fixed-function pipeline, for looking at
+# a difference by eye: gl_reference_render scene.json out.png [--flat]
+add_executable(gl_reference_render gl_reference_main.cpp)
+target_link_libraries(gl_reference_render PRIVATE illum_gl_reference illum_scene illum_image)

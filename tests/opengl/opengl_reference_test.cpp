@@ -4,11 +4,12 @@
 // R, G and B (the criterion for "indistinguishable from OpenGL").
 //
 // Which pixels are compared: a pixel counts only when OpenGL drew the same
-// triangle at it and at all 8 of its neighbours, and both images cover all 9
-// (alpha 1). That removes every pixel whose centre lies within one pixel of a
-// silhouette or a triangle edge, where the two rasterizers may legitimately
-// pick different triangles (different snapping and fill rules); background
-// pixels are checked separately. Each test prints how many pixels it compared.
+// triangle at it and at all 8 of its neighbours (a triangle-id render), and
+// both images cover all 9 (alpha above 1/2). That removes every pixel whose
+// centre lies within one pixel of a silhouette or a triangle edge, where the
+// two rasterizers may legitimately pick different triangles (different
+// snapping and fill rules); background pixels are checked separately. Each
+// test prints how many pixels it compared.
 // On a failure, <binary dir>/tests/opengl/<case>_{ours,gl,diff}.png are
 // written (diff: |ours - gl| x 32 in RGB, excluded pixels dark blue); set
 // ILLUM_OPENGL_WRITE_IMAGES=1 to write them for every case.
@@ -29,6 +30,7 @@
 #include "core/scene/default_scene.h"
 #include "core/scene/look_at.h"
 #include "core/scene/primitives.h"
+#include "core/scene/scene_io.h"
 #include "core/shading/illumination.h"
 #include "tests/opengl/gl_reference.h"
 
@@ -84,7 +86,9 @@ Comparison compare(const std::string& name, const Image& ours, const Image& gl, 
         for (int dx = -1; dx <= 1 && interior; ++dx) {
           const int nx = std::clamp(x + dx, 0, w - 1), ny = std::clamp(y + dy, 0, h - 1);
           const std::size_t n = std::size_t(ny) * w + nx;
-          interior = ids[n] == id && ours.pixels[n].a == 1.0f && gl.pixels[n].a == 1.0f;
+          // Covered in both (llvmpipe interpolates OpenGL's alpha of 1 to
+          // within a float ulp, hence > 0.5 rather than == 1).
+          interior = ids[n] == id && ours.pixels[n].a > 0.5f && gl.pixels[n].a > 0.5f;
         }
       if (!interior) {
         ++c.excluded;
@@ -230,6 +234,9 @@ TEST(OpenGLReference, ContextIsMesaCompatibilityProfile) {
   const std::string description = gl_reference::renderer_description();
   std::printf("OpenGL reference: %s\n", description.c_str());
   EXPECT_NE(description.find("Mesa"), std::string::npos) << description;
+  // ctest runs the suite once per Mesa driver (CMakeLists.txt).
+  if (const char* driver = std::getenv("GALLIUM_DRIVER"))
+    EXPECT_NE(description.find(driver), std::string::npos) << description;
 }
 
 TEST(OpenGLReference, SpotlightWithAttenuationOnSphereGouraud) {
@@ -497,6 +504,16 @@ TEST(OpenGLReference, DefaultSceneWithTheOpenGLModel) {
     s.render.opengl_normals = variant >= 2 ? NormalRescale::rescale : NormalRescale::normalize;
     expect_matches_opengl("default_scene_" + std::to_string(variant), s);
   }
+}
+
+// The example scene file (tests/opengl/scenes/opengl_spotlight.json: the
+// OpenGL model with a spotlight with attenuation and an eye-space light, local
+// viewer, Gouraud shading), read with read_scene_file.
+TEST(OpenGLReference, ExampleSceneFileWithSpotlight) {
+  const Scene s = read_scene_file(std::filesystem::path(ILLUM_SOURCE_DIR) / "tests/opengl/scenes/opengl_spotlight.json");
+  ASSERT_EQ(s.render.model, Model::opengl);
+  ASSERT_TRUE(std::holds_alternative<SpotLight>(s.lights.at(0).kind));
+  expect_matches_opengl("example_scene_file", s);
 }
 
 }  // namespace
