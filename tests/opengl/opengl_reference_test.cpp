@@ -361,6 +361,20 @@ TEST(OpenGLReference, OrthographicCameraInfiniteViewer) {
   expect_matches_opengl("orthographic", s);
 }
 
+// A low camera over a large floor: floor triangles cross the near plane and
+// the eye plane, so both pipelines clip them, and Gouraud colours on the
+// clipped pieces must still be the original vertices' colours interpolated
+// perspective-correctly (OpenGL interpolates them in clip space, section 2.14.8).
+TEST(OpenGLReference, TrianglesCrossingTheNearPlane) {
+  Scene s = base_scene();
+  s.camera.near = 0.8f;
+  s.camera.world_from_camera = look_at_matrix({0.3f, -2.6f, -0.5f}, {0.0f, 0.0f, -0.8f}, {0.0f, 0.0f, 1.0f});
+  s.objects = {sphere(24), ground(4)};
+  s.lights = {spot_light(), point_light({0.0f, -2.5f, 0.0f}, {0.3f, 0.25f, 0.08f})};
+  s.render.local_viewer = true;
+  expect_matches_opengl("near_plane", s);
+}
+
 // The comparison is sensitive: a scene differing only in a lighting-model
 // switch (the viewer model, two-sided lighting, GL_RESCALE_NORMAL under
 // non-uniform scaling) fails it.
