@@ -84,13 +84,14 @@ std::vector<std::uint8_t> silhouette_mask(const Image& ours, const Image& id_pas
 }
 
 ComparisonMetrics compare_images(const Image& ours, const Image& theirs, const std::vector<std::uint8_t>& mask,
-                                 double tolerance) {
+                                 double tolerance, double hard_limit) {
   check_same_size(ours, theirs, "compare");
   ComparisonMetrics m;
   m.width = ours.width;
   m.height = ours.height;
   m.pixels = ours.pixels.size();
   m.tolerance = tolerance;
+  m.hard_limit = hard_limit;
   double sum = 0.0, signed_sum = 0.0;
   for (std::size_t i = 0; i < m.pixels; ++i) {
     const double d = pixel_diff(ours.pixels[i], theirs.pixels[i]);
@@ -107,6 +108,7 @@ ComparisonMetrics compare_images(const Image& ours, const Image& theirs, const s
     if (d > 1.0 / 255.0) ++m.over_1;
     if (d > 5.0 / 255.0) ++m.over_5;
     if (d > tolerance) ++m.over_tolerance;
+    if (d > hard_limit) ++m.over_hard_limit;
     if (d > m.max_diff) {
       m.max_diff = d;
       m.max_x = static_cast<int>(i % ours.width);

@@ -35,8 +35,9 @@ struct ComparisonMetrics {
   // Away from silhouettes; the difference of a pixel is max_c |a_c - b_c|.
   std::size_t over_1 = 0, over_5 = 0;  // pixels differing by > 1/255, > 5/255
   double fraction_over_1 = 0.0, fraction_over_5 = 0.0;  // of compared_pixels
-  double tolerance = 1.0 / 255.0;      // the scene's own level (thresholds)
-  std::size_t over_tolerance = 0;
+  double tolerance = 1.0 / 255.0;      // the scene's own levels (thresholds)
+  double hard_limit = 5.0 / 255.0;
+  std::size_t over_tolerance = 0, over_hard_limit = 0;
   double fraction_over_tolerance = 0.0;
   double max_diff = 0.0;  // largest difference away from silhouettes
   int max_x = -1, max_y = -1;
@@ -48,11 +49,11 @@ struct ComparisonMetrics {
   std::size_t all_over_1 = 0, all_over_5 = 0;
 };
 
-// `mask` from silhouette_mask (empty: nothing excluded); `tolerance` in
-// linear units for over_tolerance. Throws Error(invalid_argument) when the
-// sizes differ.
+// `mask` from silhouette_mask (empty: nothing excluded); `tolerance` and
+// `hard_limit` in linear units for over_tolerance and over_hard_limit.
+// Throws Error(invalid_argument) when the sizes differ.
 ComparisonMetrics compare_images(const Image& ours, const Image& theirs, const std::vector<std::uint8_t>& mask,
-                                 double tolerance = 1.0 / 255.0);
+                                 double tolerance = 1.0 / 255.0, double hard_limit = 5.0 / 255.0);
 
 // The differences as colours, for people: black below 1/255 through purple
 // and red to yellow at `full_scale` and above; silhouette pixels greyed out.

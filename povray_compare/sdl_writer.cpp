@@ -73,7 +73,7 @@ class SdlBuilder {
         raster_(scene.render.method == Method::raster),
         raytrace_(scene.render.method == Method::raytrace),
         radiosity_(scene.render.method == Method::radiosity),
-        baked_(raster_ && scene.render.shading == Shading::gouraud),
+        baked_(raster_ && scene.render.shading != Shading::phong),
         opengl_(scene.render.model == Model::opengl) {
     const glm::vec3 extent = geometry.bounds_max - geometry.bounds_min;
     centre_ = glm::dvec3(geometry.bounds_min + geometry.bounds_max) * 0.5;
@@ -87,7 +87,9 @@ class SdlBuilder {
     header();
     global_settings();
     camera();
-    if (!(baked_ && !id_pass_) && !(radiosity_ && id_pass_)) lights();
+    // Baked raster shading needs no lights, nor does the id pass of a method
+    // whose lighting has no sharp edges.
+    if (!baked_ && !(radiosity_ && id_pass_)) lights();
     if (!id_pass_ && !baked_) textures();
     meshes();
     notes();
@@ -422,8 +424,11 @@ class SdlBuilder {
     if (baked_ && !id_pass_) {
       illumination = std::make_unique<Illumination>(scene_);
       camera = std::make_unique<CameraModel>(scene_.camera, scene_.camera.width, scene_.camera.height);
-      sdl_ += "// Gouraud shading: the lit vertex colours, clamped as the fixed pipeline does, which POV-Ray\n"
-              "// interpolates across each triangle.\n#declare F_baked = finish { ambient 0 diffuse 0 emission 1 }\n\n";
+      sdl_ += scene_.render.shading == Shading::gouraud
+                  ? "// Gouraud shading: the lit vertex colours, clamped as the fixed pipeline does, which POV-Ray\n"
+                    "// interpolates across each triangle.\n"
+                  : "// Flat shading: each triangle's colour, lit once at its centroid with its face normal.\n";
+      sdl_ += "#declare F_baked = finish { ambient 0 diffuse 0 emission 1 }\n\n";
     }
     for (std::size_t o = 0; o < scene_.objects.size(); ++o) {
       const std::vector<std::uint32_t>& tris = by_object[o];
@@ -502,16 +507,25 @@ class SdlBuilder {
     return "  interior { ior " + number(ior) + " }\n";
   }
 
-  // Per-vertex colours: one texture per (vertex, material slot, side) that
-  // some triangle uses, lit with Illumination as the rasterizer lights a
-  // vertex; a back-facing triangle takes the reversed normal when the model
-  // lights back faces so.
+  // Raster shading that needs no light in POV-Ray (issue 6): the colours
+  // our rasterizer computes, as textures with emission only. Gouraud: one
+  // texture per (vertex, material slot, side) that some triangle uses, lit
+  // with Illumination as the rasterizer lights a vertex, interpolated by
+  // POV-Ray. Flat: one per triangle, lit at its centroid with the face
+  // normal (raster_renderer.h). A back-facing triangle takes the reversed
+  // normal when the model lights back faces so.
   std::string baked_textures(const std::vector<std::uint32_t>& tris, const std::vector<std::uint32_t>& slot_of,
                              const std::vector<std::uint32_t>& slots, std::uint32_t first,
                              const Illumination& illumination, const CameraModel& camera) {
+    const bool flat = scene_.render.shading == Shading::flat;
     std::unordered_map<std::uint64_t, std::uint32_t> texture_of;
     std::string list;
     std::uint32_t count = 0;
+    auto texture = [&](const Rgb& colour) {
+      list += ",\n    texture { pigment { rgb " + vec3(glm::clamp(colour, Rgb(0.0f), Rgb(1.0f))) +
+              " } finish { F_baked } }";
+      return count++;
+    };
     std::string faces = "  face_indices {\n    " + std::to_string(tris.size());
     for (std::size_t i = 0; i < tris.size(); ++i) {
       const glm::uvec3 tri = geometry_.triangles[tris[i]];
@@ -519,6 +533,15 @@ class SdlBuilder {
       const bool back = glm::dot(fn, camera.to_eye(geometry_.positions[tri.x])) < 0.0f;
       const bool flip = back && illumination.reverses_back_faces();
       const Material& m = scene_.materials[slots[slot_of[i]]];
+      const glm::uvec3 t = tri - glm::uvec3(first);
+      faces += ",\n    <" + std::to_string(t.x) + ", " + std::to_string(t.y) + ", " + std::to_string(t.z) + ">, ";
+      if (flat) {
+        const glm::vec3 centroid =
+            (geometry_.positions[tri.x] + geometry_.positions[tri.y] + geometry_.positions[tri.z]) * (1.0f / 3.0f);
+        faces += std::to_string(
+            texture(illumination.shade({centroid, flip ? -fn : fn, camera.to_eye(centroid)}, m)));
+        continue;
+      }
       std::uint32_t tex[3];
       for (int c = 0; c < 3; ++c) {
         const std::uint32_t v = tri[c];
@@ -527,15 +550,11 @@ class SdlBuilder {
         if (it == texture_of.end()) {
           const glm::vec3 p = geometry_.positions[v];
           const glm::vec3 n = flip ? -geometry_.normals[v] : geometry_.normals[v];
-          const Rgb colour = glm::clamp(illumination.shade({p, n, camera.to_eye(p)}, m), Rgb(0.0f), Rgb(1.0f));
-          list += ",\n    texture { pigment { rgb " + vec3(colour) + " } finish { F_baked } }";
-          it = texture_of.emplace(key, count++).first;
+          it = texture_of.emplace(key, texture(illumination.shade({p, n, camera.to_eye(p)}, m))).first;
         }
         tex[c] = it->second;
       }
-      const glm::uvec3 t = tri - glm::uvec3(first);
-      faces += ",\n    <" + std::to_string(t.x) + ", " + std::to_string(t.y) + ", " + std::to_string(t.z) + ">, " +
-               std::to_string(tex[0]) + ", " + std::to_string(tex[1]) + ", " + std::to_string(tex[2]);
+      faces += std::to_string(tex[0]) + ", " + std::to_string(tex[1]) + ", " + std::to_string(tex[2]);
     }
     faces += "\n  }\n";
     return "  texture_list {\n    " + std::to_string(count) + list + "\n  }\n" + faces;

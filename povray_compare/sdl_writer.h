@@ -11,7 +11,8 @@
 //    ambient/diffuse/specular/emission, OpenGL attenuation through
 //    fade_distance/fade_power (two co-located lights of opposite sign for
 //    kc + kl d + kq d^2 with real roots);
-//  - Gouraud shading baked into per-vertex textures POV-Ray interpolates;
+//  - flat and Gouraud shading baked (lit as our rasterizer lights them) into
+//    per-triangle and per-vertex textures, which POV-Ray interpolates;
 //  - radiosity as POV-Ray's irradiance caching with emissive surfaces.
 // What POV-Ray cannot represent is exported by the nearest equivalent and
 // listed in SdlExport::approximations, or refused with `strict`.

@@ -112,7 +112,7 @@ TEST(SdlWriter, PhongModelPointLightMatchesTheSeedsFormula) {
   scene.lights = {l};
   scene.objects = {quad(4.0f, 0)};
   scene.render.method = Method::raster;
-  scene.render.shading = Shading::flat;
+  scene.render.shading = Shading::phong;
   const Image image = render_pov(scene, "phong_point");
   ASSERT_EQ(image.width, 64);
   ASSERT_EQ(image.height, 48);
@@ -142,7 +142,7 @@ TEST(SdlWriter, PhongLinearFalloffDividesDiffuseByDistance) {
   l.falloff = Falloff::linear;
   scene.lights = {l};
   scene.objects = {quad(4.0f, 0)};
-  scene.render.shading = Shading::flat;
+  scene.render.shading = Shading::phong;
   pov::SdlExport e;
   const Image image = render_pov(scene, "phong_falloff", pov::Pass::beauty, &e);
   EXPECT_TRUE(e.approximations.empty());  // no highlight, so the fade is exact
@@ -163,7 +163,7 @@ TEST(SdlWriter, OpenGLSpotlightWithFullAttenuationMatchesEquation) {
   scene.ambient = {0.05f, 0.05f, 0.1f};
   scene.render.model = Model::opengl;
   scene.render.local_viewer = true;
-  scene.render.shading = Shading::flat;
+  scene.render.shading = Shading::phong;
   Material m;
   m.name = "plastic";
   m.kd = {0.7f, 0.3f, 0.2f};
@@ -219,7 +219,7 @@ TEST(SdlWriter, OpenGLQuadraticAttenuationDirectionalAndLightAmbient) {
   Scene scene;
   scene.camera = test_camera({0, 0, 5}, 64, 48);
   scene.render.model = Model::opengl;
-  scene.render.shading = Shading::flat;
+  scene.render.shading = Shading::phong;
   Material m;
   m.name = "paint";
   m.kd = {0.5f, 0.5f, 0.8f};
@@ -287,6 +287,44 @@ TEST(SdlWriter, GouraudBakesVertexColoursThatPovRayInterpolates) {
         expected = w0 * colour[0] + w2 * colour[2] + w3 * colour[3];
       }
       expect_pixel(image, x, y, glm::dvec3(expected));
+    }
+}
+
+// Flat shading: one colour per triangle, the model at its centroid with its
+// face normal (the seed's "Lambert shading"), which POV-Ray shows unlit.
+TEST(SdlWriter, FlatShadingShowsEachTrianglesCentroidColour) {
+  Scene scene;
+  scene.camera = test_camera({0, 0, 5}, 64, 48);
+  Material m;
+  m.name = "flat";
+  m.kd = {0.7f, 0.6f, 0.5f};
+  m.ks = {0.3f, 0.2f, 0.1f};  // per-channel ks: exact when baked
+  m.n = 5.0f;
+  scene.materials = {m};
+  Light l;
+  l.kind = PointLight{{1.0f, 0.5f, 1.5f}};
+  scene.lights = {l};
+  scene.objects = {quad(1.5f, 0)};
+  scene.render.shading = Shading::flat;
+  pov::SdlExport e;
+  const Image image = render_pov(scene, "flat", pov::Pass::beauty, &e);
+  EXPECT_TRUE(e.approximations.empty());
+  const glm::dvec3 centroids[2] = {{0.5, -0.5, 0.0}, {-0.5, 0.5, 0.0}};  // triangles (0,1,2) and (0,2,3)
+  glm::dvec3 colour[2];
+  for (int t = 0; t < 2; ++t) {
+    const glm::dvec3 c = centroids[t];
+    const glm::dvec3 L = glm::normalize(glm::dvec3(1.0, 0.5, 1.5) - c);
+    const glm::dvec3 V = glm::normalize(glm::dvec3(0, 0, 5) - c);
+    const glm::dvec3 n(0, 0, 1);
+    const glm::dvec3 R = 2.0 * glm::dot(n, L) * n - L;
+    colour[t] = glm::dvec3(0.7, 0.6, 0.5) * glm::dot(n, L) +
+                glm::dvec3(0.3, 0.2, 0.1) * std::pow(std::max(glm::dot(R, V), 0.0), 5.0);
+  }
+  for (int y = 12; y < 38; y += 2)
+    for (int x = 16; x < 48; x += 2) {
+      const glm::dvec3 p = hit_plane(scene.camera, x, y);
+      if (std::abs(p.x) > 1.45 || std::abs(p.y) > 1.45 || std::abs(p.x - p.y) < 0.05) continue;
+      expect_pixel(image, x, y, colour[p.y < p.x ? 0 : 1]);
     }
 }
 

@@ -1,0 +1,150 @@
+#include "povray_compare/comparison.h"
+
+#include <chrono>
+#include <fstream>
+#include <regex>
+
+#include "core/geometry/scene_geometry.h"
+#include "core/image/image.h"
+#include "core/scene/scene_io.h"
+#include "core/util/error.h"
+#include "povray_compare/pov_runner.h"
+
+namespace illum::pov {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    if (!out.flush()) throw Error(Status::io_error, path.string(), "cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
+std::string version_of(const std::string& log) {
+  std::smatch m;
+  if (std::regex_search(log, m, std::regex(R"(Ray Tracer Version ([0-9][^ \n]*))"))) return m[1].str();
+  return "";
+}
+
+RunResult render_pass(const SdlExport& e, const ExportOptions& eo, const fs::path& dir, const std::string& ini,
+                      const CompareOptions& options) {
+  write_text(dir / eo.sdl_file, e.sdl);
+  write_text(dir / ini, e.ini);
+  RunOptions run;
+  run.binary = options.povray_binary;
+  run.working_dir = dir;
+  run.ini_file = ini;
+  run.timeout_seconds = options.timeout_seconds;
+  return run_povray(run);
+}
+
+}  // namespace
+
+SdlExport export_scene_file(const fs::path& scene_file, const RenderOverrides& overrides,
+                            const ExportOptions& options) {
+  Scene scene = read_scene_file(scene_file);
+  apply_overrides(overrides, scene.camera, scene.render);
+  validate_scene(scene);
+  const SceneGeometry geometry = build_scene_geometry(scene, scene.render.normal_weighting);
+  return export_scene(scene, geometry, options);
+}
+
+ComparisonResult compare_scene(const fs::path& scene_file, const fs::path& out_dir, const CompareOptions& options) {
+  ComparisonResult r;
+  r.scene_name = scene_file.stem().string();
+  r.scene_file = scene_file.string();
+  // Resolve POV-Ray first: without it there is nothing to compare with.
+  find_povray(options.povray_binary);
+  std::optional<Thresholds> thresholds;
+  if (!options.thresholds_file.empty()) thresholds = read_thresholds(options.thresholds_file, r.scene_name);
+
+  auto start = Clock::now();
+  const Scene file_scene = read_scene_file(scene_file);
+  r.timings.ours_parse = seconds_since(start);
+  Scene scene = file_scene;
+  apply_overrides(options.overrides, scene.camera, scene.render);
+  r.method = method_name(scene.render.method);
+  r.model = model_name(scene.render.model);
+  r.shading = shading_name(scene.render.shading);
+  r.width = scene.camera.width;
+  r.height = scene.camera.height;
+  r.samples = scene.render.samples;
+  r.max_depth = scene.render.max_depth;
+  r.objects = scene.objects.size();
+  r.lights = scene.lights.size();
+
+  // Strict export errors come before the (possibly long) render.
+  fs::create_directories(out_dir);
+  Session session(scene);
+  Progress progress;
+  start = Clock::now();
+  const Image ours = session.render({}, progress);
+  r.timings.ours_render = seconds_since(start);
+  const SceneGeometry& geometry = session.geometry();
+  r.triangles = geometry.triangles.size();
+
+  ExportOptions beauty;
+  beauty.strict = options.strict;
+  beauty.sdl_file = "scene.pov";
+  beauty.image_file = "povray_linear.png";
+  start = Clock::now();
+  const SdlExport e = export_scene(scene, geometry, beauty);
+  r.timings.sdl_export = seconds_since(start);
+  r.approximations = e.approximations;
+  r.notes = e.notes;
+  const RunResult run = render_pass(e, beauty, out_dir, "scene.ini", options);
+  write_text(out_dir / "povray.log", run.log);
+  r.timings.povray_process = run.wall_seconds;
+  r.timings.povray_parse = run.parse_seconds;
+  r.timings.povray_bounding = run.bounding_seconds;
+  r.timings.povray_radiosity = run.radiosity_seconds;
+  r.timings.povray_trace = run.trace_seconds;
+  r.povray_version = version_of(run.log);
+
+  ExportOptions id = beauty;
+  id.pass = Pass::id;
+  id.strict = false;
+  id.sdl_file = "scene_id.pov";
+  id.image_file = "id_linear.png";
+  render_pass(export_scene(scene, geometry, id), id, out_dir, "scene_id.ini", options);
+
+  const Image theirs = box_downsample(read_povray_png(out_dir / beauty.image_file), e.samples_x, e.samples_y);
+  const Image id_image = read_povray_png(out_dir / id.image_file);
+  if (theirs.width != ours.width || theirs.height != ours.height)
+    throw Error(Status::internal, "compare",
+                "POV-Ray's image is " + std::to_string(theirs.width) + "x" + std::to_string(theirs.height) +
+                    ", ours " + std::to_string(ours.width) + "x" + std::to_string(ours.height));
+  const std::vector<std::uint8_t> mask = silhouette_mask(ours, id_image);
+  const Thresholds limits = thresholds.value_or(Thresholds{});
+  r.metrics = compare_images(ours, theirs, mask, limits.tolerance_255 / 255.0, limits.hard_limit_255 / 255.0);
+  if (thresholds) {
+    r.thresholds = thresholds;
+    r.verdict = judge(r.metrics, *thresholds);
+  }
+
+  ImageWriteOptions display;
+  display.png_encoding = PngEncoding::srgb;
+  ImageWriteOptions linear;
+  linear.png_encoding = PngEncoding::linear;
+  // Display copies are opaque: our alpha 0 marks the background, whose
+  // colour is already in RGB, and would show as white in a browser.
+  Image ours_opaque = ours;
+  for (glm::vec4& p : ours_opaque.pixels) p.a = 1.0f;
+  write_image(out_dir / "ours.png", ours_opaque, display);
+  write_image(out_dir / "ours_linear.png", ours, linear);
+  write_image(out_dir / "povray.png", theirs, display);
+  write_image(out_dir / "diff.png", heat_map(ours, theirs, mask), linear);
+  return r;
+}
+
+}  // namespace illum::pov
