@@ -1,0 +1,823 @@
+// The C ABI of libillum.so, used only through illum.h as a C caller (the
+// Blender add-on through ctypes) would: errors are statuses with messages,
+// never exceptions or crashes; cancellation; arrays vs files; row order.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include "illum/illum.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string last_error() { return illum_get_last_error(); }
+
+#define EXPECT_ERROR(call, status, ...)                                          \
+  do {                                                                           \
+    EXPECT_EQ((call), (status));                                                 \
+    for (const char* part : {__VA_ARGS__})                                       \
+      EXPECT_NE(last_error().find(part), std::string::npos)                      \
+          << "message \"" << last_error() << "\" lacks \"" << part << "\"";      \
+  } while (0)
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("illum_capi_test_" + std::to_string(::getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// A grid of n x n quads in the z = 0 plane, [-1,1]^2, facing +Z.
+struct Grid {
+  std::vector<float> positions;
+  std::vector<uint32_t> triangles;
+  explicit Grid(int n) {
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) {
+        positions.push_back(-1.0f + 2.0f * i / n);
+        positions.push_back(-1.0f + 2.0f * j / n);
+        positions.push_back(0.0f);
+      }
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+        triangles.insert(triangles.end(), {a, b, d, a, d, c});
+      }
+  }
+  uint32_t vertex_count() const { return static_cast<uint32_t>(positions.size() / 3); }
+  uint32_t triangle_count() const { return static_cast<uint32_t>(triangles.size() / 3); }
+};
+
+const float identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+
+class Scene {
+ public:
+  Scene() { EXPECT_EQ(illum_new_scene(&handle), ILLUM_STATUS_OK) << last_error(); }
+  ~Scene() {
+    if (handle) illum_release_scene(handle);
+  }
+  IllumScene handle = nullptr;
+};
+
+// The camera 3 units in front of the grid (looking down -Z at it), a shiny
+// material and a point light: something lit with a highlight and background
+// around it.
+void build_test_scene(IllumScene scene, const Grid& grid, uint32_t width = 64, uint32_t height = 48) {
+  IllumCameraDesc camera;
+  illum_init_camera_desc(&camera);
+  std::memcpy(camera.world_from_camera, identity, sizeof identity);
+  camera.world_from_camera[11] = 3.0f;
+  camera.width = width;
+  camera.height = height;
+  camera.fov_y = 45.0f;
+  ASSERT_EQ(illum_set_camera(scene, &camera), ILLUM_STATUS_OK) << last_error();
+
+  IllumWorldDesc world;
+  illum_init_world_desc(&world);
+  world.ambient[0] = world.ambient[1] = world.ambient[2] = 0.1f;
+  world.background[2] = 0.2f;
+  ASSERT_EQ(illum_set_world(scene, &world), ILLUM_STATUS_OK) << last_error();
+
+  IllumMaterialDesc material;
+  illum_init_material_desc(&material);
+  material.name = "shiny";
+  material.kd[0] = 0.7f, material.kd[1] = 0.3f, material.kd[2] = 0.2f;
+  material.ks[0] = material.ks[1] = material.ks[2] = 0.5f;
+  material.n = 20.0f;
+  uint32_t material_index = 99;
+  ASSERT_EQ(illum_add_material(scene, &material, &material_index), ILLUM_STATUS_OK) << last_error();
+  ASSERT_EQ(material_index, 0u);
+
+  IllumLightDesc light;
+  illum_init_light_desc(&light);
+  light.position[0] = 0.5f, light.position[1] = 1.0f, light.position[2] = 2.0f;
+  ASSERT_EQ(illum_add_light(scene, &light, nullptr), ILLUM_STATUS_OK) << last_error();
+
+  IllumMeshDesc mesh;
+  illum_init_mesh_desc(&mesh);
+  mesh.name = "grid";
+  mesh.positions = grid.positions.data();
+  mesh.vertex_count = grid.vertex_count();
+  mesh.triangles = grid.triangles.data();
+  mesh.triangle_count = grid.triangle_count();
+  mesh.materials = &material_index;
+  mesh.material_count = 1;
+  // Tilt it a little (rotation about X by 20 degrees, row-major).
+  const float c = std::cos(20.0f * 3.14159265f / 180.0f), s = std::sin(20.0f * 3.14159265f / 180.0f);
+  const float tilt[16] = {1, 0, 0, 0, 0, c, -s, 0, 0, s, c, 0, 0, 0, 0, 1};
+  std::memcpy(mesh.world_from_object, tilt, sizeof tilt);
+  uint32_t mesh_index = 99;
+  ASSERT_EQ(illum_add_mesh(scene, &mesh, &mesh_index), ILLUM_STATUS_OK) << last_error();
+  ASSERT_EQ(mesh_index, 0u);
+}
+
+std::vector<float> render(IllumScene scene, int32_t row_order = ILLUM_ROWS_TOP_DOWN) {
+  IllumCameraDesc camera;
+  illum_init_camera_desc(&camera);
+  EXPECT_EQ(illum_get_camera(scene, &camera), ILLUM_STATUS_OK) << last_error();
+  std::vector<float> rgba(static_cast<std::size_t>(camera.width) * camera.height * 4, -1.0f);
+  IllumRenderOptions options;
+  illum_init_render_options(&options);
+  options.row_order = row_order;
+  EXPECT_EQ(illum_render_image(scene, &options, rgba.data(), rgba.size()), ILLUM_STATUS_OK) << last_error();
+  return rgba;
+}
+
+// A mesh description valid for a scene with one material (index 0).
+struct MeshArgs {
+  Grid grid{1};
+  uint32_t material = 0;
+  IllumMeshDesc desc;
+  MeshArgs() {
+    illum_init_mesh_desc(&desc);
+    desc.name = "m";
+    desc.positions = grid.positions.data();
+    desc.vertex_count = grid.vertex_count();
+    desc.triangles = grid.triangles.data();
+    desc.triangle_count = grid.triangle_count();
+    desc.materials = &material;
+    desc.material_count = 1;
+  }
+};
+
+void add_default_material(IllumScene scene) {
+  IllumMaterialDesc material;
+  illum_init_material_desc(&material);
+  material.name = "m";
+  ASSERT_EQ(illum_add_material(scene, &material, nullptr), ILLUM_STATUS_OK) << last_error();
+}
+
+}  // namespace
+
+TEST(CApi, VersionMatchesTheHeader) {
+  EXPECT_EQ(illum_get_version(),
+            (uint32_t{ILLUM_VERSION_MAJOR} << 16) | (uint32_t{ILLUM_VERSION_MINOR} << 8) | ILLUM_VERSION_PATCH);
+}
+
+TEST(CApi, InitFunctionsFillStructSizeAndTheDocumentedDefaults) {
+  IllumCameraDesc camera;
+  std::memset(&camera, 0xAB, sizeof camera);
+  illum_init_camera_desc(&camera);
+  EXPECT_EQ(camera.struct_size, sizeof(IllumCameraDesc));
+  EXPECT_EQ(camera.width, 640u);
+  EXPECT_EQ(camera.height, 480u);
+  EXPECT_FLOAT_EQ(camera.fov_y, 40.0f);
+  for (int i = 0; i < 16; ++i) EXPECT_EQ(camera.world_from_camera[i], identity[i]);
+
+  IllumMaterialDesc material;
+  illum_init_material_desc(&material);
+  EXPECT_EQ(material.struct_size, sizeof(IllumMaterialDesc));
+  EXPECT_FLOAT_EQ(material.kd[1], 0.8f);
+  EXPECT_FLOAT_EQ(material.ks[0], 0.0f);
+  EXPECT_FLOAT_EQ(material.n, 1.0f);
+  EXPECT_FLOAT_EQ(material.ior, 1.0f);
+  EXPECT_FLOAT_EQ(material.tint[2], 1.0f);
+  EXPECT_EQ(material.has_ka, 0);
+
+  IllumLightDesc light;
+  illum_init_light_desc(&light);
+  EXPECT_EQ(light.type, ILLUM_LIGHT_POINT);
+  EXPECT_FLOAT_EQ(light.direction[2], -1.0f);
+  EXPECT_FLOAT_EQ(light.attenuation[0], 1.0f);
+  EXPECT_FLOAT_EQ(light.cutoff, 45.0f);
+
+  IllumRenderSettings settings;
+  illum_init_render_settings(&settings);
+  EXPECT_EQ(settings.method, ILLUM_METHOD_RASTER);
+  EXPECT_EQ(settings.model, ILLUM_MODEL_PHONG);
+  EXPECT_EQ(settings.shading, ILLUM_SHADING_GOURAUD);
+  EXPECT_EQ(settings.samples, 1u);
+  EXPECT_EQ(settings.max_depth, 5u);
+
+  IllumRenderOptions options;
+  illum_init_render_options(&options);
+  EXPECT_EQ(options.struct_size, sizeof(IllumRenderOptions));
+  EXPECT_EQ(options.method, ILLUM_METHOD_DEFAULT);
+  EXPECT_EQ(options.row_order, ILLUM_ROWS_TOP_DOWN);
+  EXPECT_EQ(options.progress, nullptr);
+
+  IllumMeshDesc mesh;
+  illum_init_mesh_desc(&mesh);
+  EXPECT_EQ(mesh.positions, nullptr);
+  EXPECT_EQ(mesh.world_from_object[5], 1.0f);
+}
+
+TEST(CApi, NullHandlesAreInvalidHandleNotACrash) {
+  EXPECT_ERROR(illum_release_scene(nullptr), ILLUM_STATUS_INVALID_HANDLE, "illum_release_scene", "NULL");
+  IllumSceneInfo info;
+  illum_init_scene_info(&info);
+  EXPECT_ERROR(illum_get_scene_info(nullptr, &info), ILLUM_STATUS_INVALID_HANDLE, "illum_get_scene_info", "scene");
+  float rgba[4];
+  EXPECT_ERROR(illum_render_image(nullptr, nullptr, rgba, 4), ILLUM_STATUS_INVALID_HANDLE, "illum_render_image");
+  IllumMaterialDesc material;
+  illum_init_material_desc(&material);
+  material.name = "x";
+  EXPECT_ERROR(illum_add_material(nullptr, &material, nullptr), ILLUM_STATUS_INVALID_HANDLE, "illum_add_material");
+  EXPECT_ERROR(illum_save_scene(nullptr, "/tmp/x.json", 0), ILLUM_STATUS_INVALID_HANDLE, "illum_save_scene");
+}
+
+TEST(CApi, ReleasedAndMadeUpHandlesAreRejected) {
+  IllumScene scene = nullptr;
+  ASSERT_EQ(illum_new_scene(&scene), ILLUM_STATUS_OK);
+  ASSERT_NE(scene, nullptr);
+  ASSERT_EQ(illum_release_scene(scene), ILLUM_STATUS_OK);
+  EXPECT_ERROR(illum_release_scene(scene), ILLUM_STATUS_INVALID_HANDLE, "not a live scene");
+  IllumSceneInfo info;
+  illum_init_scene_info(&info);
+  EXPECT_ERROR(illum_get_scene_info(scene, &info), ILLUM_STATUS_INVALID_HANDLE, "not a live scene");
+  IllumCameraDesc camera;
+  illum_init_camera_desc(&camera);
+  EXPECT_ERROR(illum_set_camera(scene, &camera), ILLUM_STATUS_INVALID_HANDLE, "illum_set_camera");
+
+  // A later scene never takes over the released handle.
+  IllumScene next = nullptr;
+  ASSERT_EQ(illum_new_scene(&next), ILLUM_STATUS_OK);
+  EXPECT_NE(next, scene);
+  EXPECT_EQ(illum_get_scene_info(scene, &info), ILLUM_STATUS_INVALID_HANDLE);
+  EXPECT_EQ(illum_release_scene(next), ILLUM_STATUS_OK);
+
+  // Garbage that was never a handle is looked up, not dereferenced.
+  IllumScene garbage = reinterpret_cast<IllumScene>(static_cast<uintptr_t>(0xdeadbeef0));
+  EXPECT_ERROR(illum_get_scene_info(garbage, &info), ILLUM_STATUS_INVALID_HANDLE, "not a live scene");
+}
+
+TEST(CApi, NullOutPointersAreInvalidArguments) {
+  EXPECT_ERROR(illum_new_scene(nullptr), ILLUM_STATUS_INVALID_ARGUMENT, "illum_new_scene", "out_scene", "NULL");
+  IllumScene scene = nullptr;
+  EXPECT_ERROR(illum_load_scene(nullptr, &scene), ILLUM_STATUS_INVALID_ARGUMENT, "path", "NULL");
+  EXPECT_EQ(scene, nullptr);
+  EXPECT_ERROR(illum_get_memory_limit(nullptr), ILLUM_STATUS_INVALID_ARGUMENT, "bytes");
+  Scene s;
+  EXPECT_ERROR(illum_set_camera(s.handle, nullptr), ILLUM_STATUS_INVALID_ARGUMENT, "desc", "NULL");
+  EXPECT_ERROR(illum_get_scene_info(s.handle, nullptr), ILLUM_STATUS_INVALID_ARGUMENT, "info", "NULL");
+}
+
+TEST(CApi, StructSizeTooSmallNamesTheStructAndLargerIsAccepted) {
+  Scene s;
+  add_default_material(s.handle);
+  MeshArgs m;
+  m.desc.struct_size = 8;
+  EXPECT_ERROR(illum_add_mesh(s.handle, &m.desc, nullptr), ILLUM_STATUS_INVALID_ARGUMENT, "illum_add_mesh",
+               "desc.struct_size", "IllumMeshDesc", "illum_init_mesh_desc");
+
+  IllumCameraDesc camera;
+  illum_init_camera_desc(&camera);
+  camera.struct_size = sizeof(IllumCameraDesc) - 4;
+  EXPECT_ERROR(illum_set_camera(s.handle, &camera), ILLUM_STATUS_INVALID_ARGUMENT, "IllumCameraDesc");
+  IllumRenderOptions options;
+  illum_init_render_options(&options);
+  options.struct_size = 0;
+  float rgba[4];
+  EXPECT_ERROR(illum_render_image(s.handle, &options, rgba, 4), ILLUM_STATUS_INVALID_ARGUMENT, "IllumRenderOptions");
+  IllumSceneInfo info;
+  illum_init_scene_info(&info);
+  info.struct_size = 4;
+  EXPECT_ERROR(illum_get_scene_info(s.handle, &info), ILLUM_STATUS_INVALID_ARGUMENT, "IllumSceneInfo");
+
+  // A newer caller's struct (fields appended) is accepted.
+  struct NewerMeshDesc {
+    IllumMeshDesc v1;
+    uint64_t future_field;
+  } newer;
+  MeshArgs fresh;
+  newer.v1 = fresh.desc;
+  newer.v1.struct_size = sizeof(NewerMeshDesc);
+  newer.future_field = 42;
+  EXPECT_EQ(illum_add_mesh(s.handle, &newer.v1, nullptr), ILLUM_STATUS_OK) << last_error();
+}
+
+TEST(CApi, NullArraysWithNonZeroCountsNameTheField) {
+  Scene s;
+  add_default_material(s.handle);
+  {
+    MeshArgs m;
+    m.desc.positions = nullptr;
+    EXPECT_ERROR(illum_add_mesh(s.handle, &m.desc, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
+                 "illum_add_mesh: desc.positions: is NULL but desc.vertex_count is 4");
+  }
+  {
+    MeshArgs m;
+    m.desc.triangles = nullptr;
+    EXPECT_ERROR(illum_add_mesh(s.handle, &m.desc, nullptr), ILLUM_STATUS_INVALID_ARGUMENT, "desc.triangles",
+                 "NULL");
+  }
+  {
+    MeshArgs m;
+    m.desc.materials = nullptr;
+    EXPECT_ERROR(illum_add_mesh(s.handle, &m.desc, nullptr), ILLUM_STATUS_INVALID_ARGUMENT, "desc.materials",
+                 "NULL");
+  }
+  {
+    MeshArgs m;
+    m.desc.name = nullptr;
+    EXPECT_ERROR(illum_add_mesh(s.handle, &m.desc, nullptr), ILLUM_STATUS_INVALID_ARGUMENT, "desc.name");
+  }
+  {
+    MeshArgs m;
+    m.desc.material_count = 0;
+    EXPECT_ERROR(illum_add_mesh(s.handle, &m.desc, nullptr), ILLUM_STATUS_INVALID_ARGUMENT, "desc.material_count");
+  }
+  IllumMaterialDesc material;
+  illum_init_material_desc(&material);
+  EXPECT_ERROR(illum_add_material(s.handle, &material, nullptr), ILLUM_STATUS_INVALID_ARGUMENT, "desc.name", "NULL");
+  // Nothing half-added.
+  IllumSceneInfo info;
+  illum_init_scene_info(&info);
+  ASSERT_EQ(illum_get_scene_info(s.handle, &info), ILLUM_STATUS_OK) << last_error();
+  EXPECT_EQ(info.object_count, 0u);
+  EXPECT_EQ(info.material_count, 1u);
+}
+
+TEST(CApi, NanAndInfinityNameTheElement) {
+  Scene s;
+  add_default_material(s.handle);
+  {
+    MeshArgs m;
+    m.grid.positions[4] = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_ERROR(illum_add_mesh(s.handle, &m.desc, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
+                 "illum_add_mesh: desc.positions[4]: is NaN");
+  }
+  {
+    MeshArgs m;
+    std::vector<float> normals(m.grid.positions.size(), 0.0f);
+    for (std::size_t i = 2; i < normals.size(); i += 3) normals[i] = 1.0f;
+    normals[7] = std::numeric_limits<float>::infinity();
+    m.desc.normals = normals.data();
+    EXPECT_ERROR(illum_add_mesh(s.handle, &m.desc, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
+                 "desc.normals[7]: is infinite");
+  }
+  {
+    MeshArgs m;
+    m.desc.world_from_object[3] = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_ERROR(illum_add_mesh(s.handle, &m.desc, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
+                 "desc.world_from_object[3]: is NaN");
+  }
+  IllumCameraDesc camera;
+  illum_init_camera_desc(&camera);
+  camera.world_from_camera[7] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_ERROR(illum_set_camera(s.handle, &camera), ILLUM_STATUS_INVALID_ARGUMENT, "desc.world_from_camera[7]");
+  float bad[16];
+  std::memcpy(bad, identity, sizeof bad);
+  bad[0] = std::numeric_limits<float>::quiet_NaN();
+  MeshArgs m;
+  ASSERT_EQ(illum_add_mesh(s.handle, &m.desc, nullptr), ILLUM_STATUS_OK) << last_error();
+  EXPECT_ERROR(illum_set_mesh_transform(s.handle, 0, bad), ILLUM_STATUS_INVALID_ARGUMENT,
+               "illum_set_mesh_transform", "world_from_object[0]: is NaN");
+}
+
+TEST(CApi, IndicesOutOfRangeNameTheFieldAndTheBound) {
+  Scene s;
+  add_default_material(s.handle);
+  {
+    MeshArgs m;
+    m.grid.triangles[5] = 912;
+    EXPECT_ERROR(illum_add_mesh(s.handle, &m.desc, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
+                 "illum_add_mesh: desc.triangles[5]: vertex index 912 out of range (4 vertices)");
+  }
+  {
+    MeshArgs m;
+    m.material = 3;
+    EXPECT_ERROR(illum_add_mesh(s.handle, &m.desc, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
+                 "desc.materials[0]: material index 3 does not exist (the scene has 1 materials");
+  }
+  {
+    MeshArgs m;
+    const uint32_t slots[2] = {0, 1};
+    m.desc.material_indices = slots;
+    EXPECT_ERROR(illum_add_mesh(s.handle, &m.desc, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
+                 "desc.material_indices[1]: slot 1 out of range (desc.material_count is 1)");
+  }
+  float m[16];
+  std::memcpy(m, identity, sizeof m);
+  EXPECT_ERROR(illum_set_mesh_transform(s.handle, 0, m), ILLUM_STATUS_INVALID_ARGUMENT, "index", "0",
+               "out of range");
+  IllumMaterialDesc material;
+  illum_init_material_desc(&material);
+  material.name = "other";
+  EXPECT_ERROR(illum_set_material(s.handle, 4, &material), ILLUM_STATUS_INVALID_ARGUMENT, "index", "4");
+  IllumLightDesc light;
+  illum_init_light_desc(&light);
+  EXPECT_ERROR(illum_set_light(s.handle, 0, &light), ILLUM_STATUS_INVALID_ARGUMENT, "index");
+}
+
+TEST(CApi, OutOfRangeValuesAndBadEnumsAreRejected) {
+  Scene s;
+  add_default_material(s.handle);
+  IllumMaterialDesc material;
+  illum_init_material_desc(&material);
+  material.name = "too bright";
+  material.kd[1] = 1.5f;
+  EXPECT_ERROR(illum_add_material(s.handle, &material, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
+               "illum_add_material", "kd");
+  material.kd[1] = 0.5f;
+  material.name = "m";  // already taken
+  EXPECT_ERROR(illum_add_material(s.handle, &material, nullptr), ILLUM_STATUS_INVALID_ARGUMENT, "m");
+
+  IllumLightDesc light;
+  illum_init_light_desc(&light);
+  light.type = 7;
+  EXPECT_ERROR(illum_add_light(s.handle, &light, nullptr), ILLUM_STATUS_INVALID_ARGUMENT, "desc.type", "7");
+  light.type = ILLUM_LIGHT_DIRECTIONAL;
+  light.direction[0] = light.direction[1] = light.direction[2] = 0.0f;
+  EXPECT_ERROR(illum_add_light(s.handle, &light, nullptr), ILLUM_STATUS_INVALID_ARGUMENT, "desc.direction");
+
+  IllumRenderSettings settings;
+  illum_init_render_settings(&settings);
+  settings.method = 9;
+  EXPECT_ERROR(illum_set_render_settings(s.handle, &settings), ILLUM_STATUS_INVALID_ARGUMENT, "settings.method",
+               "9");
+  illum_init_render_settings(&settings);
+  settings.samples = 0;
+  EXPECT_ERROR(illum_set_render_settings(s.handle, &settings), ILLUM_STATUS_INVALID_ARGUMENT, "samples");
+
+  IllumCameraDesc camera;
+  illum_init_camera_desc(&camera);
+  camera.fov_y = 190.0f;
+  EXPECT_ERROR(illum_set_camera(s.handle, &camera), ILLUM_STATUS_INVALID_ARGUMENT, "fov_y");
+  illum_init_camera_desc(&camera);
+  camera.width = 0;
+  EXPECT_ERROR(illum_set_camera(s.handle, &camera), ILLUM_STATUS_INVALID_ARGUMENT, "resolution");
+
+  IllumRenderOptions options;
+  illum_init_render_options(&options);
+  options.shading = 5;
+  float rgba[4];
+  EXPECT_ERROR(illum_render_image(s.handle, &options, rgba, 4), ILLUM_STATUS_INVALID_ARGUMENT, "options.shading");
+  illum_init_render_options(&options);
+  options.row_order = 2;
+  EXPECT_ERROR(illum_render_image(s.handle, &options, rgba, 4), ILLUM_STATUS_INVALID_ARGUMENT, "options.row_order");
+}
+
+TEST(CApi, TooShortOrNullOutputBufferIsRejected) {
+  Scene s;
+  Grid grid(2);
+  build_test_scene(s.handle, grid, 20, 10);
+  std::vector<float> rgba(20 * 10 * 4);
+  EXPECT_ERROR(illum_render_image(s.handle, nullptr, rgba.data(), rgba.size() - 1), ILLUM_STATUS_INVALID_ARGUMENT,
+               "illum_render_image: float_count: 799 floats is too short for a 20 x 10 RGBA image (800 floats)");
+  EXPECT_ERROR(illum_render_image(s.handle, nullptr, nullptr, rgba.size()), ILLUM_STATUS_INVALID_ARGUMENT, "rgba");
+  // The override's size counts, not the camera's.
+  IllumRenderOptions options;
+  illum_init_render_options(&options);
+  options.width = 40;
+  EXPECT_ERROR(illum_render_image(s.handle, &options, rgba.data(), rgba.size()), ILLUM_STATUS_INVALID_ARGUMENT,
+               "40 x 10");
+  options.width = 10;
+  EXPECT_EQ(illum_render_image(s.handle, &options, rgba.data(), rgba.size()), ILLUM_STATUS_OK) << last_error();
+}
+
+TEST(CApi, LastErrorIsPerThreadAndKeptUntilTheNextFailure) {
+  EXPECT_EQ(illum_release_scene(nullptr), ILLUM_STATUS_INVALID_HANDLE);
+  const std::string mine = last_error();
+  std::string other = "unset";
+  std::thread([&] {
+    other = illum_get_last_error();
+    IllumScene s = nullptr;
+    illum_new_scene(&s);
+    illum_release_scene(s);
+    EXPECT_EQ(illum_new_scene(nullptr), ILLUM_STATUS_INVALID_ARGUMENT);
+  }).join();
+  EXPECT_EQ(other, "");
+  EXPECT_EQ(last_error(), mine);
+  EXPECT_EQ(illum_get_version(), illum_get_version());
+  EXPECT_EQ(last_error(), mine);
+}
+
+TEST(CApi, MemoryLimitGetSetAndEnforced) {
+  uint64_t original = 0;
+  ASSERT_EQ(illum_get_memory_limit(&original), ILLUM_STATUS_OK);
+  EXPECT_GT(original, 0u);
+  EXPECT_ERROR(illum_set_memory_limit(0), ILLUM_STATUS_INVALID_ARGUMENT, "illum_set_memory_limit", "bytes");
+  Scene s;
+  Grid grid(2);
+  build_test_scene(s.handle, grid, 1000, 1000);
+
+  ASSERT_EQ(illum_set_memory_limit(1u << 20), ILLUM_STATUS_OK);
+  uint64_t now = 0;
+  ASSERT_EQ(illum_get_memory_limit(&now), ILLUM_STATUS_OK);
+  EXPECT_EQ(now, 1u << 20);
+  std::vector<float> rgba(1000 * 1000 * 4);
+  EXPECT_ERROR(illum_render_image(s.handle, nullptr, rgba.data(), rgba.size()), ILLUM_STATUS_OUT_OF_MEMORY,
+               "illum_render_image", "memory limit");
+  ASSERT_EQ(illum_set_memory_limit(original), ILLUM_STATUS_OK);
+}
+
+TEST(CApi, RendersSomethingLitOnABackground) {
+  Scene s;
+  Grid grid(4);
+  build_test_scene(s.handle, grid);
+  const std::vector<float> rgba = render(s.handle);
+  int hit = 0, background = 0;
+  for (std::size_t i = 0; i < rgba.size(); i += 4) {
+    if (rgba[i + 3] == 1.0f) {
+      ++hit;
+      EXPECT_GT(rgba[i], 0.0f);
+    } else if (rgba[i + 3] == 0.0f) {
+      ++background;
+      EXPECT_FLOAT_EQ(rgba[i + 2], 0.2f);
+    }
+    for (int c = 0; c < 4; ++c) {
+      EXPECT_GE(rgba[i + c], 0.0f);
+      EXPECT_LE(rgba[i + c], 1.0f);
+    }
+  }
+  EXPECT_GT(hit, 100);
+  EXPECT_GT(background, 100);
+}
+
+TEST(CApi, BottomUpIsTheVerticalFlipOfTopDown) {
+  Scene s;
+  Grid grid(3);
+  build_test_scene(s.handle, grid, 33, 21);
+  const std::vector<float> top = render(s.handle, ILLUM_ROWS_TOP_DOWN);
+  const std::vector<float> bottom = render(s.handle, ILLUM_ROWS_BOTTOM_UP);
+  ASSERT_EQ(top.size(), bottom.size());
+  const std::size_t row = 33 * 4;
+  bool differs_from_unflipped = false;
+  for (std::size_t y = 0; y < 21; ++y)
+    for (std::size_t i = 0; i < row; ++i) {
+      EXPECT_EQ(bottom[y * row + i], top[(20 - y) * row + i]) << y << " " << i;
+      if (bottom[y * row + i] != top[y * row + i]) differs_from_unflipped = true;
+    }
+  EXPECT_TRUE(differs_from_unflipped) << "the test image is symmetric; it cannot show a flip";
+}
+
+TEST(CApi, SceneFromArraysRendersLikeTheSameSceneSavedAndLoaded) {
+  const fs::path dir = scratch("save_load");
+  Scene s;
+  Grid grid(5);
+  build_test_scene(s.handle, grid);
+  const std::vector<float> direct = render(s.handle);
+  for (int binary : {0, 1}) {
+    const fs::path file = dir / (binary ? "binary.json" : "inline.json");
+    ASSERT_EQ(illum_save_scene(s.handle, file.c_str(), binary), ILLUM_STATUS_OK) << last_error();
+    if (binary) EXPECT_TRUE(fs::exists(dir / "binary.bin"));
+    IllumScene loaded = nullptr;
+    ASSERT_EQ(illum_load_scene(file.c_str(), &loaded), ILLUM_STATUS_OK) << last_error();
+    const std::vector<float> again = render(loaded);
+    ASSERT_EQ(again.size(), direct.size());
+    std::size_t different = 0;
+    for (std::size_t i = 0; i < direct.size(); ++i)
+      if (again[i] != direct[i]) ++different;
+    EXPECT_EQ(different, 0u) << (binary ? "binary" : "inline") << " buffers";
+    EXPECT_EQ(illum_release_scene(loaded), ILLUM_STATUS_OK);
+  }
+}
+
+TEST(CApi, SceneInfoCountsAndBounds) {
+  Scene s;
+  add_default_material(s.handle);
+  // A unit quad plus one degenerate triangle, moved by (10, 0, -2).
+  const float positions[] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 2, 2, 0};
+  const uint32_t triangles[] = {0, 1, 2, 0, 2, 3, 4, 4, 4};
+  uint32_t material = 0;
+  IllumMeshDesc mesh;
+  illum_init_mesh_desc(&mesh);
+  mesh.name = "quad";
+  mesh.positions = positions;
+  mesh.vertex_count = 5;
+  mesh.triangles = triangles;
+  mesh.triangle_count = 3;
+  mesh.materials = &material;
+  mesh.material_count = 1;
+  mesh.world_from_object[3] = 10.0f;
+  mesh.world_from_object[11] = -2.0f;
+  ASSERT_EQ(illum_add_mesh(s.handle, &mesh, nullptr), ILLUM_STATUS_OK) << last_error();
+  IllumLightDesc light;
+  illum_init_light_desc(&light);
+  ASSERT_EQ(illum_add_light(s.handle, &light, nullptr), ILLUM_STATUS_OK);
+
+  IllumSceneInfo info;
+  illum_init_scene_info(&info);
+  ASSERT_EQ(illum_get_scene_info(s.handle, &info), ILLUM_STATUS_OK) << last_error();
+  EXPECT_EQ(info.object_count, 1u);
+  EXPECT_EQ(info.material_count, 1u);
+  EXPECT_EQ(info.light_count, 1u);
+  EXPECT_EQ(info.vertex_count, 5u);
+  EXPECT_EQ(info.triangle_count, 3u);
+  EXPECT_EQ(info.degenerate_triangle_count, 1u);
+  EXPECT_FLOAT_EQ(info.bounds_min[0], 10.0f);
+  EXPECT_FLOAT_EQ(info.bounds_min[1], 0.0f);
+  EXPECT_FLOAT_EQ(info.bounds_min[2], -2.0f);
+  EXPECT_FLOAT_EQ(info.bounds_max[0], 12.0f);
+  EXPECT_FLOAT_EQ(info.bounds_max[1], 2.0f);
+  EXPECT_FLOAT_EQ(info.bounds_max[2], -2.0f);
+}
+
+TEST(CApi, SettingsAndCameraReadBackAsSet) {
+  Scene s;
+  IllumCameraDesc camera;
+  illum_init_camera_desc(&camera);
+  camera.orthographic = 1;
+  camera.ortho_height = 5.0f;
+  camera.width = 123;
+  camera.world_from_camera[3] = 4.0f;
+  ASSERT_EQ(illum_set_camera(s.handle, &camera), ILLUM_STATUS_OK) << last_error();
+  IllumCameraDesc back;
+  illum_init_camera_desc(&back);
+  ASSERT_EQ(illum_get_camera(s.handle, &back), ILLUM_STATUS_OK);
+  EXPECT_EQ(back.orthographic, 1);
+  EXPECT_FLOAT_EQ(back.ortho_height, 5.0f);
+  EXPECT_EQ(back.width, 123u);
+  EXPECT_FLOAT_EQ(back.world_from_camera[3], 4.0f);
+
+  IllumRenderSettings settings;
+  illum_init_render_settings(&settings);
+  settings.shading = ILLUM_SHADING_PHONG;
+  settings.samples = 4;
+  ASSERT_EQ(illum_set_render_settings(s.handle, &settings), ILLUM_STATUS_OK) << last_error();
+  IllumRenderSettings settings_back;
+  illum_init_render_settings(&settings_back);
+  ASSERT_EQ(illum_get_render_settings(s.handle, &settings_back), ILLUM_STATUS_OK);
+  EXPECT_EQ(settings_back.shading, ILLUM_SHADING_PHONG);
+  EXPECT_EQ(settings_back.samples, 4u);
+}
+
+TEST(CApi, FileErrorsAreReportedWithThePath) {
+  const fs::path dir = scratch("file_errors");
+  IllumScene scene = nullptr;
+  const fs::path missing = dir / "missing.json";
+  EXPECT_ERROR(illum_load_scene(missing.c_str(), &scene), ILLUM_STATUS_IO_ERROR, "illum_load_scene", "missing.json");
+  EXPECT_EQ(scene, nullptr);
+  const fs::path broken = dir / "broken.json";
+  std::ofstream(broken) << "{\"illum\": 1, \"camera\": ";
+  EXPECT_EQ(illum_load_scene(broken.c_str(), &scene), ILLUM_STATUS_PARSE_ERROR) << last_error();
+  EXPECT_NE(last_error().find("broken.json"), std::string::npos) << last_error();
+
+  Scene s;
+  const fs::path nowhere = dir / "no" / "folder" / "scene.json";
+  EXPECT_ERROR(illum_save_scene(s.handle, nowhere.c_str(), 0), ILLUM_STATUS_IO_ERROR, "illum_save_scene");
+  EXPECT_FALSE(fs::exists(nowhere));
+  EXPECT_ERROR(illum_save_scene(s.handle, (dir / "s.json").c_str(), 2), ILLUM_STATUS_INVALID_ARGUMENT,
+               "binary_buffers");
+}
+
+TEST(CApi, WriteImageWritesAndFailsCleanly) {
+  const fs::path dir = scratch("write_image");
+  std::vector<float> rgba(6 * 4 * 4, 0.5f);
+  const fs::path png = dir / "a.png";
+  ASSERT_EQ(illum_write_image(png.c_str(), rgba.data(), 6, 4, ILLUM_PNG_SRGB), ILLUM_STATUS_OK) << last_error();
+  EXPECT_TRUE(fs::exists(png));
+  const fs::path exr = dir / "a.exr";
+  ASSERT_EQ(illum_write_image(exr.c_str(), rgba.data(), 6, 4, ILLUM_PNG_LINEAR), ILLUM_STATUS_OK) << last_error();
+
+  const fs::path nowhere = dir / "missing" / "a.png";
+  EXPECT_ERROR(illum_write_image(nowhere.c_str(), rgba.data(), 6, 4, ILLUM_PNG_SRGB), ILLUM_STATUS_IO_ERROR,
+               "illum_write_image", nowhere.c_str());
+  EXPECT_FALSE(fs::exists(nowhere));
+  EXPECT_ERROR(illum_write_image((dir / "b.png").c_str(), rgba.data(), 6, 4, 3), ILLUM_STATUS_INVALID_ARGUMENT,
+               "png_encoding");
+  EXPECT_ERROR(illum_write_image((dir / "b.png").c_str(), nullptr, 6, 4, 0), ILLUM_STATUS_INVALID_ARGUMENT, "rgba");
+  EXPECT_ERROR(illum_write_image((dir / "b.png").c_str(), rgba.data(), 0, 4, 0), ILLUM_STATUS_INVALID_ARGUMENT,
+               "empty");
+  EXPECT_FALSE(fs::exists(dir / "b.png"));
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.is_regular_file();
+  EXPECT_EQ(files, 2u);
+}
+
+TEST(CApi, DefaultSceneRenders) {
+  IllumScene scene = nullptr;
+  ASSERT_EQ(illum_new_default_scene(&scene), ILLUM_STATUS_OK) << last_error();
+  IllumRenderOptions options;
+  illum_init_render_options(&options);
+  options.width = 64;
+  options.height = 48;
+  std::vector<float> rgba(64 * 48 * 4);
+  EXPECT_EQ(illum_render_image(scene, &options, rgba.data(), rgba.size()), ILLUM_STATUS_OK) << last_error();
+  float sum = 0.0f;
+  for (float v : rgba) sum += v;
+  EXPECT_GT(sum, 0.0f);
+  EXPECT_EQ(illum_release_scene(scene), ILLUM_STATUS_OK);
+}
+
+// ---- cancellation -----------------------------------------------------------
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// A render that takes a good fraction of a second on two cores, nearly all of
+// it in the tiled stages: Phong shading of a 1536 x 1536 image under eight
+// lights (a modest mesh, so that building the geometry is quick).
+constexpr uint32_t big_size = 1536;
+void build_big_scene(IllumScene scene) {
+  static const Grid grid(100);
+  build_test_scene(scene, grid, big_size, big_size);
+  for (int i = 0; i < 7; ++i) {
+    IllumLightDesc light;
+    illum_init_light_desc(&light);
+    light.position[0] = -1.5f + 0.5f * i;
+    light.position[1] = 0.5f;
+    light.position[2] = 1.5f;
+    light.color[0] = light.color[1] = light.color[2] = 0.1f;
+    ASSERT_EQ(illum_add_light(scene, &light, nullptr), ILLUM_STATUS_OK) << last_error();
+  }
+  IllumRenderSettings settings;
+  illum_init_render_settings(&settings);
+  settings.shading = ILLUM_SHADING_PHONG;
+  ASSERT_EQ(illum_set_render_settings(scene, &settings), ILLUM_STATUS_OK) << last_error();
+}
+
+// Generous, for a loaded 2-core machine; the target is 100 ms (the ABI itself
+// adds at most the 1 ms flag poll; the rest is the renderer between checks).
+constexpr double cancel_bound_ms = 2000.0;
+
+struct CallbackState {
+  std::atomic<int> calls{0};
+  Clock::time_point cancelled_at;
+};
+
+int cancel_on_first_call(void* user, float fraction) {
+  auto* state = static_cast<CallbackState*>(user);
+  EXPECT_GE(fraction, 0.0f);
+  EXPECT_LE(fraction, 1.0f);
+  if (state->calls.fetch_add(1) == 0) state->cancelled_at = Clock::now();
+  return 1;
+}
+
+int count_calls(void* user, float) {
+  static_cast<CallbackState*>(user)->calls.fetch_add(1);
+  return 0;
+}
+
+}  // namespace
+
+TEST(CApiCancel, ProgressCallbackReturningNonZeroCancels) {
+  Scene s;
+  build_big_scene(s.handle);
+  std::vector<float> rgba(std::size_t{big_size} * big_size * 4);
+  CallbackState state;
+  IllumRenderOptions options;
+  illum_init_render_options(&options);
+  options.progress = cancel_on_first_call;
+  options.user_data = &state;
+  const IllumStatus status = illum_render_image(s.handle, &options, rgba.data(), rgba.size());
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - state.cancelled_at).count();
+  EXPECT_EQ(status, ILLUM_STATUS_CANCELLED) << last_error();
+  EXPECT_NE(last_error().find("cancel"), std::string::npos) << last_error();
+  ASSERT_GE(state.calls.load(), 1);
+  EXPECT_LT(ms, cancel_bound_ms);
+  std::printf("cancel from the callback took %.1f ms\n", ms);
+
+  // The scene is still usable afterwards.
+  IllumRenderOptions small;
+  illum_init_render_options(&small);
+  small.width = 16;
+  small.height = 16;
+  small.samples = 1;
+  EXPECT_EQ(illum_render_image(s.handle, &small, rgba.data(), rgba.size()), ILLUM_STATUS_OK) << last_error();
+}
+
+TEST(CApiCancel, CancelFlagSetFromAnotherThreadCancels) {
+  Scene s;
+  build_big_scene(s.handle);
+  std::vector<float> rgba(std::size_t{big_size} * big_size * 4);
+  CallbackState state;
+  volatile int32_t flag = 0;
+  IllumRenderOptions options;
+  illum_init_render_options(&options);
+  options.progress = count_calls;
+  options.user_data = &state;
+  options.cancel_flag = &flag;
+
+  IllumStatus status = ILLUM_STATUS_OK;
+  Clock::time_point returned;
+  std::thread renderer([&] {
+    status = illum_render_image(s.handle, &options, rgba.data(), rgba.size());
+    returned = Clock::now();
+  });
+  // Wait until the render is under way, then cancel from this thread.
+  while (state.calls.load() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  const Clock::time_point set_at = Clock::now();
+  flag = 1;
+  renderer.join();
+  const double ms = std::chrono::duration<double, std::milli>(returned - set_at).count();
+  EXPECT_EQ(status, ILLUM_STATUS_CANCELLED);
+  EXPECT_LT(ms, cancel_bound_ms);
+  std::printf("cancel from the flag took %.1f ms (render ran %d progress calls)\n", ms, state.calls.load());
+}
+
+TEST(CApiCancel, AFlagAlreadySetCancelsAtOnce) {
+  Scene s;
+  Grid grid(2);
+  build_test_scene(s.handle, grid);
+  std::vector<float> rgba(64 * 48 * 4);
+  volatile int32_t flag = 1;
+  IllumRenderOptions options;
+  illum_init_render_options(&options);
+  options.cancel_flag = &flag;
+  EXPECT_EQ(illum_render_image(s.handle, &options, rgba.data(), rgba.size()), ILLUM_STATUS_CANCELLED);
+}
