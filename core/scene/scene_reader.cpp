@@ -46,6 +46,7 @@ std::string type_phrase(const Json& j) {
     case Json::value_t::number_float: return "the number " + format_number(j.get<float>());
     case Json::value_t::array: return "an array of " + std::to_string(j.size()) + " values";
     case Json::value_t::object: return "an object";
+    case Json::value_t::binary: return "a long array of numbers";  // see NumberArrays
     default: return "something else";
   }
 }
@@ -157,6 +158,168 @@ std::size_t choice(const Json& j, const std::string& path, std::initializer_list
   fail(path, "\"" + text + "\" is not one of " + list);
 }
 
+// nlohmann reports the byte position of the last character it read (1 for
+// the first); messages give a line and column instead.
+std::string line_column(std::string_view text, std::size_t byte) {
+  const std::size_t pos = std::min(byte == 0 ? 0 : byte - 1, text.size());
+  std::size_t line = 1, line_start = 0;
+  for (std::size_t i = 0; i < pos; ++i)
+    if (text[i] == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+  return std::to_string(line) + ":" + std::to_string(pos - line_start + 1);
+}
+
+// Long arrays of plain numbers (mesh arrays, in practice) are kept out of the
+// DOM: a JSON value per number costs 16 bytes, an allocation-heavy vector
+// growth and a destructor call each. They are collected as doubles (exact for
+// every float and every integer a mesh can use) and the DOM holds a binary
+// value whose subtype is the array's index here. The reader knows the trick;
+// since JSON text has no binary values, nothing else can look like it.
+using NumberArrays = std::vector<std::vector<double>>;
+constexpr std::size_t compact_array_min = 16;
+
+// Builds the DOM from nlohmann's SAX events, knowing at every moment the JSON
+// path of the value being read. That path is what a number too large for a
+// float (1e999: nlohmann refuses it rather than making it infinity) and a
+// duplicate key are reported with; syntax errors get a line and column.
+class DomBuilder {
+ public:
+  DomBuilder(Json& root, NumberArrays& numbers, std::string_view text, const std::string& source_name)
+      : root_(root), numbers_(numbers), text_(text), source_name_(source_name) {}
+
+  bool null() { return add(Json(nullptr)); }
+  bool boolean(bool value) { return add(Json(value)); }
+  bool number_integer(std::int64_t value) { return number(static_cast<double>(value), Json(value)); }
+  bool number_unsigned(std::uint64_t value) { return number(static_cast<double>(value), Json(value)); }
+  bool number_float(float value, const std::string&) { return number(value, Json(value)); }
+  bool string(std::string& value) { return add(Json(std::move(value))); }
+  bool binary(Json::binary_t& value) { return add(Json(std::move(value))); }
+  bool start_object(std::size_t) {
+    Json* object = place(Json(Json::value_t::object));
+    stack_.push_back({object, {}, {}, false});
+    return true;
+  }
+  bool key(std::string& key) {
+    Frame& frame = stack_.back();
+    if (frame.value->contains(key))
+      fail(child(path_of_frame(stack_.size() - 1), key), "appears twice in the same object");
+    frame.key = std::move(key);
+    return true;
+  }
+  bool end_object() {
+    stack_.pop_back();
+    return true;
+  }
+  bool start_array(std::size_t) {
+    Json* array = place(Json(Json::value_t::array));
+    stack_.push_back({array, {}, {}, true});
+    return true;
+  }
+  bool end_array() {
+    Frame& frame = stack_.back();
+    if (frame.numbers_only && frame.pending.size() >= compact_array_min) {
+      *frame.value = Json::binary({}, numbers_.size());
+      numbers_.push_back(std::move(frame.pending));
+    } else {
+      flush(frame);
+    }
+    stack_.pop_back();
+    return true;
+  }
+  bool parse_error(std::size_t position, const std::string& last_token, const nlohmann::detail::exception& e) {
+    // 406: a number that does not fit the float type.
+    if (e.id == 406) fail(path_of_next_value(), "not a finite number (" + last_token + " is too large for a float)");
+    std::string detail = e.what();
+    // "[json.exception.parse_error.101] parse error at line 1, column 5: syntax error ..." -> "syntax error ..."
+    if (const std::size_t at = detail.find("parse error"); at != std::string::npos)
+      if (const std::size_t colon = detail.find(": ", at); colon != std::string::npos) detail = detail.substr(colon + 2);
+    throw Error(bad, source_name_ + ":" + line_column(text_, position), "malformed JSON: " + detail);
+  }
+
+ private:
+  struct Frame {
+    Json* value;                  // an open object or array
+    std::string key;              // objects: the key of the value being read
+    std::vector<double> pending;  // arrays: the numbers so far, while numbers_only
+    bool numbers_only;            // arrays: nothing but numbers so far
+  };
+
+  bool number(double value, Json&& json) {
+    if (!stack_.empty() && stack_.back().numbers_only) {
+      stack_.back().pending.push_back(value);
+      return true;
+    }
+    return add(std::move(json));
+  }
+
+  // Turns an array's pending numbers into ordinary elements (integral values
+  // become integers, which every rule treats as the same number).
+  static void flush(Frame& frame) {
+    if (!frame.numbers_only) return;
+    frame.numbers_only = false;
+    auto& array = frame.value->get_ref<Json::array_t&>();
+    array.reserve(frame.pending.size());
+    for (double d : frame.pending) {
+      // As nlohmann's own lexer types them: unsigned when not negative.
+      if (d == std::floor(d) && !std::signbit(d) && d < 1.8e19) array.emplace_back(static_cast<std::uint64_t>(d));
+      else if (d == std::floor(d) && d < 0.0 && d > -9e18) array.emplace_back(static_cast<std::int64_t>(d));
+      else array.emplace_back(static_cast<float>(d));
+    }
+    frame.pending = {};
+  }
+
+  bool add(Json&& value) {
+    place(std::move(value));
+    return true;
+  }
+
+  Json* place(Json&& value) {
+    if (stack_.empty()) {
+      root_ = std::move(value);
+      return &root_;
+    }
+    Frame& frame = stack_.back();
+    if (frame.value->is_array()) {
+      flush(frame);
+      auto& array = frame.value->get_ref<Json::array_t&>();
+      array.push_back(std::move(value));
+      return &array.back();
+    }
+    auto& object = frame.value->get_ref<Json::object_t&>();
+    // The key is copied, not moved: it names the open child in error paths.
+    return &object.emplace(frame.key, std::move(value)).first->second;
+  }
+
+  static std::size_t element_count(const Frame& f) { return f.value->size() + f.pending.size(); }
+
+  // The path of the container that stack_[depth] holds open: frame i holds
+  // the value open in frame i + 1 as its last element (arrays) or under its
+  // current key (objects).
+  std::string path_of_frame(std::size_t depth) const {
+    std::string path;
+    for (std::size_t i = 0; i < depth; ++i) {
+      const Frame& f = stack_[i];
+      path = f.value->is_array() ? element(path, element_count(f) - 1) : child(path, f.key);
+    }
+    return path;
+  }
+
+  std::string path_of_next_value() const {
+    if (stack_.empty()) return source_name_;
+    const Frame& top = stack_.back();
+    const std::string path = path_of_frame(stack_.size() - 1);
+    return top.value->is_array() ? element(path, element_count(top)) : child(path, top.key);
+  }
+
+  Json& root_;
+  NumberArrays& numbers_;
+  std::string_view text_;
+  const std::string& source_name_;
+  std::vector<Frame> stack_;
+};
+
 template <class T>
 T byteswap_value(T value) {
   unsigned char bytes[sizeof(T)];
@@ -192,7 +355,8 @@ struct FileCloser {
 // and the running total of geometry bytes checked against the memory cap.
 class SceneReader {
  public:
-  explicit SceneReader(const fs::path& base_dir) : base_dir_(base_dir.empty() ? fs::path(".") : base_dir) {}
+  SceneReader(const fs::path& base_dir, const NumberArrays& numbers)
+      : base_dir_(base_dir.empty() ? fs::path(".") : base_dir), numbers_(numbers) {}
 
   Scene read(const Json& root, const std::string& source_name);
 
@@ -210,12 +374,16 @@ class SceneReader {
   template <class T>
   T inline_value(const Json& j, const std::string& path, std::size_t i);
   template <class T, class V>
+  void read_compact(const std::vector<double>& numbers, const std::string& path, std::vector<V>& out,
+                    const char* group_meaning);
+  template <class T, class V>
   void read_buffer(const Json& j, const std::string& path, std::vector<V>& out, const char* group_meaning);
   fs::path resolve_uri(const std::string& uri, const std::string& path);
   std::FILE* open_buffer_file(const fs::path& file, const std::string& uri, const std::string& path);
   void reserve_geometry(std::uint64_t count, std::uint64_t size, const std::string& path);
 
   fs::path base_dir_;
+  const NumberArrays& numbers_;
   fs::path canonical_base_;
   std::map<std::string, std::unique_ptr<std::FILE, FileCloser>> files_;
   std::unordered_map<std::string, std::uint32_t> material_index_;
@@ -466,6 +634,8 @@ T SceneReader::inline_value(const Json& j, const std::string& path, std::size_t 
   } else {
     if (const std::uint64_t* u = j.get_ptr<const std::uint64_t*>())
       if (*u <= UINT32_MAX) return static_cast<std::uint32_t>(*u);
+    if (const std::int64_t* s = j.get_ptr<const std::int64_t*>())
+      if (*s >= 0 && *s <= INT64_C(4294967295)) return static_cast<std::uint32_t>(*s);
     if (const float* f = j.get_ptr<const float*>())
       if (*f >= 0.0f && *f <= 4294967295.0f && *f == std::floor(*f)) return static_cast<std::uint32_t>(*f);
     fail(element(path, i), "expected an index (a whole number from 0 to 4294967295), got " + type_phrase(j));
@@ -476,6 +646,7 @@ template <class T, class V>
 void SceneReader::read_array(const Json& j, const std::string& path, std::vector<V>& out, const char* group_meaning) {
   constexpr std::size_t group = sizeof(V) / sizeof(T);
   if (j.is_object()) return read_buffer<T>(j, path, out, group_meaning);
+  if (j.is_binary()) return read_compact<T>(numbers_[j.get_binary().subtype()], path, out, group_meaning);
   if (!j.is_array())
     fail(path, "expected a flat array of numbers or a buffer {\"uri\", \"byte_offset\", \"count\"}, got " +
                    type_phrase(j));
@@ -487,6 +658,40 @@ void SceneReader::read_array(const Json& j, const std::string& path, std::vector
   T* values = reinterpret_cast<T*>(out.data());
   const auto& array = j.template get_ref<const Json::array_t&>();
   for (std::size_t i = 0; i < count; ++i) values[i] = inline_value<T>(array[i], path, i);
+}
+
+template <class T, class V>
+void SceneReader::read_compact(const std::vector<double>& numbers, const std::string& path, std::vector<V>& out,
+                               const char* group_meaning) {
+  constexpr std::size_t group = sizeof(V) / sizeof(T);
+  const std::size_t count = numbers.size();
+  if (count % group != 0)
+    fail(path, std::to_string(count) + " values is not a multiple of 3 (" + group_meaning + ")");
+  reserve_geometry(count, sizeof(T), path);
+  resize_for_bulk(out, count / group);
+  T* values = reinterpret_cast<T*>(out.data());
+  if constexpr (std::is_same_v<T, float>) {
+    // Exact: each number was a float, or an integer rounded here as it would
+    // be from the text.
+    for (std::size_t i = 0; i < count; ++i) values[i] = static_cast<float>(numbers[i]);
+  } else {
+    bool all_indices = true;
+    for (std::size_t i = 0; i < count; ++i) {
+      const double d = numbers[i];
+      const bool ok = d >= 0.0 && d <= 4294967295.0 && d == std::floor(d);
+      all_indices &= ok;
+      values[i] = ok ? static_cast<std::uint32_t>(d) : 0u;
+    }
+    if (!all_indices)
+      for (std::size_t i = 0; i < count; ++i) {
+        const double d = numbers[i];
+        if (!(d >= 0.0 && d <= 4294967295.0 && d == std::floor(d)))
+          fail(element(path, i), "expected an index (a whole number from 0 to 4294967295), got the number " +
+                                     (d == std::floor(d) && std::fabs(d) < 9e18
+                                          ? std::to_string(static_cast<std::int64_t>(d))
+                                          : format_number(static_cast<float>(d))));
+      }
+  }
 }
 
 template <class T, class V>
@@ -574,122 +779,6 @@ std::FILE* SceneReader::open_buffer_file(const fs::path& file, const std::string
   return f;
 }
 
-// nlohmann reports the byte position of the last character it read (1 for
-// the first); messages give a line and column instead.
-std::string line_column(std::string_view text, std::size_t byte) {
-  const std::size_t pos = std::min(byte == 0 ? 0 : byte - 1, text.size());
-  std::size_t line = 1, line_start = 0;
-  for (std::size_t i = 0; i < pos; ++i)
-    if (text[i] == '\n') {
-      ++line;
-      line_start = i + 1;
-    }
-  return std::to_string(line) + ":" + std::to_string(pos - line_start + 1);
-}
-
-// Builds the DOM from nlohmann's SAX events, knowing at every moment the JSON
-// path of the value being read. That path is what a number too large for a
-// float (1e999: nlohmann refuses it rather than making it infinity) and a
-// duplicate key are reported with; syntax errors get a line and column.
-class DomBuilder {
- public:
-  DomBuilder(Json& root, std::string_view text, const std::string& source_name)
-      : root_(root), text_(text), source_name_(source_name) {}
-
-  bool null() { return add(Json(nullptr)); }
-  bool boolean(bool value) { return add(Json(value)); }
-  bool number_integer(std::int64_t value) { return add(Json(value)); }
-  bool number_unsigned(std::uint64_t value) { return add(Json(value)); }
-  bool number_float(float value, const std::string&) { return add(Json(value)); }
-  bool string(std::string& value) { return add(Json(std::move(value))); }
-  bool binary(Json::binary_t& value) { return add(Json(std::move(value))); }
-  bool start_object(std::size_t) {
-    Json* object = place(Json(Json::value_t::object));
-    stack_.push_back({object, {}});
-    return true;
-  }
-  bool key(std::string& key) {
-    Frame& frame = stack_.back();
-    if (frame.value->contains(key))
-      fail(child(path_of_frame(stack_.size() - 1), key), "appears twice in the same object");
-    frame.key = std::move(key);
-    return true;
-  }
-  bool end_object() {
-    stack_.pop_back();
-    return true;
-  }
-  bool start_array(std::size_t) {
-    Json* array = place(Json(Json::value_t::array));
-    stack_.push_back({array, {}});
-    return true;
-  }
-  bool end_array() {
-    stack_.pop_back();
-    return true;
-  }
-  bool parse_error(std::size_t position, const std::string& last_token, const nlohmann::detail::exception& e) {
-    // 406: a number that does not fit the float type.
-    if (e.id == 406) fail(path_of_next_value(), "not a finite number (" + last_token + " is too large for a float)");
-    std::string detail = e.what();
-    // "[json.exception.parse_error.101] parse error at line 1, column 5: syntax error ..." -> "syntax error ..."
-    if (const std::size_t at = detail.find("parse error"); at != std::string::npos)
-      if (const std::size_t colon = detail.find(": ", at); colon != std::string::npos) detail = detail.substr(colon + 2);
-    throw Error(bad, source_name_ + ":" + line_column(text_, position), "malformed JSON: " + detail);
-  }
-
- private:
-  struct Frame {
-    Json* value;      // an open object or array
-    std::string key;  // objects: the key of the value being read
-  };
-
-  bool add(Json&& value) {
-    place(std::move(value));
-    return true;
-  }
-
-  Json* place(Json&& value) {
-    if (stack_.empty()) {
-      root_ = std::move(value);
-      return &root_;
-    }
-    Frame& frame = stack_.back();
-    if (frame.value->is_array()) {
-      auto& array = frame.value->get_ref<Json::array_t&>();
-      array.push_back(std::move(value));
-      return &array.back();
-    }
-    auto& object = frame.value->get_ref<Json::object_t&>();
-    // The key is copied, not moved: it names the open child in error paths.
-    return &object.emplace(frame.key, std::move(value)).first->second;
-  }
-
-  // The path of the container that stack_[depth] holds open: frame i holds
-  // the value open in frame i + 1 as its last element (arrays) or under its
-  // current key (objects).
-  std::string path_of_frame(std::size_t depth) const {
-    std::string path;
-    for (std::size_t i = 0; i < depth; ++i) {
-      const Frame& f = stack_[i];
-      path = f.value->is_array() ? element(path, f.value->size() - 1) : child(path, f.key);
-    }
-    return path;
-  }
-
-  std::string path_of_next_value() const {
-    if (stack_.empty()) return source_name_;
-    const Frame& top = stack_.back();
-    const std::string path = path_of_frame(stack_.size() - 1);
-    return top.value->is_array() ? element(path, top.value->size()) : child(path, top.key);
-  }
-
-  Json& root_;
-  std::string_view text_;
-  const std::string& source_name_;
-  std::vector<Frame> stack_;
-};
-
 }  // namespace
 
 Scene parse_scene(std::string_view json_text, const std::filesystem::path& base_dir, const std::string& source_name) {
@@ -697,9 +786,10 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& base_
   // array element ("0,") two characters.
   check_memory(json_text.size(), 8, source_name, "parsing " + std::to_string(json_text.size()) + " bytes of JSON");
   Json root;
-  DomBuilder builder(root, json_text, source_name);
+  NumberArrays numbers;
+  DomBuilder builder(root, numbers, json_text, source_name);
   Json::sax_parse(json_text.begin(), json_text.end(), &builder);
-  return SceneReader(base_dir).read(root, source_name);
+  return SceneReader(base_dir, numbers).read(root, source_name);
 }
 
 Scene read_scene_file(const std::filesystem::path& path) {

@@ -351,6 +351,75 @@ TEST(SceneErrors, NewerVersionIsReportedBeforeUnknownKeys) {
   EXPECT_STREQ(e.what(), "illum: format version 2 is newer than this build supports (1)");
 }
 
+// ---- long inline arrays ------------------------------------------------------
+// Long arrays of numbers take the reader's compact path (no JSON value per
+// number); their errors must read exactly like those of short arrays.
+
+json long_mesh_scene() {
+  json j = minimal_scene();
+  json positions = json::array(), triangles = json::array();
+  for (int v = 0; v < 10; ++v) positions.insert(positions.end(), {v, v % 3, 0});
+  for (int t = 0; t < 8; ++t) triangles.insert(triangles.end(), {t, t + 1, t + 2});
+  mesh(j)["positions"] = positions;
+  mesh(j)["triangles"] = triangles;
+  return j;
+}
+
+std::string long_array_error(const std::function<void(json&)>& mutate) {
+  json j = long_mesh_scene();
+  mutate(j);
+  const Error e = expect_error([&] { parse_scene(text_of(j), "."); });
+  EXPECT_EQ(e.status(), Status::parse_error);
+  return e.what();
+}
+
+TEST(SceneErrors, LongArraysReadFine) {
+  const Scene s = parse_scene(text_of(long_mesh_scene()), ".");
+  ASSERT_EQ(s.objects[0].mesh.positions.size(), 10u);
+  EXPECT_EQ(s.objects[0].mesh.positions[7], glm::vec3(7, 1, 0));
+  EXPECT_EQ(s.objects[0].mesh.triangles[7], glm::uvec3(7, 8, 9));
+}
+
+TEST(SceneErrors, LongArrayNegativeIndex) {
+  EXPECT_EQ(long_array_error([](json& j) { mesh(j)["triangles"][17] = -1; }),
+            "objects[0].mesh.triangles[17]: expected an index (a whole number from 0 to 4294967295), got the number -1");
+}
+
+TEST(SceneErrors, LongArrayFractionalIndex) {
+  EXPECT_EQ(long_array_error([](json& j) { mesh(j)["triangles"][16] = 2.5; }),
+            "objects[0].mesh.triangles[16]: expected an index (a whole number from 0 to 4294967295), got the number 2.5");
+}
+
+TEST(SceneErrors, LongArrayIndexOutOfRange) {
+  EXPECT_EQ(long_array_error([](json& j) { mesh(j)["triangles"][23] = 10; }),
+            "objects[0].mesh.triangles[23]: vertex index 10 is out of range (the mesh has 10 vertices)");
+}
+
+TEST(SceneErrors, LongArrayStringElement) {
+  EXPECT_EQ(long_array_error([](json& j) { mesh(j)["positions"][20] = "0"; }),
+            "objects[0].mesh.positions[20]: expected a number, got a string");
+}
+
+TEST(SceneErrors, LongArrayNestedArray) {
+  EXPECT_EQ(long_array_error([](json& j) { mesh(j)["positions"][29] = {1}; }),
+            "objects[0].mesh.positions[29]: expected a number, got an array of 1 values");
+}
+
+TEST(SceneErrors, LongArrayOverflow) {
+  const std::string message = long_array_error([](json& j) { mesh(j)["positions"][20] = "@INF@"; });
+  EXPECT_EQ(message.rfind("objects[0].mesh.positions[20]: not a finite number (1e999", 0), 0u) << message;
+}
+
+TEST(SceneErrors, LongArrayNotMultipleOf3) {
+  EXPECT_EQ(long_array_error([](json& j) { mesh(j)["positions"].push_back(1); }),
+            "objects[0].mesh.positions: 31 values is not a multiple of 3 (each vertex has x, y, z)");
+}
+
+TEST(SceneErrors, LongArrayWhereAShortOneBelongs) {
+  const std::string message = long_array_error([](json& j) { j["ambient"] = json(std::vector<int>(20, 0)); });
+  EXPECT_EQ(message.rfind("ambient: expected an RGB triple [r, g, b], got ", 0), 0u) << message;
+}
+
 // ---- buffers -------------------------------------------------------------
 
 class SceneBufferErrors : public ::testing::Test {

@@ -132,6 +132,20 @@ TEST(SceneWriter, ParsedTextRoundTrips) {
   expect_same_scene(original, parse_scene(scene_to_json(original), "."));
 }
 
+TEST(SceneWriter, LongInlineArraysRoundTripExactly) {
+  // Long arrays take the reader's compact path; odd floats must survive it.
+  Scene s = rich_scene();
+  Mesh& mesh = s.objects[1].mesh;
+  mesh.positions.clear();
+  mesh.triangles.clear();
+  for (int i = 0; i < 40; ++i)
+    mesh.positions.emplace_back(1.0f / float(i + 1), i % 2 ? -0.0f : 3e38f / float(i + 1),
+                                std::ldexp(1.0f, -140 + i));  // denormals, then tiny normals
+  for (std::uint32_t t = 0; t + 2 < 40; ++t) mesh.triangles.emplace_back(t, t + 1, t + 2);
+  mesh.normals.assign(40, glm::vec3(0.0f, 0.6f, -0.8f));
+  expect_same_scene(s, parse_scene(scene_to_json(s), "."));
+}
+
 TEST(SceneWriter, NegativeZeroKeepsItsSign) {
   Scene s = rich_scene();
   const Scene back = parse_scene(scene_to_json(s), ".");
