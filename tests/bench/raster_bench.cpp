@@ -4,6 +4,7 @@
 // shading <= 100 ms per frame on the 2-core machine.
 //   raster_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 #include <memory>
 
@@ -44,6 +45,20 @@ struct Fixture {
   }
 };
 
+// CPU time of the whole process (all threads), in ms: on a shared machine
+// this says what the frame costs when wall time is inflated by other load.
+double process_cpu_ms() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return 1e3 * (static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+                1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec));
+}
+
+void report_cpu(benchmark::State& state, double start_ms) {
+  state.counters["cpu_ms_all_threads"] =
+      benchmark::Counter((process_cpu_ms() - start_ms) / static_cast<double>(state.iterations()));
+}
+
 Fixture& fixture() {
   static Fixture f;
   return f;
@@ -55,11 +70,16 @@ void full_frame(benchmark::State& state, Shading shading) {
   scene.render.shading = shading;
   RasterRenderer renderer;
   Progress progress;
+  // One frame first: the renderer's buffers are allocated once and kept, as
+  // in interactive use; the loop measures steady-state frames.
+  renderer.render(scene, f.geometry, progress);
+  const double cpu_start = process_cpu_ms();
   for (auto _ : state) {
     renderer.invalidate(SceneChange::camera);
     Image image = renderer.render(scene, f.geometry, progress);
     benchmark::DoNotOptimize(image.pixels.data());
   }
+  report_cpu(state, cpu_start);
   state.counters["triangles"] = static_cast<double>(f.geometry.triangles.size());
 }
 
@@ -76,6 +96,7 @@ void BM_RasterReshadePhong(benchmark::State& state) {
   Progress progress;
   renderer.render(scene, f.geometry, progress);
   int frame = 0;
+  const double cpu_start = process_cpu_ms();
   for (auto _ : state) {
     scene.materials[0].kd = Rgb(0.3f + 0.1f * static_cast<float>(frame++ % 5), 0.4f, 0.3f);
     renderer.invalidate(SceneChange::materials);
@@ -83,12 +104,13 @@ void BM_RasterReshadePhong(benchmark::State& state) {
     benchmark::DoNotOptimize(image.pixels.data());
     if (!renderer.last_render_reshaded_only()) state.SkipWithError("the visibility buffer was not re-used");
   }
+  report_cpu(state, cpu_start);
 }
 
-BENCHMARK(BM_RasterPhong)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_RasterGouraud)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_RasterFlat)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_RasterReshadePhong)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RasterPhong)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_RasterGouraud)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_RasterFlat)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_RasterReshadePhong)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 }  // namespace
 }  // namespace illum

@@ -243,30 +243,44 @@ TEST(RasterRenderer, BackFacesFollowTheModelsTwoSidedRule) {
   }
 }
 
-TEST(RasterRenderer, SupersamplingAveragesEdgeCoverage) {
-  // Orthographic, one world unit per pixel; a band from image x = 0 to 4.5
-  // covers pixel 4 half: 8 of its 4x4 samples.
+// Orthographic, one world unit per pixel, ambient light only: a band from
+// image x = x0 to x1 over the whole height, kd (0.8, 0.6, 0.4), on blue.
+Image band_image(float x0, float x1, int samples) {
   Scene scene;
   scene.camera.projection = Camera::Projection::orthographic;
   scene.camera.width = scene.camera.height = 8;
   scene.camera.ortho_height = 8.0f;
-  scene.render.samples = 16;
+  scene.render.samples = samples;
   scene.ambient = Rgb(1.0f);
   scene.background = Rgb(0.0f, 0.0f, 1.0f);
   Material m;
   m.kd = Rgb(0.8f, 0.6f, 0.4f);
   scene.materials = {m};
-  scene.objects = {mesh_object({{-5, -5, -1}, {0.5f, -5, -1}, {0.5f, 5, -1}, {-5, 5, -1}}, {{0, 1, 2}, {0, 2, 3}},
+  const float a = x0 - 4.0f, b = x1 - 4.0f;
+  scene.objects = {mesh_object({{a, -5, -1}, {b, -5, -1}, {b, 5, -1}, {a, 5, -1}}, {{0, 1, 2}, {0, 2, 3}},
                                std::vector<glm::vec3>(4, glm::vec3(0.0f, 0.0f, 1.0f)))};
-  const Image image = render(scene);
-  auto expect_pixel = [&](int x, int y, glm::vec4 expected) {
-    for (int c = 0; c < 4; ++c) EXPECT_NEAR(image.at(x, y)[c], expected[c], 1e-6f) << x << "," << y << " channel " << c;
-  };
+  return render(scene);
+}
+
+void expect_pixel(const Image& image, int x, int y, float coverage) {
+  const glm::vec4 expected(0.8f * coverage, 0.6f * coverage, 0.4f * coverage + (1.0f - coverage), coverage);
+  for (int c = 0; c < 4; ++c) EXPECT_NEAR(image.at(x, y)[c], expected[c], 1e-6f) << x << "," << y << " channel " << c;
+}
+
+TEST(RasterRenderer, SupersamplingAveragesEdgeCoverage) {
+  // The band's right edge at x = 4.5 halves pixel 4: 8 of its 4x4 samples.
+  const Image sixteen = band_image(-1.0f, 4.5f, 16);
   for (int y = 0; y < 8; ++y) {
-    expect_pixel(3, y, {0.8f, 0.6f, 0.4f, 1.0f});
-    expect_pixel(4, y, {0.4f, 0.3f, 0.7f, 0.5f});  // half the colour, half the background
-    expect_pixel(5, y, {0.0f, 0.0f, 1.0f, 0.0f});
+    expect_pixel(sixteen, 3, y, 1.0f);
+    expect_pixel(sixteen, 4, y, 0.5f);  // half the colour, half the background
+    expect_pixel(sixteen, 5, y, 0.0f);
   }
+  // 8 samples are a 4x2 grid: still half.
+  expect_pixel(band_image(-1.0f, 4.5f, 8), 4, 3, 0.5f);
+  // 3x3 samples sit at 1/6, 1/2, 5/6: the middle column lies on the edge,
+  // outside a right edge (3 of 9 covered) and inside a left edge (6 of 9).
+  expect_pixel(band_image(-1.0f, 4.5f, 9), 4, 3, 3.0f / 9.0f);
+  expect_pixel(band_image(4.5f, 9.0f, 9), 4, 3, 6.0f / 9.0f);
 }
 
 Scene busy_scene() {
