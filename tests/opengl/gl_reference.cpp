@@ -207,6 +207,10 @@ void draw_scene(const Scene& scene, ShadeModel shade_model, bool id_pass) {
     const Corners c = expand(object.mesh, id_pass ? ShadeModel::flat : shade_model, first_id);
     first_id += std::int32_t(object.mesh.triangles.size());
     glLoadMatrixf(glm::value_ptr(camera_from_world * object.world_from_object));
+    // A mirroring transform turns counter-clockwise triangles clockwise on
+    // screen; the application keeps their front faces front (as our scene
+    // geometry does) by flipping glFrontFace, which two-sided lighting reads.
+    glFrontFace(glm::determinant(glm::mat3(object.world_from_object)) < 0.0f ? GL_CW : GL_CCW);
     draw_object(scene, object, c, !id_pass);
   }
   glFinish();

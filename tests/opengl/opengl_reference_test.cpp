@@ -361,6 +361,19 @@ TEST(OpenGLReference, OrthographicCameraInfiniteViewer) {
   expect_matches_opengl("orthographic", s);
 }
 
+// A mirrored object (negative determinant) under two-sided lighting: its
+// front faces stay front faces (glFrontFace(GL_CW) on OpenGL's side).
+TEST(OpenGLReference, MirroredOpenMeshTwoSided) {
+  Scene s = base_scene();
+  s.render.two_sided = true;
+  s.camera.world_from_camera = look_at_matrix({0.2f, -1.7f, 2.2f}, {0.0f, 0.0f, -0.4f}, {0.0f, 0.0f, 1.0f});
+  Object b = bowl();
+  b.world_from_object = glm::scale(b.world_from_object, glm::vec3(-1.2f, 1.0f, 1.0f));
+  s.objects = {b};
+  s.lights = {point_light({0.4f, 0.8f, 2.5f}, {1.0f, 0.05f, 0.0f}), directional_light({0.2f, -0.3f, -1.0f})};
+  expect_matches_opengl("mirrored_two_sided", s);
+}
+
 // A low camera over a large floor: floor triangles cross the near plane and
 // the eye plane, so both pipelines clip them, and Gouraud colours on the
 // clipped pieces must still be the original vertices' colours interpolated
