@@ -36,13 +36,18 @@ class RenderFailed(Exception):
 
 
 def render_pixels(exported, width, height, test_break=lambda: False, on_progress=None,
-                  row_order=capi.ROWS_BOTTOM_UP, poll_seconds=0.02, **overrides):
-    """Renders an exported scene into a new flat float32 RGBA buffer.
+                  row_order=capi.ROWS_BOTTOM_UP, poll_seconds=0.02, out=None, threaded=True, **overrides):
+    """Renders an exported scene into a flat float32 RGBA buffer (`out` when
+    it has the right size, else a new one).
 
-    Runs the library on a worker thread; this thread polls test_break() and
-    reports on_progress(fraction). Raises capi.IllumError (status CANCELLED
-    when test_break stopped it)."""
-    pixels = np.empty(width * height * 4, dtype=np.float32)
+    threaded: runs the library on a worker thread while this thread polls
+    test_break() and reports on_progress(fraction). Otherwise (the viewport's
+    quick re-renders) the call is made directly, without the polling delay.
+    Raises capi.IllumError (status CANCELLED when test_break stopped it)."""
+    if out is not None and out.size == width * height * 4 and out.dtype == np.float32:
+        pixels = out
+    else:
+        pixels = np.empty(width * height * 4, dtype=np.float32)
     cancel = ctypes.c_int32(0)
     fraction = [0.0]
 
@@ -58,6 +63,11 @@ def render_pixels(exported, width, height, test_break=lambda: False, on_progress
     options.width, options.height = width, height
     for key, value in overrides.items():
         setattr(options, key, value)
+
+    if not threaded:
+        exported.scene.render(pixels, options)
+        del callback
+        return pixels
 
     failure = []
 

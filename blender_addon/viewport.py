@@ -27,6 +27,8 @@ from .export import scene as scene_export
 from .export import world as world_export
 
 RESIZE_DEBOUNCE = 0.15
+# Half floats: what Blender's own engines draw with; the upload is cheaper than RGBA32F here.
+TEXTURE_FORMAT = "RGBA16F"
 
 # Figures of the last viewport draw, for the viewport benchmark/test.
 last_stats = {}
@@ -45,6 +47,7 @@ class ViewportSession:
         self.camera_key = None
         self.texture = None
         self.texture_size = None
+        self.pixels = None  # reused between renders of the same size
         self.size = None
         self.size_changed_at = 0.0
         self.error = None
@@ -157,20 +160,28 @@ class ViewportSession:
             self.dirty = True
         if self.dirty or self.texture is None:
             try:
-                pixels = final_render.render_pixels(self.exported, size[0], size[1])
+                pixels = final_render.render_pixels(self.exported, size[0], size[1], out=self.pixels,
+                                                    threaded=False)
+                self.pixels = pixels
             except capi.IllumError as e:
                 self._set_error(engine, self.exported.name_material_paths(str(e)))
                 return
             final_render.to_blender_alpha(pixels, self.exported.background, depsgraph.scene.render.film_transparent)
             t1 = time.perf_counter()
             buffer = gpu.types.Buffer("FLOAT", len(pixels), pixels)
-            self.texture = gpu.types.GPUTexture(size, format="RGBA16F", data=buffer)
+            self.texture = gpu.types.GPUTexture(size, format=TEXTURE_FORMAT, data=buffer)
             self.texture_size = size
             self.dirty = False
             self.error = None
             t2 = time.perf_counter()
-            last_stats.update(render=t1 - t0, upload=t2 - t1, width=size[0], height=size[1],
-                              since_update=t2 - self.last_update_time, draws=last_stats.get("draws", 0) + 1)
+            last_stats.update(render=t1 - t0, upload=t2 - t1, width=size[0], height=size[1])
+            self._draw_texture(engine, depsgraph.scene, size)
+            done = time.perf_counter()
+            # draws counts the images rendered and drawn; drawn_at is when the
+            # last one was drawn (the viewport test measures edit -> drawn).
+            last_stats.update(draw=done - t2, drawn_at=done, since_update=done - self.last_update_time,
+                              draws=last_stats.get("draws", 0) + 1)
+            return
         self._draw_texture(engine, depsgraph.scene, size)
 
     def _draw_texture(self, engine, scene, size):
