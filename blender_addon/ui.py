@@ -13,10 +13,10 @@ EXCLUDED = {
     "DATA_PT_lightprobe_visibility", "DATA_PT_context_lightprobe", "DATA_PT_area",
 }
 # Panels written for EEVEE that show what Illum reads (material slots, the
-# surface nodes its defaults come from, the world colour, previews).
+# world colour, previews). The node tree is not shown: Illum reads a
+# Principled BSDF only to derive a material's first values (Shading workspace).
 INCLUDED = {
-    "EEVEE_MATERIAL_PT_context_material", "EEVEE_MATERIAL_PT_surface", "MATERIAL_PT_preview",
-    "EEVEE_WORLD_PT_surface",
+    "EEVEE_MATERIAL_PT_context_material", "MATERIAL_PT_preview", "EEVEE_WORLD_PT_surface",
 }
 
 
