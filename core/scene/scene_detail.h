@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <map>
 #include <string>
 #include <string_view>
 
@@ -18,10 +19,9 @@ namespace illum::scene_detail {
 // The DOM the reader parses into. Numbers with a fraction or an exponent are
 // parsed straight to float (strtof), so a float written with its shortest
 // round-trip digits reads back bit for bit, with no decimal -> double ->
-// float double rounding. Object keys keep their order (for the writer's
-// readability; lookups are over a handful of keys).
-using Json = nlohmann::basic_json<nlohmann::ordered_map, std::vector, std::string, bool, std::int64_t,
-                                  std::uint64_t, float>;
+// float double rounding. Objects are std::maps: lookups and the duplicate-key
+// check stay logarithmic even for an object with a great many x_ keys.
+using Json = nlohmann::basic_json<std::map, std::vector, std::string, bool, std::int64_t, std::uint64_t, float>;
 
 // ---- JSON paths ("objects[3].mesh.triangles[17]") ------------------------
 

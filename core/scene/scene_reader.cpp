@@ -779,12 +779,16 @@ std::FILE* SceneReader::open_buffer_file(const fs::path& file, const std::string
   return f;
 }
 
+// A rough bound on parsing `bytes` of JSON: a JSON value is 16 bytes and the
+// shortest array element ("0,") two characters.
+void check_json_size(std::uint64_t bytes, const std::string& where) {
+  check_memory(bytes, 8, where, "parsing " + std::to_string(bytes) + " bytes of JSON");
+}
+
 }  // namespace
 
 Scene parse_scene(std::string_view json_text, const std::filesystem::path& base_dir, const std::string& source_name) {
-  // A rough bound on the DOM: a JSON value is 16 bytes and the shortest
-  // array element ("0,") two characters.
-  check_memory(json_text.size(), 8, source_name, "parsing " + std::to_string(json_text.size()) + " bytes of JSON");
+  check_json_size(json_text.size(), source_name);
   Json root;
   NumberArrays numbers;
   DomBuilder builder(root, numbers, json_text, source_name);
@@ -796,6 +800,8 @@ Scene read_scene_file(const std::filesystem::path& path) {
   const std::string name = path.string();
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw Error(Status::io_error, name, "is a folder, not a scene file");
+  // Before the text is read at all.
+  if (const std::uintmax_t size = std::filesystem::file_size(path, ec); !ec) check_json_size(size, name);
   std::unique_ptr<std::FILE, FileCloser> f(std::fopen(name.c_str(), "rb"));
   if (!f) throw Error(Status::io_error, name, std::string("cannot open: ") + std::strerror(errno));
   std::string text;

@@ -6,6 +6,7 @@
 
 #include "core/scene/look_at.h"
 #include "core/scene/scene_io.h"
+#include "core/util/memory_limit.h"
 #include "tests/unit/scene/scene_test_util.h"
 
 namespace illum {
@@ -265,6 +266,12 @@ TEST(SceneReader, ExtensionKeysAreAcceptedEverywhere) {
   EXPECT_NO_THROW(parse(j));
 }
 
+TEST(SceneReader, ManyExtensionKeysInOneObject) {
+  json j = minimal_scene();
+  for (int i = 0; i < 50000; ++i) j["materials"][0]["x_" + std::to_string(i)] = i;
+  EXPECT_EQ(parse(j).materials[0].name, "red");
+}
+
 TEST(SceneReader, NormalsAreRead) {
   json j = minimal_scene();
   j["objects"][0]["mesh"]["normals"] = {0, 0, 1, 0, 0, 1, 0, 0, 1};
@@ -364,6 +371,19 @@ TEST(SceneReader, TheFormatDocumentsExampleReads) {
   EXPECT_EQ(s.objects[1].mesh.triangles.size(), 12u);
   EXPECT_EQ(s.objects[1].materials, std::vector<std::uint32_t>{1});
   EXPECT_EQ(s.render.shading, Shading::phong);
+}
+
+TEST(SceneReader, JsonTextOverTheMemoryCapIsRefusedBeforeParsing) {
+  const std::uint64_t saved = memory_limit_bytes();
+  set_memory_limit_bytes(1 << 20);
+  json j = minimal_scene();
+  j["x_padding"] = std::string(200000, ' ');
+  const std::string text = text_of(j);
+  const Error e = scene_test::expect_error([&] { parse_scene(text, ".", "big.json"); });
+  set_memory_limit_bytes(saved);
+  EXPECT_EQ(e.status(), Status::out_of_memory);
+  EXPECT_EQ(std::string(e.what()).rfind("big.json: parsing " + std::to_string(text.size()) + " bytes of JSON", 0), 0u)
+      << e.what();
 }
 
 TEST(SceneNames, NamesRoundTrip) {
