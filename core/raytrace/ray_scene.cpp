@@ -268,12 +268,15 @@ bool RayScene::occluded(const glm::vec3& origin, const glm::vec3& direction, flo
 namespace {
 
 // An intersect context carrying the pass-through table: Embree hands the
-// context pointer to the filter, and `base` is the first member.
+// context pointer to the filter, and `base` is the first member. With
+// `crossed_by_id` set, the filter flags crossings per ray (indexed by the
+// ray's id) instead of in `crossed`.
 struct PassThroughContext {
   RTCIntersectContext base;
   const std::uint8_t* pass_through;
   std::size_t count;
   bool crossed;
+  std::uint8_t* crossed_by_id;
 };
 
 void pass_through_filter(const RTCFilterFunctionNArguments* args) {
@@ -283,7 +286,10 @@ void pass_through_filter(const RTCFilterFunctionNArguments* args) {
     const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
     if (prim < context->count && context->pass_through[prim] != 0) {
       args->valid[i] = 0;  // reject: the query goes on past this triangle
-      context->crossed = true;
+      if (context->crossed_by_id)
+        context->crossed_by_id[RTCRayN_id(args->ray, args->N, i)] = 1;
+      else
+        context->crossed = true;
     }
   }
 }
@@ -299,11 +305,50 @@ bool RayScene::occluded(const glm::vec3& origin, const glm::vec3& direction, flo
   context.pass_through = pass_through.data();
   context.count = pass_through.size();
   context.crossed = false;
+  context.crossed_by_id = nullptr;
   RTCRay r;
   set_ray(r, origin, direction, 0.0f, t_max);
   rtcOccluded1(static_cast<RTCScene>(scene_), &context.base, &r);
   if (context.crossed) crossed = true;
   return r.tfar < 0.0f;
+}
+
+void RayScene::occluded(std::span<const Segment> segments, std::span<std::uint8_t> blocked,
+                        std::span<const std::uint8_t> pass_through, std::span<std::uint8_t> crossed,
+                        bool coherent) const {
+  const bool filtered = !pass_through.empty();
+  if (blocked.size() < segments.size() || (filtered && crossed.size() < segments.size()))
+    throw Error(Status::internal, "RayScene::occluded", "fewer result slots than segments");
+  if (!scene_) {
+    std::fill_n(blocked.begin(), segments.size(), std::uint8_t{0});
+    if (filtered) std::fill_n(crossed.begin(), segments.size(), std::uint8_t{0});
+    return;
+  }
+  PassThroughContext context;
+  rtcInitIntersectContext(&context.base);
+  context.base.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  if (filtered) context.base.filter = pass_through_filter;
+  context.pass_through = pass_through.data();
+  context.count = pass_through.size();
+  context.crossed = false;
+  constexpr std::size_t kChunk = 256;
+  alignas(64) RTCRay staging[kChunk];
+  for (std::size_t begin = 0; begin < segments.size(); begin += kChunk) {
+    const std::size_t n = std::min(kChunk, segments.size() - begin);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Segment& s = segments[begin + i];
+      set_ray(staging[i], s.origin, s.direction, 0.0f, s.t_max);
+      staging[i].id = static_cast<unsigned>(i);
+    }
+    if (filtered) {
+      std::fill_n(crossed.begin() + static_cast<std::ptrdiff_t>(begin), n, std::uint8_t{0});
+      context.crossed_by_id = crossed.data() + begin;
+    } else {
+      context.crossed_by_id = nullptr;
+    }
+    rtcOccluded1M(static_cast<RTCScene>(scene_), &context.base, staging, static_cast<unsigned>(n), sizeof(RTCRay));
+    for (std::size_t i = 0; i < n; ++i) blocked[begin + i] = staging[i].tfar < 0.0f ? 1 : 0;
+  }
 }
 
 void RayScene::intersect(std::span<const Ray> rays, std::span<Hit> hits, float t_min, float t_max,

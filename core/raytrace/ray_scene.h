@@ -73,6 +73,22 @@ class RayScene {
   bool occluded(const glm::vec3& origin, const glm::vec3& direction, float t_max,
                 std::span<const std::uint8_t> pass_through, bool& crossed) const;
 
+  // A segment origin + t * direction, t in [0, t_max], for batched occlusion.
+  struct Segment {
+    glm::vec3 origin;
+    glm::vec3 direction;
+    float t_max;
+  };
+  // occluded(..., pass_through, crossed) for many segments at once through
+  // Embree's ray streams (rtcOccluded1M): blocked[i] = 1 where segment i is
+  // blocked, and with a non-empty pass_through crossed[i] = 1 where it met a
+  // pass-through triangle (else 0). `coherent` as for intersect below.
+  // `blocked` (and `crossed`, when pass_through is given) must be as long as
+  // `segments`.
+  void occluded(std::span<const Segment> segments, std::span<std::uint8_t> blocked,
+                std::span<const std::uint8_t> pass_through, std::span<std::uint8_t> crossed,
+                bool coherent = false) const;
+
   // Nearest hits of many rays at once through Embree's ray streams
   // (rtcIntersect1M), all with the same [t_min, t_max]. `coherent` tells
   // Embree that neighbouring rays travel alike (primary rays of a tile),

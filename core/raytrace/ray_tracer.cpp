@@ -115,11 +115,16 @@ Rgb WhittedIntegrator::transmittance(glm::vec3 origin, const glm::vec3& directio
   ++counts.shadow;
   if (!any_transmissive_) return rays_.occluded(origin, direction, distance) ? Rgb(0.0f) : Rgb(1.0f);
   // First an any-hit query for opaque occluders (the common case ends here),
-  // then, only if it crossed a transmissive surface, a walk through the
-  // surfaces in order, nearest first.
+  // then, only if it crossed a transmissive surface, the walk.
   bool crossed = false;
   if (rays_.occluded(origin, direction, distance, transmissive_, crossed)) return Rgb(0.0f);
   if (!crossed) return Rgb(1.0f);
+  return walk_transmissive(origin, direction, distance, counts);
+}
+
+Rgb WhittedIntegrator::walk_transmissive(glm::vec3 origin, const glm::vec3& direction, float distance,
+                                         RayCounts& counts) const {
+  // Through the surfaces along the feeler in order, nearest first.
   Rgb t(1.0f);
   float remaining = distance;
   for (int crossing = 0; crossing < kMaxFeelerCrossings; ++crossing) {
@@ -141,88 +146,184 @@ Rgb WhittedIntegrator::transmittance(glm::vec3 origin, const glm::vec3& directio
   return Rgb(0.0f);
 }
 
-Rgb WhittedIntegrator::trace(const Ray& ray, int depth, RayCounts& counts, float weight) const {
-  return shade(ray, rays_.intersect(ray), depth, counts, weight);
+// A ray of the breadth-first evaluation: its path's factor (the product of
+// rho_rg or rho_tg tint along the way) and the sample it contributes to.
+struct WhittedIntegrator::PathRay {
+  Ray ray;
+  Rgb factor;
+  std::uint32_t sample;
+  int depth;
+};
+
+// A shadow feeler with what it carries: factor * Illumination::direct.
+struct WhittedIntegrator::Feeler {
+  Rgb contribution;
+  std::uint32_t sample;
+};
+
+Rgb WhittedIntegrator::trace(const Ray& ray, int depth, RayCounts& counts) const {
+  Rgb radiance(0.0f);
+  std::uint8_t hit = 0;
+  trace(std::span<const Ray>(&ray, 1), depth, std::span<Rgb>(&radiance, 1), std::span<std::uint8_t>(&hit, 1),
+        counts, false);
+  return radiance;
 }
 
-Rgb WhittedIntegrator::shade(const Ray& ray, const RayScene::Hit& hit, int depth, RayCounts& counts,
-                             float weight) const {
-  if (!hit.hit()) return scene_.background;
-  const std::uint32_t tri = hit.triangle;
-  const Material& m = scene_.materials[geometry_.triangle_material[tri]];
-  const glm::vec3 p = hit_position(geometry_, hit);
-  const glm::vec3& ng = geometry_.face_normals[tri];
-  // Inside from outside by the geometric normal: a front face is entered.
-  const bool front = glm::dot(ray.direction, ng) < 0.0f;
+void WhittedIntegrator::trace(std::span<const Ray> input, int depth, std::span<Rgb> radiance,
+                              std::span<std::uint8_t> hit_flags, RayCounts& counts, bool coherent,
+                              const Progress* stop) const {
+  if (radiance.size() < input.size() || hit_flags.size() < input.size())
+    throw Error(Status::internal, "WhittedIntegrator::trace", "fewer result slots than rays");
+  std::fill_n(radiance.begin(), input.size(), Rgb(0.0f));
+  std::fill_n(hit_flags.begin(), input.size(), std::uint8_t{0});
+  if (input.empty()) return;
 
-  // Smooth shading normal: the interpolated vertex normals, renormalized.
-  glm::vec3 ns = ng;
-  if (geometry_.normals.size() == geometry_.positions.size()) {
-    const glm::uvec3& t = geometry_.triangles[tri];
-    const float w = 1.0f - hit.u - hit.v;
-    const glm::vec3 n = w * geometry_.normals[t.x] + hit.u * geometry_.normals[t.y] + hit.v * geometry_.normals[t.z];
-    const float len = glm::length(n);
-    if (len > 0.0f && std::isfinite(len)) ns = n / len;
-  }
+  // Child batches hold at most this many rays, so the pending batches stay
+  // within (depth reached) x 2 x kBatch rays.
+  constexpr std::size_t kBatch = 2048;
+  std::vector<std::vector<PathRay>> pending(1);
+  pending[0].reserve(input.size());
+  for (std::size_t i = 0; i < input.size(); ++i)
+    pending[0].push_back({input[i], Rgb(1.0f), static_cast<std::uint32_t>(i), depth});
 
-  // Local illumination with shadow feelers.
-  const bool reverse = !front && illumination_.reverses_back_faces();
-  const SurfacePoint sp{p, reverse ? -ns : ns, -ray.direction};
-  Rgb result = illumination_.unshadowed(sp, m);
   const std::vector<PreparedLight>& lights = illumination_.lights();
-  for (std::size_t i = 0; i < lights.size(); ++i) {
-    const Rgb direct = illumination_.direct(i, sp, m);
-    if (direct == Rgb(0.0f)) continue;  // nothing a feeler could block
-    const LightSample s = sample_light(lights[i], p);
-    const RayScene::Side light_side =
-        glm::dot(s.to_light, ng) >= 0.0f ? RayScene::Side::front : RayScene::Side::back;
-    const glm::vec3 origin = rays_.offset_ray_origin(p, ng, light_side);
-    result += direct * transmittance(origin, s.to_light, s.distance, counts);
-  }
+  const int max_depth = scene_.render.max_depth;
+  std::vector<Ray> batch_rays;
+  std::vector<RayScene::Hit> hits;
+  std::vector<RayScene::Segment> segments;
+  std::vector<Feeler> feelers;
+  std::vector<std::uint8_t> blocked, crossed;
+  std::vector<PathRay> children;
+  bool first = true;  // the input batch: the only one whose hits set hit_flags
 
-  // Secondary rays have depth + 1; past max_depth they contribute black.
-  if (depth >= scene_.render.max_depth) return result;
-  float kr = m.reflect, kt = m.transmit;
-  if (!(kr > 0.0f) && !(kt > 0.0f)) return result;
+  while (!pending.empty()) {
+    // Deep recursion can make one call slow: cancellation takes effect
+    // between batches.
+    if (stop && stop->should_stop()) return;
+    const std::vector<PathRay> batch = std::move(pending.back());
+    pending.pop_back();
+    batch_rays.resize(batch.size());
+    for (std::size_t k = 0; k < batch.size(); ++k) batch_rays[k] = batch[k].ray;
+    hits.resize(batch.size());
+    rays_.intersect(batch_rays, hits, 0.0f, std::numeric_limits<float>::infinity(), coherent);
+    segments.clear();
+    feelers.clear();
+    children.clear();
 
-  // The normal facing the incoming ray for reflection and refraction: the
-  // shading normal, unless interpolation turned it away from the ray.
-  glm::vec3 n = front ? ns : -ns;
-  if (glm::dot(n, ray.direction) >= 0.0f) n = front ? ng : -ng;
-  const float n1 = front ? 1.0f : m.ior;  // the side the ray comes from
-  const float n2 = front ? m.ior : 1.0f;
-  const std::optional<glm::vec3> refracted =
-      kt > 0.0f ? refract_direction(ray.direction, n, n1 / n2) : std::nullopt;
-  if (m.fresnel) {
-    const float f = fresnel_reflectance(-glm::dot(ray.direction, n), n1, n2);
-    kr *= f;
-    kt *= 1.0f - f;
-  }
-  if (kt > 0.0f && !refracted) {  // total internal reflection
-    kr += kt;
-    kt = 0.0f;
-  }
+    for (std::size_t k = 0; k < batch.size(); ++k) {
+      const PathRay& path = batch[k];
+      const RayScene::Hit& hit = hits[k];
+      Rgb& out = radiance[path.sample];
+      if (!hit.hit()) {  // the ray leaves the scene
+        out += path.factor * scene_.background;
+        continue;
+      }
+      if (first) hit_flags[path.sample] = 1;
+      const Ray& ray = path.ray;
+      const std::uint32_t tri = hit.triangle;
+      const Material& m = scene_.materials[geometry_.triangle_material[tri]];
+      const glm::vec3 p = hit_position(geometry_, hit);
+      const glm::vec3& ng = geometry_.face_normals[tri];
+      // Inside from outside by the geometric normal: a front face is entered.
+      const bool front = glm::dot(ray.direction, ng) < 0.0f;
 
-  const RayScene::Side incoming_side = front ? RayScene::Side::front : RayScene::Side::back;
-  const RayScene::Side outgoing_side = front ? RayScene::Side::back : RayScene::Side::front;
-  if (kr > 0.0f) {
-    const float w = weight * kr;
-    if (w >= options_.min_weight) {
-      const glm::vec3 dir = glm::normalize(reflect_direction(ray.direction, n));
-      ++counts.reflection;
-      result += kr * trace({rays_.offset_ray_origin(p, ng, incoming_side), dir}, depth + 1, counts, w);
+      // Smooth shading normal: the interpolated vertex normals, renormalized.
+      glm::vec3 ns = ng;
+      if (geometry_.normals.size() == geometry_.positions.size()) {
+        const glm::uvec3& t = geometry_.triangles[tri];
+        const float w = 1.0f - hit.u - hit.v;
+        const glm::vec3 n =
+            w * geometry_.normals[t.x] + hit.u * geometry_.normals[t.y] + hit.v * geometry_.normals[t.z];
+        const float len = glm::length(n);
+        if (len > 0.0f && std::isfinite(len)) ns = n / len;
+      }
+
+      // Local illumination: the unshadowed part now, each light's direct
+      // part once its feeler is traced.
+      const bool reverse = !front && illumination_.reverses_back_faces();
+      const SurfacePoint sp{p, reverse ? -ns : ns, -ray.direction};
+      out += path.factor * illumination_.unshadowed(sp, m);
+      for (std::size_t i = 0; i < lights.size(); ++i) {
+        const Rgb direct = illumination_.direct(i, sp, m);
+        if (direct == Rgb(0.0f)) continue;  // nothing a feeler could block
+        const LightSample s = sample_light(lights[i], p);
+        const RayScene::Side light_side =
+            glm::dot(s.to_light, ng) >= 0.0f ? RayScene::Side::front : RayScene::Side::back;
+        segments.push_back({rays_.offset_ray_origin(p, ng, light_side), s.to_light, s.distance});
+        feelers.push_back({path.factor * direct, path.sample});
+      }
+
+      // Secondary rays have depth + 1; past max_depth they contribute black.
+      if (path.depth >= max_depth) continue;
+      float kr = m.reflect, kt = m.transmit;
+      if (!(kr > 0.0f) && !(kt > 0.0f)) continue;
+      // The normal facing the incoming ray for reflection and refraction:
+      // the shading normal, unless interpolation turned it away from the ray.
+      glm::vec3 n = front ? ns : -ns;
+      if (glm::dot(n, ray.direction) >= 0.0f) n = front ? ng : -ng;
+      const float n1 = front ? 1.0f : m.ior;  // the side the ray comes from
+      const float n2 = front ? m.ior : 1.0f;
+      const std::optional<glm::vec3> refracted =
+          kt > 0.0f ? refract_direction(ray.direction, n, n1 / n2) : std::nullopt;
+      if (m.fresnel) {
+        const float f = fresnel_reflectance(-glm::dot(ray.direction, n), n1, n2);
+        kr *= f;
+        kt *= 1.0f - f;
+      }
+      if (kt > 0.0f && !refracted) {  // total internal reflection
+        kr += kt;
+        kt = 0.0f;
+      }
+      if (kr > 0.0f) {
+        const Rgb factor = path.factor * kr;
+        if (max_component(factor) >= options_.min_weight) {
+          const RayScene::Side side = front ? RayScene::Side::front : RayScene::Side::back;
+          const glm::vec3 dir = glm::normalize(reflect_direction(ray.direction, n));
+          children.push_back({{rays_.offset_ray_origin(p, ng, side), dir}, factor, path.sample, path.depth + 1});
+          ++counts.reflection;
+        }
+      }
+      if (kt > 0.0f && refracted) {
+        const Rgb factor = path.factor * kt * m.tint;
+        const float w = max_component(factor);
+        if (w > 0.0f && w >= options_.min_weight) {
+          const RayScene::Side side = front ? RayScene::Side::back : RayScene::Side::front;
+          const glm::vec3 dir = glm::normalize(*refracted);
+          children.push_back({{rays_.offset_ray_origin(p, ng, side), dir}, factor, path.sample, path.depth + 1});
+          ++counts.transmission;
+        }
+      }
     }
-  }
-  if (kt > 0.0f && refracted) {
-    const Rgb factor = kt * m.tint;
-    const float w = weight * max_component(factor);
-    if (w > 0.0f && w >= options_.min_weight) {
-      const glm::vec3 dir = glm::normalize(*refracted);
-      ++counts.transmission;
-      result += factor * trace({rays_.offset_ray_origin(p, ng, outgoing_side), dir}, depth + 1, counts, w);
+
+    // The batch's shadow feelers as one stream.
+    if (!segments.empty()) {
+      counts.shadow += segments.size();
+      blocked.resize(segments.size());
+      crossed.resize(segments.size());
+      rays_.occluded(segments, blocked, any_transmissive_ ? std::span<const std::uint8_t>(transmissive_)
+                                                          : std::span<const std::uint8_t>(),
+                     crossed, coherent);
+      for (std::size_t f = 0; f < segments.size(); ++f) {
+        if (blocked[f]) continue;
+        Rgb& out = radiance[feelers[f].sample];
+        if (any_transmissive_ && crossed[f]) {
+          const RayScene::Segment& seg = segments[f];
+          out += feelers[f].contribution * walk_transmissive(seg.origin, seg.direction, seg.t_max, counts);
+        } else {
+          out += feelers[f].contribution;
+        }
+      }
     }
+
+    // Children in batches of at most kBatch, pushed so the first is taken next.
+    for (std::size_t end = children.size(); end > 0;) {
+      const std::size_t begin = end > kBatch ? end - kBatch : 0;
+      pending.emplace_back(children.begin() + static_cast<std::ptrdiff_t>(begin),
+                           children.begin() + static_cast<std::ptrdiff_t>(end));
+      end = begin;
+    }
+    first = false;
   }
-  return result;
 }
 
 // ---------------------------------------------------------------------------
@@ -297,27 +398,24 @@ Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progr
           for (int i = 0; i < grid.nx; ++i)
             primary.push_back(camera.primary_ray(static_cast<float>(x) + grid.offset_x(i),
                                                  static_cast<float>(y) + grid.offset_y(j)));
-    std::vector<RayScene::Hit> hits(primary.size());
-    rays->intersect(primary, hits, 0.0f, std::numeric_limits<float>::infinity(), true);
     counts.primary += primary.size();
+    std::vector<Rgb> radiance(primary.size());
+    std::vector<std::uint8_t> hit(primary.size());
+    integrator.trace(primary, 0, radiance, hit, counts, true, &progress);
+    if (progress.should_stop()) return;  // parallel_for throws Status::cancelled
 
     std::size_t k = 0;
-    for (int y = tile.y0; y < tile.y1; ++y) {
-      // Deep recursion can make one tile slow: stop within a row once
-      // cancelled (parallel_for then throws Status::cancelled).
-      if (progress.should_stop()) return;
+    for (int y = tile.y0; y < tile.y1; ++y)
       for (int x = tile.x0; x < tile.x1; ++x) {
         Rgb sum(0.0f);
         int covered = 0;
         for (int s = 0; s < samples; ++s, ++k) {
-          const Rgb c = integrator.shade(primary[k], hits[k], 0, counts);
-          sum += glm::clamp(c, Rgb(0.0f), Rgb(1.0f));
-          if (hits[k].hit()) ++covered;
+          sum += glm::clamp(radiance[k], Rgb(0.0f), Rgb(1.0f));
+          covered += hit[k];
         }
         const float inv = 1.0f / static_cast<float>(samples);
         image.at(x, y) = glm::vec4(sum * inv, static_cast<float>(covered) * inv);
       }
-    }
   });
 
   RayCounts total;

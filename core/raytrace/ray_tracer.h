@@ -42,6 +42,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "core/geometry/scene_geometry.h"
@@ -95,7 +96,15 @@ struct RayCounts {
 std::shared_ptr<const RayScene> shared_ray_scene(const SceneGeometry& geometry,
                                                  Progress* progress = nullptr);
 
-// One Whitted evaluation of a scene: the recursion above for single rays.
+// One Whitted evaluation of a scene: the recursion above, evaluated breadth
+// first. I = I_local + rho_rg I_reflect + rho_tg tint I_xmit unrolls into a
+// sum over ray paths of (product of the factors along the path) x I_local at
+// the path's end, so rays are traced in batches of one depth (Embree ray
+// streams for the rays and their shadow feelers) carrying their path's
+// factor, and each adds its local term to its sample. Batches are processed
+// last-in first-out (depth first), so memory stays proportional to the
+// depth reached rather than the size of the ray tree. The order of work
+// depends only on the input rays, so results are deterministic.
 // Holds references only; everything referenced must outlive it. Thread-safe
 // (const) apart from the caller's RayCounts.
 class WhittedIntegrator {
@@ -103,14 +112,19 @@ class WhittedIntegrator {
   WhittedIntegrator(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays,
                     const Illumination& illumination, const RayTracerOptions& options);
 
-  // The radiance arriving along `ray` (unit direction) from its first hit at
-  // t > 0, for a ray of recursion depth `depth` (0 for primary rays) and
-  // path weight `weight` (1 for primary rays). Not clamped.
-  Rgb trace(const Ray& ray, int depth, RayCounts& counts, float weight = 1.0f) const;
-  // The same for a ray whose nearest hit is already known (primary rays
-  // traced as a stream); a miss returns the background.
-  Rgb shade(const Ray& ray, const RayScene::Hit& hit, int depth, RayCounts& counts,
-            float weight = 1.0f) const;
+  // radiance[i] = the radiance arriving along rays[i] (unit direction) from
+  // its first hit at t > 0, for rays of recursion depth `depth` (0 for
+  // primary rays); not clamped. hit[i] = 1 where rays[i] hit a surface.
+  // `coherent`: the rays travel alike (a tile's primary rays); their
+  // secondary rays and feelers, being neighbours' too, are then traced as
+  // coherent streams as well. The rays
+  // themselves are not counted in `counts`; secondary rays and feelers are.
+  // Once `stop` (if given) says should_stop(), returns between batches with
+  // the radiance incomplete (the caller then throws Status::cancelled).
+  void trace(std::span<const Ray> rays, int depth, std::span<Rgb> radiance, std::span<std::uint8_t> hit,
+             RayCounts& counts, bool coherent, const Progress* stop = nullptr) const;
+  // The same for one ray.
+  Rgb trace(const Ray& ray, int depth, RayCounts& counts) const;
 
   // Transmittance of the feeler from `origin` along unit `direction` over
   // distance `distance` (+infinity for a directional light): the product of
@@ -119,6 +133,12 @@ class WhittedIntegrator {
                     RayCounts& counts) const;
 
  private:
+  struct PathRay;
+  struct Feeler;
+  // The walk through transmissive surfaces once a feeler is known to cross
+  // at least one and to meet no opaque triangle.
+  Rgb walk_transmissive(glm::vec3 origin, const glm::vec3& direction, float distance, RayCounts& counts) const;
+
   const Scene& scene_;
   const SceneGeometry& geometry_;
   const RayScene& rays_;
@@ -130,9 +150,9 @@ class WhittedIntegrator {
 
 class RayTracer final : public Renderer {
  public:
-  // The recursion runs on the workers' stacks, one frame pair per level:
-  // deeper max_depth is refused with Status::unsupported (POV-Ray's own
-  // max_trace_level stops at 256).
+  // Deeper max_depth is refused with Status::unsupported: the pending
+  // batches grow with the depth reached (POV-Ray's own max_trace_level
+  // stops at 256).
   static constexpr int kMaxSupportedDepth = 1000;
 
   RayTracer() = default;
