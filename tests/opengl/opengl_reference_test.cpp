@@ -41,7 +41,7 @@ constexpr float tolerance = 1.0f / 255.0f;
 
 struct Comparison {
   std::size_t compared = 0, excluded = 0, background = 0;
-  float max_difference = 0.0f;
+  float max_difference = 0.0f, max_background_difference = 0.0f;
   int worst_x = -1, worst_y = -1;
 };
 
@@ -78,7 +78,8 @@ Comparison compare(const std::string& name, const Image& ours, const Image& gl, 
       if (id < 0 && ours.pixels[i].a == 0.0f) {
         // Background in both: OpenGL's clear colour against ours.
         ++c.background;
-        EXPECT_NEAR(ours.pixels[i].r, gl.pixels[i].r, tolerance) << name << " background (" << x << "," << y << ")";
+        const glm::vec3 d = glm::abs(glm::vec3(ours.pixels[i]) - glm::vec3(gl.pixels[i]));
+        c.max_background_difference = std::max({c.max_background_difference, d.r, d.g, d.b});
         continue;
       }
       bool interior = id >= 0;
@@ -225,6 +226,7 @@ std::size_t expect_matches_opengl(const std::string& name, const Scene& scene) {
       << r.ours.at(c.worst_x, c.worst_y).b << " OpenGL " << r.gl.at(c.worst_x, c.worst_y).r << ","
       << r.gl.at(c.worst_x, c.worst_y).g << "," << r.gl.at(c.worst_x, c.worst_y).b << "; images in "
       << output_dir().string();
+  EXPECT_LE(c.max_background_difference, tolerance) << name << ": background";
   // Enough of the image was actually compared for the check to mean something.
   EXPECT_GT(c.compared, std::size_t(scene.camera.width) * scene.camera.height / 20) << name;
   return c.compared;
@@ -372,6 +374,22 @@ TEST(OpenGLReference, MirroredOpenMeshTwoSided) {
   s.objects = {b};
   s.lights = {point_light({0.4f, 0.8f, 2.5f}, {1.0f, 0.05f, 0.0f}), directional_light({0.2f, -0.3f, -1.0f})};
   expect_matches_opengl("mirrored_two_sided", s);
+}
+
+// One mesh with two materials (the sphere's upper and lower halves): the
+// vertices on the boundary are lit once per material, as OpenGL lights them
+// once per glDrawArrays with that material.
+TEST(OpenGLReference, MeshWithTwoMaterials) {
+  Scene s = base_scene();
+  Object o = sphere(24);
+  o.materials = {0, 1};
+  for (const glm::uvec3& t : o.mesh.triangles)
+    o.mesh.material_indices.push_back(o.mesh.positions[t.x].z + o.mesh.positions[t.y].z + o.mesh.positions[t.z].z > 0.0f
+                                          ? 0u
+                                          : 1u);
+  s.objects = {o, ground(6)};
+  s.lights = {spot_light(), directional_light({0.4f, 0.6f, -0.7f})};
+  expect_matches_opengl("two_materials", s);
 }
 
 // A low camera over a large floor: floor triangles cross the near plane and
