@@ -24,6 +24,7 @@
 int main(int argc, char** argv) {
   using namespace illum;
   using namespace illum::cli;
+  install_interrupt_handler();
 
   CLI::App app{"Illum: classic illumination models (Phong, OpenGL), flat/Gouraud/Phong shading,\n"
                "Whitted ray tracing and radiosity.",
@@ -37,7 +38,6 @@ int main(int argc, char** argv) {
   add_povray_commands(app);
 #endif
 
-  install_interrupt_handler();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -45,6 +45,11 @@ int main(int argc, char** argv) {
     if (e.get_exit_code() == 0) return app.exit(e);
     print_error(e.what());
     return exit_code(Status::invalid_argument);
+  } catch (const CLI::Error& e) {
+    // A subcommand's own failure with its own status (`compare` beyond its
+    // thresholds exits 1).
+    print_error(e.what());
+    return e.get_exit_code() != 0 ? e.get_exit_code() : exit_code(Status::internal);
   } catch (const Error& e) {
     print_error(e.what());
     return exit_code(e.status());

@@ -221,3 +221,18 @@ TEST_F(Cli, ProgressBarOnlyOnATerminal) {
   const Outcome quiet = illum("--version && script -qec \"" + inner + " --quiet\" /dev/null");
   EXPECT_EQ(quiet.out.find("rendering ["), std::string::npos) << quiet.out;
 }
+
+TEST_F(Cli, TerminationSignalCancelsTheRenderAndLeavesNoFile) {
+  // SIGTERM (SIGINT is ignored by background jobs of a non-interactive shell)
+  // reaches the same handler as Ctrl-C.
+  // The render takes many seconds; the signal comes once it is under way.
+  // (The shell's own redirections apply to `wait`, so the render's stderr
+  // goes to a file of its own, outside work/.)
+  const Outcome r = illum("render -o big.png --width 4000 --height 4000 --quiet 2>../render_err.txt & pid=$!; "
+                          "sleep 3; kill -TERM $pid; wait $pid");
+  const std::string err = slurp(dir_ / "render_err.txt");
+  EXPECT_EQ(r.status, 5) << err;
+  EXPECT_EQ(err.rfind("illum: error: ", 0), 0u) << err;
+  EXPECT_NE(err.find("cancel"), std::string::npos) << err;
+  EXPECT_EQ(files_in_work(), 0u);
+}
