@@ -85,6 +85,51 @@ TEST(RayScene, StreamQueryAgreesWithSingleRays) {
   }
 }
 
+TEST(RayScene, PassThroughTrianglesDoNotBlockButAreReported) {
+  // Two squares: z = 0 (triangles 0, 1) and z = 1 (triangles 2, 3); the
+  // upper one passes light.
+  SceneGeometry g = square_at(0.0f);
+  const SceneGeometry upper = square_at(1.0f);
+  g.positions.insert(g.positions.end(), upper.positions.begin(), upper.positions.end());
+  g.triangles.push_back({4, 5, 6});
+  g.triangles.push_back({4, 6, 7});
+  g.bounds_max.z = 1.0f;
+  const RayScene scene(g);
+  const std::vector<std::uint8_t> pass = {0, 0, 1, 1};
+  bool crossed = false;
+  // From z = 2 down to z = 0.5: only the pass-through square is on the way.
+  EXPECT_FALSE(scene.occluded({0.5f, 0.2f, 2.0f}, {0, 0, -1}, 1.5f, pass, crossed));
+  EXPECT_TRUE(crossed);
+  crossed = false;
+  EXPECT_TRUE(scene.occluded({0.5f, 0.2f, 2.0f}, {0, 0, -1}, 3.0f, pass, crossed));
+  crossed = false;
+  EXPECT_FALSE(scene.occluded({0.5f, 0.2f, 0.5f}, {0, 0, -1}, 0.4f, pass, crossed));
+  EXPECT_FALSE(crossed);
+
+  // The stream version gives the same per segment.
+  std::vector<RayScene::Segment> segments;
+  for (int i = 0; i < 700; ++i) {
+    const float x = -0.5f + 2.0f * static_cast<float>(i % 35) / 34.0f;
+    const float z0 = 0.5f + 2.0f * static_cast<float>(i / 35) / 19.0f;
+    segments.push_back({{x, 0.3f, z0}, {0, 0, -1}, 0.2f + 0.1f * static_cast<float>(i % 17)});
+  }
+  std::vector<std::uint8_t> blocked(segments.size()), crossed_by(segments.size(), 7);
+  scene.occluded(segments, blocked, pass, crossed_by, true);
+  std::vector<std::uint8_t> blocked_plain(segments.size());
+  scene.occluded(segments, blocked_plain, {}, {}, false);
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    bool c = false;
+    const RayScene::Segment& s = segments[i];
+    EXPECT_EQ(blocked[i] != 0, scene.occluded(s.origin, s.direction, s.t_max, pass, c)) << i;
+    // Where blocked, whether the pass-through square was met first is up to
+    // the traversal order.
+    if (!blocked[i]) {
+      EXPECT_EQ(crossed_by[i] != 0, c) << i;
+    }
+    EXPECT_EQ(blocked_plain[i] != 0, scene.occluded(s.origin, s.direction, s.t_max)) << i;
+  }
+}
+
 TEST(RayScene, EmptyGeometryHitsNothing) {
   const RayScene scene(SceneGeometry{});
   EXPECT_FALSE(scene.intersect({{0, 0, 1}, {0, 0, -1}}).hit());
