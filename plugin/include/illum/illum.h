@@ -16,6 +16,13 @@
  *    translation is elements 3, 7 and 11: Blender's Matrix order.
  *  - Colours are linear RGB in [0,1] unless stated; angles are in degrees.
  *  - Only the functions below are exported from libillum.so.
+ *  - Thread safety: any function may be called from any thread. Calls on one
+ *    scene are serialized (an edit waits for a render of the same scene on
+ *    another thread to finish); different scenes render concurrently. Only
+ *    the cancel flag is meant to be written while a render runs.
+ *  - A struct whose struct_size is smaller than this version's sizeof is
+ *    rejected (ILLUM_STATUS_INVALID_ARGUMENT naming the struct); a larger one
+ *    (a newer caller) is accepted and its extra fields ignored.
  */
 #ifndef ILLUM_ILLUM_H
 #define ILLUM_ILLUM_H
