@@ -12,6 +12,7 @@
 #include "core/geometry/sample_grid.h"
 #include "core/raytrace/optics.h"
 #include "core/util/error.h"
+#include "core/util/memory_limit.h"
 
 namespace illum {
 
@@ -178,9 +179,11 @@ void WhittedIntegrator::trace(std::span<const Ray> input, int depth, std::span<R
   std::fill_n(hit_flags.begin(), input.size(), std::uint8_t{0});
   if (input.empty()) return;
 
-  // Child batches hold at most this many rays, so the pending batches stay
-  // within (depth reached) x 2 x kBatch rays.
-  constexpr std::size_t kBatch = 2048;
+  // Child batches hold at most this many rays. A batch's children (at most
+  // two per ray) become at most two batches, one of which is taken next, so
+  // about one batch per depth level stays pending: with max_depth 1000 at
+  // most ~25 MB.
+  constexpr std::size_t kBatch = 512;
   std::vector<std::vector<PathRay>> pending(1);
   pending[0].reserve(input.size());
   for (std::size_t i = 0; i < input.size(); ++i)
@@ -374,6 +377,13 @@ Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progr
                   "triangle " + std::to_string(i) + " has material " +
                       std::to_string(geometry.triangle_material[i]) + " of " +
                       std::to_string(scene.materials.size()));
+
+  // Per worker: a tile's primary rays with their radiance and hit flags, and
+  // the batch buffers (about 128 bytes per primary ray in all).
+  const std::uint64_t tile_rays =
+      static_cast<std::uint64_t>(options_.tile_size) * options_.tile_size * static_cast<std::uint64_t>(scene.render.samples);
+  check_memory(tile_rays * static_cast<std::uint64_t>(resolve_thread_count(scene.render.threads)), 128,
+               "render.samples", "the ray tracer's per-tile buffers");
 
   const std::shared_ptr<const RayScene> rays = ray_scene(geometry, &progress);
   const CameraModel camera(scene.camera, width, height);
