@@ -236,9 +236,14 @@ TEST(OpenGLReference, ContextIsMesaCompatibilityProfile) {
   const std::string description = gl_reference::renderer_description();
   std::printf("OpenGL reference: %s\n", description.c_str());
   EXPECT_NE(description.find("Mesa"), std::string::npos) << description;
+  // Fixed-function lighting exists only in a compatibility context (or 2.x).
+  EXPECT_TRUE(description.find("Compatibility Profile") != std::string::npos ||
+              description.find("/ 2.") != std::string::npos)
+      << description;
   // ctest runs the suite once per Mesa driver (CMakeLists.txt).
-  if (const char* driver = std::getenv("GALLIUM_DRIVER"))
+  if (const char* driver = std::getenv("GALLIUM_DRIVER")) {
     EXPECT_NE(description.find(driver), std::string::npos) << description;
+  }
 }
 
 TEST(OpenGLReference, SpotlightWithAttenuationOnSphereGouraud) {
