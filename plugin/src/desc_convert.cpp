@@ -270,16 +270,16 @@ void desc_from_settings(const RenderSettings& s, IllumRenderSettings& d) {
   d.radiosity_tolerance = s.radiosity.tolerance;
 }
 
-void validate_all_but_objects(const Scene& scene) {
-  Scene scratch;
-  scratch.version = scene.version;
-  scratch.camera = scene.camera;
-  scratch.ambient = scene.ambient;
-  scratch.background = scene.background;
-  scratch.materials = scene.materials;
-  scratch.lights = scene.lights;
-  scratch.render = scene.render;
-  validate_scene(scratch);
+Scene without_objects(const Scene& scene) {
+  Scene copy;
+  copy.version = scene.version;
+  copy.camera = scene.camera;
+  copy.ambient = scene.ambient;
+  copy.background = scene.background;
+  copy.materials = scene.materials;
+  copy.lights = scene.lights;
+  copy.render = scene.render;
+  return copy;
 }
 
 }  // namespace illum::abi

@@ -131,9 +131,9 @@ ILLUM_API IllumStatus illum_set_camera(IllumScene scene, const IllumCameraDesc* 
     check_desc(desc, "IllumCameraDesc", "desc", "illum_init_camera_desc");
     const Camera camera = camera_from_desc(*desc);
     with_session(scene, [&](Session& s) {
-      Scene check = Scene{};
+      Scene check = without_objects(s.scene());
       check.camera = camera;
-      validate_all_but_objects(check);
+      validate_scene(check);
       s.set_camera(camera);
     });
   });
@@ -150,10 +150,10 @@ ILLUM_API IllumStatus illum_set_world(IllumScene scene, const IllumWorldDesc* de
   return guarded("illum_set_world", [&] {
     check_desc(desc, "IllumWorldDesc", "desc", "illum_init_world_desc");
     with_session(scene, [&](Session& s) {
-      Scene check = Scene{};
+      Scene check = without_objects(s.scene());
       check.ambient = vec3_from(desc->ambient);
       check.background = vec3_from(desc->background);
-      validate_all_but_objects(check);
+      validate_scene(check);
       s.set_ambient(check.ambient, check.background);
     });
   });
@@ -163,9 +163,9 @@ ILLUM_API IllumStatus illum_set_render_settings(IllumScene scene, const IllumRen
   return guarded("illum_set_render_settings", [&] {
     check_desc(settings, "IllumRenderSettings", "settings", "illum_init_render_settings");
     with_session(scene, [&](Session& s) {
-      Scene check = Scene{};
+      Scene check = without_objects(s.scene());
       check.render = settings_from_desc(*settings, s.scene().render);
-      validate_all_but_objects(check);
+      validate_scene(check);
       s.set_render_settings(check.render);
     });
   });
@@ -186,10 +186,9 @@ ILLUM_API IllumStatus illum_add_material(IllumScene scene, const IllumMaterialDe
     Material material = material_from_desc(*desc);
     with_session(scene, [&](Session& s) {
       // Checked with the others for its ranges and its name's uniqueness.
-      Scene check;
-      check.materials = s.scene().materials;
+      Scene check = without_objects(s.scene());
       check.materials.push_back(material);
-      validate_all_but_objects(check);
+      validate_scene(check);
       const std::size_t index = s.add_material(std::move(material));
       if (out_index) *out_index = static_cast<uint32_t>(index);
     });
@@ -202,10 +201,9 @@ ILLUM_API IllumStatus illum_set_material(IllumScene scene, uint32_t index, const
     Material material = material_from_desc(*desc);
     with_session(scene, [&](Session& s) {
       check_index(index, s.scene().materials.size(), "materials");
-      Scene check;
-      check.materials = s.scene().materials;
+      Scene check = without_objects(s.scene());
       check.materials[index] = material;
-      validate_all_but_objects(check);
+      validate_scene(check);
       s.set_material(index, std::move(material));
     });
   });
@@ -216,10 +214,9 @@ ILLUM_API IllumStatus illum_add_light(IllumScene scene, const IllumLightDesc* de
     check_desc(desc, "IllumLightDesc", "desc", "illum_init_light_desc");
     Light light = light_from_desc(*desc);
     with_session(scene, [&](Session& s) {
-      Scene check;
-      check.lights = s.scene().lights;
+      Scene check = without_objects(s.scene());
       check.lights.push_back(light);
-      validate_all_but_objects(check);
+      validate_scene(check);
       const std::size_t index = s.add_light(std::move(light));
       if (out_index) *out_index = static_cast<uint32_t>(index);
     });
@@ -232,10 +229,9 @@ ILLUM_API IllumStatus illum_set_light(IllumScene scene, uint32_t index, const Il
     Light light = light_from_desc(*desc);
     with_session(scene, [&](Session& s) {
       check_index(index, s.scene().lights.size(), "lights");
-      Scene check;
-      check.lights = s.scene().lights;
+      Scene check = without_objects(s.scene());
       check.lights[index] = light;
-      validate_all_but_objects(check);
+      validate_scene(check);
       s.set_light(index, std::move(light));
     });
   });
