@@ -38,7 +38,7 @@ std::uint64_t hash_bytes(std::uint64_t h, const void* data, std::size_t bytes) {
     mix(word);
   }
   std::uint64_t tail = 0;
-  std::memcpy(&tail, p + i, bytes - i);
+  if (bytes > i) std::memcpy(&tail, p + i, bytes - i);
   mix(tail ^ (static_cast<std::uint64_t>(bytes) << 56));
   return h;
 }
