@@ -25,6 +25,11 @@ SceneGeometry make_geometry(const std::vector<glm::vec3>& positions, const std::
   g.triangles = triangles;
   g.normals.assign(positions.size(), glm::vec3(0.0f, 0.0f, 1.0f));
   for (const glm::uvec3& t : triangles) {
+    const std::size_t n_pos = positions.size();
+    if (t.x >= n_pos || t.y >= n_pos || t.z >= n_pos) {  // a deliberately broken triangle
+      g.face_normals.push_back({0.0f, 0.0f, 1.0f});
+      continue;
+    }
     const glm::vec3 n = glm::normalize(glm::cross(positions[t.y] - positions[t.x], positions[t.z] - positions[t.x]));
     g.face_normals.push_back(n);
     g.normals[t.x] = g.normals[t.y] = g.normals[t.z] = n;
