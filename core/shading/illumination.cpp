@@ -47,8 +47,9 @@ namespace {
 
 IlluminationModel make_model(const Scene& scene) {
   if (scene.render.model == Model::opengl) {
-    const glm::vec3 backward = glm::normalize(glm::vec3(scene.camera.world_from_camera[2]));
-    return OpenGLModel(scene.ambient, scene.render.local_viewer, backward);
+    const glm::mat4& world_from_camera = scene.camera.world_from_camera;
+    const glm::vec3 backward = glm::normalize(glm::vec3(world_from_camera[2]));
+    return OpenGLModel(scene.ambient, scene.render.local_viewer, backward, glm::vec3(world_from_camera[3]));
   }
   return PhongModel(scene.ambient);
 }

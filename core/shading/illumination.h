@@ -97,11 +97,17 @@ class PhongModel {
 //                                             + f_i (n.h)^s s_cm s_cli)
 // with f_i = 1 where n.L > 0, h the normalized L + eye direction (Blinn's
 // half vector); the eye direction is (0,0,1) in eye space (the camera's
-// backward axis) unless local_viewer is on.
+// backward axis) unless local_viewer is on, when it is the direction to the
+// eye-space origin: the camera position, even for an orthographic projection
+// (OpenGL 2.1 section 2.14.1 defines it in eye coordinates, whatever the
+// projection).
 class OpenGLModel {
  public:
-  OpenGLModel(Rgb global_ambient, bool local_viewer, glm::vec3 camera_backward)
-      : global_ambient_(global_ambient), local_viewer_(local_viewer), camera_backward_(camera_backward) {}
+  OpenGLModel(Rgb global_ambient, bool local_viewer, glm::vec3 camera_backward, glm::vec3 camera_position)
+      : global_ambient_(global_ambient),
+        local_viewer_(local_viewer),
+        camera_backward_(camera_backward),
+        camera_position_(camera_position) {}
 
 
   // att * spot: OpenGL 2.1 eq. 2.4's attenuation (positional lights only) and eq. 2.5.
@@ -133,7 +139,7 @@ class OpenGLModel {
     if (n_dot_l <= 0.0f) return Rgb(0.0f);
     const float scale = light_scale(light, s);
     if (scale == 0.0f) return Rgb(0.0f);
-    const glm::vec3 eye = local_viewer_ ? p.to_eye : camera_backward_;
+    const glm::vec3 eye = local_viewer_ ? local_eye_direction(p.position) : camera_backward_;
     const glm::vec3 h = glm::normalize(s.to_light + eye);
     const float n_dot_h = std::max(glm::dot(p.normal, h), 0.0f);
     const float spec = std::pow(n_dot_h, m.n);
@@ -141,9 +147,16 @@ class OpenGLModel {
   }
 
  private:
+  glm::vec3 local_eye_direction(const glm::vec3& position) const {
+    const glm::vec3 d = camera_position_ - position;
+    const float len = glm::length(d);
+    return len > 0.0f ? d / len : camera_backward_;
+  }
+
   Rgb global_ambient_;
   bool local_viewer_;
   glm::vec3 camera_backward_;
+  glm::vec3 camera_position_;
 };
 
 using IlluminationModel = std::variant<PhongModel, OpenGLModel>;

@@ -444,8 +444,7 @@ TEST(OpenGLReference, ComparisonDetectsEachLightModelSwitch) {
 
 // OpenGL's local viewer looks from the eye-space origin (0,0,0,1) whatever
 // the projection (OpenGL 2.1 section 2.14.1), so with an orthographic camera
-// the view direction still varies over the image. Ours takes the camera's
-// backward axis there (CameraModel::to_eye): measured 21/255 apart.
+// the view direction still varies over the image; OpenGLModel does the same.
 TEST(OpenGLReference, OrthographicCameraLocalViewer) {
   Scene s = base_scene();
   s.camera.projection = Camera::Projection::orthographic;
@@ -453,10 +452,6 @@ TEST(OpenGLReference, OrthographicCameraLocalViewer) {
   s.render.local_viewer = true;
   s.objects = {sphere(32), ground()};
   s.lights = {spot_light(), point_light({-1.2f, -2.0f, 2.5f}, {0.3f, 0.25f, 0.08f})};
-  if (!std::getenv("ILLUM_OPENGL_KNOWN_DEVIATIONS"))
-    GTEST_SKIP() << "known deviation: the OpenGL model's local viewer under an orthographic camera uses the "
-                    "backward axis, OpenGL the direction to the eye point (set ILLUM_OPENGL_KNOWN_DEVIATIONS=1 "
-                    "to run)";
   expect_matches_opengl("orthographic_local_viewer", s);
 }
 
