@@ -9,6 +9,9 @@ namespace illum::abi {
 namespace {
 
 thread_local std::string last_error;
+// The scene whose render runs on this thread (its progress callback may call
+// back into the library).
+thread_local const IllumSceneObject* rendering_here = nullptr;
 
 struct Registry {
   std::mutex mutex;
@@ -91,6 +94,23 @@ void unregister_scene(IllumScene handle) {
     doomed = std::move(it->second);
     r.live.erase(it);
   }
+}
+
+SceneLock::SceneLock(IllumScene handle) : object_(find_scene(handle)) {
+  if (object_.get() == rendering_here)
+    throw AbiError(ILLUM_STATUS_INVALID_ARGUMENT,
+                   "scene: is being rendered on this thread; it cannot be used from its own progress callback");
+  lock_ = std::unique_lock<std::mutex>(object_->mutex);
+}
+
+SceneLock::~SceneLock() {
+  if (rendering_) rendering_here = previous_rendering_;
+}
+
+void SceneLock::mark_rendering() {
+  rendering_ = true;
+  previous_rendering_ = rendering_here;  // another scene may render this one from its callback
+  rendering_here = object_.get();
 }
 
 void require_pointer(const void* pointer, const char* argument) {

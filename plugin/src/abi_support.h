@@ -74,6 +74,27 @@ std::shared_ptr<IllumSceneObject> find_scene(IllumScene handle, const char* argu
 // Throws AbiError(INVALID_HANDLE) if the handle is not live.
 void unregister_scene(IllumScene handle);
 
+// The live scene behind a handle, locked for the duration of one call. A call
+// on a scene from inside that scene's own progress callback (same thread,
+// render under way) fails with INVALID_ARGUMENT instead of deadlocking.
+class SceneLock {
+ public:
+  explicit SceneLock(IllumScene handle);
+  ~SceneLock();
+  SceneLock(const SceneLock&) = delete;
+  SceneLock& operator=(const SceneLock&) = delete;
+
+  Session& session() { return object_->session; }
+  // Marks the scene as rendering on this thread until the lock is released.
+  void mark_rendering();
+
+ private:
+  std::shared_ptr<IllumSceneObject> object_;
+  std::unique_lock<std::mutex> lock_;
+  bool rendering_ = false;
+  const IllumSceneObject* previous_rendering_ = nullptr;
+};
+
 // Throws Error(invalid_argument) for a null pointer argument.
 void require_pointer(const void* pointer, const char* argument);
 

@@ -94,9 +94,8 @@ ILLUM_API IllumStatus illum_render_image(IllumScene scene, const IllumRenderOpti
                   std::to_string(o.row_order) + " is not one of 0 (top-down), 1 (bottom-up)");
     const RenderOverrides overrides = overrides_from(o);
 
-    const std::shared_ptr<IllumSceneObject> object = find_scene(scene);
-    std::lock_guard lock(object->mutex);
-    Session& session = object->session;
+    SceneLock lock(scene);
+    Session& session = lock.session();
 
     const std::size_t width = overrides.width ? *overrides.width : session.scene().camera.width;
     const std::size_t height = overrides.height ? *overrides.height : session.scene().camera.height;
@@ -115,6 +114,7 @@ ILLUM_API IllumStatus illum_render_image(IllumScene scene, const IllumRenderOpti
       callback = [fn, user](double fraction) { return fn(user, static_cast<float>(fraction)) == 0; };
     }
     Progress progress(callback, watch.flag());
+    lock.mark_rendering();
     const Image image = session.render(overrides, progress);
     if (static_cast<std::size_t>(image.width) != width || static_cast<std::size_t>(image.height) != height)
       throw Error(Status::internal, "illum_render_image",

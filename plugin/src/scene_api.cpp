@@ -15,9 +15,8 @@ namespace {
 // Runs `body(session)` on the live scene behind `handle`, holding its lock.
 template <class Body>
 void with_session(IllumScene handle, Body&& body) {
-  const std::shared_ptr<IllumSceneObject> object = find_scene(handle);
-  std::lock_guard lock(object->mutex);
-  body(object->session);
+  SceneLock scene(handle);
+  body(scene.session());
 }
 
 void new_scene(IllumScene* out, Scene scene) {

@@ -821,3 +821,47 @@ TEST(CApiCancel, AFlagAlreadySetCancelsAtOnce) {
   options.cancel_flag = &flag;
   EXPECT_EQ(illum_render_image(s.handle, &options, rgba.data(), rgba.size()), ILLUM_STATUS_CANCELLED);
 }
+
+namespace {
+
+struct ReentryState {
+  IllumScene scene = nullptr;
+  IllumStatus status = ILLUM_STATUS_OK;
+  std::string message;
+  bool called = false;
+};
+
+int call_back_into_the_scene(void* user, float) {
+  auto* state = static_cast<ReentryState*>(user);
+  if (!state->called) {
+    state->called = true;
+    IllumSceneInfo info;
+    illum_init_scene_info(&info);
+    state->status = illum_get_scene_info(state->scene, &info);
+    state->message = illum_get_last_error();
+  }
+  return 0;
+}
+
+}  // namespace
+
+TEST(CApi, CallingTheSceneFromItsOwnProgressCallbackFailsInsteadOfDeadlocking) {
+  Scene s;
+  Grid grid(20);
+  build_test_scene(s.handle, grid, 256, 256);
+  ReentryState state;
+  state.scene = s.handle;
+  IllumRenderOptions options;
+  illum_init_render_options(&options);
+  options.progress = call_back_into_the_scene;
+  options.user_data = &state;
+  std::vector<float> rgba(256 * 256 * 4);
+  EXPECT_EQ(illum_render_image(s.handle, &options, rgba.data(), rgba.size()), ILLUM_STATUS_OK) << last_error();
+  ASSERT_TRUE(state.called);
+  EXPECT_EQ(state.status, ILLUM_STATUS_INVALID_ARGUMENT);
+  EXPECT_NE(state.message.find("progress callback"), std::string::npos) << state.message;
+  // Other scenes may be used from the callback, and this one once the render is done.
+  IllumSceneInfo info;
+  illum_init_scene_info(&info);
+  EXPECT_EQ(illum_get_scene_info(s.handle, &info), ILLUM_STATUS_OK) << last_error();
+}
