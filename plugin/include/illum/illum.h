@@ -260,7 +260,9 @@ ILLUM_API void illum_init_render_options(IllumRenderOptions* options);
 /* Renders into a caller-allocated buffer of width*height*4 floats (linear RGBA,
  * alpha 1 where a surface was hit, 0 on background), `float_count` being its
  * length. The width and height are the camera's unless overridden. On failure
- * or cancellation the buffer's contents are unspecified. */
+ * or cancellation the buffer's contents are unspecified. `options` may be
+ * NULL: the defaults of illum_init_render_options. Too small a float_count is
+ * ILLUM_STATUS_INVALID_ARGUMENT; cancelling gives ILLUM_STATUS_CANCELLED. */
 ILLUM_API IllumStatus illum_render_image(IllumScene scene, const IllumRenderOptions* options,
                                          float* rgba, size_t float_count);
 
