@@ -1,7 +1,9 @@
 #include "core/radiosity/form_factor.h"
 
 #include <array>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "core/util/error.h"

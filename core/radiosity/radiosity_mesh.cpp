@@ -73,8 +73,11 @@ class Builder {
     const PatchMesh& pm = mesh_.patches;
     const std::size_t nb = pm.base_patches.size();
     const int threads = scene_.render.threads;
-    const double size = pm.max_patch_size;
-    min_area_ = size * size / std::pow(4.0, options_.max_levels) * 0.5;
+    // The refinement's reference area is the automatic patch size squared,
+    // so the accuracy does not depend on how coarse the base patches are.
+    const double size = auto_patch_size(geometry_);
+    const double finest = std::min<double>(size, pm.max_patch_size) / std::pow(2.0, options_.max_levels);
+    min_area_ = 0.5 * finest * finest;
     // Per base patch: area, centre and the brightness estimate E + rho H
     // (H at the centre).
     progress.set_stage(0.0, 0.05);
@@ -314,7 +317,21 @@ class Builder {
       const glm::vec3 tn = s.cluster == kNoIndex ? ns : target_normals[j];
       const glm::vec3 e = rays_.offset_ray_origin(glm::vec3(t.pb[j]), tn, RayScene::Side::front);
       ++t.tree.rays;
-      if (!rays_.occluded(o, e - o, 1.0f)) ++visible;
+      float t_max = 1.0f;
+      if (s.cluster != kNoIndex) {
+        // Only what lies between the receiver and the cluster's box occludes:
+        // occlusion inside a cluster already darkens its patches' brightness.
+        const ClusterNode& c = mesh_.clusters[s.cluster];
+        const glm::vec3 d = e - o;
+        float t_enter = 0.0f;
+        for (int a = 0; a < 3; ++a) {
+          if (d[a] == 0.0f) continue;
+          const float t0 = (c.lo[a] - o[a]) / d[a], t1 = (c.hi[a] - o[a]) / d[a];
+          t_enter = std::max(t_enter, std::min(t0, t1));
+        }
+        t_max = std::clamp(t_enter, 0.0f, 1.0f);
+      }
+      if (!rays_.occluded(o, e - o, t_max)) ++visible;
     }
     return static_cast<double>(visible) / static_cast<double>(n);
   }
@@ -349,7 +366,7 @@ class Builder {
       const std::uint32_t at = bvh_position_[base];
       const bool contains = at >= c.first && at < c.first + c.count;
       const double cos_r = dist > 0.0 ? glm::dot(d, nr) / dist : 0.0;
-      bool open = contains || dist < 2.0 * radius + rr || cos_r <= 0.0;
+      bool open = contains || dist < options_.cluster_distance * radius + rr || cos_r <= 0.0;
       double f = 0.0;
       if (!open) {
         f = cos_r * facing_area(c, -d / dist) / (kPi * dist * dist);
@@ -399,7 +416,10 @@ class Builder {
         for (const Cell& ch : cell_children(s.cell, !sroot.is_quad())) refine(t, node, Source{kNoIndex, ch}, base);
       }
     };
-    if (bfa > threshold_ && (can_r || can_s)) {
+    // Hanrahan et al.'s two tests: the transfer, and the factor itself (a
+    // large factor is too coarse an average for the receiver's leaves,
+    // however dim the source).
+    if ((bfa > threshold_ || f > options_.max_link_factor) && (can_r || can_s)) {
       descend();
       return;
     }

@@ -26,11 +26,19 @@ namespace illum {
 
 struct RadiosityOptions {
   // Link refinement threshold: a link is accepted once its transfer
-  // B_j F_ij A_i is below link_error * (mean brightness) * max_patch_size^2.
-  double link_error = 0.02;
+  // B_j F_ij A_i is below link_error * (mean brightness) * A_ref, A_ref the
+  // square of auto_patch_size (a tenth of the scene's largest side).
   // Partly occluded links are refined further while above a quarter of it.
-  // Elements are split at most this many levels below the base patches.
+  double link_error = 0.02;
+  // Patch-to-patch links with a larger factor are refined regardless.
+  double max_link_factor = 0.2;
+  // Elements are split down to min(max_patch_size, auto_patch_size) / 2^max_levels
+  // on a side, and at most max_levels below their base patch.
   int max_levels = 4;
+  // A cluster is opened (replaced by its children) unless it is farther than
+  // cluster_distance times its bounding radius (plus the receiver's size):
+  // its point-source approximation ignores occlusion inside it.
+  double cluster_distance = 4.0;
   // Gauss–Legendre points per direction on the receiver for patch-to-patch
   // form factors (the inner integral is exact).
   int quadrature_order = 2;

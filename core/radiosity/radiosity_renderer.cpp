@@ -72,6 +72,10 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
     mesh_ = std::make_unique<RadiosityMesh>(build_radiosity_mesh(scene, geometry, *rays_, options_, progress));
     mesh_patch_size_ = settings.max_patch_size;
     object_first_vertex_ = geometry.object_first_vertex;
+    triangle_object_ = geometry.triangle_object;
+    triangle_source_ = geometry.triangle_source;
+    object_triangles_.clear();
+    for (const Object& o : scene.objects) object_triangles_.push_back(o.mesh.triangles.size());
     stats_.mesh = mesh_->stats;
     stats_.mesh_seconds = seconds_since(t0);
     stats_.remeshed = true;
@@ -182,13 +186,42 @@ Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometr
   return image;
 }
 
-std::vector<Rgb> RadiosityRenderer::vertex_radiosity(std::size_t object_index) const {
-  if (!solved_ || !mesh_)
-    throw Error(Status::invalid_argument, "vertex_radiosity", "there is no radiosity solution yet: render or solve first");
-  if (object_index + 1 >= object_first_vertex_.size())
+namespace {
+
+void check_solution(bool solved, std::size_t object_index, std::size_t object_count) {
+  if (!solved)
+    throw Error(Status::invalid_argument, "radiosity", "there is no radiosity solution yet: render or solve first");
+  if (object_index >= object_count)
     throw Error(Status::invalid_argument, "objects[" + std::to_string(object_index) + "]",
-                "is out of range (the solution has " +
-                    std::to_string(object_first_vertex_.empty() ? 0 : object_first_vertex_.size() - 1) + " objects)");
+                "is out of range (the solution has " + std::to_string(object_count) + " objects)");
+}
+
+}  // namespace
+
+std::vector<Rgb> RadiosityRenderer::triangle_radiosity(std::size_t object_index) const {
+  check_solution(solved_ && mesh_, object_index, object_triangles_.size());
+  const PatchMesh& pm = mesh_->patches;
+  const RadiosityHierarchy& h = mesh_->hierarchy;
+  // A root's mean over its base patches (each an area-weighted mean of its leaves).
+  std::vector<glm::dvec3> sum(pm.roots.size(), glm::dvec3(0.0));
+  std::vector<double> area(pm.roots.size(), 0.0);
+  for (std::size_t i = 0; i < pm.base_patches.size(); ++i) {
+    const std::uint32_t e = h.receivers[i];
+    const std::uint32_t r = pm.base_patches[i].root;
+    sum[r] += static_cast<double>(h.area[e]) * glm::dvec3(brightness_[e]);
+    area[r] += h.area[e];
+  }
+  std::vector<Rgb> out(object_triangles_[object_index], Rgb(0.0f));
+  for (std::size_t t = 0; t < triangle_object_.size(); ++t) {
+    if (triangle_object_[t] != object_index) continue;
+    const std::uint32_t r = pm.triangle_root[t];
+    if (area[r] > 0.0) out[triangle_source_[t]] = Rgb(sum[r] / area[r]);
+  }
+  return out;
+}
+
+std::vector<Rgb> RadiosityRenderer::vertex_radiosity(std::size_t object_index) const {
+  check_solution(solved_ && mesh_, object_index, object_triangles_.size());
   const std::vector<Rgb>& v = vertex_brightness_.input_vertices();
   return std::vector<Rgb>(v.begin() + object_first_vertex_[object_index],
                           v.begin() + object_first_vertex_[object_index + 1]);

@@ -70,6 +70,13 @@ class RadiosityRenderer final : public Renderer {
   // range.
   std::vector<Rgb> vertex_radiosity(std::size_t object_index) const;
 
+  // Per triangle of scene.objects[object_index]'s mesh (same order as
+  // mesh.triangles): the area-weighted mean brightness of the patch it
+  // belongs to (a quad patch's two triangles share it), for flat baking and
+  // for comparing with patch-level answers. Degenerate triangles get 0.
+  // Errors as vertex_radiosity.
+  std::vector<Rgb> triangle_radiosity(std::size_t object_index) const;
+
   // True when a solution for the current geometry exists.
   bool has_solution() const { return solved_; }
 
@@ -93,6 +100,9 @@ class RadiosityRenderer final : public Renderer {
   RadiositySettings solved_settings_{};
   VertexBrightness vertex_brightness_;
   std::vector<std::uint32_t> object_first_vertex_;
+  // Per SceneGeometry triangle: its object and index in that object's mesh.
+  std::vector<std::uint32_t> triangle_object_, triangle_source_;
+  std::vector<std::size_t> object_triangles_;  // per object, its mesh's triangle count
 };
 
 }  // namespace illum

@@ -59,15 +59,20 @@ struct Solver {
     return worst;
   }
 
-  // max over leaves of max_channel(rho) * (sum of the factors of the leaf's
-  // links and its ancestors').
-  float m_norm(std::uint32_t e, double down) const {
+  // Row sums: each leaf's factors, its own and its ancestors'. Returns the
+  // largest max_channel(rho) * row sum of a leaf, with the largest row sum
+  // in `largest`.
+  float row_sums(std::uint32_t e, double down, double& largest) const {
     double f = down;
     for (std::uint32_t k = h.link_begin[e]; k < h.link_begin[e + 1]; ++k) f += h.link_factor[k];
     const std::uint32_t n = h.child_count[e];
-    if (n == 0) return static_cast<float>(f) * std::max({rho[e].x, rho[e].y, rho[e].z});
+    if (n == 0) {
+      largest = std::max(largest, f);
+      return static_cast<float>(f) * std::max({rho[e].x, rho[e].y, rho[e].z});
+    }
     float worst = 0.0f;
-    for (std::uint32_t c = h.first_child[e]; c < h.first_child[e] + n; ++c) worst = std::max(worst, m_norm(c, f));
+    for (std::uint32_t c = h.first_child[e]; c < h.first_child[e] + n; ++c)
+      worst = std::max(worst, row_sums(c, f, largest));
     return worst;
   }
 
@@ -108,8 +113,13 @@ SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const
   Solver s{hierarchy, reflectance, emission, irradiance, brightness};
 
   SolveReport report;
-  for (std::uint32_t r : hierarchy.receivers) report.m_norm = std::max<double>(report.m_norm, s.m_norm(r, 0.0));
-  const double contraction = 1.0 - report.m_norm;
+  for (std::uint32_t r : hierarchy.receivers)
+    report.m_norm = std::max<double>(report.m_norm, s.row_sums(r, 0.0, report.max_row_sum));
+  float rho_max = 0.0f;
+  for (std::uint32_t e = 0; e < n; ++e)
+    if (hierarchy.child_count[e] == 0) rho_max = std::max({rho_max, reflectance[e].x, reflectance[e].y, reflectance[e].z});
+  report.rho_max = rho_max;
+  const double contraction = 1.0 - std::min<double>(report.m_norm, rho_max);
   auto measure = [&] {
     float worst = 0.0f;
     for (std::uint32_t r : hierarchy.receivers) worst = std::max(worst, s.residual(r, Rgb(0.0f)));

@@ -60,7 +60,16 @@ struct SolveReport {
   int iterations = 0;        // Gauss–Seidel sweeps done
   double residual = 0.0;     // ||E + M B - B||_inf over leaves and channels after the last sweep
   double m_norm = 0.0;       // ||M||_inf = max over leaves of rho_i * sum_j F_ij
-  double error_bound = 0.0;  // residual / (1 - m_norm); +inf when m_norm >= 1
+  double rho_max = 0.0;      // the largest reflectance of a leaf (any channel)
+  // The largest row sum sum_j F_ij of a leaf (its links' and its ancestors'
+  // factors). Exact factors give at most 1; hierarchical links, which give
+  // every leaf its ancestor's average factor, exceed it a little near
+  // corners while keeping the area-weighted sum, and so the energy, right.
+  double max_row_sum = 0.0;
+  // residual / (1 - min(m_norm, rho_max)): the issue's ||r|| / (1 - rho_max),
+  // which bounds the error of the solve for factors whose row sums are at
+  // most 1; +inf when that is >= 1.
+  double error_bound = 0.0;
   bool converged = false;    // error_bound < tolerance
 };
 

@@ -1,6 +1,9 @@
-// The radiosity method end to end: Cornell box, caches across edits, lamps.
+// The radiosity method end to end (issue 5): exact answers through the whole
+// pipeline, the Cornell box, lamps with shadow feelers, and what is kept
+// across edits.
 #include "core/radiosity/radiosity_renderer.h"
 
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 
@@ -8,6 +11,7 @@
 
 #include "core/geometry/scene_geometry.h"
 #include "core/image/image.h"
+#include "core/scene/look_at.h"
 #include "core/scene/scene_io.h"
 #include "core/util/error.h"
 
@@ -22,7 +26,115 @@ std::size_t object_index(const Scene& s, const std::string& name) {
   throw std::runtime_error("no object " + name);
 }
 
-TEST(RadiosityRenderer, CornellBoxConvergesWithColourBleeding) {
+// A quad (p0, p1, p2, p3 counter-clockwise from its front) as one object.
+Object quad_object(const std::string& name, std::uint32_t material, glm::vec3 p0, glm::vec3 p1, glm::vec3 p2,
+                   glm::vec3 p3) {
+  Object o;
+  o.name = name;
+  o.materials = {material};
+  o.mesh.positions = {p0, p1, p2, p3};
+  o.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+  return o;
+}
+
+// The unit cube seen from inside: floor (z = 0), ceiling, four walls, each
+// its own object facing inwards; material 0 for the floor, 1 for the rest.
+Scene inside_cube() {
+  Scene s;
+  Material floor, rest;
+  floor.name = "floor";
+  rest.name = "rest";
+  s.materials = {floor, rest};
+  s.objects.push_back(quad_object("floor", 0, {0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}));
+  s.objects.push_back(quad_object("ceiling", 1, {0, 0, 1}, {0, 1, 1}, {1, 1, 1}, {1, 0, 1}));
+  s.objects.push_back(quad_object("y0", 1, {0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}));
+  s.objects.push_back(quad_object("y1", 1, {0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1}));
+  s.objects.push_back(quad_object("x0", 1, {0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1}));
+  s.objects.push_back(quad_object("x1", 1, {1, 0, 0}, {1, 0, 1}, {1, 1, 1}, {1, 1, 0}));
+  s.camera.world_from_camera = look_at_matrix({0.5f, 0.5f, 0.5f}, {0.5f, 0.5f, 0.0f}, {0, 1, 0});
+  s.camera.width = s.camera.height = 32;
+  s.render.method = Method::radiosity;
+  s.render.radiosity.max_patch_size = 1.0f;
+  s.render.radiosity.tolerance = 1e-5f;
+  return s;
+}
+
+// Area-weighted mean over an object's triangles.
+float object_mean(const RadiosityRenderer& r, const Scene& s, std::size_t object, int channel = 0) {
+  const std::vector<Rgb> t = r.triangle_radiosity(object);
+  const Mesh& m = s.objects[object].mesh;
+  double sum = 0.0, area = 0.0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const glm::uvec3 tri = m.triangles[i];
+    const float a = 0.5f * glm::length(glm::cross(m.positions[tri.y] - m.positions[tri.x], m.positions[tri.z] - m.positions[tri.x]));
+    sum += a * t[i][channel];
+    area += a;
+  }
+  return static_cast<float>(sum / area);
+}
+
+// Options that keep each face one patch (no refinement below the base
+// patches) with accurate factors.
+RadiosityOptions one_patch_per_face() {
+  RadiosityOptions o;
+  o.max_levels = 0;
+  o.quadrature_order = 12;
+  return o;
+}
+
+TEST(RadiosityRenderer, SixFaceCubeMatchesTheExactSolution) {
+  // The issue's six-patch cube (floor E = 1, rho = 0.5) through meshing,
+  // linking and solving, one patch per face: floor 1.0909091, ceiling
+  // 0.1817458, walls 0.1818363, at the patches and at their vertices.
+  Scene s = inside_cube();
+  s.materials[0].kd = s.materials[1].kd = Rgb(0.5f);
+  s.materials[0].emission = Rgb(1.0f);
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  RadiosityRenderer r;
+  r.set_options(one_patch_per_face());
+  Progress progress;
+  r.solve(s, g, progress);
+  EXPECT_TRUE(r.stats().solve.converged);
+  EXPECT_EQ(r.stats().mesh.leaves, 6u);
+  EXPECT_NEAR(object_mean(r, s, 0), 1.0909091f, 2e-5f);
+  EXPECT_NEAR(object_mean(r, s, 1), 0.1817458f, 2e-5f);
+  for (std::size_t w = 2; w < 6; ++w) EXPECT_NEAR(object_mean(r, s, w), 0.1818363f, 2e-5f) << w;
+  for (const Rgb& v : r.vertex_radiosity(0)) EXPECT_NEAR(v.z, 1.0909091f, 2e-5f);
+}
+
+TEST(RadiosityRenderer, FurnaceThroughThePipeline) {
+  // Every face of the closed cube emits 1 with reflectance rho: B = 1/(1 -
+  // rho), exactly with one patch per face, and on average over each face
+  // with hierarchical refinement (whose corner leaves carry their
+  // ancestors' average factors, so single vertices may differ by a few
+  // per cent).
+  for (float rho : {0.5f, 0.9f}) {
+    Scene s = inside_cube();
+    for (Material& m : s.materials) {
+      m.kd = Rgb(rho);
+      m.emission = Rgb(1.0f);
+    }
+    const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+    const float expected = 1.0f / (1.0f - rho);
+    for (bool refined : {false, true}) {
+      RadiosityRenderer r;
+      if (!refined) r.set_options(one_patch_per_face());
+      Progress progress;
+      r.solve(s, g, progress);
+      EXPECT_TRUE(r.stats().solve.converged);
+      // The hierarchy's factor errors are amplified like the light, by
+      // 1/(1 - rho).
+      const float tol = refined ? 0.005f / (1.0f - rho) : 1e-4f;
+      for (std::size_t o = 0; o < 6; ++o) {
+        EXPECT_NEAR(object_mean(r, s, o), expected, tol * expected) << "rho " << rho << " object " << o;
+        if (!refined)
+          for (const Rgb& v : r.vertex_radiosity(o)) EXPECT_NEAR(v.x, expected, tol * expected);
+      }
+    }
+  }
+}
+
+TEST(RadiosityRenderer, CornellBoxConvergesWithColourBleedingAndSoftShadows) {
   const Scene scene = cornell_box();
   const SceneGeometry geometry = build_scene_geometry(scene, NormalWeighting::equal);
   RadiosityRenderer renderer;
@@ -31,11 +143,203 @@ TEST(RadiosityRenderer, CornellBoxConvergesWithColourBleeding) {
   const RadiosityStats& st = renderer.stats();
   EXPECT_TRUE(st.solve.converged);
   EXPECT_LT(st.solve.error_bound, scene.render.radiosity.tolerance);
+  EXPECT_GT(st.mesh.links, st.mesh.leaves);
   if (const char* out = std::getenv("ILLUM_RADIOSITY_IMAGE")) write_image(out, image);
-  std::printf("patches %zu elements %zu leaves %zu links %zu rays %llu lamp %llu mem %zu  mesh %.3fs solve %.4fs render %.3fs it %d\n",
-              st.mesh.base_patches, st.mesh.elements, st.mesh.leaves, st.mesh.links,
-              static_cast<unsigned long long>(st.mesh.rays), static_cast<unsigned long long>(st.lamp_rays),
-              st.memory_bytes, st.mesh_seconds, st.solve_seconds, st.render_seconds, st.solve.iterations);
+
+  // Colour bleeding: the white back wall is redder near the red wall (x =
+  // 556) than near the green one (x = 0), and greener near the green one.
+  const std::size_t back = object_index(scene, "back_wall");
+  const std::vector<Rgb> v = renderer.vertex_radiosity(back);
+  // back_wall's vertices: (549.6,0), (0,0), (0,548.8), (556,548.8) at z = 559.2.
+  const Rgb near_red = v[0], near_green = v[1];
+  EXPECT_GT(near_red.x / near_red.y, 1.15f * near_green.x / near_green.y);
+  EXPECT_GT(near_green.y / near_green.x, 1.15f * near_red.y / near_red.x);
+
+  // Soft shadows: in the image the floor right beside the short block's
+  // shadowed side is darker than the open floor in front, but not black.
+  // Pixel rows near the bottom see the floor; compare the floor's brightest
+  // and darkest pixels along a row in front of the blocks.
+  const int y = image.height - 8;
+  float lo = 1.0f, hi = 0.0f;
+  for (int x = image.width / 4; x < 3 * image.width / 4; ++x) {
+    lo = std::min(lo, image.at(x, y).x);
+    hi = std::max(hi, image.at(x, y).x);
+  }
+  EXPECT_GT(hi, 0.1f);
+  EXPECT_GT(lo, 0.02f);
+  // The lamp itself is far above 1 and shows clamped.
+  const std::size_t light = object_index(scene, "light");
+  for (const Rgb& b : renderer.vertex_radiosity(light)) EXPECT_GT(b.x, 17.0f);
+}
+
+TEST(RadiosityRenderer, CornellBoxConvergesAsTheMeshIsRefined) {
+  // The floor's mean brightness under ever finer link thresholds: the
+  // changes shrink.
+  const Scene scene = cornell_box();
+  const SceneGeometry geometry = build_scene_geometry(scene, NormalWeighting::equal);
+  const std::size_t floor = object_index(scene, "floor");
+  std::vector<float> means;
+  for (double eps : {0.16, 0.04, 0.01}) {
+    RadiosityRenderer r;
+    RadiosityOptions o;
+    o.link_error = eps;
+    r.set_options(o);
+    Progress progress;
+    r.solve(scene, geometry, progress);
+    means.push_back(object_mean(r, scene, floor));
+  }
+  EXPECT_LT(std::abs(means[2] - means[1]), std::abs(means[1] - means[0]) + 1e-4f)
+      << means[0] << " " << means[1] << " " << means[2];
+  EXPECT_LT(std::abs(means[2] - means[1]), 0.02f * means[2]);
+}
+
+// A 10 x 10 floor under a directional lamp shining straight down, and a
+// 2 x 2 card facing up at height 1 over the floor's centre.
+Scene lamp_scene() {
+  Scene s;
+  Material white;
+  white.name = "white";
+  white.kd = Rgb(0.5f);
+  s.materials = {white};
+  s.objects.push_back(quad_object("floor", 0, {0, 0, 0}, {10, 0, 0}, {10, 10, 0}, {0, 10, 0}));
+  s.objects.push_back(quad_object("card", 0, {4, 4, 1}, {6, 4, 1}, {6, 6, 1}, {4, 6, 1}));
+  Light sun;
+  sun.kind = DirectionalLight{{0.0f, 0.0f, -1.0f}};
+  sun.color = Rgb(0.8f);
+  s.lights = {sun};
+  s.camera.world_from_camera = look_at_matrix({5, 5, 20}, {5, 5, 0}, {0, 1, 0});
+  s.camera.width = s.camera.height = 32;
+  s.render.method = Method::radiosity;
+  return s;
+}
+
+TEST(RadiosityRenderer, LampsLightThroughShadowFeelers) {
+  // Phong's diffuse term for a white surface, Ip cos(phi) = 0.8, times kd:
+  // B = 0.4 where the sun reaches; the card (one-sided, its back to the
+  // floor) exchanges nothing with the floor, so the floor's mean is 0.4
+  // times its unshadowed share, 1 - 4/100.
+  const Scene s = lamp_scene();
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  RadiosityRenderer r;
+  Progress progress;
+  r.solve(s, g, progress);
+  for (const Rgb& v : r.vertex_radiosity(0)) EXPECT_NEAR(v.x, 0.4f, 1e-5f);
+  for (const Rgb& v : r.vertex_radiosity(1)) EXPECT_NEAR(v.x, 0.4f, 1e-5f);
+  EXPECT_NEAR(object_mean(r, s, 0), 0.4f * 0.96f, 2e-3f);
+  EXPECT_GT(r.stats().lamp_rays, 0u);
+}
+
+TEST(RadiosityRenderer, MaterialEditsResolveWithoutRays) {
+  Scene s = lamp_scene();
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  RadiosityRenderer r;
+  Progress progress;
+  r.render(s, g, progress);
+  const std::uint64_t mesh_rays = r.stats().mesh.rays;
+  EXPECT_TRUE(r.stats().remeshed);
+
+  s.materials[0].kd = Rgb(0.25f);
+  r.invalidate(SceneChange::materials);
+  r.render(s, g, progress);
+  EXPECT_FALSE(r.stats().remeshed);
+  EXPECT_FALSE(r.stats().relit);
+  EXPECT_TRUE(r.stats().resolved);
+  EXPECT_EQ(r.stats().mesh.rays, mesh_rays);
+  for (const Rgb& v : r.vertex_radiosity(0)) EXPECT_NEAR(v.x, 0.2f, 1e-5f);
+
+  // A new camera: the solution is view-independent.
+  s.camera.world_from_camera = look_at_matrix({5, -20, 10}, {5, 5, 0}, {0, 0, 1});
+  r.invalidate(SceneChange::camera);
+  r.render(s, g, progress);
+  EXPECT_FALSE(r.stats().remeshed);
+  EXPECT_FALSE(r.stats().relit);
+  EXPECT_FALSE(r.stats().resolved);
+
+  // A brighter lamp: shadow feelers again, but the links stay.
+  s.lights[0].color = Rgb(1.0f);
+  r.invalidate(SceneChange::lights);
+  r.render(s, g, progress);
+  EXPECT_FALSE(r.stats().remeshed);
+  EXPECT_TRUE(r.stats().relit);
+  for (const Rgb& v : r.vertex_radiosity(0)) EXPECT_NEAR(v.x, 0.25f, 1e-5f);
+
+  r.invalidate(SceneChange::geometry);
+  EXPECT_FALSE(r.has_solution());
+  r.render(s, g, progress);
+  EXPECT_TRUE(r.stats().remeshed);
+}
+
+TEST(RadiosityRenderer, CornellBoxEmissionEditKeepsTheLinks) {
+  Scene s = cornell_box();
+  s.camera.width = s.camera.height = 16;
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  RadiosityRenderer r;
+  Progress progress;
+  r.solve(s, g, progress);
+  const std::size_t back = object_index(s, "back_wall");
+  const std::vector<Rgb> before = r.vertex_radiosity(back);
+  const std::size_t links = r.stats().mesh.links;
+  // Light is linear in the emission: doubling E doubles every B.
+  s.materials[3].emission = Rgb(34.0f);
+  r.invalidate(SceneChange::materials);
+  r.solve(s, g, progress);
+  EXPECT_FALSE(r.stats().remeshed);
+  EXPECT_EQ(r.stats().mesh.links, links);
+  const std::vector<Rgb> after = r.vertex_radiosity(back);
+  for (std::size_t i = 0; i < before.size(); ++i) EXPECT_NEAR(after[i].x, 2.0f * before[i].x, 0.01f * before[i].x);
+}
+
+TEST(RadiosityRenderer, ImagesShowTheBrightnessClampedWithAlpha) {
+  const Scene s = lamp_scene();
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  RadiosityRenderer r;
+  Progress progress;
+  const Image image = r.render(s, g, progress);
+  ASSERT_EQ(image.width, 32);
+  // Looking straight down: the card (lit, 0.4) in the centre, the lit floor
+  // beside it, nothing in the corners.
+  EXPECT_NEAR(image.at(16, 16).x, 0.4f, 1e-4f);
+  EXPECT_EQ(image.at(16, 16).w, 1.0f);
+  EXPECT_EQ(image.at(0, 0), glm::vec4(0.0f));
+  EXPECT_NEAR(image.at(8, 16).x, 0.4f, 1e-4f);
+}
+
+TEST(RadiosityRenderer, ErrorsNameWhatIsWrong) {
+  RadiosityRenderer r;
+  EXPECT_THROW(r.vertex_radiosity(0), Error);
+  Scene s = lamp_scene();
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  Progress progress;
+  s.render.radiosity.tolerance = 0.0f;
+  try {
+    r.solve(s, g, progress);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("render.radiosity.tolerance"), std::string::npos) << e.what();
+  }
+  s.render.radiosity.tolerance = 1e-3f;
+  r.solve(s, g, progress);
+  try {
+    r.vertex_radiosity(7);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.status(), Status::invalid_argument);
+    EXPECT_NE(std::string(e.what()).find("objects[7]"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RadiosityRenderer, Cancels) {
+  const Scene s = cornell_box();
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  RadiosityRenderer r;
+  std::atomic<int> flag{1};
+  Progress progress({}, &flag);
+  try {
+    r.render(s, g, progress);
+    ADD_FAILURE() << "not cancelled";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.status(), Status::cancelled);
+  }
 }
 
 }  // namespace
