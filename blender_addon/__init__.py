@@ -23,7 +23,6 @@ if "bpy" in locals():
 
 import bpy  # noqa: E402
 
-from . import capi  # noqa: E402,F401
 from . import engine  # noqa: E402
 from . import handlers  # noqa: E402
 from . import operators  # noqa: E402

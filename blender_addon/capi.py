@@ -249,6 +249,11 @@ def bpy_abspath(path):
         return path
 
 
+# Calls added to the header after version 0.1.0's first cut; a library
+# without them still loads (their users fall back or report UNSUPPORTED).
+_OPTIONAL = {"illum_init_scene_info"}
+
+
 def _declare(lib):
     c = ctypes
     S = c.c_int  # IllumStatus is a C enum: int-sized
@@ -270,6 +275,7 @@ def _declare(lib):
         "illum_init_mesh_desc": (None, [c.POINTER(MeshDesc)]),
         "illum_init_render_settings": (None, [c.POINTER(RenderSettings)]),
         "illum_init_render_options": (None, [c.POINTER(RenderOptions)]),
+        "illum_init_scene_info": (None, [c.POINTER(SceneInfo)]),
         "illum_set_camera": (S, [H, c.POINTER(CameraDesc)]),
         "illum_get_camera": (S, [H, c.POINTER(CameraDesc)]),
         "illum_set_world": (S, [H, c.POINTER(WorldDesc)]),
@@ -290,7 +296,8 @@ def _declare(lib):
         try:
             fn = getattr(lib, name)
         except AttributeError:
-            missing.append(name)
+            if name not in _OPTIONAL:
+                missing.append(name)
             continue
         fn.restype = restype
         fn.argtypes = argtypes
@@ -515,11 +522,13 @@ class Scene:
         _call("illum_set_mesh_transform", self.handle, index, m)
 
     def info(self):
-        # There is no illum_init_scene_info: the struct is output only.
-        storage = ctypes.create_string_buffer(ctypes.sizeof(SceneInfo) + _SLACK)
-        info = SceneInfo.from_buffer(storage)
-        info._storage = storage
-        info.struct_size = ctypes.sizeof(SceneInfo)
+        if hasattr(library(), "illum_init_scene_info"):
+            info = _new_desc(SceneInfo, "illum_init_scene_info")
+        else:
+            storage = ctypes.create_string_buffer(ctypes.sizeof(SceneInfo) + _SLACK)
+            info = SceneInfo.from_buffer(storage)
+            info._storage = storage
+            info.struct_size = ctypes.sizeof(SceneInfo)
         _call("illum_get_scene_info", self.handle, ctypes.byref(info))
         return info
 
@@ -536,10 +545,14 @@ def write_image(path, rgba, width, height, png_encoding=PNG_SRGB):
 
 # ---- radiosity results --------------------------------------------------------
 
-# The C ABI call that returns a mesh's per-vertex radiosity brightness. Issue 5
-# adds it to illum.h; until the loaded library exports it, baking reports
-# ILLUM_STATUS_UNSUPPORTED.
-RADIOSITY_VERTEX_COLORS = "illum_get_radiosity_vertex_colors"
+# The C ABI call that returns a mesh's per-vertex radiosity brightness (the
+# core's RadiosityRenderer::vertex_radiosity), expected as
+#   IllumStatus illum_get_vertex_radiosity(IllumScene scene, uint32_t mesh_index,
+#                                          float* rgb, size_t float_count);
+# solving first when there is no solution yet, 3 floats per vertex in the
+# order of the mesh's positions. illum.h does not declare it yet; until the
+# loaded library exports it, baking reports ILLUM_STATUS_UNSUPPORTED.
+RADIOSITY_VERTEX_COLORS = "illum_get_vertex_radiosity"
 
 
 def radiosity_vertex_colors(scene, vertex_counts):

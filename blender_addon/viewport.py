@@ -24,7 +24,6 @@ from . import capi
 from . import render as final_render
 from .export import camera as camera_export
 from .export import scene as scene_export
-from .export import world as world_export
 
 RESIZE_DEBOUNCE = 0.15
 # Half floats: what Blender's own engines draw with; the upload is cheaper than RGBA32F here.
@@ -63,6 +62,8 @@ class ViewportSession:
 
     def update(self, engine, context, depsgraph):
         self.last_update_time = time.perf_counter()
+        if context.region is None or context.region_data is None:
+            return
         if self.exported is None or self.needs_export:
             self._export(engine, context, depsgraph)
             return
@@ -112,6 +113,7 @@ class ViewportSession:
                     if update.is_updated_transform and not ex.update_transform(id_):
                         return True
                     if update.is_updated_shading:
+                        # A material assigned that the kept scene does not have.
                         for slot in id_.material_slots:
                             if slot.material is not None and slot.material.name not in ex.material_index:
                                 return True
@@ -122,11 +124,10 @@ class ViewportSession:
             elif isinstance(id_, (bpy.types.Mesh, bpy.types.Curve, bpy.types.Collection)):
                 return True
             elif isinstance(id_, bpy.types.World):
-                ex.scene.set_world(world_export.world_desc(id_))
+                ex.set_world(id_)
             elif isinstance(id_, bpy.types.Scene):
                 ex.scene.set_render_settings(scene_export.render_settings(id_.illum, True))
-                ex.scene.set_world(world_export.world_desc(id_.world))
-            self.dirty = True
+                ex.set_world(id_.world)
         self.dirty = True
         return False
 
@@ -134,6 +135,8 @@ class ViewportSession:
 
     def draw(self, engine, context, depsgraph):
         region = context.region
+        if region is None or context.region_data is None:
+            return
         size = (region.width, region.height)
         now = time.perf_counter()
         if size != self.size:

@@ -178,6 +178,15 @@ class ExportedScene:
         self.scene.set_camera(desc)
         self.camera_desc = desc
 
+    def set_world(self, world):
+        """Sends a Blender world's ambient and background."""
+        desc = world_export.world_desc(world)
+        try:
+            self.scene.set_world(desc)
+        except capi.IllumError as e:
+            raise ExportError("World: %s" % e) from e
+        self.background = tuple(desc.background)
+
 
 def _slot_materials(obj):
     return [slot.material for slot in obj.material_slots]
@@ -214,12 +223,7 @@ def export_depsgraph(depsgraph, camera_desc=None, for_viewport=False, test_break
             out.set_camera(camera_desc)
         except capi.IllumError as e:
             raise ExportError("Camera: %s" % e) from e
-        try:
-            world = world_export.world_desc(bscene.world)
-            out.background = tuple(world.background)
-            out.scene.set_world(world)
-        except capi.IllumError as e:
-            raise ExportError("World: %s" % e) from e
+        out.set_world(bscene.world)
 
         cache = {}
         count = 0

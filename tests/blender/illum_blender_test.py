@@ -205,5 +205,6 @@ def run(test_case_classes):
         suite.addTests(loader.loadTestsFromTestCase(cls))
     result = unittest.TextTestRunner(verbosity=2, stream=sys.stdout).run(suite)
     sys.stdout.flush()
-    if not result.wasSuccessful():
-        sys.exit(1)
+    # Exit here either way: Blender's own exit status after the script is 1
+    # whenever the last render failed, which the bad-value tests do on purpose.
+    sys.exit(0 if result.wasSuccessful() else 1)

@@ -4,6 +4,7 @@ the in-process one, and a renderer that crashes is a report, not the end of
 Blender. Run by ctest inside Blender."""
 import os
 import stat
+import subprocess
 import sys
 import unittest
 
@@ -57,5 +58,28 @@ class SeparateProcess(unittest.TestCase):
         self.assertGreater(float(T.render_f12(os.path.join(OUT, "after.exr"))[..., 3].mean()), 0.3)
 
 
+class RenderFarm(unittest.TestCase):
+    """`blender -b file.blend -f N` with the add-on enabled by --addons, as a
+    render farm runs it, gives the image the add-on renders here."""
+
+    def test_background_frame_render(self):
+        scripts = os.environ.get("ILLUM_ADDON_SCRIPTS", "")
+        if not os.path.isdir(os.path.join(scripts, "addons", "illum")):
+            self.skipTest("needs the staged add-on (ILLUM_ADDON_SCRIPTS)")
+        scene = T.build_scene()
+        scene.illum.shading = "PHONG"
+        here = T.render_f12(os.path.join(OUT, "farm_reference.exr"))
+        blend = os.path.join(OUT, "farm.blend")
+        bpy.ops.wm.save_as_mainfile(filepath=blend)
+        env = dict(os.environ, BLENDER_USER_SCRIPTS=scripts)
+        frame = os.path.join(OUT, "farm_####")
+        proc = subprocess.run([bpy.app.binary_path, "-b", blend, "--addons", "illum", "-E", "ILLUM",
+                               "-o", frame, "-F", "OPEN_EXR", "-f", "1"],
+                              env=env, capture_output=True, text=True, timeout=300)
+        self.assertEqual(proc.returncode, 0, proc.stdout[-2000:] + proc.stderr[-2000:])
+        farm = T.load_exr(os.path.join(OUT, "farm_0001.exr"))
+        self.assertLessEqual(float(np.abs(farm - here).max()), 1e-3)
+
+
 if __name__ == "__main__":
-    T.run([SeparateProcess])
+    T.run([SeparateProcess, RenderFarm])
