@@ -7,6 +7,7 @@
 #include <variant>
 
 #include "core/geometry/camera_model.h"
+#include "core/raster/progress_stages.h"
 #include "core/shading/illumination.h"
 #include "core/util/error.h"
 #include "core/util/memory_limit.h"
@@ -176,6 +177,8 @@ void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeome
                                             Progress& progress) {
   const std::size_t nv = g.positions.size(), nt = g.triangles.size();
   const int threads = scene.render.threads;
+  ProgressStages stages(progress);
+  stages.enter(0.0, 0.3);
   if (!vertex_material_valid_ || material_geometry_ != &g || material_triangles_ != nt ||
       vertex_material_.size() != nv) {
     // The lowest-index triangle using each vertex (an atomic minimum, so the
@@ -204,6 +207,7 @@ void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeome
   }
 
   // Which sides of which vertices the visible samples need.
+  stages.enter(0.3, 0.6);
   check_memory(nv, sizeof(std::uint8_t) + 2 * sizeof(glm::vec3), "geometry.positions", "Gouraud vertex colours");
   vertex_needed_.assign(nv, 0);
   vertex_front_.resize(nv);
@@ -236,6 +240,7 @@ void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeome
 
   // The model at each needed vertex (the seed's Gouraud shading), clamped to
   // [0,1] as the fixed pipeline clamps vertex colours (OpenGL 2.1 section 2.14.8).
+  stages.enter(0.6, 1.0);
   const std::size_t chunks = (nv + vertex_chunk - 1) / vertex_chunk;
   parallel_for(chunks, threads, progress, [&](std::size_t c) {
     std::visit(
@@ -262,8 +267,10 @@ Image RasterRenderer::render(const Scene& scene, const SceneGeometry& geometry, 
   check_geometry(scene, geometry);
   const Camera& cam = scene.camera;
   last_reshaded_ = visibility_matches(scene, geometry);
+  ProgressStages stages(progress);
   if (!last_reshaded_) {
     visibility_valid_ = false;
+    stages.enter(0.0, 0.5);
     rasterizer_.rasterize(cam, scene.render.samples, geometry, scene.render.threads, progress, visibility_);
     camera_ = cam;
     samples_ = scene.render.samples;
@@ -276,7 +283,12 @@ Image RasterRenderer::render(const Scene& scene, const SceneGeometry& geometry, 
   const Illumination illumination(scene);
   const CameraModel camera(cam, cam.width, cam.height);
   const Shading shading = scene.render.shading;
-  if (shading == Shading::gouraud) shade_gouraud_vertices(scene, geometry, illumination, camera, progress);
+  const double shade_from = last_reshaded_ ? 0.0 : 0.5;
+  if (shading == Shading::gouraud) {
+    stages.enter(shade_from, shade_from + 0.1 * (1.0 - shade_from));
+    shade_gouraud_vertices(scene, geometry, illumination, camera, progress);
+  }
+  stages.enter(shading == Shading::gouraud ? shade_from + 0.1 * (1.0 - shade_from) : shade_from, 1.0);
   Image image(cam.width, cam.height);
   const ShadeContext ctx{geometry,
                          scene.materials,

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "core/geometry/camera_model.h"
+#include "core/raster/progress_stages.h"
 #include "core/util/error.h"
 #include "core/util/memory_limit.h"
 
@@ -359,6 +360,8 @@ void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geo
   const glm::mat4 clip_from_world = model.clip_from_camera() * model.camera_from_world();
 
   // Vertex stage.
+  ProgressStages stages(progress);
+  stages.enter(0.0, 0.1);
   check_memory(vertex_count, sizeof(ScreenVertex) + 1, "geometry.positions", "raster screen vertices");
   vertices_.resize(vertex_count);
   outcodes_.resize(vertex_count);
@@ -383,6 +386,7 @@ void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geo
   chunks_.resize(chunk_count);
   chunk_tile_offsets_.assign(chunk_count * tiles, 0u);
   std::atomic<std::uint64_t> total_refs{0};
+  stages.enter(0.1, 0.4);
   constexpr std::size_t memory_check_interval = std::size_t{1} << 20;
   parallel_for(chunk_count, threads, progress, [&](std::size_t c) {
     Chunk& chunk = chunks_[c];
@@ -445,6 +449,7 @@ void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geo
   for (std::size_t c = 0; c < chunk_count; ++c)
     clip_base[c + 1] = clip_base[c] + static_cast<std::uint32_t>(chunks_[c].clipped.size());
   clipped_.resize(clip_base[chunk_count]);
+  stages.enter(0.4, 0.5);
   parallel_for(chunk_count, threads, progress, [&](std::size_t c) {
     std::uint32_t* offsets = chunk_tile_offsets_.data() + c * tiles;
     const std::uint32_t base = clip_base[c];
@@ -456,6 +461,7 @@ void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geo
   });
 
   // Scan conversion, tile by tile; within a tile in triangle order.
+  stages.enter(0.5, 1.0);
   const int tile_count = out.tile_count();
   const int tiles_x = out.tiles_x();
   parallel_for(static_cast<std::size_t>(tile_count), threads, progress, [&](std::size_t t) {

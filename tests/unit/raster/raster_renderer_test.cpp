@@ -410,6 +410,33 @@ TEST(RasterRenderer, CancelFlagStopsTheRender) {
   EXPECT_EQ(std::memcmp(after.pixels.data(), expected.pixels.data(), after.pixels.size() * sizeof(glm::vec4)), 0);
 }
 
+TEST(RasterRenderer, ReportsOneRisingProgressWithinTheCallersStage) {
+  Scene scene = busy_scene();
+  const SceneGeometry g = build_scene_geometry(scene, scene.render.normal_weighting);
+  for (Shading shading : {Shading::flat, Shading::gouraud, Shading::phong}) {
+    scene.render.shading = shading;
+    std::vector<double> seen;
+    Progress progress(
+        [&](double f) {
+          seen.push_back(f);
+          return true;
+        },
+        nullptr);
+    progress.set_stage(0.25, 0.75);
+    RasterRenderer renderer;
+    renderer.render(scene, g, progress);
+    ASSERT_FALSE(seen.empty());
+    for (std::size_t i = 0; i < seen.size(); ++i) {
+      EXPECT_GE(seen[i], 0.25);
+      EXPECT_LE(seen[i], 0.75);
+      if (i > 0) EXPECT_GE(seen[i], seen[i - 1]) << shading_name(shading) << " report " << i;
+    }
+    EXPECT_DOUBLE_EQ(seen.back(), 0.75);
+    EXPECT_EQ(progress.stage_begin(), 0.25);  // the caller's stage is restored
+    EXPECT_EQ(progress.stage_end(), 0.75);
+  }
+}
+
 TEST(RasterRenderer, RejectsAMissingMaterial) {
   Scene scene = busy_scene();
   SceneGeometry g = build_scene_geometry(scene, scene.render.normal_weighting);
