@@ -28,6 +28,8 @@ class Progress {
 
   // The share [begin, end] of the whole operation that the next stage covers.
   void set_stage(double begin, double end) { stage_begin_ = begin; stage_end_ = end; }
+  double stage_begin() const { return stage_begin_; }
+  double stage_end() const { return stage_end_; }
 
   // True once cancellation was requested by the flag or by the callback.
   bool should_stop() const;
