@@ -2,7 +2,8 @@
 # inside `blender -b --factory-startup --python-exit-code 1 --python ...` and
 # enables the add-on from the build's staging folder (the layout the zip
 # unpacks to), so `ninja illum_blender_addon_zip` (part of `all`) must have run.
-# test_viewport.py needs a window: it runs under xvfb-run.
+# test_viewport.py needs a window: it runs under xvfb-run, in a window sized
+# so that the 3D viewport's region is about 1280x720.
 find_program(BLENDER_EXECUTABLE blender)
 if(NOT BLENDER_EXECUTABLE)
   message(STATUS "blender not found: the Blender add-on tests are not registered")
@@ -27,11 +28,20 @@ foreach(name export render cancel subprocess bake)
     ENVIRONMENT "${illum_blender_env}" LABELS blender TIMEOUT 600)
 endforeach()
 
+# Installing the zip the way Preferences > Add-ons > Install does, into a
+# scratch user scripts folder, and rendering with what the zip ships.
+add_test(NAME blender_install
+  COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
+          --python ${CMAKE_CURRENT_SOURCE_DIR}/test_install.py)
+set_tests_properties(blender_install PROPERTIES
+  ENVIRONMENT "ILLUM_ADDON_ZIP=${ILLUM_ADDON_ZIP};BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/install_scripts;ILLUM_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/out;PYTHONDONTWRITEBYTECODE=1"
+  LABELS blender TIMEOUT 600)
+
 find_program(XVFB_RUN xvfb-run)
 if(XVFB_RUN)
   add_test(NAME blender_viewport
     COMMAND ${XVFB_RUN} -a -s "-screen 0 1600x900x24"
-            ${BLENDER_EXECUTABLE} --factory-startup --python-exit-code 1
+            ${BLENDER_EXECUTABLE} --factory-startup --window-geometry 0 0 1559 861 --python-exit-code 1
             --python ${CMAKE_CURRENT_SOURCE_DIR}/test_viewport.py)
   set_tests_properties(blender_viewport PROPERTIES
     ENVIRONMENT "${illum_blender_env}" LABELS "blender;viewport" TIMEOUT 600)
