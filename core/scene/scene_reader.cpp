@@ -329,20 +329,27 @@ T byteswap_value(T value) {
   return value;
 }
 
-// Sizes `v` to `n` elements. Large arrays are first advised onto transparent
-// huge pages: a 2 MiB page faults in once instead of 512 times, and page
-// faults, not copying, dominate reading a big buffer.
+// Sizes `v` to `n` elements. For a large array, page faults, not copying,
+// dominate reading a big buffer, so its pages are first advised onto
+// transparent huge pages (a 2 MiB page faults in once instead of 512 times)
+// and then populated in one call rather than one fault at a time. Both are
+// hints: where the kernel declines, the array is faulted in as usual.
 template <class V>
 void resize_for_bulk(std::vector<V>& v, std::size_t n) {
   v.clear();
   v.reserve(n);
   const std::size_t bytes = n * sizeof(V);
-  if (bytes >= (std::size_t{4} << 20)) {
+  if (bytes >= (std::size_t{1} << 20)) {
     const std::uintptr_t page = 4096;
     const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(v.data()) + page - 1) & ~(page - 1);
     const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(v.data()) + bytes) & ~(page - 1);
-    // Only a hint: where it fails, the array is simply faulted in 4 KiB pages.
-    if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+    if (end > begin) {
+      void* const start = reinterpret_cast<void*>(begin);
+      ::madvise(start, end - begin, MADV_HUGEPAGE);
+#ifdef MADV_POPULATE_WRITE
+      ::madvise(start, end - begin, MADV_POPULATE_WRITE);
+#endif
+    }
   }
   v.resize(n);
 }
