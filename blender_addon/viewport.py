@@ -47,6 +47,7 @@ class ViewportSession:
         self.texture = None
         self.texture_size = None
         self.pixels = None  # reused between renders of the same size
+        self.mesh_cache = {}  # arrays of unchanged objects, reused by the next export
         self.size = None
         self.size_changed_at = 0.0
         self.error = None
@@ -82,7 +83,8 @@ class ViewportSession:
         region = context.region
         try:
             cam = camera_export.view_camera_desc(context.region_data, region.width, region.height)
-            self.exported = scene_export.export_depsgraph(depsgraph, camera_desc=cam, for_viewport=True)
+            self.exported = scene_export.export_depsgraph(depsgraph, camera_desc=cam, for_viewport=True,
+                                                          mesh_cache=self.mesh_cache)
             self.camera_key = _camera_key(cam)
             self.error = None
         except (scene_export.ExportError, capi.IllumError) as e:
@@ -96,40 +98,46 @@ class ViewportSession:
         engine.report({"ERROR"}, "Illum: %s" % message)
 
     def _apply_updates(self, depsgraph):
-        """Sends each update to the kept scene; True when it must be exported again."""
+        """Sends each update to the kept scene; True when it must be built again
+        (after every update was looked at, so each changed object is forgotten)."""
         ex = self.exported
+        rebuild = False
         for update in depsgraph.updates:
             id_ = update.id
             if isinstance(id_, bpy.types.Material):
                 if not ex.update_material(id_):
-                    return True
+                    rebuild = True
             elif isinstance(id_, bpy.types.Object):
                 if id_.type == "LIGHT":
                     if not ex.update_light(id_):
-                        return True
+                        rebuild = True
                 elif id_.type in scene_export.GEOMETRY_TYPES:
                     if update.is_updated_geometry:
-                        return True
+                        scene_export.forget_meshes(self.mesh_cache, object_name=id_.name)
+                        rebuild = True
                     if update.is_updated_transform and not ex.update_transform(id_):
-                        return True
+                        rebuild = True
                     if update.is_updated_shading:
                         # A material assigned that the kept scene does not have.
                         for slot in id_.material_slots:
                             if slot.material is not None and slot.material.name not in ex.material_index:
-                                return True
+                                rebuild = True
             elif isinstance(id_, bpy.types.Light):
                 for obj in depsgraph.objects:
                     if obj.type == "LIGHT" and obj.data.name == id_.name and not ex.update_light(obj):
-                        return True
-            elif isinstance(id_, (bpy.types.Mesh, bpy.types.Curve, bpy.types.Collection)):
-                return True
+                        rebuild = True
+            elif isinstance(id_, (bpy.types.Mesh, bpy.types.Curve)):
+                scene_export.forget_meshes(self.mesh_cache, data_name=id_.name)
+                rebuild = True
+            elif isinstance(id_, bpy.types.Collection):
+                rebuild = True
             elif isinstance(id_, bpy.types.World):
                 ex.set_world(id_)
             elif isinstance(id_, bpy.types.Scene):
                 ex.scene.set_render_settings(scene_export.render_settings(id_.illum, True))
                 ex.set_world(id_.world)
         self.dirty = True
-        return False
+        return rebuild
 
     # -- view_draw --
 

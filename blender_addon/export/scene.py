@@ -203,10 +203,25 @@ def _mesh_of(obj):
     return mesh, obj.to_mesh_clear
 
 
-def export_depsgraph(depsgraph, camera_desc=None, for_viewport=False, test_break=None):
+def mesh_key(obj):
+    """What a mesh's arrays depend on: the evaluated object, its data and its
+    number of material slots (material indices are clamped to them)."""
+    return (obj.name, obj.data.name if obj.data is not None else "", obj.type, len(obj.material_slots))
+
+
+def forget_meshes(mesh_cache, object_name=None, data_name=None):
+    """Drops the cached arrays of an object (or of a mesh datablock) that changed."""
+    for key in [k for k in mesh_cache if k[0] == object_name or k[1] == data_name]:
+        del mesh_cache[key]
+
+
+def export_depsgraph(depsgraph, camera_desc=None, for_viewport=False, test_break=None, mesh_cache=None):
     """Exports the evaluated scene. camera_desc None: the scene camera at the
-    render resolution. Raises ExportError (with the datablock's name),
-    capi.IllumError, or Cancelled when test_break() returns True."""
+    render resolution. mesh_cache: a dict kept between exports (the
+    viewport's) whose arrays are reused for objects that did not change; the
+    caller drops changed objects with forget_meshes. Raises ExportError (with
+    the datablock's name), capi.IllumError, or Cancelled when test_break()
+    returns True."""
     start = time.perf_counter()
     bscene = depsgraph.scene
     out = ExportedScene()
@@ -225,7 +240,8 @@ def export_depsgraph(depsgraph, camera_desc=None, for_viewport=False, test_break
             raise ExportError("Camera: %s" % e) from e
         out.set_world(bscene.world)
 
-        cache = {}
+        cache = {} if mesh_cache is None else mesh_cache
+        used = set()
         count = 0
         for inst in depsgraph.object_instances:
             count += 1
@@ -240,7 +256,8 @@ def export_depsgraph(depsgraph, camera_desc=None, for_viewport=False, test_break
                 continue
             if obj.type not in GEOMETRY_TYPES:
                 continue
-            key = (obj.name, obj.data.name if obj.data is not None else "", obj.type)
+            key = mesh_key(obj)
+            used.add(key)
             if key not in cache:
                 mesh, cleanup = _mesh_of(obj)
                 if mesh is None:
@@ -260,6 +277,8 @@ def export_depsgraph(depsgraph, camera_desc=None, for_viewport=False, test_break
             else:
                 name, owner = obj.name, obj.name
             out.add_mesh(name, owner, arrays, _slot_materials(obj), inst.matrix_world.copy(), inst.is_instance)
+        for key in [k for k in cache if k not in used]:
+            del cache[key]  # objects no longer in the scene
     except BaseException:
         out.close()
         raise
