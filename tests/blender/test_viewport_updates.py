@@ -82,6 +82,12 @@ class Updates(unittest.TestCase):
         self.assertFalse(self.edit(lambda: setattr(bpy.data.objects["Cube"], "location", (0.5, -0.5, 0.6))))
         self.assertTrue(np.array_equal(self.kept_image(), fresh_image()))
 
+    def test_camera_move_sets_the_camera_only(self):
+        self.assertFalse(self.edit(lambda: setattr(bpy.data.objects["Camera"], "location", (1.0, -6.0, 4.5))))
+        # view_draw reads the view and sends it when it changed.
+        self.session.exported.set_camera(camera_desc())
+        self.assertTrue(np.array_equal(self.kept_image(), fresh_image()))
+
     def test_world_edit_is_sent(self):
         self.assertFalse(self.edit(lambda: setattr(bpy.context.scene.world, "color", (0.3, 0.1, 0.1))))
         self.assertTrue(np.array_equal(self.kept_image(), fresh_image()))
