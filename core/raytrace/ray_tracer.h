@@ -6,7 +6,7 @@
 // for one sample) the ray CameraModel::primary_ray gives, the same ray the
 // rasterizer's projection implies, is traced to its nearest hit, where
 //   I = I_local + rho_rg I_reflect + rho_tg tint I_xmit
-// is evaluated recursively:
+// is evaluated recursively (as a sum over ray paths, see WhittedIntegrator):
 // - I_local is Illumination::unshadowed (never shadowed: Phong's Ia kd, the
 //   OpenGL model's emission and ambient terms) plus, for every light,
 //   Illumination::direct times the transmittance of its shadow feeler: a
@@ -30,7 +30,8 @@
 // - With material.fresnel, rho_rg is scaled by the exact unpolarized Fresnel
 //   reflectance F (core/raytrace/optics.h) at the angle of incidence and
 //   rho_tg by the transmittance 1 - F (F = 1 past the critical angle, so the
-//   transmitted share vanishes continuously there).
+//   transmitted share vanishes continuously there). F depends on ior only:
+//   an opaque mirror with fresnel and ior 1 reflects nothing.
 // - A ray of depth greater than render.max_depth (the primary ray has depth
 //   0) is not traced and contributes black; a ray that hits nothing returns
 //   the background. max_depth 0 is local illumination with shadows only.
