@@ -352,7 +352,8 @@ void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geo
   vp.height = static_cast<int>(sample_h);
   vp.half_w = 0.5 * static_cast<double>(sample_w) * static_cast<double>(one);
   vp.half_h = 0.5 * static_cast<double>(sample_h) * static_cast<double>(one);
-  // |ndc| <= guard keeps |screen| <= (guard + 1) * extent / 2 <= 2^20 samples.
+  // |ndc| <= guard keeps |screen| <= (guard + 1) * extent / 2 = max_sample_extent samples
+  // (the header's bound): fixed-point values within 2^27, edge products within 2^57.
   vp.guard = static_cast<float>(
       static_cast<double>(2 * max_sample_extent) / static_cast<double>(std::max(sample_w, sample_h)) - 1.0);
 
