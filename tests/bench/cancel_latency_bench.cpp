@@ -1,0 +1,77 @@
+// Cancellation latency: the time from setting the cancel flag (from another
+// thread, as Blender's Esc and the C ABI's cancel_flag do) to the render
+// throwing Error(cancelled), for every method, with the flag set at points
+// spread over the whole render so each stage is hit: geometry, BVH build and
+// tiles; radiosity's meshing, form factors, lamps, solve and image. The target
+// is 100 ms (the preamble); tests/hardening asserts a generous 1 s bound.
+//
+// Arguments: method (0 raster, 1 raytrace, 2 radiosity), probe point k of
+// 0..7 (k / 8 of the uncancelled render time). The reported time is the
+// latency (manual time); counters: progress (the fraction reported when the
+// flag was set, which names the stage) and delay_s.
+#include <map>
+
+#include <benchmark/benchmark.h>
+
+#include "tests/hardening/cancel_probe.h"
+
+namespace {
+
+using illum::Method;
+
+constexpr int points = 8;
+
+const illum::Scene& scene_for(Method m) {
+  static std::map<Method, illum::Scene> scenes;
+  auto it = scenes.find(m);
+  if (it == scenes.end()) it = scenes.emplace(m, illum::hardening::probe_scene(m, 2)).first;
+  return it->second;
+}
+
+double uncancelled_seconds(Method m) {
+  static std::map<Method, double> seconds;
+  auto it = seconds.find(m);
+  if (it == seconds.end()) it = seconds.emplace(m, illum::hardening::render_seconds(scene_for(m))).first;
+  return it->second;
+}
+
+void BM_CancelLatency(benchmark::State& state) {
+  const Method method = static_cast<Method>(state.range(0));
+  const int k = static_cast<int>(state.range(1));
+  const double total = uncancelled_seconds(method);
+  const double delay = total * k / points;
+  double fraction = 0.0;
+  int missed = 0;
+  for (auto _ : state) {
+    const illum::hardening::CancelProbe p = illum::hardening::cancel_after(scene_for(method), delay);
+    if (!p.cancelled) {
+      ++missed;
+      state.SetIterationTime(0.0);
+      continue;
+    }
+    fraction = p.fraction;
+    state.SetIterationTime(p.latency_s);
+  }
+  state.counters["progress"] = fraction;
+  state.counters["delay_s"] = delay;
+  state.counters["uncancelled_s"] = total;
+  state.counters["missed"] = missed;
+  state.SetLabel(illum::method_name(method));
+}
+
+void probe_points(benchmark::internal::Benchmark* b) {
+  for (int m = 0; m < 3; ++m)
+    for (int k = 0; k < points; ++k) b->Args({m, k});
+}
+
+BENCHMARK(BM_CancelLatency)
+    ->Apply(probe_points)
+    ->UseManualTime()
+    ->Iterations(1)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true)
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
