@@ -563,7 +563,9 @@ TEST(CApi, SceneFromArraysRendersLikeTheSameSceneSavedAndLoaded) {
   for (int binary : {0, 1}) {
     const fs::path file = dir / (binary ? "binary.json" : "inline.json");
     ASSERT_EQ(illum_save_scene(s.handle, file.c_str(), binary), ILLUM_STATUS_OK) << last_error();
-    if (binary) EXPECT_TRUE(fs::exists(dir / "binary.bin"));
+    if (binary) {
+      EXPECT_TRUE(fs::exists(dir / "binary.bin"));
+    }
     IllumScene loaded = nullptr;
     ASSERT_EQ(illum_load_scene(file.c_str(), &loaded), ILLUM_STATUS_OK) << last_error();
     const std::vector<float> again = render(loaded);
