@@ -63,6 +63,7 @@ class ViewportSession:
 
     def update(self, engine, context, depsgraph):
         self.last_update_time = time.perf_counter()
+        last_stats["updated_at"] = self.last_update_time
         if context.region is None or context.region_data is None:
             return
         if self.exported is None or self.needs_export:
@@ -159,6 +160,7 @@ class ViewportSession:
             return
 
         t0 = time.perf_counter()
+        last_stats["draw_started_at"] = t0
         cam = camera_export.view_camera_desc(context.region_data, size[0], size[1])
         key = _camera_key(cam)
         if key != self.camera_key:

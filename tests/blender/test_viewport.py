@@ -137,8 +137,12 @@ class Steps:
             if self.draws() > self.draws_before:
                 drawn = viewport.last_stats["drawn_at"]
                 self.latencies.append(drawn - self.change_at)
-                self.breakdown.append({k: round(1e3 * viewport.last_stats[k], 1)
-                                       for k in ("render", "upload", "draw")})
+                st = viewport.last_stats
+                phases = {k: round(1e3 * st[k], 1) for k in ("render", "upload", "draw")}
+                # From the edit to view_update, and from view_update to view_draw starting.
+                phases["to_update"] = round(1e3 * (st["updated_at"] - self.change_at), 1)
+                phases["to_draw"] = round(1e3 * (st["draw_started_at"] - st["updated_at"]), 1)
+                self.breakdown.append(phases)
                 self.k += 1
                 if self.k < CHANGES:
                     self.state = "change"
