@@ -129,7 +129,7 @@ ComparisonResult compare_scene(const fs::path& scene_file, const fs::path& out_d
   r.metrics = compare_images(ours, theirs, mask, limits.tolerance_255 / 255.0, limits.hard_limit_255 / 255.0);
   if (thresholds) {
     r.thresholds = thresholds;
-    r.verdict = judge(r.metrics, *thresholds);
+    r.verdict = judge(r.metrics, *thresholds, r.approximations.size());
   }
 
   ImageWriteOptions display;

@@ -187,8 +187,10 @@ std::string report_html(const ComparisonResult& r) {
   std::string h = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>Illum vs POV-Ray: " +
                   html_escape(r.scene_name) + "</title>\n<style>" + style() + "</style></head>\n<body>\n";
   h += "<header><h1>Illum vs POV-Ray &mdash; " + html_escape(r.scene_name) + "</h1><div class=\"sub\">" +
-       html_escape(r.method) + " &middot; " + html_escape(r.model) + " model &middot; " + html_escape(r.shading) +
-       " shading &middot; " + std::to_string(r.width) + "&times;" + std::to_string(r.height) + ", " +
+       html_escape(r.method) + " &middot; " + html_escape(r.model) + " model &middot; " +
+       (r.method == "raster" ? html_escape(r.shading) + " shading"
+                             : std::string(r.method == "raytrace" ? "shaded per ray" : "patches, Gouraud-interpolated")) +
+       " &middot; " + std::to_string(r.width) + "&times;" + std::to_string(r.height) + ", " +
        std::to_string(r.samples) + " sample" + (r.samples == 1 ? "" : "s") + " per pixel &middot; " +
        std::to_string(r.triangles) + " triangles, " + std::to_string(r.lights) + " light" +
        (r.lights == 1 ? "" : "s") + " &middot; POV-Ray " + html_escape(r.povray_version) + "</div></header>\n<main>\n";
@@ -277,7 +279,12 @@ std::string report_html(const ComparisonResult& r) {
        "<a href=\"povray.log\">povray.log</a> &middot; <a href=\"report.json\">report.json</a> &middot; "
        "<a href=\"ours_linear.png\">ours_linear.png</a> &middot; <a href=\"povray_linear.png\">povray_linear.png</a>"
        " &middot; scene file <code>" + html_escape(r.scene_file) + "</code></p></section>\n";
-  h += "</main></body></html>\n";
+  // Records each image's decoded size (data-loaded="WxH"), so that a
+  // headless browser test can tell a broken image from a shown one.
+  h += "</main>\n<script>\nfor (const img of document.images) {\n"
+       "  const mark = () => img.setAttribute('data-loaded', img.naturalWidth + 'x' + img.naturalHeight);\n"
+       "  if (img.complete && img.naturalWidth) mark(); else img.addEventListener('load', mark);\n}\n"
+       "</script>\n</body></html>\n";
   return h;
 }
 

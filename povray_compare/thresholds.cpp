@@ -79,7 +79,7 @@ Thresholds read_thresholds(const std::filesystem::path& file, const std::string&
   return t;
 }
 
-Verdict judge(const ComparisonMetrics& m, const Thresholds& t) {
+Verdict judge(const ComparisonMetrics& m, const Thresholds& t, std::size_t approximations) {
   Verdict v;
   auto check = [&](std::string name, double value, double limit) {
     const bool pass = value <= limit;
@@ -91,6 +91,7 @@ Verdict judge(const ComparisonMetrics& m, const Thresholds& t) {
   check("pixels over " + number(t.hard_limit_255) + "/255", static_cast<double>(m.over_hard_limit),
         static_cast<double>(t.max_pixels_over_hard_limit));
   if (t.max_mean_abs_diff) check("mean difference", m.mean_abs_diff, *t.max_mean_abs_diff);
+  if (t.kind == "exact") check("approximations in the export", static_cast<double>(approximations), 0.0);
   return v;
 }
 

@@ -50,6 +50,7 @@ struct Verdict {
 
 // The metrics must have been computed with the thresholds' tolerance and
 // hard limit (compare_images(..., tolerance_255/255, hard_limit_255/255)).
-Verdict judge(const ComparisonMetrics& metrics, const Thresholds& thresholds);
+// An "exact" scene also fails when its export needed approximations.
+Verdict judge(const ComparisonMetrics& metrics, const Thresholds& thresholds, std::size_t approximations);
 
 }  // namespace illum::pov

@@ -16,3 +16,51 @@ foreach(src ${povray_tests})
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES LABELS povray)
 endforeach()
+
+# `illum compare` on every reference scene; it exits non-zero when the
+# comparison exceeds the scene's limits in tests/scenes/thresholds.json.
+if(TARGET illum_cli)
+  set(scene_dir ${PROJECT_SOURCE_DIR}/tests/scenes)
+  set(report_dir ${CMAKE_CURRENT_BINARY_DIR}/reports)
+  file(GLOB reference_scenes CONFIGURE_DEPENDS ${scene_dir}/*.json)
+  list(FILTER reference_scenes EXCLUDE REGEX "/thresholds\\.json$")
+  foreach(scene ${reference_scenes})
+    get_filename_component(stem ${scene} NAME_WE)
+    add_test(NAME povray_compare.${stem}
+      COMMAND illum_cli compare ${scene} -o ${report_dir}/${stem} --thresholds ${scene_dir}/thresholds.json)
+    set_tests_properties(povray_compare.${stem} PROPERTIES LABELS "povray;compare" TIMEOUT 900)
+  endforeach()
+
+  # The thresholds bite: with a zero tolerance the same comparison must fail.
+  add_test(NAME povray_compare.fails_beyond_thresholds
+    COMMAND illum_cli compare ${scene_dir}/raster_phong_phong.json -o ${report_dir}/zero_tolerance
+            --thresholds ${CMAKE_CURRENT_SOURCE_DIR}/zero_tolerance_thresholds.json)
+  set_tests_properties(povray_compare.fails_beyond_thresholds PROPERTIES LABELS povray
+    PASS_REGULAR_EXPRESSION "illum: error: raster_phong_phong differs from POV-Ray beyond its thresholds")
+
+  # No POV-Ray: a clear message, before anything is rendered.
+  add_test(NAME povray_compare.missing_povray_binary
+    COMMAND illum_cli compare ${scene_dir}/raster_phong_phong.json -o ${report_dir}/no_povray
+            --povray /nonexistent/povray)
+  set_tests_properties(povray_compare.missing_povray_binary PROPERTIES LABELS povray
+    PASS_REGULAR_EXPRESSION "illum: error: povray: \"/nonexistent/povray\" is not an executable file.*apt-get install povray")
+
+  # The report as a person sees it: headless Chromium loads it, both images
+  # and the metrics must be there.
+  find_program(CHROMIUM_EXECUTABLE NAMES chromium chromium-browser google-chrome)
+  if(CHROMIUM_EXECUTABLE)
+    add_test(NAME povray_compare.report_in_chromium
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_in_chromium.sh $<TARGET_FILE:illum_cli> ${CHROMIUM_EXECUTABLE}
+              ${scene_dir}/raytrace_glass.json ${report_dir}/chromium)
+    set_tests_properties(povray_compare.report_in_chromium PROPERTIES LABELS povray TIMEOUT 300)
+  endif()
+endif()
+
+# Illum against POV-Ray on a large mesh, scene parsing included (not run by
+# ctest): build povray_bench and run it.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(povray_bench ${CMAKE_CURRENT_SOURCE_DIR}/povray_bench.cpp)
+  target_link_libraries(povray_bench PRIVATE illum_povray illum::core benchmark::benchmark)
+  target_include_directories(povray_bench PRIVATE ${PROJECT_SOURCE_DIR})
+endif()

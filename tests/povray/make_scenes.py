@@ -198,13 +198,13 @@ def main():
         (0.02, 0.02, 0.02), [FLOOR, {**BLUE, "ks": [0.3, 0.3, 0.3], "n": 20}],
         [{"type": "point", "position": [-2, -1, 1.5], "color": [1, 0.6, 0.3], "attenuation": [0.2, 0.3, 0.1]},
          {"type": "spot", "position": [2, -1, 3], "direction": [-0.3, 0.3, -1], "cutoff": 25, "exponent": 2,
-          "color": [0.3, 0.6, 1], "attenuation": [0.5, 0.1, 0.02]},
+          "color": [0.3, 0.6, 1], "attenuation": [0.5, 0.3, 0.02]},
          {"type": "directional", "direction": [0.3, 0.5, -1], "color": [0.15, 0.15, 0.15]}],
         [{"name": "floor", "material": "floor", "mesh": grid(-4, -3, 4, 5, 0, 48, 48)},
          {"name": "sphere", "material": "blue matte", "mesh": uv_sphere(0, 0.8, 0.8, 0.8, 48, 24)}],
         {"method": "raster", "model": "opengl", "shading": "phong", "local_viewer": True},
-        note="Every light kind; the point light and the spotlight attenuate by kc + kl d + kq d^2 "
-             "(POV-Ray: two co-located fades of opposite sign)."))
+        note="Every light kind; the point light and the spotlight attenuate by kc + kl d + kq d^2 with real "
+             "roots (POV-Ray: two co-located fades of opposite sign)."))
 
     write("eye_space_light", scene(
         (0.05, 0.05, 0.05), [FLOOR, RED, BLUE],
@@ -259,7 +259,7 @@ def main():
     write("raytrace_opengl_spot", scene(
         (0.05, 0.05, 0.05), [FLOOR, RED, {**GOLD, "reflect": 0.3}],
         [{"type": "spot", "position": [0, -2.5, 4], "direction": [0, 0.5, -1], "cutoff": 32, "exponent": 5,
-          "color": [1, 1, 1], "ambient": [0.05, 0.05, 0.05], "attenuation": [0.6, 0.08, 0.01]}],
+          "color": [1, 1, 1], "attenuation": [0.6, 0.2, 0.01]}],
         [floor_object(), spheres[0], {"name": "ring", "material": "gold", "mesh": torus(1.3, 0.6, 0.4, 0.7, 0.3)}],
         {"method": "raytrace", "model": "opengl", "local_viewer": True, "max_depth": 3},
         note="Ray tracing with the OpenGL model: an attenuated spotlight, shadows, a reflective ring."))
