@@ -171,8 +171,9 @@ def render_final(engine, depsgraph, use_subprocess=False):
         fail(engine, "Illum export failed: %s" % e)
         return
     t1 = time.perf_counter()
-    for w in exported.warnings:
-        engine.report({"WARNING"}, w)
+    if not engine.is_preview:  # previews use Blender's area lights: no warnings for those
+        for w in exported.warnings:
+            engine.report({"WARNING"}, w)
     stats = "Illum | %d objects, %d triangles | export %.2f s" % (
         len(exported.mesh_objects), exported.triangle_count, t1 - t0)
     try:
