@@ -94,9 +94,10 @@ class ViewportSession:
         self.dirty = True
 
     def _set_error(self, engine, message):
+        if message != self.error:  # once per problem, not on every redraw
+            engine.report({"ERROR"}, "Illum: %s" % message)
         self.error = message
         self.dirty = True
-        engine.report({"ERROR"}, "Illum: %s" % message)
 
     def _apply_updates(self, depsgraph):
         """Sends each update to the kept scene; True when it must be built again
