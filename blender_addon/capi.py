@@ -366,18 +366,24 @@ def _call(name, *args):
 # ---- description structs ----------------------------------------------------
 
 # Room past our struct for a newer library whose struct has grown (the header
-# promises later versions only append fields): its init may write that far.
+# promises later versions only append fields): its init may write that far,
+# and its calls read that far.
 _SLACK = 512
 
 
 def _new_desc(cls, init_name):
-    """A struct filled with the library's defaults. Its struct_size is ours;
-    a library whose struct is smaller than ours is too old to use."""
-    storage = ctypes.create_string_buffer(ctypes.sizeof(cls) + _SLACK)
+    """A struct filled with the library's defaults.
+
+    A library older than the add-on (its struct smaller than ours) cannot take
+    our fields: an error. A newer one may have appended fields: the struct
+    lives in a buffer with room for them, keeps the library's struct_size and
+    the defaults its init wrote there (illum.h: a smaller struct_size than the
+    library's sizeof is rejected, so ours must not replace it)."""
+    ours = ctypes.sizeof(cls)
+    storage = ctypes.create_string_buffer(ours + _SLACK)
     desc = cls.from_buffer(storage)
     desc._storage = storage  # keep the memory alive with the struct
     getattr(library(), init_name)(ctypes.byref(desc))
-    ours = ctypes.sizeof(cls)
     if desc.struct_size < ours:
         raise IllumError(
             STATUS_UNSUPPORTED,
@@ -385,7 +391,13 @@ def _new_desc(cls, init_name):
             % (cls.__name__, desc.struct_size, ours),
             init_name,
         )
-    desc.struct_size = ours
+    if desc.struct_size > ours + _SLACK:
+        raise IllumError(
+            STATUS_UNSUPPORTED,
+            "%s: the library's struct is %d bytes, more than this add-on can hold (%d)"
+            % (cls.__name__, desc.struct_size, ours + _SLACK),
+            init_name,
+        )
     return desc
 
 
