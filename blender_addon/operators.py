@@ -146,10 +146,13 @@ class ILLUM_OT_bake_radiosity(bpy.types.Operator):
     def execute(self, context):
         depsgraph = context.evaluated_depsgraph_get()
         try:
-            baked = bake_radiosity(depsgraph, self.attribute)
+            baked, skipped = bake_radiosity(depsgraph, self.attribute)
         except (scene_export.ExportError, capi.IllumError) as e:
             self.report({"ERROR"}, "Illum radiosity bake failed: %s" % e)
             return {"CANCELLED"}
+        if skipped:
+            self.report({"WARNING"}, "Not baked (modifiers change their topology, or instances): %s"
+                        % ", ".join(sorted(skipped)))
         self.report({"INFO"}, "Baked radiosity into '%s' on %d meshes" % (self.attribute, len(baked)))
         return {"FINISHED"}
 
@@ -158,18 +161,23 @@ def bake_radiosity(depsgraph, attribute_name):
     """Solves radiosity on the exported scene and writes each mesh's per-corner
     brightness into a FLOAT_COLOR corner attribute `attribute_name` of the
     original mesh (which is the only thing changed). Returns the names of the
-    meshes written."""
+    meshes written and of the objects that could not be (their evaluated
+    triangles do not correspond to the original mesh's)."""
     exported = scene_export.export_depsgraph(depsgraph)
     try:
         colors = capi.radiosity_vertex_colors(exported.scene, [a.vertex_count for _o, a in exported.mesh_objects])
-        written = []
+        written, skipped = [], set()
         done = set()
         for (owner, arrays), rgb in zip(exported.mesh_objects, colors):
             obj = bpy.data.objects.get(owner)
-            if obj is None or obj.type != "MESH" or obj.data.name in done:
+            if obj is None or obj.type != "MESH":
+                skipped.add(owner)
+                continue
+            if obj.data.name in done:
                 continue
             corner_rgb = corner_colors(obj.data, arrays, rgb)
             if corner_rgb is None:
+                skipped.add(owner)
                 continue
             mesh = obj.data
             attr = mesh.attributes.get(attribute_name)
@@ -184,7 +192,7 @@ def bake_radiosity(depsgraph, attribute_name):
             mesh.update()
             written.append(mesh.name)
             done.add(mesh.name)
-        return written
+        return written, skipped
     finally:
         exported.close()
 
@@ -194,11 +202,8 @@ def corner_colors(original_mesh, arrays, vertex_rgb):
     colours; None when modifiers changed the topology (then the evaluated
     corners do not correspond to the original's)."""
     loop_count = len(original_mesh.loops)
-    loop_vertex = np.empty(loop_count, dtype=np.int32)
-    original_mesh.loops.foreach_get("vertex_index", loop_vertex)
-    tri_loops = np.empty(len(original_mesh.loop_triangles) * 3, dtype=np.int32)
     original_mesh.calc_loop_triangles()
-    tri_loops = np.empty(len(original_mesh.loop_triangles) * 3, dtype=np.int32)
+    tri_loops = np.empty(len(original_mesh.loop_triangles) * 3, dtype=np.uint32)
     original_mesh.loop_triangles.foreach_get("loops", tri_loops)
     if len(tri_loops) != len(arrays.triangles):
         return None
