@@ -228,7 +228,7 @@ TEST_F(Cli, TerminationSignalCancelsTheRenderAndLeavesNoFile) {
   // The render takes many seconds; the signal comes once it is under way.
   // (The shell's own redirections apply to `wait`, so the render's stderr
   // goes to a file of its own, outside work/.)
-  const Outcome r = illum("render -o big.png --width 4000 --height 4000 --quiet 2>../render_err.txt & pid=$!; "
+  const Outcome r = illum("render -o big.png --width 4000 --height 4000 --samples 2 --quiet 2>../render_err.txt & pid=$!; "
                           "sleep 3; kill -TERM $pid; wait $pid");
   const std::string err = slurp(dir_ / "render_err.txt");
   EXPECT_EQ(r.status, 5) << err;
