@@ -1,6 +1,7 @@
 #include "core/radiosity/radiosity_mesh.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -128,7 +129,15 @@ class Builder {
     progress.set_stage(0.05, 0.9);
     check_memory(nb, sizeof(ReceiverTree) + 64, "radiosity", "the link refinement");
     std::vector<ReceiverTree> trees(nb);
-    parallel_for(nb, threads, progress, [&](std::size_t i) { trees[i] = refine_receiver(static_cast<std::uint32_t>(i)); });
+    // Links are counted as they are made, so that the memory cap stops a
+    // refinement that would outgrow it long before it does.
+    std::atomic<std::uint64_t> made{0};
+    parallel_for(nb, threads, progress, [&](std::size_t i) {
+      trees[i] = refine_receiver(static_cast<std::uint32_t>(i));
+      const std::uint64_t total = made += trees[i].links.size() + trees[i].nodes.size();
+      check_memory(total, sizeof(LocalLink) + 2 * sizeof(std::uint32_t) + sizeof(float), "radiosity",
+                   "the links (" + std::to_string(total) + " so far; raise render.radiosity.max_patch_size or the memory limit)");
+    });
     progress.set_stage(0.9, 1.0);
     assemble(trees, progress);
   }

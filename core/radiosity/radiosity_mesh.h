@@ -38,7 +38,7 @@ struct RadiosityOptions {
   // A cluster is opened (replaced by its children) unless it is farther than
   // cluster_distance times its bounding radius (plus the receiver's size):
   // its point-source approximation ignores occlusion inside it.
-  double cluster_distance = 4.0;
+  double cluster_distance = 3.0;
   // Gauss–Legendre points per direction on the receiver for patch-to-patch
   // form factors (the inner integral is exact).
   int quadrature_order = 2;

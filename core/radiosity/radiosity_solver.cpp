@@ -21,6 +21,7 @@ struct Solver {
   const RadiosityHierarchy& h;
   std::span<const Rgb> rho, emission, irradiance;
   std::vector<Rgb>& b;
+  float change = 0.0f;  // largest |B_new - B_old| of a leaf in the current sweep
 
   Rgb gathered(std::uint32_t e) const {
     glm::dvec3 sum(0.0);
@@ -35,8 +36,11 @@ struct Solver {
     const Rgb total = down + gathered(e);
     const std::uint32_t n = h.child_count[e];
     if (n == 0) {
-      b[e] = emission[e] + rho[e] * (irradiance[e] + total);
-      return b[e];
+      const Rgb next = emission[e] + rho[e] * (irradiance[e] + total);
+      const Rgb d = glm::abs(next - b[e]);
+      change = std::max({change, d.x, d.y, d.z});
+      b[e] = next;
+      return next;
     }
     Rgb sum(0.0f);
     for (std::uint32_t c = h.first_child[e]; c < h.first_child[e] + n; ++c) sum += h.area[c] * update(c, total);
@@ -105,7 +109,8 @@ SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const
   if (reflectance.size() != n || emission.size() != n || irradiance.size() != n ||
       hierarchy.link_begin.size() != n + 1)
     throw Error(Status::internal, "solve_radiosity", "per-element arrays disagree in length");
-  if (brightness.size() != n) {
+  const bool warm = brightness.size() == n;
+  if (!warm) {
     brightness.assign(emission.begin(), emission.end());
     for (std::uint32_t e = 0; e < n; ++e)
       if (hierarchy.parent[e] == RadiosityHierarchy::kNone) pull_all(hierarchy, brightness, e);
@@ -127,11 +132,15 @@ SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const
     report.error_bound = contraction > 0.0 ? report.residual / contraction : std::numeric_limits<double>::infinity();
     report.converged = report.error_bound < settings.tolerance;
   };
-  measure();
+  if (warm) measure();
   // Gauss–Seidel over the receivers' trees: each tree gathers from the
   // current brightness of everything, including trees already updated in
-  // this sweep, and its clusters are brought up to date at once.
+  // this sweep, and its clusters are brought up to date at once. The
+  // residual costs a sweep's work, so it is measured only once a sweep
+  // changes no leaf by more than the tolerance allows (the residual after a
+  // sweep is about the next sweep's change).
   while (!report.converged && report.iterations < settings.max_iterations) {
+    s.change = 0.0f;
     for (std::size_t i = 0; i < hierarchy.receivers.size(); ++i) {
       if ((i & 255) == 0) progress.check_cancelled();
       const std::uint32_t r = hierarchy.receivers[i];
@@ -139,7 +148,7 @@ SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const
       s.pull_ancestors(r);
     }
     ++report.iterations;
-    measure();
+    if (s.change < 2.0 * settings.tolerance || report.iterations == settings.max_iterations) measure();
     progress.report(std::min(1.0, static_cast<double>(report.iterations) / settings.max_iterations));
   }
   return report;

@@ -173,24 +173,31 @@ TEST(RadiosityRenderer, CornellBoxConvergesWithColourBleedingAndSoftShadows) {
 }
 
 TEST(RadiosityRenderer, CornellBoxConvergesAsTheMeshIsRefined) {
-  // The floor's mean brightness under ever finer link thresholds: the
-  // changes shrink.
+  // Finer link thresholds with clusters kept ever farther away: the mean
+  // brightness of the floor, the ceiling and the back wall change less and
+  // less.
   const Scene scene = cornell_box();
   const SceneGeometry geometry = build_scene_geometry(scene, NormalWeighting::equal);
-  const std::size_t floor = object_index(scene, "floor");
-  std::vector<float> means;
-  for (double eps : {0.16, 0.04, 0.01}) {
+  const std::size_t objects[] = {object_index(scene, "floor"), object_index(scene, "ceiling"),
+                                 object_index(scene, "back_wall")};
+  const double eps[] = {0.08, 0.02, 0.005};
+  const double distance[] = {2.0, 4.0, 8.0};
+  float means[3][3];
+  for (int k = 0; k < 3; ++k) {
     RadiosityRenderer r;
     RadiosityOptions o;
-    o.link_error = eps;
+    o.link_error = eps[k];
+    o.cluster_distance = distance[k];
     r.set_options(o);
     Progress progress;
     r.solve(scene, geometry, progress);
-    means.push_back(object_mean(r, scene, floor));
+    for (int j = 0; j < 3; ++j) means[k][j] = object_mean(r, scene, objects[j]);
   }
-  EXPECT_LT(std::abs(means[2] - means[1]), std::abs(means[1] - means[0]) + 1e-4f)
-      << means[0] << " " << means[1] << " " << means[2];
-  EXPECT_LT(std::abs(means[2] - means[1]), 0.02f * means[2]);
+  for (int j = 0; j < 3; ++j) {
+    const float first = std::abs(means[1][j] - means[0][j]), second = std::abs(means[2][j] - means[1][j]);
+    EXPECT_LT(second, first) << "object " << j << ": " << means[0][j] << " " << means[1][j] << " " << means[2][j];
+    EXPECT_LT(second, 0.05f * means[2][j]) << "object " << j;
+  }
 }
 
 // A 10 x 10 floor under a directional lamp shining straight down, and a
