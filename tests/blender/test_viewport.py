@@ -4,8 +4,10 @@ xvfb-run blender --factory-startup --python test_viewport.py).
 
 Opens a 100,000-triangle scene, switches the 3D viewport to Rendered with the
 Illum engine, changes a material's kd from a timer, and checks from
-screenshots that the drawn pixels change the way kd says (red up, green and
-blue down). Prints the time from the kd change to the redrawn viewport
+screenshots that the drawn pixels change the way kd says: away from
+highlights every term of Phong's model that kd enters (Ia kd and Ip kd cos/d)
+scales with it, so once the screenshot's sRGB encoding is undone the colour
+scales per channel by kd_after / kd_before. Prints the time from the kd change to the redrawn viewport
 (median over several changes; target 50 ms or less at 1280x720)."""
 import json
 import os
@@ -27,6 +29,8 @@ T.enable_addon()
 viewport = T.submodule("viewport")
 OUT = T.out_dir("viewport")
 CHANGES = 8
+KD_BEFORE = (0.2, 0.6, 0.6)
+KD_AFTER = (0.4, 0.3, 0.3)
 
 
 def build():
@@ -41,7 +45,7 @@ def build():
     ball.data.update()
     mat = T.principled("Paint", (0.2, 0.6, 0.6), roughness=0.4)
     ball.data.materials.append(mat)
-    mat.illum.kd = (0.2, 0.6, 0.6)
+    mat.illum.kd = KD_BEFORE
     scene.illum.shading = "PHONG"
     return scene, ball, mat
 
@@ -66,6 +70,13 @@ def screenshot(name):
     size = tuple(image.size)
     bpy.data.images.remove(image)
     return px.reshape(size[1], size[0], 4)
+
+
+def srgb_to_linear(c):
+    """The sRGB transfer function undone (IEC 61966-2-1): the screenshot holds
+    display values; Illum's pixels were linear before Blender's view transform."""
+    c = np.asarray(c, dtype=np.float64)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
 
 
 class Steps:
@@ -129,7 +140,7 @@ class Steps:
             red = self.k % 2 == 0
             self.draws_before = self.draws()
             self.change_at = time.perf_counter()
-            self.mat.illum.kd = (0.9, 0.05, 0.05) if red else (0.2, 0.6, 0.6)
+            self.mat.illum.kd = KD_AFTER if red else KD_BEFORE
             self.state = "wait_redraw"
             self.wait_until = now + 30.0
             return 0.0
@@ -155,8 +166,8 @@ class Steps:
                 return None
             return 0.001
         if self.state == "after":
-            # k is even here and the last change (k - 1, odd)... set red for the final shot.
-            self.mat.illum.kd = (0.9, 0.05, 0.05)
+            # The last change may have been back to KD_BEFORE: end on KD_AFTER.
+            self.mat.illum.kd = KD_AFTER
             self.state = "shot_after"
             return 1.0
         if self.state == "shot_after":
@@ -173,14 +184,17 @@ class Steps:
             return
         # The ball fills the middle of the camera view.
         h, w = a.shape[:2]
-        ca = a[h * 2 // 5:h * 3 // 5, w * 2 // 5:w * 3 // 5, :3].reshape(-1, 3).mean(axis=0)
-        cb = b[h * 2 // 5:h * 3 // 5, w * 2 // 5:w * 3 // 5, :3].reshape(-1, 3).mean(axis=0)
-        self.results["centre_before"] = [round(float(v), 4) for v in ca]
-        self.results["centre_after"] = [round(float(v), 4) for v in cb]
-        print("centre colour before %s after %s" % (ca, cb))
-        if not (cb[0] > ca[0] + 0.05 and cb[1] < ca[1] - 0.05 and cb[2] < ca[2] - 0.05):
-            self.fail("kd (0.2,0.6,0.6) -> (0.9,0.05,0.05) should raise red and lower green and blue on screen: "
-                      "%s -> %s" % (ca, cb))
+        ca = srgb_to_linear(a[h * 2 // 5:h * 3 // 5, w * 2 // 5:w * 3 // 5, :3].reshape(-1, 3))
+        cb = srgb_to_linear(b[h * 2 // 5:h * 3 // 5, w * 2 // 5:w * 3 // 5, :3].reshape(-1, 3))
+        lit = (ca.min(axis=1) > 0.02) & (cb.min(axis=1) > 0.02)
+        ratio = np.median(cb[lit] / ca[lit], axis=0)
+        expected = np.array(KD_AFTER) / np.array(KD_BEFORE)
+        self.results["ratio_measured"] = [round(float(v), 3) for v in ratio]
+        self.results["ratio_expected"] = [round(float(v), 3) for v in expected]
+        print("on-screen colour ratio after/before %s, kd ratio %s" % (ratio, expected))
+        # 8-bit screenshots and a few highlight pixels: 15% of the ratio.
+        if not np.all(np.abs(ratio - expected) <= 0.15 * expected):
+            self.fail("the drawn colour should scale by kd_after/kd_before = %s, scaled by %s" % (expected, ratio))
 
     def finish(self):
         if self.latencies:
