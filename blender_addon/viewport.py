@@ -12,7 +12,9 @@ renders synchronously with the viewport sample count, and draws the image as a
 gpu texture between bind_display_space_shader and unbind_display_space_shader,
 so Blender's colour management applies. While the region is being resized
 the previous image is stretched and the new size is rendered only once the
-size has stayed the same for RESIZE_DEBOUNCE seconds.
+size has stayed the same for RESIZE_DEBOUNCE seconds. While a full-size
+render takes longer than QUICK_ABOVE, an edit is first drawn at half the
+resolution and refined once the edits pause (as the sliders are dragged).
 """
 import time
 
@@ -26,6 +28,10 @@ from .export import camera as camera_export
 from .export import scene as scene_export
 
 RESIZE_DEBOUNCE = 0.15
+# A full render slower than this makes edits show a half-resolution image
+# first, refined to full resolution REFINE_AFTER seconds after the last edit.
+QUICK_ABOVE = 0.05
+REFINE_AFTER = 0.25
 # Half floats: what Blender's own engines draw with; the upload is cheaper than RGBA32F here.
 TEXTURE_FORMAT = "RGBA16F"
 
@@ -45,7 +51,10 @@ class ViewportSession:
         self.dirty = True
         self.camera_key = None
         self.texture = None
-        self.texture_size = None
+        self.texture_region = None  # the region size the texture was rendered for
+        self.view_key = None  # the view at full size, to notice camera moves
+        self.needs_full = False  # the texture is a quick half-resolution one
+        self.full_seconds = 0.0  # how long the last full-resolution render took
         self.pixels = None  # reused between renders of the same size
         self.mesh_cache = {}  # arrays of unchanged objects, reused by the next export
         self.size = None
@@ -154,7 +163,7 @@ class ViewportSession:
             self.size_changed_at = now
         if self.exported is None:
             return
-        if self.texture is not None and size != self.texture_size and now - self.size_changed_at < RESIZE_DEBOUNCE:
+        if self.texture is not None and size != self.texture_region and now - self.size_changed_at < RESIZE_DEBOUNCE:
             # Still resizing: stretch the last image, look again shortly.
             self._draw_texture(engine, depsgraph.scene, size)
             bpy.app.timers.register(_redraw_later(engine), first_interval=RESIZE_DEBOUNCE)
@@ -162,7 +171,20 @@ class ViewportSession:
 
         t0 = time.perf_counter()
         last_stats["draw_started_at"] = t0
-        cam = camera_export.view_camera_desc(context.region_data, size[0], size[1])
+        view_key = _camera_key(camera_export.view_camera_desc(context.region_data, size[0], size[1]))
+        if view_key != self.view_key:
+            self.view_key = view_key
+            self.dirty = True
+        refine = (not self.dirty and self.needs_full and self.texture is not None
+                  and now - self.last_update_time >= REFINE_AFTER)
+        if not (self.dirty or refine or self.texture is None):
+            self._draw_texture(engine, depsgraph.scene, size)
+            return
+        # While full renders are slow, an edit first gets a quick image at half
+        # the resolution; the full one follows once the edits pause.
+        quick = self.dirty and self.texture is not None and self.full_seconds > QUICK_ABOVE
+        width, height = (max(size[0] // 2, 1), max(size[1] // 2, 1)) if quick else size
+        cam = camera_export.view_camera_desc(context.region_data, width, height)
         key = _camera_key(cam)
         if key != self.camera_key:
             try:
@@ -171,32 +193,33 @@ class ViewportSession:
                 self._set_error(engine, "Camera: %s" % e)
                 return
             self.camera_key = key
-            self.dirty = True
-        if self.dirty or self.texture is None:
-            try:
-                pixels = final_render.render_pixels(self.exported, size[0], size[1], out=self.pixels,
-                                                    threaded=False)
-                self.pixels = pixels
-            except capi.IllumError as e:
-                self._set_error(engine, self.exported.name_material_paths(str(e)))
-                return
-            final_render.to_blender_alpha(pixels, self.exported.background, depsgraph.scene.render.film_transparent)
-            t1 = time.perf_counter()
-            buffer = gpu.types.Buffer("FLOAT", len(pixels), pixels)
-            self.texture = gpu.types.GPUTexture(size, format=TEXTURE_FORMAT, data=buffer)
-            self.texture_size = size
-            self.dirty = False
-            self.error = None
-            t2 = time.perf_counter()
-            last_stats.update(render=t1 - t0, upload=t2 - t1, width=size[0], height=size[1])
-            self._draw_texture(engine, depsgraph.scene, size)
-            done = time.perf_counter()
-            # draws counts the images rendered and drawn; drawn_at is when the
-            # last one was drawn (the viewport test measures edit -> drawn).
-            last_stats.update(draw=done - t2, drawn_at=done, since_update=done - self.last_update_time,
-                              draws=last_stats.get("draws", 0) + 1)
+        try:
+            pixels = final_render.render_pixels(self.exported, width, height, out=self.pixels, threaded=False)
+            self.pixels = pixels
+        except capi.IllumError as e:
+            self._set_error(engine, self.exported.name_material_paths(str(e)))
             return
+        final_render.to_blender_alpha(pixels, self.exported.background, depsgraph.scene.render.film_transparent)
+        t1 = time.perf_counter()
+        buffer = gpu.types.Buffer("FLOAT", len(pixels), pixels)
+        self.texture = gpu.types.GPUTexture((width, height), format=TEXTURE_FORMAT, data=buffer)
+        self.texture_region = size
+        self.dirty = False
+        self.error = None
+        if quick:
+            self.needs_full = True
+            bpy.app.timers.register(_redraw_later(engine), first_interval=REFINE_AFTER)
+        else:
+            self.needs_full = False
+            self.full_seconds = t1 - t0
+        t2 = time.perf_counter()
+        last_stats.update(render=t1 - t0, upload=t2 - t1, width=width, height=height, quick=quick)
         self._draw_texture(engine, depsgraph.scene, size)
+        done = time.perf_counter()
+        # draws counts the images rendered and drawn; drawn_at is when the
+        # last one was drawn (the viewport test measures edit -> drawn).
+        last_stats.update(draw=done - t2, drawn_at=done, since_update=done - self.last_update_time,
+                          draws=last_stats.get("draws", 0) + 1)
 
     def _draw_texture(self, engine, scene, size):
         gpu.state.blend_set("ALPHA_PREMULT")

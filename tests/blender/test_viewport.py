@@ -171,6 +171,8 @@ class Steps:
             self.state = "shot_after"
             return 1.0
         if self.state == "shot_after":
+            if viewport.last_stats.get("quick"):
+                self.fail("the viewport should have refined to full resolution once the edits paused")
             self.shots["after"] = screenshot("after")
             self.check_pixels()
             self.finish()
@@ -205,7 +207,8 @@ class Steps:
                   "target <= 50 ms at 1280x720"
                   % ("x".join(map(str, self.results.get("region", []))), 100352,
                      self.results["latency_ms_median"], self.results["latency_ms"]))
-            print("  per redraw (ms): %s" % self.breakdown)
+            print("  per redraw (ms; to_update: edit to view_update, to_draw: view_update to view_draw; "
+                  "a redraw during the edits is a quick half-resolution one): %s" % self.breakdown)
         self.results["failures"] = self.failures
         with open(os.path.join(OUT, "viewport.json"), "w") as f:
             json.dump(self.results, f, indent=2)
