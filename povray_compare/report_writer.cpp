@@ -166,6 +166,12 @@ std::string style() {
   return s;
 }
 
+// Shading applies to the rasterizer only; the other methods say how they shade.
+std::string shading_label(const ComparisonResult& r) {
+  if (r.method == "raster") return html_escape(r.shading) + " shading";
+  return r.method == "raytrace" ? "shaded per ray" : "patches, Gouraud-interpolated";
+}
+
 std::string verdict_badge(const ComparisonResult& r) {
   if (!r.thresholds) return "<span class=\"verdict none\">NO THRESHOLDS</span>";
   return r.verdict.pass ? "<span class=\"verdict pass\">PASS</span>" : "<span class=\"verdict fail\">FAIL</span>";
@@ -188,8 +194,7 @@ std::string report_html(const ComparisonResult& r) {
                   html_escape(r.scene_name) + "</title>\n<style>" + style() + "</style></head>\n<body>\n";
   h += "<header><h1>Illum vs POV-Ray &mdash; " + html_escape(r.scene_name) + "</h1><div class=\"sub\">" +
        html_escape(r.method) + " &middot; " + html_escape(r.model) + " model &middot; " +
-       (r.method == "raster" ? html_escape(r.shading) + " shading"
-                             : std::string(r.method == "raytrace" ? "shaded per ray" : "patches, Gouraud-interpolated")) +
+       shading_label(r) +
        " &middot; " + std::to_string(r.width) + "&times;" + std::to_string(r.height) + ", " +
        std::to_string(r.samples) + " sample" + (r.samples == 1 ? "" : "s") + " per pixel &middot; " +
        std::to_string(r.triangles) + " triangles, " + std::to_string(r.lights) + " light" +
@@ -333,7 +338,7 @@ void write_suite_index(const std::vector<SuiteEntry>& entries, const fs::path& d
     if (r.thresholds) (r.verdict.pass ? passed : failed)++;
     const std::string link = html_escape(e.name) + "/";
     rows += "<tr><td><a href=\"" + link + "report.html\"><b>" + name + "</b></a><br><span class=\"muted\">" +
-            html_escape(r.method) + " &middot; " + html_escape(r.model) + " &middot; " + html_escape(r.shading) +
+            html_escape(r.method) + " &middot; " + html_escape(r.model) + " &middot; " + shading_label(r) +
             "</span></td><td>" + verdict_badge(r) + "</td><td class=\"num\">" + percent(r.metrics.fraction_over_1) +
             " &gt; 1/255<br>" + std::to_string(r.metrics.over_5) + " px &gt; 5/255<br>max " +
             fixed(r.metrics.max_diff * 255.0, 1) + "/255</td><td class=\"num\">Illum " +
@@ -345,6 +350,7 @@ void write_suite_index(const std::vector<SuiteEntry>& entries, const fs::path& d
   std::string h = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Illum vs POV-Ray: "
                    "reference scenes</title>\n<style>" +
                    style() +
+                   "th { width:auto; } td { white-space:nowrap; } td.thumbs { width:1%; }"
                    ".thumbs img { height:72px; margin-right:6px; border-radius:4px; border:1px solid var(--line); }"
                    "</style></head>\n<body><header><h1>Illum vs POV-Ray &mdash; reference scenes</h1><div "
                    "class=\"sub\">" +

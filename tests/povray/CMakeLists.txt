@@ -45,6 +45,11 @@ if(TARGET illum_cli)
   set_tests_properties(povray_compare.missing_povray_binary PROPERTIES LABELS povray
     PASS_REGULAR_EXPRESSION "illum: error: povray: \"/nonexistent/povray\" is not an executable file.*apt-get install povray")
 
+  # Suite mode: reports for a folder of scenes and an index page.
+  add_test(NAME povray_compare.suite_index
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/suite_index.sh $<TARGET_FILE:illum_cli> ${scene_dir} ${report_dir}/suite)
+  set_tests_properties(povray_compare.suite_index PROPERTIES LABELS povray TIMEOUT 300)
+
   # The report as a person sees it: headless Chromium loads it, both images
   # and the metrics must be there.
   find_program(CHROMIUM_EXECUTABLE NAMES chromium chromium-browser google-chrome)
