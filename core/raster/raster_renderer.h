@@ -16,7 +16,11 @@
 // share of the samples; uncovered samples take scene.background.
 //
 // The visibility buffer is kept between renders: when only materials or
-// lights changed (invalidate), the next render only re-shades.
+// lights changed (invalidate), the next render only re-shades. Camera,
+// settings and geometry changes drop it; it is also rebuilt whenever the
+// camera, the sample count or the geometry (its address and sizes) differ
+// from what it was made from, so only an in-place geometry edit relies on
+// invalidate(SceneChange::geometry).
 #include <cstdint>
 #include <vector>
 
