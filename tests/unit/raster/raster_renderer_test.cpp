@@ -429,7 +429,9 @@ TEST(RasterRenderer, ReportsOneRisingProgressWithinTheCallersStage) {
     for (std::size_t i = 0; i < seen.size(); ++i) {
       EXPECT_GE(seen[i], 0.25);
       EXPECT_LE(seen[i], 0.75);
-      if (i > 0) EXPECT_GE(seen[i], seen[i - 1]) << shading_name(shading) << " report " << i;
+      if (i > 0) {
+        EXPECT_GE(seen[i], seen[i - 1]) << shading_name(shading) << " report " << i;
+      }
     }
     EXPECT_DOUBLE_EQ(seen.back(), 0.75);
     EXPECT_EQ(progress.stage_begin(), 0.25);  // the caller's stage is restored
