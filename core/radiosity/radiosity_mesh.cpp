@@ -122,8 +122,8 @@ class Builder {
       float& r = root_estimate_[pm.base_patches[i].root];
       r = std::max(r, base_estimate_[i] + static_cast<float>(ambient_));
     }
+    progress_ = &progress;
     build_clusters();
-    progress.check_cancelled();
 
     // Refinement, one task per base patch: each writes only its own tree.
     progress.set_stage(0.05, 0.9);
@@ -175,6 +175,7 @@ class Builder {
 
   std::uint32_t build_node(std::uint32_t first, std::uint32_t count) {
     const std::uint32_t index = static_cast<std::uint32_t>(mesh_.clusters.size());
+    if ((index & 1023) == 0) progress_->check_cancelled();
     mesh_.clusters.emplace_back();
     glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
     glm::vec3 clo = lo, chi = hi;
@@ -587,6 +588,7 @@ class Builder {
   std::vector<float> base_estimate_;
   std::vector<float> root_estimate_;
   std::vector<std::uint32_t> bvh_position_;  // inverse of bvh_order
+  Progress* progress_ = nullptr;
   double min_area_ = 0.0, ambient_ = 0.0, reference_ = 1.0, threshold_ = 0.0, lamp_threshold_ = 0.0;
 };
 

@@ -134,7 +134,7 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
     s.max_iterations = settings.max_iterations;
     stats_.solve = solve_radiosity(h, rho, emission, irradiance_, s, brightness_, progress);
     solved_settings_ = settings;
-    vertex_brightness_ = VertexBrightness(*mesh_, brightness_, geometry.positions.size());
+    vertex_brightness_ = VertexBrightness(*mesh_, brightness_, geometry.positions.size(), progress);
     solved_ = true;
     stats_.solve_seconds = seconds_since(t0);
     stats_.resolved = true;

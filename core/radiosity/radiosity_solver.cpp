@@ -127,7 +127,10 @@ SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const
   const double contraction = 1.0 - std::min<double>(report.m_norm, rho_max);
   auto measure = [&] {
     float worst = 0.0f;
-    for (std::uint32_t r : hierarchy.receivers) worst = std::max(worst, s.residual(r, Rgb(0.0f)));
+    for (std::size_t i = 0; i < hierarchy.receivers.size(); ++i) {
+      if ((i & 1023) == 0) progress.check_cancelled();
+      worst = std::max(worst, s.residual(hierarchy.receivers[i], Rgb(0.0f)));
+    }
     report.residual = worst;
     report.error_bound = contraction > 0.0 ? report.residual / contraction : std::numeric_limits<double>::infinity();
     report.converged = report.error_bound < settings.tolerance;

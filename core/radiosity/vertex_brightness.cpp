@@ -5,6 +5,7 @@
 #include <unordered_map>
 
 #include "core/util/memory_limit.h"
+#include "core/util/parallel.h"
 
 namespace illum {
 namespace {
@@ -66,7 +67,7 @@ int child_containing(const Cell& c, bool triangle, double x, double y) {
 }  // namespace
 
 VertexBrightness::VertexBrightness(const RadiosityMesh& mesh, std::span<const Rgb> brightness,
-                                   std::size_t vertex_count) {
+                                   std::size_t vertex_count, Progress& progress) {
   const PatchMesh& pm = mesh.patches;
   const RadiosityHierarchy& h = mesh.hierarchy;
   check_memory(mesh.leaves.size(), 4 * (sizeof(Rgb) + sizeof(NodeKey) + sizeof(NodeValue) + 16), "radiosity",
@@ -79,7 +80,9 @@ VertexBrightness::VertexBrightness(const RadiosityMesh& mesh, std::span<const Rg
   NodeMap nodes;
   nodes.reserve(mesh.leaves.size() * 2);
   std::array<glm::u64vec2, 4> l;
-  for (std::uint32_t e : mesh.leaves) {
+  for (std::size_t i = 0; i < mesh.leaves.size(); ++i) {
+    if ((i & 4095) == 0) progress.check_cancelled();
+    const std::uint32_t e = mesh.leaves[i];
     const Cell& c = mesh.element_cell[e];
     const int n = cell_lattice_corners(c, !pm.roots[c.root].is_quad(), l);
     for (int k = 0; k < n; ++k) {
@@ -123,7 +126,9 @@ VertexBrightness::VertexBrightness(const RadiosityMesh& mesh, std::span<const Rg
   std::stable_sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
     return mesh.element_cell[x].level < mesh.element_cell[y].level;
   });
-  for (std::uint32_t e : order) {
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    if ((i & 4095) == 0) progress.check_cancelled();
+    const std::uint32_t e = order[i];
     const Cell& c = mesh.element_cell[e];
     const int n = cell_lattice_corners(c, !pm.roots[c.root].is_quad(), l);
     std::array<Rgb, 4> v{};

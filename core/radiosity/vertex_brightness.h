@@ -24,7 +24,9 @@ class VertexBrightness {
   VertexBrightness() = default;
   // `brightness` per element of mesh.hierarchy; `vertex_count` is the number
   // of SceneGeometry positions.
-  VertexBrightness(const RadiosityMesh& mesh, std::span<const Rgb> brightness, std::size_t vertex_count);
+  // Throws Error(cancelled) through `progress`.
+  VertexBrightness(const RadiosityMesh& mesh, std::span<const Rgb> brightness, std::size_t vertex_count,
+                   Progress& progress);
 
   // The interpolated brightness at world point p on root `root`.
   Rgb at(const RadiosityMesh& mesh, std::uint32_t root, const glm::vec3& p) const;
