@@ -429,6 +429,27 @@ def render_options():
     return _new_desc(RenderOptions, "illum_init_render_options")
 
 
+class CancelFlag:
+    """The int32 the library polls while rendering (IllumRenderOptions.cancel_flag):
+    set() from any thread cancels the render in flight."""
+
+    def __init__(self):
+        self._flag = ctypes.c_int32(0)
+
+    def set(self):
+        self._flag.value = 1
+
+    def is_set(self):
+        return self._flag.value != 0
+
+    @property
+    def value(self):
+        return self._flag.value
+
+    def attach(self, options):
+        options.cancel_flag = ctypes.pointer(self._flag)
+
+
 def float_ptr(array):
     """A float* into a C-contiguous numpy float32 array (no copy)."""
     assert array.dtype.itemsize == 4 and array.flags["C_CONTIGUOUS"]

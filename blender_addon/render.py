@@ -13,7 +13,6 @@ is exported to a temporary scene file, the `illum` command line tool renders
 it to EXR, and the EXR is loaded into the result; a fault in the renderer
 then ends that process, never Blender. Esc terminates the process.
 """
-import ctypes
 import os
 import shutil
 import subprocess
@@ -48,7 +47,7 @@ def render_pixels(exported, width, height, test_break=lambda: False, on_progress
         pixels = out
     else:
         pixels = np.empty(width * height * 4, dtype=np.float32)
-    cancel = ctypes.c_int32(0)
+    cancel = capi.CancelFlag()
     fraction = [0.0]
 
     def progress(_user_data, f):
@@ -59,7 +58,7 @@ def render_pixels(exported, width, height, test_break=lambda: False, on_progress
     options = capi.render_options()
     options.row_order = row_order
     options.progress = callback
-    options.cancel_flag = ctypes.pointer(cancel)
+    cancel.attach(options)
     options.width, options.height = width, height
     for key, value in overrides.items():
         setattr(options, key, value)
@@ -82,8 +81,8 @@ def render_pixels(exported, width, height, test_break=lambda: False, on_progress
     last = -1.0
     while worker.is_alive():
         worker.join(poll_seconds)
-        if not cancel.value and test_break():
-            cancel.value = 1
+        if not cancel.is_set() and test_break():
+            cancel.set()
         if on_progress is not None and fraction[0] != last:
             last = fraction[0]
             on_progress(last)

@@ -3,6 +3,7 @@
 every field's offset and every struct's size equal what a C compiler makes of
 the header, and the library's illum_init_* report the same sizes. Statuses
 become IllumError with the library's message. Run by ctest inside Blender."""
+import ctypes
 import os
 import shutil
 import subprocess
@@ -47,7 +48,7 @@ class StructLayout(unittest.TestCase):
         expected = []
         for cname, cls in STRUCTS.items():
             lines.append('printf("%%zu\\n", sizeof(%s));' % cname)
-            expected.append(("sizeof(%s)" % cname, __import__("ctypes").sizeof(cls)))
+            expected.append(("sizeof(%s)" % cname, ctypes.sizeof(cls)))
             for field, _type in cls._fields_:
                 lines.append('printf("%%zu\\n", offsetof(%s, %s));' % (cname, field))
                 expected.append(("offsetof(%s, %s)" % (cname, field), getattr(cls, field).offset))
@@ -64,8 +65,6 @@ class StructLayout(unittest.TestCase):
             self.assertEqual(ours, theirs, what)
 
     def test_library_struct_sizes(self):
-        import ctypes
-
         lib = capi.library()
         inits = dict(INITS)
         if hasattr(lib, "illum_init_scene_info"):
