@@ -121,7 +121,7 @@ RunResult run_povray(const RunOptions& options) {
     if (devnull >= 0) ::dup2(devnull, STDIN_FILENO);
     ::dup2(output.fd[1], STDOUT_FILENO);
     ::dup2(output.fd[1], STDERR_FILENO);
-    ::setpgid(0, 0);
+    // POV-Ray stays in our process group, so Ctrl-C in a terminal stops it too.
     int err = 0;
     if (!dir.empty() && ::chdir(dir.c_str()) != 0) {
       err = errno;
@@ -142,7 +142,6 @@ RunResult run_povray(const RunOptions& options) {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (elapsed > options.timeout_seconds) {
       timed_out = true;
-      ::kill(-pid, SIGKILL);
       ::kill(pid, SIGKILL);
       break;
     }

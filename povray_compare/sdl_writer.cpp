@@ -163,6 +163,20 @@ class SdlBuilder {
     sdl_ += "background { rgb " + vec3(id_pass_ ? Rgb(0.0f) : scene_.background) + " }\n\n";
   }
 
+  // The rasterizer clips at the near and far planes; POV-Ray does not.
+  void check_clipping(const glm::dvec3& location, const glm::dvec3& forward) {
+    if (!raster_ || id_pass_) return;
+    const Camera& c = scene_.camera;
+    for (const glm::vec3& p : geometry_.positions) {
+      const double depth = glm::dot(glm::dvec3(p) - location, forward);
+      if ((depth > 0.0 && depth < c.near) || depth > c.far) {
+        approximate("camera.near",
+                    "geometry lies outside [near, far], where the rasterizer clips it; POV-Ray shows it");
+        return;
+      }
+    }
+  }
+
   void camera() {
     const Camera& c = scene_.camera;
     const glm::dmat4 m(c.world_from_camera);
@@ -170,6 +184,7 @@ class SdlBuilder {
     const glm::dvec3 forward = -glm::normalize(glm::dvec3(m[2]));
     const glm::dvec3 up = glm::normalize(glm::dvec3(m[1]));
     const glm::dvec3 right = glm::cross(forward, up);
+    check_clipping(location, forward);
     const double aspect = static_cast<double>(c.width) / static_cast<double>(c.height);
     // POV-Ray's ray through screen position (x, y) in [-0.5, 0.5]^2 is
     // direction + x right + y up; its default right is 1.33, not 4/3.
