@@ -204,9 +204,18 @@ def _mesh_of(obj):
 
 
 def mesh_key(obj):
-    """What a mesh's arrays depend on: the evaluated object, its data and its
-    number of material slots (material indices are clamped to them)."""
-    return (obj.name, obj.data.name if obj.data is not None else "", obj.type, len(obj.material_slots))
+    """What a mesh's arrays depend on: the evaluated object and its data (the
+    data's address too: geometry-node instances are temporary objects that
+    share their owner's name) and the number of material slots (material
+    indices are clamped to them)."""
+    data = obj.data
+    return (obj.name, data.name if data is not None else "", obj.type, len(obj.material_slots),
+            data.as_pointer() if data is not None else 0)
+
+
+def _instance_name(inst):
+    """A name for an instance: its parent, the instanced object and its persistent id."""
+    return "%s/%s#%d" % (inst.parent.name, inst.object.name, inst.persistent_id[0])
 
 
 def forget_meshes(mesh_cache, object_name=None, data_name=None):
@@ -249,9 +258,7 @@ def export_depsgraph(depsgraph, camera_desc=None, for_viewport=False, test_break
                 raise Cancelled()
             obj = inst.object
             if obj.type == "LIGHT":
-                name = obj.name
-                if inst.is_instance:
-                    name = "%s/%s#%d" % (inst.parent.name, obj.name, inst.persistent_id[0])
+                name = _instance_name(inst) if inst.is_instance else obj.name
                 out.add_light(obj, inst.matrix_world.copy(), name)
                 continue
             if obj.type not in GEOMETRY_TYPES:
@@ -272,7 +279,7 @@ def export_depsgraph(depsgraph, camera_desc=None, for_viewport=False, test_break
             if arrays is None:
                 continue
             if inst.is_instance:
-                name = "%s/%s#%d" % (inst.parent.name, obj.name, inst.persistent_id[0])
+                name = _instance_name(inst)
                 owner = inst.parent.original.name
             else:
                 name, owner = obj.name, obj.name
