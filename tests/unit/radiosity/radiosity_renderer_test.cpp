@@ -236,6 +236,39 @@ TEST(RadiosityRenderer, LampsLightThroughShadowFeelers) {
   EXPECT_GT(r.stats().lamp_rays, 0u);
 }
 
+TEST(RadiosityRenderer, InterpolationHasNoCracksWhereRefinementLevelsMeet) {
+  // A point lamp low over one corner of the floor: the lamp refinement makes
+  // small leaves there beside large ones (T-vertices). Brightness
+  // interpolated without cracks is continuous, so the largest step between
+  // neighbouring pixels halves when the pixels do; a crack would keep it.
+  Scene s = lamp_scene();
+  s.objects.pop_back();  // no card
+  PointLight lamp;
+  lamp.position = {2.0f, 2.0f, 1.5f};
+  s.lights[0].kind = lamp;
+  s.camera.projection = Camera::Projection::orthographic;
+  s.camera.ortho_height = 10.0f;
+  s.camera.world_from_camera = look_at_matrix({5, 5, 10}, {5, 5, 0}, {0, 1, 0});
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  RadiosityRenderer r;
+  Progress progress;
+  float steps[2];
+  for (int k = 0; k < 2; ++k) {
+    s.camera.width = s.camera.height = 128 << k;
+    r.invalidate(SceneChange::camera);
+    const Image image = r.render(s, g, progress);
+    float worst = 0.0f;
+    for (int y = 1; y < image.height - 1; ++y)
+      for (int x = 1; x < image.width - 2; ++x) {
+        worst = std::max(worst, std::abs(image.at(x + 1, y).x - image.at(x, y).x));
+        worst = std::max(worst, std::abs(image.at(x, y + 1).x - image.at(x, y).x));
+      }
+    steps[k] = worst;
+  }
+  EXPECT_GT(r.stats().mesh.leaves, r.stats().mesh.base_patches);
+  EXPECT_LT(steps[1], 0.7f * steps[0]) << steps[0] << " " << steps[1];
+}
+
 TEST(RadiosityRenderer, MaterialEditsResolveWithoutRays) {
   Scene s = lamp_scene();
   const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
