@@ -55,8 +55,10 @@ SdlExport export_scene_file(const fs::path& scene_file, const RenderOverrides& o
   Scene scene = read_scene_file(scene_file);
   apply_overrides(overrides, scene.camera, scene.render);
   validate_scene(scene);
-  const SceneGeometry geometry = build_scene_geometry(scene, scene.render.normal_weighting);
-  return export_scene(scene, geometry, options);
+  // The geometry exactly as a render would build it (Session decides, e.g.
+  // on camera-dependent normals).
+  Session session(scene);
+  return export_scene(scene, session.geometry(), options);
 }
 
 ComparisonResult compare_scene(const fs::path& scene_file, const fs::path& out_dir, const CompareOptions& options) {
@@ -83,25 +85,32 @@ ComparisonResult compare_scene(const fs::path& scene_file, const fs::path& out_d
   r.objects = scene.objects.size();
   r.lights = scene.lights.size();
 
-  // Strict export errors come before the (possibly long) render.
   fs::create_directories(out_dir);
   Session session(scene);
   Progress progress;
+  // The world-space geometry first (the render reuses it), so that a strict
+  // export refuses the scene before the possibly long render.
   start = Clock::now();
-  const Image ours = session.render({}, progress);
-  r.timings.ours_render = seconds_since(start);
-  const SceneGeometry& geometry = session.geometry();
-  r.triangles = geometry.triangles.size();
+  const double geometry_seconds = [&] {
+    session.geometry(&progress);
+    return seconds_since(start);
+  }();
+  r.triangles = session.geometry().triangles.size();
 
   ExportOptions beauty;
   beauty.strict = options.strict;
   beauty.sdl_file = "scene.pov";
   beauty.image_file = "povray_linear.png";
   start = Clock::now();
-  const SdlExport e = export_scene(scene, geometry, beauty);
+  const SdlExport e = export_scene(scene, session.geometry(), beauty);
   r.timings.sdl_export = seconds_since(start);
   r.approximations = e.approximations;
   r.notes = e.notes;
+
+  start = Clock::now();
+  const Image ours = session.render({}, progress);
+  r.timings.ours_render = geometry_seconds + seconds_since(start);
+
   const RunResult run = render_pass(e, beauty, out_dir, "scene.ini", options);
   write_text(out_dir / "povray.log", run.log);
   r.timings.povray_process = run.wall_seconds;
@@ -116,7 +125,7 @@ ComparisonResult compare_scene(const fs::path& scene_file, const fs::path& out_d
   id.strict = false;
   id.sdl_file = "scene_id.pov";
   id.image_file = "id_linear.png";
-  render_pass(export_scene(scene, geometry, id), id, out_dir, "scene_id.ini", options);
+  render_pass(export_scene(scene, session.geometry(), id), id, out_dir, "scene_id.ini", options);
 
   const Image theirs = box_downsample(read_povray_png(out_dir / beauty.image_file), e.samples_x, e.samples_y);
   const Image id_image = read_povray_png(out_dir / id.image_file);
