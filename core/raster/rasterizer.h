@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "core/geometry/scene_geometry.h"
+#include "core/raster/scratch_array.h"
 #include "core/raster/visibility_buffer.h"
 #include "core/scene/scene.h"
 #include "core/util/parallel.h"
@@ -76,8 +77,8 @@ class Rasterizer {
            VisibilityBuffer& out, std::vector<std::uint32_t>* counts);
 
   // Scratch kept between calls so a re-render does not reallocate.
-  std::vector<ScreenVertex> vertices_;
-  std::vector<std::uint8_t> outcodes_;
+  ScratchArray<ScreenVertex> vertices_;
+  ScratchArray<std::uint8_t> outcodes_;
   struct Chunk {
     std::vector<BinRef> refs;
     std::vector<ClippedTriangle> clipped;
@@ -85,7 +86,7 @@ class Rasterizer {
   std::vector<Chunk> chunks_;
   std::vector<std::uint32_t> chunk_tile_offsets_;  // chunks x tiles
   std::vector<std::uint32_t> tile_begin_;          // tiles + 1
-  std::vector<std::uint32_t> bins_;
+  ScratchArray<std::uint32_t> bins_;
   std::vector<ClippedTriangle> clipped_;
 };
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/geometry/sample_grid.h"
+#include "core/raster/scratch_array.h"
 #include "core/util/parallel.h"
 
 namespace illum {
@@ -30,8 +31,9 @@ class VisibilityBuffer {
   static constexpr int tile_size = 32;  // pixels; small enough that a tile is well under 100 ms
 
   // Resizes for a width x height image with `samples` per pixel (checks the
-  // memory cap first: Status::out_of_memory). Contents are undefined until
-  // the rasterizer fills them.
+  // memory cap first: Status::out_of_memory). Contents are indeterminate
+  // until the rasterizer fills them; samples past the image's right and
+  // bottom edges in border tiles are never written.
   void reset(int width, int height, int samples);
   bool empty() const { return samples_.empty(); }
 
@@ -69,7 +71,7 @@ class VisibilityBuffer {
  private:
   int width_ = 0, height_ = 0, tiles_x_ = 0, tiles_y_ = 0;
   SampleGrid grid_{1};
-  std::vector<VisibilitySample> samples_;
+  ScratchArray<VisibilitySample> samples_;
 };
 
 }  // namespace illum
