@@ -1,5 +1,6 @@
 #include "povray_compare/comparison.h"
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <regex>
@@ -152,7 +153,8 @@ ComparisonResult compare_scene(const fs::path& scene_file, const fs::path& out_d
   write_image(out_dir / "ours.png", ours_opaque, display);
   write_image(out_dir / "ours_linear.png", ours, linear);
   write_image(out_dir / "povray.png", theirs, display);
-  write_image(out_dir / "diff.png", heat_map(ours, theirs, mask), linear);
+  r.heat_full_scale = std::max(8.0 / 255.0, 1.5 * limits.tolerance_255 / 255.0);
+  write_image(out_dir / "diff.png", heat_map(ours, theirs, mask, r.heat_full_scale), linear);
   return r;
 }
 

@@ -57,6 +57,9 @@ struct ComparisonResult {
   std::optional<Thresholds> thresholds;
   Verdict verdict;  // pass when there are no thresholds
   std::string povray_version;
+  // The difference diff.png shows at full brightness: 8/255, or 1.5 times
+  // the scene's tolerance when that is larger (radiosity).
+  double heat_full_scale = 8.0 / 255.0;
 };
 
 // Renders and compares; writes the images and POV-Ray files to `out_dir`

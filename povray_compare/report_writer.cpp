@@ -1,5 +1,6 @@
 #include "povray_compare/report_writer.h"
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -79,6 +80,7 @@ json result_json(const ComparisonResult& r) {
             {"triangles", r.triangles},
             {"lights", r.lights},
             {"povray_version", r.povray_version},
+            {"heat_map_full_scale", r.heat_full_scale},
             {"metrics", metrics_json(r.metrics)},
             {"timings",
              {{"ours", {{"parse", t.ours_parse}, {"render", t.ours_render}, {"total", t.ours_total()}}},
@@ -172,6 +174,12 @@ std::string shading_label(const ComparisonResult& r) {
   return r.method == "raytrace" ? "shaded per ray" : "patches, Gouraud-interpolated";
 }
 
+// The difference at stop `eighths` of the heat map's ramp (heat_colour).
+std::string legend_label(double full_scale, int eighths) {
+  const double v = full_scale * 255.0 * eighths / 8.0;
+  return "<span>" + fixed(v, std::abs(v - std::round(v)) < 1e-9 ? 0 : 1) + "/255</span>";
+}
+
 std::string verdict_badge(const ComparisonResult& r) {
   if (!r.thresholds) return "<span class=\"verdict none\">NO THRESHOLDS</span>";
   return r.verdict.pass ? "<span class=\"verdict pass\">PASS</span>" : "<span class=\"verdict fail\">FAIL</span>";
@@ -223,8 +231,9 @@ std::string report_html(const ComparisonResult& r) {
        "<span>(reference)</span></figcaption></figure>\n"
        "<figure><img id=\"img-diff\" src=\"diff.png\" alt=\"Difference heat map\"><figcaption>Difference "
        "<span>(largest channel; silhouettes greyed out)</span></figcaption>"
-       "<div class=\"legend\"></div><div class=\"legend-labels\"><span>0</span><span>1/255</span>"
-       "<span>3/255</span><span>5/255</span><span>&ge; 8/255</span></div></figure>\n</div></section>\n";
+       "<div class=\"legend\"></div><div class=\"legend-labels\"><span>0</span>" +
+       legend_label(r.heat_full_scale, 1) + legend_label(r.heat_full_scale, 3) + legend_label(r.heat_full_scale, 5) +
+       "<span>&ge; " + fixed(r.heat_full_scale * 255.0, 0) + "/255</span></div></figure>\n</div></section>\n";
 
   // Metrics and timings.
   h += "<div class=\"cols\">\n<section class=\"card\" id=\"metrics\"><h2>Metrics</h2><table>\n";
