@@ -212,10 +212,16 @@ std::string report_html(const ComparisonResult& r) {
   h += "<section class=\"card\" id=\"verdict\"><h2>Verdict " + verdict_badge(r) + "</h2>\n";
   if (r.thresholds) {
     h += "<table>\n";
-    for (const Check& c : r.verdict.checks)
+    for (const Check& c : r.verdict.checks) {
+      // Fractions read best as percentages, the mean as grey levels.
+      auto show = [&](double v) {
+        if (c.name.rfind("fraction", 0) == 0) return percent(v);
+        if (c.name == "mean difference") return fixed(v * 255.0, 3) + "/255";
+        return fixed(v, 0);
+      };
       h += "<tr><th>" + html_escape(c.name) + "</th><td class=\"num " + (c.pass ? "ok" : "bad") + "\">" +
-           fixed(c.value, c.value < 1.0 && c.value > 0.0 ? 5 : 0) + " (limit " +
-           fixed(c.limit, c.limit < 1.0 && c.limit > 0.0 ? 5 : 0) + ")</td></tr>\n";
+           show(c.value) + " (limit " + show(c.limit) + ")</td></tr>\n";
+    }
     h += "</table>\n<p class=\"muted\">Thresholds: " + html_escape(r.thresholds->kind) +
          (r.thresholds->why.empty() ? "" : " &mdash; " + html_escape(r.thresholds->why)) + "</p>\n";
   } else {
