@@ -245,6 +245,23 @@ class Builder {
     std::vector<glm::dvec3> pa, pb;
   };
 
+  // A receiver node with what refinement asks of it again and again, for
+  // every source it meets.
+  struct Receiver {
+    std::uint32_t node;
+    Cell cell;
+    CellInfo info;
+    bool can_split;
+    std::array<std::vector<glm::dvec3>, 4> points;  // sample points by depth, made on first use
+  };
+
+  Receiver receiver(const Task& t, std::uint32_t node) const {
+    Receiver r{node, t.tree.nodes[node].cell, {}, false, {}};
+    r.info = cell_info(r.cell);
+    r.can_split = splittable(r.cell, r.info.area);
+    return r;
+  }
+
   ReceiverTree refine_receiver(std::uint32_t base) {
     Task t;
     const Cell& cell = mesh_.patches.base_patches[base];
@@ -253,7 +270,10 @@ class Builder {
     Source top;
     if (!mesh_.clusters.empty()) top.cluster = 0;
     else top.cell = cell;  // a single base patch: nothing to link to
-    if (top.cluster != kNoIndex) refine(t, 0, top, base);
+    if (top.cluster != kNoIndex) {
+      Receiver r = receiver(t, 0);
+      refine(t, r, top, base);
+    }
     return std::move(t.tree);
   }
 
@@ -289,13 +309,14 @@ class Builder {
   }
 
   // The fraction of rays from receiver points to source points that arrive.
-  double visibility(Task& t, const Cell& r, const glm::vec3& nr, const Source& s, int depth) {
-    const PatchRoot& rroot = mesh_.patches.roots[r.root];
-    t.pa.clear();
-    cell_sample_points(rroot, r, depth, t.pa);
+  double visibility(Task& t, Receiver& r, const Source& s, int depth) {
+    const PatchRoot& rroot = mesh_.patches.roots[r.cell.root];
+    const glm::vec3 nr = rroot.normal;
+    if (r.points[depth].empty()) cell_sample_points(rroot, r.cell, depth, r.points[depth]);
+    const std::vector<glm::dvec3>& pa = r.points[depth];
     t.pb.clear();
     std::vector<glm::vec3> target_normals;
-    const std::size_t n = t.pa.size();
+    const std::size_t n = pa.size();
     if (s.cluster == kNoIndex) {
       cell_sample_points(mesh_.patches.roots[s.cell.root], s.cell, depth, t.pb);
     } else {
@@ -304,7 +325,7 @@ class Builder {
       // the first from its spot on that faces the receiver (the facing area
       // already accounts for the others).
       const ClusterNode& c = mesh_.clusters[s.cluster];
-      const glm::dvec3 rc = t.pa.empty() ? glm::dvec3(0.0) : t.pa[0];
+      const glm::dvec3 rc = pa[0];
       for (std::size_t k = 0; k < n; ++k) {
         std::uint32_t at = c.first + static_cast<std::uint32_t>((k * 2 + 1) * c.count / (2 * n));
         for (std::uint32_t step = 0; step < 8 && at + 1 < c.first + c.count; ++step, ++at) {
@@ -323,7 +344,7 @@ class Builder {
     std::size_t visible = 0;
     for (std::size_t k = 0; k < n; ++k) {
       const std::size_t j = n == 1 ? 0 : (7 * k + 5) % n;
-      const glm::vec3 o = rays_.offset_ray_origin(glm::vec3(t.pa[k]), nr, RayScene::Side::front);
+      const glm::vec3 o = rays_.offset_ray_origin(glm::vec3(pa[k]), nr, RayScene::Side::front);
       const glm::vec3 tn = s.cluster == kNoIndex ? ns : target_normals[j];
       const glm::vec3 e = rays_.offset_ray_origin(glm::vec3(t.pb[j]), tn, RayScene::Side::front);
       ++t.tree.rays;
@@ -352,12 +373,23 @@ class Builder {
     return d;
   }
 
-  void refine(Task& t, std::uint32_t node, const Source& s, std::uint32_t base) {
-    const Cell rc = t.tree.nodes[node].cell;
+  // Refines receiver r's link with s: links them, or recurses on the
+  // children of one side.
+  void refine(Task& t, Receiver& rs, const Source& s, std::uint32_t base) {
+    const Cell rc = rs.cell;
+    const std::uint32_t node = rs.node;
     const PatchRoot& rroot = mesh_.patches.roots[rc.root];
     const glm::dvec3 nr(rroot.normal);
-    const CellInfo r = cell_info(rc);
-    const bool can_r = splittable(rc, r.area);
+    const CellInfo& r = rs.info;
+    const bool can_r = rs.can_split;
+    auto split_receiver = [&] {
+      split(t, node);
+      const std::uint32_t first = t.tree.nodes[node].first_child;
+      for (std::uint32_t k = 0; k < 4; ++k) {
+        Receiver child = receiver(t, first + k);
+        refine(t, child, s, base);
+      }
+    };
 
     if (s.cluster != kNoIndex) {
       const ClusterNode& c = mesh_.clusters[s.cluster];
@@ -382,9 +414,7 @@ class Builder {
         f = cos_r * facing_area(c, -d / dist) / (kPi * dist * dist);
         open = c.brightness_estimate * f * r.area > threshold_ && (c.area >= r.area || !can_r);
         if (!open && c.brightness_estimate * f * r.area > threshold_) {
-          split(t, node);
-          const std::uint32_t first = t.tree.nodes[node].first_child;
-          for (std::uint32_t k = 0; k < 4; ++k) refine(t, first + k, s, base);
+          split_receiver();
           return;
         }
       }
@@ -393,11 +423,11 @@ class Builder {
           Source cs;
           if (ch & kBaseFlag) cs.cell = mesh_.patches.base_patches[ch & ~kBaseFlag];
           else cs.cluster = ch;
-          refine(t, node, cs, base);
+          refine(t, rs, cs, base);
         }
         return;
       }
-      const double v = visibility(t, rc, rroot.normal, s, depth_for(options_.visibility_rays));
+      const double v = visibility(t, rs, s, depth_for(options_.visibility_rays));
       if (v > 0.0) t.tree.links.push_back({node, s, static_cast<float>(std::min(1.0, f * v))});
       return;
     }
@@ -419,11 +449,9 @@ class Builder {
     const bool can_s = splittable(s.cell, si.area);
     auto descend = [&] {
       if (can_r && (!can_s || r.area >= si.area)) {
-        split(t, node);
-        const std::uint32_t first = t.tree.nodes[node].first_child;
-        for (std::uint32_t k = 0; k < 4; ++k) refine(t, first + k, s, base);
+        split_receiver();
       } else {
-        for (const Cell& ch : cell_children(s.cell, !sroot.is_quad())) refine(t, node, Source{kNoIndex, ch}, base);
+        for (const Cell& ch : cell_children(s.cell, !sroot.is_quad())) refine(t, rs, Source{kNoIndex, ch}, base);
       }
     };
     // Hanrahan et al.'s two tests: the transfer, and the factor itself (a
@@ -433,13 +461,13 @@ class Builder {
       descend();
       return;
     }
-    double v = visibility(t, rc, rroot.normal, s, depth_for(options_.visibility_rays));
+    double v = visibility(t, rs, s, depth_for(options_.visibility_rays));
     if (v > 0.0 && v < 1.0) {
       if (bfa * v > 0.25 * threshold_ && (can_r || can_s)) {
         descend();
         return;
       }
-      v = visibility(t, rc, rroot.normal, s, depth_for(options_.partial_rays));
+      v = visibility(t, rs, s, depth_for(options_.partial_rays));
     }
     if (v > 0.0) t.tree.links.push_back({node, s, static_cast<float>(f * v)});
   }
