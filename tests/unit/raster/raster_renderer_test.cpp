@@ -212,6 +212,43 @@ TEST(RasterRenderer, GouraudClampsVertexColoursBeforeInterpolating) {
   EXPECT_GT(checked, 100);
 }
 
+TEST(RasterRenderer, GouraudLightsSharedVerticesWithEachTrianglesMaterial) {
+  // A square whose two triangles have different materials (red, then green):
+  // the corners on the shared diagonal are lit once per material.
+  Scene scene;
+  scene.camera = perspective_camera(32, 32, 60.0f);
+  Material red, green;
+  red.kd = Rgb(1.0f, 0.0f, 0.0f);
+  green.kd = Rgb(0.0f, 1.0f, 0.0f);
+  scene.materials = {red, green};
+  scene.lights = {point_light({0.0f, 0.0f, 0.0f})};
+  Object square = facing_square(2.0f, -2.0f);
+  square.materials = {0, 1};
+  square.mesh.material_indices = {0, 1};  // (0,1,2) red below-right, (0,2,3) green above-left
+  scene.objects = {square};
+  scene.render.shading = Shading::gouraud;
+  const Image image = render(scene);
+  // Each corner's colour: N.L of the corner (the light at the eye, N = +Z).
+  auto corner = [](glm::vec3 p) { return glm::dot(glm::vec3(0, 0, 1), glm::normalize(-p)); };
+  const glm::vec3 c[4] = {{-2, -2, -2}, {2, -2, -2}, {2, 2, -2}, {-2, 2, -2}};
+  int checked = 0;
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) {
+      const glm::vec3 p = hit_on_plane(scene.camera, x, y, -2.0f);
+      if (std::abs(p.x - p.y) < 0.05f) continue;
+      const bool lower = p.x > p.y;
+      const glm::vec3 a = c[0], b = lower ? c[1] : c[2], d = lower ? c[2] : c[3];
+      const float area = glm::cross(b - a, d - a).z;
+      const float wb = glm::cross(p - a, d - a).z / area, wd = glm::cross(b - a, p - a).z / area;
+      const float expected = (1.0f - wb - wd) * corner(a) + wb * corner(b) + wd * corner(d);
+      const glm::vec4 px = image.at(x, y);
+      EXPECT_NEAR(lower ? px.r : px.g, expected, 1e-4f) << x << "," << y;
+      EXPECT_EQ(lower ? px.g : px.r, 0.0f) << x << "," << y;
+      ++checked;
+    }
+  EXPECT_GT(checked, 800);
+}
+
 TEST(RasterRenderer, BackFacesFollowTheModelsTwoSidedRule) {
   // A square seen from behind (its front faces -Z), the light at the eye.
   Scene scene;
