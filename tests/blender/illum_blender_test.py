@@ -57,6 +57,10 @@ def clear_scene():
             coll.remove(item)
     scene = bpy.context.scene
     scene.render.engine = "ILLUM"
+    for prop in scene.illum.bl_rna.properties:  # each test starts from the defaults
+        if prop.identifier != "rna_type":
+            scene.illum.property_unset(prop.identifier)
+    scene.render.film_transparent = False
     scene.render.resolution_x, scene.render.resolution_y = 160, 120
     scene.render.resolution_percentage = 100
     scene.view_settings.view_transform = "Standard"

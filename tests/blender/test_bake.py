@@ -1,7 +1,10 @@
 # SPDX-License-Identifier: MIT
 """Radiosity bake: the operator writes the solution into a float colour
 attribute on each mesh, undoably and touching nothing else; and Compare with
-POV-Ray loads both images. Run by ctest inside Blender."""
+POV-Ray exports the Blender scene, runs illum compare and loads the images
+(a scene made in Blender renders the same in POV-Ray). Run by ctest inside
+Blender."""
+import json
 import os
 import subprocess
 import sys
@@ -69,11 +72,19 @@ class Compare(unittest.TestCase):
         if "compare" not in help_text:
             self.skipTest("this illum has no compare subcommand yet")
         T.build_scene()
+        bpy.context.scene.illum.shading = "PHONG"  # POV-Ray's smooth triangles are Phong shading
         before = set(bpy.data.images.keys())
         result = bpy.ops.illum.compare_povray(directory=OUT, open_report=False)
         self.assertEqual(result, {"FINISHED"})
         self.assertTrue(os.path.isfile(os.path.join(OUT, "report", "report.json")))
         self.assertGreaterEqual(len(set(bpy.data.images.keys()) - before), 2, "both renders loaded")
+        with open(os.path.join(OUT, "report", "report.json"), encoding="utf-8") as f:
+            report = json.load(f)
+        self.assertEqual(report["method"], "raster")
+        self.assertEqual(report["objects"], 6)
+        # Raster, Phong's model, Phong shading is exactly representable in
+        # POV-Ray: away from silhouettes no pixel differs by more than 5/255.
+        self.assertEqual(report["metrics"]["over_5_255"], 0, report["metrics"])
 
 
 if __name__ == "__main__":
