@@ -6,7 +6,10 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <set>
+#include <variant>
 
+#include "core/scene/scene_io.h"
 #include "core/util/error.h"
 #include "povray_compare/comparison.h"
 #include "povray_compare/image_compare.h"
@@ -179,6 +182,42 @@ TEST(ExportSceneFile, UnsafeIniFileNamesAreRefused) {
   EXPECT_THROW(pov::make_ini(options, 8, 8), Error);
   options.sdl_file = "+Ibad.pov";
   EXPECT_THROW(pov::make_ini(options, 8, 8), Error);
+}
+
+// The reference suite covers what issue 6 asks for: at least 12 scenes, each
+// method, model and raster shading, every light kind with attenuation, a
+// mirror and glass, each scene with its thresholds entry or the default.
+TEST(ReferenceScenes, CoverEveryMethodModelShadingLightKindMirrorAndGlass) {
+  std::set<std::string> methods, models, shadings, attenuated_kinds;
+  bool mirror = false, glass = false;
+  int scenes = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(ILLUM_SOURCE_DIR) / "tests/scenes")) {
+    if (entry.path().extension() != ".json" || entry.path().filename() == "thresholds.json") continue;
+    const Scene scene = read_scene_file(entry.path());
+    ++scenes;
+    methods.insert(method_name(scene.render.method));
+    models.insert(model_name(scene.render.model));
+    if (scene.render.method == Method::raster) shadings.insert(shading_name(scene.render.shading));
+    for (const Light& l : scene.lights) {
+      const bool directional = std::holds_alternative<DirectionalLight>(l.kind);
+      const bool attenuated = scene.render.model == Model::opengl && l.attenuation != glm::vec3(1, 0, 0);
+      if (directional) attenuated_kinds.insert("directional");  // never attenuated (OpenGL 2.1 eq. 2.4)
+      if (attenuated && std::holds_alternative<PointLight>(l.kind)) attenuated_kinds.insert("point");
+      if (attenuated && std::holds_alternative<SpotLight>(l.kind)) attenuated_kinds.insert("spot");
+    }
+    if (scene.render.method == Method::raytrace)
+      for (const Material& m : scene.materials) {
+        mirror = mirror || m.reflect >= 0.5f;
+        glass = glass || (m.transmit >= 0.5f && m.ior > 1.0f);
+      }
+  }
+  EXPECT_GE(scenes, 12);
+  EXPECT_EQ(methods, (std::set<std::string>{"raster", "raytrace", "radiosity"}));
+  EXPECT_EQ(models, (std::set<std::string>{"phong", "opengl"}));
+  EXPECT_EQ(shadings, (std::set<std::string>{"flat", "gouraud", "phong"}));
+  EXPECT_EQ(attenuated_kinds, (std::set<std::string>{"point", "spot", "directional"}));
+  EXPECT_TRUE(mirror);
+  EXPECT_TRUE(glass);
 }
 
 }  // namespace
