@@ -45,6 +45,12 @@ if(TARGET illum_cli)
   set_tests_properties(povray_compare.missing_povray_binary PROPERTIES LABELS povray
     PASS_REGULAR_EXPRESSION "illum: error: povray: \"/nonexistent/povray\" is not an executable file.*apt-get install povray")
 
+  # `illum pov`: SDL and ini that POV-Ray renders as written.
+  add_test(NAME povray_pov.export_renders_in_povray
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pov_export.sh $<TARGET_FILE:illum_cli> ${scene_dir}/raytrace_mirror.json
+            ${report_dir}/pov_export)
+  set_tests_properties(povray_pov.export_renders_in_povray PROPERTIES LABELS povray TIMEOUT 120)
+
   # Suite mode: reports for a folder of scenes and an index page.
   add_test(NAME povray_compare.suite_index
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/suite_index.sh $<TARGET_FILE:illum_cli> ${scene_dir} ${report_dir}/suite)
