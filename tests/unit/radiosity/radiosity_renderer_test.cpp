@@ -127,8 +127,9 @@ TEST(RadiosityRenderer, FurnaceThroughThePipeline) {
       const float tol = refined ? 0.005f / (1.0f - rho) : 1e-4f;
       for (std::size_t o = 0; o < 6; ++o) {
         EXPECT_NEAR(object_mean(r, s, o), expected, tol * expected) << "rho " << rho << " object " << o;
-        if (!refined)
+        if (!refined) {
           for (const Rgb& v : r.vertex_radiosity(o)) EXPECT_NEAR(v.x, expected, tol * expected);
+        }
       }
     }
   }
