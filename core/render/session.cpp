@@ -7,37 +7,20 @@
 #include "core/scene/scene_io.h"
 #include "core/util/error.h"
 
-#if __has_include("core/raster/raster_renderer.h")
-#include "core/raster/raster_renderer.h"
-#define ILLUM_HAVE_RASTER 1
-#endif
-#if __has_include("core/raytrace/ray_tracer.h")
-#include "core/raytrace/ray_tracer.h"
-#define ILLUM_HAVE_RAYTRACE 1
-#endif
-#if __has_include("core/radiosity/radiosity_renderer.h")
 #include "core/radiosity/radiosity_renderer.h"
-#define ILLUM_HAVE_RADIOSITY 1
-#endif
+#include "core/raster/raster_renderer.h"
+#include "core/raytrace/ray_tracer.h"
 
 namespace illum {
 namespace {
 
 std::unique_ptr<Renderer> make_renderer(Method method) {
   switch (method) {
-#ifdef ILLUM_HAVE_RASTER
     case Method::raster: return std::make_unique<RasterRenderer>();
-#endif
-#ifdef ILLUM_HAVE_RAYTRACE
     case Method::raytrace: return std::make_unique<RayTracer>();
-#endif
-#ifdef ILLUM_HAVE_RADIOSITY
     case Method::radiosity: return std::make_unique<RadiosityRenderer>();
-#endif
-    default: break;
   }
-  throw Error(Status::unsupported, "render.method", std::string("\"") + method_name(method) +
-                                                         "\" is not available in this build");
+  throw Error(Status::invalid_argument, "render.method", "unknown method");
 }
 
 std::string index_path(const char* array, std::size_t index) {
@@ -71,6 +54,13 @@ void apply_overrides(const RenderOverrides& o, Camera& camera, RenderSettings& r
   if (o.height) {
     if (*o.height < 1) throw Error(Status::invalid_argument, "height", "must be at least 1");
     camera.height = *o.height;
+  }
+  if (o.preview_divisor) {
+    const int d = *o.preview_divisor;
+    if (d < 1) throw Error(Status::invalid_argument, "preview_divisor", "must be at least 1");
+    camera.width = (camera.width + d - 1) / d;
+    camera.height = (camera.height + d - 1) / d;
+    r.samples = 1;
   }
 }
 
@@ -107,6 +97,7 @@ std::size_t Session::add_light(Light light) {
 
 std::size_t Session::add_object(Object object) {
   const auto lock = lock_for_edit();
+  objects_validated_ = false;
   scene_.objects.push_back(std::move(object));
   invalidate(SceneChange::geometry);
   return scene_.objects.size() - 1;
@@ -147,6 +138,7 @@ void Session::set_render_settings(const RenderSettings& settings) {
 
 void Session::set_object_transform(std::size_t index, const glm::mat4& world_from_object) {
   const auto lock = lock_for_edit();
+  objects_validated_ = false;
   check_index(index, scene_.objects.size(), "objects");
   scene_.objects[index].world_from_object = world_from_object;
   if (geometry_) update_object_transform(*geometry_, scene_, index);
@@ -156,6 +148,7 @@ void Session::set_object_transform(std::size_t index, const glm::mat4& world_fro
 
 void Session::replace_scene(Scene scene) {
   const auto lock = lock_for_edit();
+  objects_validated_ = false;
   scene_ = std::move(scene);
   invalidate(SceneChange::geometry);
 }
@@ -203,12 +196,52 @@ Image Session::render(const RenderOverrides& overrides, Progress& progress) {
     }
   } restore{*this, saved_camera, saved_render};
   apply_overrides(overrides, scene_.camera, scene_.render);
-  validate_scene(scene_);
+  if (objects_validated_) {
+    // Everything but the objects, whose meshes no edit since touched: the
+    // same rules and messages on a copy without the (large) objects, so a
+    // re-shade does not walk every triangle again.
+    Scene view;
+    view.version = scene_.version;
+    view.camera = scene_.camera;
+    view.ambient = scene_.ambient;
+    view.background = scene_.background;
+    view.materials = scene_.materials;
+    view.lights = scene_.lights;
+    view.render = scene_.render;
+    validate_scene(view);
+  } else {
+    validate_scene(scene_);
+    objects_validated_ = true;
+  }
   Renderer& renderer = renderer_for(scene_.render.method);
   progress.set_stage(0.0, 0.05);
   const SceneGeometry& g = geometry(&progress);
   progress.set_stage(0.05, 1.0);
   return renderer.render(scene_, g, progress);
+}
+
+Image Session::render_progressive(const RenderOverrides& overrides, Progress& progress,
+                                  const std::function<void(const Image&)>& on_preview, int preview_divisor) {
+  RenderOverrides quick = overrides;
+  quick.preview_divisor = preview_divisor;
+  const Image preview = render(quick, progress);
+  if (on_preview) on_preview(preview);
+  // The lock is released in between: an edit that arrived during the
+  // preview is applied now and this render ends cancelled, at once.
+  return render(overrides, progress);
+}
+
+std::vector<Rgb> Session::vertex_radiosity(std::size_t object_index, Progress& progress) {
+  std::unique_lock lock(mutex_);
+  progress.set_interrupt_flag(&interrupt_);
+  check_index(object_index, scene_.objects.size(), "objects");
+  validate_scene(scene_);
+  auto& radiosity = static_cast<RadiosityRenderer&>(renderer_for(Method::radiosity));
+  progress.set_stage(0.0, 0.05);
+  const SceneGeometry& g = geometry(&progress);
+  progress.set_stage(0.05, 1.0);
+  radiosity.solve(scene_, g, progress);
+  return radiosity.vertex_radiosity(object_index);
 }
 
 Image render_scene(const Scene& scene, const RenderOverrides& overrides, Progress& progress) {

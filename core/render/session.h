@@ -5,9 +5,11 @@
 // one-shot render and an interactive one are the same code.
 #include <atomic>
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <vector>
 
 #include "core/image/image.h"
 #include "core/render/renderer.h"
@@ -24,6 +26,11 @@ struct RenderOverrides {
   std::optional<int> samples;
   std::optional<int> threads;
   std::optional<int> width, height;
+  // A quick first image (the viewport's feedback while edits stream in):
+  // width and height (after the overrides above) divided by this, rounded
+  // up, and one sample per pixel. The image is exactly a fresh render at
+  // that resolution with one sample. >= 1; 1 keeps the resolution.
+  std::optional<int> preview_divisor;
 };
 
 // Applies the overrides to a camera and settings (Error names the bad one).
@@ -59,8 +66,24 @@ class Session {
   // World-space geometry, built on first use after a geometry change.
   const SceneGeometry& geometry(Progress* progress = nullptr);
 
-  // Validates the scene, then renders with the overrides.
+  // Validates the scene, then renders with the overrides. Validation is
+  // kept: the meshes (the costly part) are checked again only after an edit
+  // of the objects; camera, settings, materials and lights every time.
   Image render(const RenderOverrides& overrides, Progress& progress);
+
+  // A progressive render: first the quick image of `preview_divisor`
+  // (handed to on_preview on this thread as soon as it is done), then the
+  // full image of `overrides`, returned. Each is exactly what render() gives
+  // for its overrides. An edit from another thread cancels whichever is in
+  // flight (Error(Status::cancelled)); the caller starts again.
+  Image render_progressive(const RenderOverrides& overrides, Progress& progress,
+                           const std::function<void(const Image&)>& on_preview, int preview_divisor = 4);
+
+  // The renderer the session keeps for `method`, nullptr before its first
+  // render: for tests and benchmarks to read what the last render did (e.g.
+  // RayTracer::last_render_reused_primary_hits). Not to be used while a
+  // render runs.
+  const Renderer* kept_renderer(Method method) const { return renderers_[static_cast<int>(method)].get(); }
 
  private:
   Renderer& renderer_for(Method method);
@@ -81,6 +104,7 @@ class Session {
     bool operator==(const GeometryKey&) const = default;
   };
   GeometryKey geometry_key_;
+  bool objects_validated_ = false;  // the objects passed validate_scene and no object edit came since
   std::unique_ptr<Renderer> renderers_[3];
 };
 
