@@ -374,8 +374,13 @@ class SdlBuilder {
     if (raytrace_) {
       if (m.reflect > 0.0f) {
         if (m.fresnel) {
+          // POV-Ray reflects rho F, F from the interior's ior, and
+          // conserve_energy transmits t (1 - rho F); ours transmits
+          // t (1 - F): the same when rho = 1 or nothing is transmitted.
           f += " reflection { 0, " + number(m.reflect) + " fresnel on } conserve_energy";
-          approximate(path + ".fresnel", "POV-Ray's fresnel reflection with conserve_energy");
+          if (m.reflect != 1.0f && m.transmit > 0.0f)
+            approximate(path + ".fresnel",
+                        "POV-Ray's conserve_energy transmits t (1 - reflect F) where ours transmits t (1 - F)");
         } else {
           f += " reflection " + number(m.reflect);
         }
@@ -513,7 +518,8 @@ class SdlBuilder {
     float ior = 0.0f;
     for (std::uint32_t m : slots) {
       const Material& mat = scene_.materials[m];
-      if (mat.transmit <= 0.0f) continue;
+      // The ior matters for refraction and for Fresnel reflectance.
+      if (mat.transmit <= 0.0f && !(mat.fresnel && mat.reflect > 0.0f)) continue;
       if (ior == 0.0f) {
         ior = mat.ior;
       } else if (mat.ior != ior) {

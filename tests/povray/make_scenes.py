@@ -256,6 +256,19 @@ def main():
         note="Glass: refraction by Snell's law (ior 1.5), I = I_local + rho_rg I_reflect + rho_tg I_xmit; "
              "the names are deliberately awkward for SDL and HTML."))
 
+    write("raytrace_fresnel", scene(
+        (0.15, 0.15, 0.15),
+        [FLOOR, BLUE, {"name": "fresnel glass", "kd": [0, 0, 0], "ks": [0.6, 0.6, 0.6], "n": 80, "transmit": 1.0,
+                       "reflect": 1.0, "ior": 1.5, "fresnel": True},
+         {"name": "fresnel lacquer", "kd": [0.5, 0.1, 0.1], "reflect": 0.6, "ior": 1.6, "fresnel": True}],
+        [{"type": "point", "position": [1.5, -4, 4], "color": [1, 1, 1]}],
+        [{"name": "checker floor", "materials": ["floor", "blue matte"], "mesh": checker},
+         {"name": "glass sphere", "material": "fresnel glass", "mesh": uv_sphere(-0.6, 0, 1.0, 0.9, 48, 24)},
+         {"name": "lacquered box", "material": "fresnel lacquer", "mesh": box(1.3, 0.8, 0.6, 0.6, 0.6, 0.6)}],
+        {"method": "raytrace", "model": "phong", "max_depth": 6},
+        note="Fresnel: reflect and transmit scaled by the dielectric's reflectance F and 1 - F (glass reflects "
+             "more at grazing angles); an opaque lacquer reflects 0.6 F."))
+
     write("raytrace_opengl_spot", scene(
         (0.05, 0.05, 0.05), [FLOOR, RED, {**GOLD, "reflect": 0.3}],
         [{"type": "spot", "position": [0, -2.5, 4], "direction": [0, 0.5, -1], "cutoff": 32, "exponent": 5,
