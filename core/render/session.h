@@ -79,6 +79,12 @@ class Session {
   Image render_progressive(const RenderOverrides& overrides, Progress& progress,
                            const std::function<void(const Image&)>& on_preview, int preview_divisor = 4);
 
+  // The radiosity solution at the vertices of objects[object_index] (same
+  // order as its mesh.positions; linear RGB in the units of emission, not
+  // clamped), solving first when the scene changed since the last solve.
+  // What the Blender add-on bakes into a colour attribute.
+  std::vector<Rgb> vertex_radiosity(std::size_t object_index, Progress& progress);
+
   // The renderer the session keeps for `method`, nullptr before its first
   // render: for tests and benchmarks to read what the last render did (e.g.
   // RayTracer::last_render_reused_primary_hits). Not to be used while a
