@@ -11,8 +11,15 @@
 // Clusters (Smits, Arvo & Greenberg 1994) group base patches by a bounding
 // volume hierarchy; a patch gathers from a far cluster as from a point
 // source whose projected area in the patch's direction is the area-weighted
-// sum of its patches' facing areas. The number of links grows about linearly
-// with the number of patches.
+// sum of its patches' facing areas, behind visibility rays that stop at the
+// cluster's box (occlusion inside the cluster already darkens its patches).
+// The number of links grows about linearly with the number of patches.
+//
+// Known limits: a leaf gathers its ancestors' links with their average
+// factors, so corner leaves can gather a little more than a hemisphere (see
+// SolveReport::max_row_sum); cluster links are an approximation whose bias
+// shrinks with cluster_distance (the Cornell box's indirectly lit ceiling is
+// about 10% darker at the default 3 than with clusters kept 8 radii away).
 #include <cstdint>
 #include <vector>
 
@@ -36,8 +43,8 @@ struct RadiosityOptions {
   // on a side, and at most max_levels below their base patch.
   int max_levels = 4;
   // A cluster is opened (replaced by its children) unless it is farther than
-  // cluster_distance times its bounding radius (plus the receiver's size):
-  // its point-source approximation ignores occlusion inside it.
+  // cluster_distance times its bounding radius (plus the receiver's size).
+  // Larger is more accurate and costs more links (about quadratically).
   double cluster_distance = 3.0;
   // Gauss–Legendre points per direction on the receiver for patch-to-patch
   // form factors (the inner integral is exact).
