@@ -172,9 +172,12 @@ Rgb WhittedIntegrator::trace(const Ray& ray, int depth, RayCounts& counts) const
 
 void WhittedIntegrator::trace(std::span<const Ray> input, int depth, std::span<Rgb> radiance,
                               std::span<std::uint8_t> hit_flags, RayCounts& counts, bool coherent,
-                              const Progress* stop) const {
+                              const Progress* stop, std::span<RayScene::Hit> first_hits,
+                              bool first_hits_known) const {
   if (radiance.size() < input.size() || hit_flags.size() < input.size())
     throw Error(Status::internal, "WhittedIntegrator::trace", "fewer result slots than rays");
+  if (!first_hits.empty() && first_hits.size() != input.size())
+    throw Error(Status::internal, "WhittedIntegrator::trace", "first_hits differs in length from the rays");
   std::fill_n(radiance.begin(), input.size(), Rgb(0.0f));
   std::fill_n(hit_flags.begin(), input.size(), std::uint8_t{0});
   if (input.empty()) return;
@@ -208,7 +211,14 @@ void WhittedIntegrator::trace(std::span<const Ray> input, int depth, std::span<R
     batch_rays.resize(batch.size());
     for (std::size_t k = 0; k < batch.size(); ++k) batch_rays[k] = batch[k].ray;
     hits.resize(batch.size());
-    rays_.intersect(batch_rays, hits, 0.0f, std::numeric_limits<float>::infinity(), coherent);
+    // The first batch is the input in order, so its hits line up with
+    // first_hits.
+    if (first && first_hits_known) {
+      std::copy(first_hits.begin(), first_hits.end(), hits.begin());
+    } else {
+      rays_.intersect(batch_rays, hits, 0.0f, std::numeric_limits<float>::infinity(), coherent);
+      if (first && !first_hits.empty()) std::copy(hits.begin(), hits.end(), first_hits.begin());
+    }
     segments.clear();
     feelers.clear();
     children.clear();
@@ -333,6 +343,8 @@ void WhittedIntegrator::trace(std::span<const Ray> input, int depth, std::span<R
 // The renderer.
 
 void RayTracer::invalidate(SceneChange change) {
+  if (has_change(change, SceneChange::camera | SceneChange::settings | SceneChange::geometry))
+    primary_hits_.clear();
   if (has_change(change, SceneChange::geometry)) {
     ray_scene_.reset();
     ray_scene_source_ = nullptr;
@@ -348,6 +360,52 @@ std::shared_ptr<const RayScene> RayTracer::ray_scene(const SceneGeometry& geomet
   ray_scene_source_ = &geometry;
   ray_scene_triangles_ = geometry.triangles.size();
   return ray_scene_;
+}
+
+namespace {
+
+// Everything of a camera that CameraModel::primary_ray depends on (near and
+// far clip only the rasterizer).
+bool same_view(const Camera& a, const Camera& b) {
+  return a.projection == b.projection && a.world_from_camera == b.world_from_camera && a.fov_y == b.fov_y &&
+         a.ortho_height == b.ortho_height && a.width == b.width && a.height == b.height;
+}
+
+}  // namespace
+
+RayTracer::PrimaryHits* RayTracer::primary_hits_for(const Scene& scene, const SceneGeometry& geometry,
+                                                    const std::vector<Tile>& tiles, int samples) {
+  // The key is the whole view, not only the invalidations: Session applies
+  // per-render overrides (a quick low-resolution image) without telling the
+  // renderer, so a changed camera or sample count must miss by itself.
+  for (std::size_t i = 0; i < primary_hits_.size(); ++i) {
+    PrimaryHits& p = primary_hits_[i];
+    if (same_view(p.camera, scene.camera) && p.samples == samples && p.tile_size == options_.tile_size &&
+        p.geometry == &geometry && p.triangles == geometry.triangles.size()) {
+      std::rotate(primary_hits_.begin(), primary_hits_.begin() + static_cast<std::ptrdiff_t>(i),
+                  primary_hits_.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+      return &primary_hits_.front();
+    }
+  }
+  const std::uint64_t rays = static_cast<std::uint64_t>(scene.camera.width) *
+                             static_cast<std::uint64_t>(scene.camera.height) * static_cast<std::uint64_t>(samples);
+  if (rays * sizeof(RayScene::Hit) > memory_limit_bytes() / 8) return nullptr;
+  if (primary_hits_.size() >= kKeptViews) primary_hits_.pop_back();
+  PrimaryHits p;
+  p.camera = scene.camera;
+  p.samples = samples;
+  p.tile_size = options_.tile_size;
+  p.geometry = &geometry;
+  p.triangles = geometry.triangles.size();
+  p.tile_offset.resize(tiles.size() + 1, 0);
+  for (std::size_t t = 0; t < tiles.size(); ++t)
+    p.tile_offset[t + 1] = p.tile_offset[t] + static_cast<std::size_t>(tiles[t].x1 - tiles[t].x0) *
+                                                  static_cast<std::size_t>(tiles[t].y1 - tiles[t].y0) *
+                                                  static_cast<std::size_t>(samples);
+  p.hits = std::vector<RayScene::Hit>(p.tile_offset.back());
+  p.tile_done.assign(tiles.size(), 0);
+  primary_hits_.insert(primary_hits_.begin(), std::move(p));
+  return &primary_hits_.front();
 }
 
 Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
@@ -395,9 +453,16 @@ Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progr
   Image image(width, height);
   const std::vector<Tile> tiles = make_tiles(width, height, options_.tile_size);
   std::vector<RayCounts> tile_counts(tiles.size());
+  PrimaryHits* kept = primary_hits_for(scene, geometry, tiles, samples);
+  std::vector<std::uint8_t> tile_reused(tiles.size(), 0);
   parallel_for(tiles.size(), scene.render.threads, progress, [&](std::size_t index) {
     const Tile& tile = tiles[index];
     RayCounts& counts = tile_counts[index];
+    std::span<RayScene::Hit> tile_hits;
+    if (kept)
+      tile_hits = std::span<RayScene::Hit>(kept->hits).subspan(kept->tile_offset[index],
+                                                               kept->tile_offset[index + 1] - kept->tile_offset[index]);
+    const bool known = kept && kept->tile_done[index];
     // The tile's primary rays, pixel by pixel and sample by sample, traced
     // as one coherent stream.
     std::vector<Ray> primary;
@@ -408,11 +473,13 @@ Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progr
           for (int i = 0; i < grid.nx; ++i)
             primary.push_back(camera.primary_ray(static_cast<float>(x) + grid.offset_x(i),
                                                  static_cast<float>(y) + grid.offset_y(j)));
-    counts.primary += primary.size();
+    if (!known) counts.primary += primary.size();
     std::vector<Rgb> radiance(primary.size());
     std::vector<std::uint8_t> hit(primary.size());
-    integrator.trace(primary, 0, radiance, hit, counts, true, &progress);
+    integrator.trace(primary, 0, radiance, hit, counts, true, &progress, tile_hits, known);
     if (progress.should_stop()) return;  // parallel_for throws Status::cancelled
+    if (kept) kept->tile_done[index] = 1;
+    tile_reused[index] = known;
 
     std::size_t k = 0;
     for (int y = tile.y0; y < tile.y1; ++y)
@@ -431,6 +498,8 @@ Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progr
   RayCounts total;
   for (const RayCounts& c : tile_counts) total += c;
   last_counts_ = total;
+  last_reused_hits_ = !tiles.empty() && std::all_of(tile_reused.begin(), tile_reused.end(),
+                                                    [](std::uint8_t r) { return r != 0; });
   return image;
 }
 

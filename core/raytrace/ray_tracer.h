@@ -122,8 +122,14 @@ class WhittedIntegrator {
   // themselves are not counted in `counts`; secondary rays and feelers are.
   // Once `stop` (if given) says should_stop(), returns between batches with
   // the radiance incomplete (the caller then throws Status::cancelled).
+  // `first_hits`, when not empty, holds one slot per ray: with
+  // `first_hits_known` they are the rays' nearest hits from an earlier trace
+  // of exactly these rays (the rays are then not intersected again, which is
+  // what lets a material or light edit skip the primary rays); otherwise the
+  // rays' nearest hits are stored there.
   void trace(std::span<const Ray> rays, int depth, std::span<Rgb> radiance, std::span<std::uint8_t> hit,
-             RayCounts& counts, bool coherent, const Progress* stop = nullptr) const;
+             RayCounts& counts, bool coherent, const Progress* stop = nullptr,
+             std::span<RayScene::Hit> first_hits = {}, bool first_hits_known = false) const;
   // The same for one ray.
   Rgb trace(const Ray& ray, int depth, RayCounts& counts) const;
 
@@ -161,7 +167,9 @@ class RayTracer final : public Renderer {
 
   Image render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) override;
   // Drops the RayScene on SceneChange::geometry only: materials, lights,
-  // camera and settings do not touch the Embree scene.
+  // camera and settings do not touch the Embree scene. The kept primary hits
+  // (below) are dropped on camera, settings and geometry changes; material
+  // and light edits keep both.
   void invalidate(SceneChange change) override;
 
   // The Embree scene of `geometry`: the one kept from earlier renders, else
@@ -172,10 +180,41 @@ class RayTracer final : public Renderer {
 
   const RayTracerOptions& options() const { return options_; }
   void set_options(const RayTracerOptions& options) { options_ = options; }
-  // Rays traced by the last completed render.
+  // Rays traced by the last completed render (primary rays whose kept hits
+  // were reused are not counted: they were not traced).
   const RayCounts& last_counts() const { return last_counts_; }
+  // Whether the last completed render took every primary hit from the kept
+  // buffer instead of tracing the primary rays.
+  bool last_render_reused_primary_hits() const { return last_reused_hits_; }
+
+  // Primary hits are kept per view for this many views (the viewport's quick
+  // low-resolution image and its full-resolution refinement), most recently
+  // used first.
+  static constexpr std::size_t kKeptViews = 2;
 
  private:
+  // The nearest hit of every primary ray of one view (one camera, resolution,
+  // sample count and tiling over one geometry), tile by tile in render order:
+  // tile t's rays occupy [tile_offset[t], tile_offset[t + 1]). A tile's hits
+  // are valid once tile_done[t] is set: a cancelled render leaves the tiles
+  // it completed for the next one.
+  struct PrimaryHits {
+    Camera camera;
+    int samples = 0, tile_size = 0;
+    const SceneGeometry* geometry = nullptr;
+    std::size_t triangles = 0;
+    std::vector<std::size_t> tile_offset;
+    std::vector<RayScene::Hit> hits;
+    std::vector<std::uint8_t> tile_done;
+  };
+  // The kept hits for this view, created (empty) if there are none; nullptr
+  // when a buffer of this size would take more than an eighth of the memory
+  // cap (the render then traces its primary rays as usual).
+  PrimaryHits* primary_hits_for(const Scene& scene, const SceneGeometry& geometry, const std::vector<Tile>& tiles,
+                                int samples);
+
+  std::vector<PrimaryHits> primary_hits_;  // at most kKeptViews, most recent first
+  bool last_reused_hits_ = false;
   RayTracerOptions options_;
   std::shared_ptr<const RayScene> ray_scene_;
   const SceneGeometry* ray_scene_source_ = nullptr;  // the geometry ray_scene_ was taken for

@@ -138,10 +138,24 @@ void Session::set_render_settings(const RenderSettings& settings) {
 
 void Session::set_object_transform(std::size_t index, const glm::mat4& world_from_object) {
   const auto lock = lock_for_edit();
-  objects_validated_ = false;
   check_index(index, scene_.objects.size(), "objects");
-  scene_.objects[index].world_from_object = world_from_object;
-  if (geometry_) update_object_transform(*geometry_, scene_, index);
+  objects_validated_ = false;
+  glm::mat4& transform = scene_.objects[index].world_from_object;
+  const glm::mat4 previous = transform;
+  transform = world_from_object;
+  if (geometry_) {
+    // A transform the geometry refuses (a singular one) leaves the session
+    // as it was: the edit is undone and the half-updated geometry dropped.
+    try {
+      update_object_transform(*geometry_, scene_, index);
+    } catch (...) {
+      transform = previous;
+      geometry_.reset();
+      for (auto& r : renderers_)
+        if (r) r->invalidate(SceneChange::geometry);
+      throw;
+    }
+  }
   for (auto& r : renderers_)
     if (r) r->invalidate(SceneChange::geometry);
 }

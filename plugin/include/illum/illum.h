@@ -228,6 +228,35 @@ ILLUM_API IllumStatus illum_add_material(IllumScene scene, const IllumMaterialDe
 ILLUM_API IllumStatus illum_add_light(IllumScene scene, const IllumLightDesc* desc, uint32_t* out_index);
 ILLUM_API IllumStatus illum_add_mesh(IllumScene scene, const IllumMeshDesc* desc, uint32_t* out_index);
 
+/* ---- interactive sessions ----------------------------------------------
+ * A scene handle is a session: it keeps what its renders computed (world-space
+ * geometry, the rasterizer's visibility buffer and per-vertex colours, the
+ * ray tracer's Embree scene and primary hits, the radiosity links and
+ * solution) and each edit below drops only what depends on it:
+ *
+ *   edit                          raster             raytrace              radiosity
+ *   illum_set_material            re-shade only      hits kept, re-shade   re-solve from the last solution
+ *   illum_set_light / _set_world  re-shade only      hits kept, re-shade   lamps again, then re-solve
+ *   illum_set_camera              re-rasterize       Embree scene kept     solution kept, new view
+ *   illum_set_render_settings     re-rasterize       Embree scene kept     re-mesh only for a new patch size
+ *   illum_set_mesh_transform,
+ *   illum_add_mesh                everything         everything            everything
+ *
+ * Whatever was kept, every render gives exactly (bit for bit) the image a
+ * fresh scene with the same contents and options would give.
+ *
+ * A slider loop is therefore: illum_set_material, then illum_render_image,
+ * repeated (plugin/examples/reshade_loop.c). For a viewport, a quick first
+ * image is illum_render_image with IllumRenderOptions width and height at a
+ * fraction of the camera's and samples = 1, followed by the full-resolution
+ * render; the
+ * ray tracer keeps primary hits for the two most recent of these views, so
+ * after a material or light edit neither traces primary rays again. To stop
+ * a refinement when the next edit arrives, set the render's cancel_flag from
+ * the editing thread before calling the edit (edits on a scene otherwise
+ * wait for its render to finish, see Thread safety above).
+ */
+
 /* Edits: replace an existing item. The next render recomputes only what the
  * edit invalidates (a material edit re-shades, a camera move keeps geometry). */
 ILLUM_API IllumStatus illum_set_material(IllumScene scene, uint32_t index, const IllumMaterialDesc* desc);

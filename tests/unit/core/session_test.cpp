@@ -9,6 +9,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 
+#include "core/raytrace/ray_tracer.h"
 #include "core/render/session.h"
 #include "core/scene/default_scene.h"
 #include "core/util/error.h"
@@ -99,6 +100,26 @@ TEST_P(SessionEdits, EveryEditGivesTheImageOfAFreshRender) {
   overridden.camera.height = 24;
   expect_identical(session.render(o, progress), fresh_render(overridden), "override");
   expect_identical(session.render({}, progress), fresh_render(session.scene()), "after override");
+
+  // The quick first image is a fresh render at the reduced resolution with
+  // one sample: 64 x 40 / 3, rounded up, is 22 x 14.
+  RenderOverrides quick;
+  quick.preview_divisor = 3;
+  Scene reduced = session.scene();
+  reduced.camera.width = 22;
+  reduced.camera.height = 14;
+  reduced.render.samples = 1;
+  expect_identical(session.render(quick, progress), fresh_render(reduced), "quick first image");
+
+  // A material edit after it: both the quick image and the refinement of a
+  // progressive render are fresh renders of the edited scene.
+  m.kd = {0.6f, 0.3f, 0.5f};
+  session.set_material(0, m);
+  reduced.materials = session.scene().materials;
+  Image preview;
+  const Image full = session.render_progressive({}, progress, [&](const Image& p) { preview = p; }, 3);
+  expect_identical(preview, fresh_render(reduced), "progressive: quick image after an edit");
+  expect_identical(full, fresh_render(session.scene()), "progressive: refinement after an edit");
 }
 
 INSTANTIATE_TEST_SUITE_P(AllMethods, SessionEdits,
@@ -147,6 +168,142 @@ TEST(Session, EditFromAnotherThreadInterruptsTheRenderInFlight) {
   small.height = 30;
   small.samples = 1;
   EXPECT_NO_THROW(session.render(small, again));
+}
+
+const RayTracer& kept_ray_tracer(const Session& session) {
+  const auto* r = dynamic_cast<const RayTracer*>(session.kept_renderer(Method::raytrace));
+  if (!r) throw Error(Status::internal, "test", "no ray tracer kept");
+  return *r;
+}
+
+// A scene whose primary hits matter to more than the local term: a mirror
+// and a glass material, so a kept hit that were stale would change the
+// reflected and refracted rays too.
+Scene mirror_and_glass_scene() {
+  Scene s = small_default_scene(Method::raytrace, Shading::phong);
+  s.render.samples = 4;
+  s.render.max_depth = 3;
+  s.materials[0].reflect = 0.4f;
+  if (s.materials.size() > 1) {
+    s.materials[1].transmit = 0.5f;
+    s.materials[1].ior = 1.5f;
+  }
+  return s;
+}
+
+TEST(Session, RayTracerReusesPrimaryHitsOnlyForMaterialAndLightEdits) {
+  Session session(mirror_and_glass_scene());
+  Progress progress;
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "initial");
+  EXPECT_FALSE(kept_ray_tracer(session).last_render_reused_primary_hits());
+
+  Material m = session.scene().materials[0];
+  m.kd = {0.2f, 0.8f, 0.1f};
+  m.reflect = 0.7f;
+  session.set_material(0, m);
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "material edit");
+  EXPECT_TRUE(kept_ray_tracer(session).last_render_reused_primary_hits());
+  // Kept primary rays are not traced again: 96 x 72 x 4 of them.
+  const std::uint64_t primary_after_edit = kept_ray_tracer(session).last_counts().primary;
+  EXPECT_EQ(primary_after_edit, 0u);
+
+  Light l = session.scene().lights[0];
+  l.color = Rgb(0.9f, 0.5f, 0.2f);
+  session.set_light(0, l);
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "light edit");
+  EXPECT_TRUE(kept_ray_tracer(session).last_render_reused_primary_hits());
+
+  Camera cam = session.scene().camera;
+  cam.world_from_camera = glm::inverse(glm::lookAt(glm::vec3(-3.0f, -5.0f, 3.0f), glm::vec3(0.0f, 0.0f, 0.5f),
+                                                   glm::vec3(0.0f, 0.0f, 1.0f)));
+  session.set_camera(cam);
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "camera move");
+  EXPECT_FALSE(kept_ray_tracer(session).last_render_reused_primary_hits());
+  EXPECT_EQ(kept_ray_tracer(session).last_counts().primary, 96u * 72u * 4u);
+
+  RenderSettings r = session.scene().render;
+  r.samples = 9;
+  session.set_render_settings(r);
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "samples edit");
+  EXPECT_FALSE(kept_ray_tracer(session).last_render_reused_primary_hits());
+
+  session.set_object_transform(0, glm::translate(glm::mat4(1.0f), glm::vec3(0.3f, -0.2f, 0.9f)));
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "transform edit");
+  EXPECT_FALSE(kept_ray_tracer(session).last_render_reused_primary_hits());
+}
+
+TEST(Session, QuickImageAndRefinementKeepTheirOwnPrimaryHits) {
+  Session session(mirror_and_glass_scene());
+  Progress progress;
+  RenderOverrides quick;
+  quick.preview_divisor = 4;
+  session.render_progressive({}, progress, nullptr, 4);
+  Material m = session.scene().materials[0];
+  m.kd = Rgb(0.5f);
+  session.set_material(0, m);
+
+  Scene reduced = session.scene();
+  reduced.camera.width = 24;
+  reduced.camera.height = 18;
+  reduced.render.samples = 1;
+  expect_identical(session.render(quick, progress), fresh_render(reduced), "quick image after the edit");
+  EXPECT_TRUE(kept_ray_tracer(session).last_render_reused_primary_hits());
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "refinement after the edit");
+  EXPECT_TRUE(kept_ray_tracer(session).last_render_reused_primary_hits());
+}
+
+TEST(Session, CancelledRayTraceLeavesNoStaleHits) {
+  Scene s = mirror_and_glass_scene();
+  s.camera.width = 320;
+  s.camera.height = 240;
+  Session session(s);
+  // Cancelled about half way: the tiles done so far keep their hits.
+  Progress halfway([](double fraction) { return fraction < 0.5; }, nullptr);
+  try {
+    session.render({}, halfway);
+  } catch (const Error& e) {
+    EXPECT_EQ(e.status(), Status::cancelled);
+  }
+  Material m = session.scene().materials[0];
+  m.ks = Rgb(0.1f);
+  m.n = 3.0f;
+  session.set_material(0, m);
+  Progress progress;
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "after a cancelled render");
+}
+
+TEST(Session, KeptValidationStillRefusesABadEdit) {
+  Session session(small_default_scene(Method::raster, Shading::phong));
+  Progress progress;
+  session.render({}, progress);
+  Material m = session.scene().materials[0];
+  m.kd = {0.5f, 2.0f, 0.5f};
+  session.set_material(0, m);
+  try {
+    session.render({}, progress);
+    FAIL() << "kd 2 was rendered";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.status(), Status::invalid_argument);
+    EXPECT_NE(std::string(e.what()).find("materials[0].kd[1]"), std::string::npos) << e.what();
+  }
+  m.kd = Rgb(0.5f);
+  session.set_material(0, m);
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "after the corrected edit");
+
+  // A singular transform is refused by the edit itself (the geometry cannot
+  // transform normals with it), and the session is left as it was.
+  glm::mat4 singular(1.0f);
+  singular[2][2] = 0.0f;
+  const glm::mat4 before = session.scene().objects[0].world_from_object;
+  try {
+    session.set_object_transform(0, singular);
+    FAIL() << "a singular transform was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.status(), Status::invalid_argument);
+    EXPECT_NE(std::string(e.what()).find("objects[0].transform"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(session.scene().objects[0].world_from_object, before);
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "after the refused edit");
 }
 
 TEST(Session, OutOfRangeEditNamesTheItem) {
