@@ -476,20 +476,21 @@ class Builder {
   void assemble(std::vector<ReceiverTree>& trees, Progress& progress) {
     const PatchMesh& pm = mesh_.patches;
     const std::size_t nb = pm.base_patches.size();
-    std::unordered_map<Cell, std::uint32_t, CellHash> base_of;
-    base_of.reserve(nb);
-    for (std::uint32_t i = 0; i < nb; ++i) base_of.emplace(pm.base_patches[i], i);
-    // Cells each base patch's tree must have: its own refinement and every
-    // deeper cell some link takes light from.
-    std::vector<std::unordered_set<Cell, CellHash>> needed(nb);
-    std::size_t link_total = 0;
+    // Cells below the base patches that must exist: each receiver's own
+    // refinement and every deeper cell some link takes light from. With a
+    // cell, all its ancestors are in the set.
+    std::unordered_set<Cell, CellHash> needed;
+    std::size_t link_total = 0, node_total = 0;
     for (std::uint32_t i = 0; i < nb; ++i) {
-      for (const LocalNode& n : trees[i].nodes) needed[i].insert(n.cell);
       link_total += trees[i].links.size();
+      node_total += trees[i].nodes.size();
       mesh_.stats.rays += trees[i].rays;
     }
     check_memory(link_total, 2 * sizeof(std::uint32_t) + sizeof(float), "radiosity",
                  std::to_string(link_total) + " links");
+    needed.reserve(node_total);
+    for (std::uint32_t i = 0; i < nb; ++i)
+      for (std::size_t k = 1; k < trees[i].nodes.size(); ++k) needed.insert(trees[i].nodes[k].cell);
     for (std::uint32_t i = 0; i < nb; ++i) {
       if ((i & 1023) == 0) progress.check_cancelled();
       for (const LocalLink& l : trees[i].links) {
@@ -497,13 +498,7 @@ class Builder {
         Cell c = l.source.cell;
         const bool tri = !pm.roots[c.root].is_quad();
         const int base_level = tri ? pm.roots[c.root].nu : 0;
-        std::vector<Cell> chain;
-        while (c.level > base_level) {
-          chain.push_back(c);
-          c = cell_parent(c, tri);
-        }
-        auto& set = needed[base_of.at(c)];
-        for (const Cell& x : chain) set.insert(x);
+        while (c.level > base_level && needed.insert(c).second) c = cell_parent(c, tri);
       }
     }
     // Element ids breadth first from the top, so that every element's
@@ -514,13 +509,12 @@ class Builder {
     struct Item {
       std::uint32_t cluster;  // kNoIndex for a cell
       Cell cell;
-      std::uint32_t base;
     };
     std::vector<Item> order;
     order.reserve(nb * 2);
-    if (!mesh_.clusters.empty()) order.push_back({0, Cell{}, kNoIndex});
+    if (!mesh_.clusters.empty()) order.push_back({0, Cell{}});
     else
-      for (std::uint32_t i = 0; i < nb; ++i) order.push_back({kNoIndex, pm.base_patches[i], i});
+      for (std::uint32_t i = 0; i < nb; ++i) order.push_back({kNoIndex, pm.base_patches[i]});
     h.parent.assign(order.size(), RadiosityHierarchy::kNone);
     for (std::size_t k = 0; k < order.size(); ++k) {
       if ((k & 4095) == 0) progress.check_cancelled();
@@ -533,8 +527,8 @@ class Builder {
         h.is_cluster.push_back(1);
         mesh_.element_cell.push_back(Cell{kNoIndex, 0, false, 0, 0});
         for (std::uint32_t ch : mesh_.clusters[it.cluster].child) {
-          if (ch & kBaseFlag) order.push_back({kNoIndex, pm.base_patches[ch & ~kBaseFlag], ch & ~kBaseFlag});
-          else order.push_back({ch, Cell{}, kNoIndex});
+          if (ch & kBaseFlag) order.push_back({kNoIndex, pm.base_patches[ch & ~kBaseFlag]});
+          else order.push_back({ch, Cell{}});
           h.parent.push_back(id);
         }
         continue;
@@ -545,11 +539,11 @@ class Builder {
       const bool tri = !pm.roots[it.cell.root].is_quad();
       const std::array<Cell, 4> children = cell_children(it.cell, tri);
       bool any = false;
-      for (const Cell& ch : children) any |= needed[it.base].count(ch) != 0;
+      for (const Cell& ch : children) any |= needed.count(ch) != 0;
       if (any && it.cell.level < kLatticeBits) {
         h.child_count.push_back(4);
         for (const Cell& ch : children) {
-          order.push_back({kNoIndex, ch, it.base});
+          order.push_back({kNoIndex, ch});
           h.parent.push_back(id);
         }
       } else {
