@@ -5,6 +5,7 @@
 #include <cstring>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "abi_support.h"
 #include "core/image/image.h"
@@ -126,6 +127,29 @@ ILLUM_API IllumStatus illum_render_image(IllumScene scene, const IllumRenderOpti
       const std::size_t source_row = bottom_up ? height - 1 - y : y;
       std::memcpy(rgba + y * width * 4, &image.pixels[source_row * width], width * sizeof(glm::vec4));
     }
+  });
+}
+
+ILLUM_API IllumStatus illum_get_vertex_radiosity(IllumScene scene, uint32_t mesh_index, float* rgb,
+                                                 size_t float_count) {
+  return guarded("illum_get_vertex_radiosity", [&] {
+    SceneLock lock(scene);
+    Session& session = lock.session();
+    if (mesh_index >= session.scene().objects.size())
+      throw Error(Status::invalid_argument, "mesh_index",
+                  std::to_string(mesh_index) + " is out of range (the scene has " +
+                      std::to_string(session.scene().objects.size()) + " meshes)");
+    const std::size_t needed = 3 * session.scene().objects[mesh_index].mesh.positions.size();
+    require_pointer(rgb, "rgb");
+    if (float_count < needed)
+      throw Error(Status::invalid_argument, "float_count",
+                  std::to_string(float_count) + " floats is too short for " + std::to_string(needed / 3) +
+                      " vertices (" + std::to_string(needed) + " floats)");
+    Progress progress;
+    lock.mark_rendering();
+    const std::vector<Rgb> brightness = session.vertex_radiosity(mesh_index, progress);
+    static_assert(sizeof(Rgb) == 3 * sizeof(float), "brightness is copied as RGB floats");
+    std::memcpy(rgb, brightness.data(), brightness.size() * sizeof(Rgb));
   });
 }
 

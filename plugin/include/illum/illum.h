@@ -295,6 +295,17 @@ ILLUM_API void illum_init_render_options(IllumRenderOptions* options);
 ILLUM_API IllumStatus illum_render_image(IllumScene scene, const IllumRenderOptions* options,
                                          float* rgba, size_t float_count);
 
+/* The radiosity solution at the vertices of mesh `mesh_index` (the order of
+ * illum_add_mesh calls, or of the scene file's objects): 3 floats (linear RGB,
+ * in the units of emission, not clamped) per vertex, in the order of the
+ * mesh's positions, written to `rgb` (float_count >= 3 * vertex_count).
+ * Solves first when the scene changed since the last radiosity solve, with
+ * the scene's radiosity settings; the solution is kept, so a later render
+ * with the radiosity method does not solve again. This is what the Blender
+ * add-on bakes into a colour attribute. */
+ILLUM_API IllumStatus illum_get_vertex_radiosity(IllumScene scene, uint32_t mesh_index, float* rgb,
+                                                 size_t float_count);
+
 /* Writes width*height linear RGBA floats (rows top-down) to an image file;
  * the format follows the extension (.exr linear half/float, .png 16-bit).
  * Atomic: a temporary file is renamed into place, nothing partial is left. */
