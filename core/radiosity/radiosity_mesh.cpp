@@ -10,6 +10,7 @@
 
 #include "core/radiosity/direct_light.h"
 #include "core/radiosity/form_factor.h"
+#include "core/radiosity/progress_stages.h"
 #include "core/shading/illumination.h"
 #include "core/util/error.h"
 #include "core/util/memory_limit.h"
@@ -71,6 +72,7 @@ class Builder {
         illumination_(scene) {}
 
   void run(Progress& progress) {
+    ProgressStages stages(progress);
     const PatchMesh& pm = mesh_.patches;
     const std::size_t nb = pm.base_patches.size();
     const int threads = scene_.render.threads;
@@ -81,7 +83,7 @@ class Builder {
     min_area_ = 0.5 * finest * finest;
     // Per base patch: area, centre and the brightness estimate E + rho H
     // (H at the centre).
-    progress.set_stage(0.0, 0.05);
+    stages.set(0.0, 0.05);
     base_area_.resize(nb);
     base_centre_.resize(nb);
     base_estimate_.resize(nb);
@@ -126,7 +128,7 @@ class Builder {
     build_clusters();
 
     // Refinement, one task per base patch: each writes only its own tree.
-    progress.set_stage(0.05, 0.9);
+    stages.set(0.05, 0.9);
     check_memory(nb, sizeof(ReceiverTree) + 64, "radiosity", "the link refinement");
     std::vector<ReceiverTree> trees(nb);
     // Links are counted as they are made, so that the memory cap stops a
@@ -138,7 +140,7 @@ class Builder {
       check_memory(total, sizeof(LocalLink) + 2 * sizeof(std::uint32_t) + sizeof(float), "radiosity",
                    "the links (" + std::to_string(total) + " so far; raise render.radiosity.max_patch_size or the memory limit)");
     });
-    progress.set_stage(0.9, 1.0);
+    stages.set(0.9, 1.0);
     assemble(trees, progress);
   }
 
@@ -619,8 +621,10 @@ class Builder {
 RadiosityMesh build_radiosity_mesh(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays,
                                    const RadiosityOptions& options, Progress& progress) {
   RadiosityMesh mesh;
-  progress.set_stage(0.0, 0.02);
+  ProgressStages stages(progress);
+  stages.set(0.0, 0.02);
   mesh.patches = build_patch_mesh(geometry, scene.render.radiosity.max_patch_size, progress);
+  stages.set(0.02, 1.0);
   Builder(scene, geometry, rays, options, mesh).run(progress);
   return mesh;
 }

@@ -7,6 +7,7 @@
 #include "core/geometry/camera_model.h"
 #include "core/geometry/sample_grid.h"
 #include "core/radiosity/direct_light.h"
+#include "core/radiosity/progress_stages.h"
 #include "core/raytrace/ray_scene.h"
 #include "core/raytrace/ray_tracer.h"
 #include "core/shading/illumination.h"
@@ -48,6 +49,7 @@ void RadiosityRenderer::invalidate(SceneChange change) {
 }
 
 void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
+  ProgressStages stages(progress);
   stats_.remeshed = stats_.relit = stats_.resolved = false;
   const RadiositySettings& settings = scene.render.radiosity;
   if (!(settings.tolerance > 0.0f))
@@ -66,9 +68,9 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
     mesh_.reset();
     lit_ = solved_ = false;
     brightness_.clear();
-    progress.set_stage(0.0, 0.05);
+    stages.set(0.0, 0.05);
     if (!rays_) rays_ = shared_ray_scene(geometry, &progress);
-    progress.set_stage(0.05, 0.7);
+    stages.set(0.05, 0.7);
     mesh_ = std::make_unique<RadiosityMesh>(build_radiosity_mesh(scene, geometry, *rays_, options_, progress));
     mesh_patch_size_ = settings.max_patch_size;
     object_first_vertex_ = geometry.object_first_vertex;
@@ -86,7 +88,7 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
   // Lamps: shadow feelers from the leaves' sample points.
   if (!lit_ || (has_eye_space_lights(scene) && lit_camera_ != scene.camera.world_from_camera)) {
     const auto t0 = std::chrono::steady_clock::now();
-    progress.set_stage(0.7, 0.85);
+    stages.set(0.7, 0.85);
     check_memory(n, sizeof(Rgb), "radiosity", "the lamp irradiance");
     irradiance_.assign(n, Rgb(0.0f));
     const Illumination illumination(scene);
@@ -121,7 +123,7 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
   if (!solved_ || solved_settings_.tolerance != settings.tolerance ||
       solved_settings_.max_iterations != settings.max_iterations) {
     const auto t0 = std::chrono::steady_clock::now();
-    progress.set_stage(0.85, 0.95);
+    stages.set(0.85, 1.0);
     std::vector<Rgb> rho(n, Rgb(0.0f)), emission(n, Rgb(0.0f));
     for (std::size_t e = 0; e < n; ++e) {
       if (h.is_cluster[e]) continue;
@@ -132,6 +134,7 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
     SolverSettings s;
     s.tolerance = settings.tolerance;
     s.max_iterations = settings.max_iterations;
+    s.threads = scene.render.threads;
     stats_.solve = solve_radiosity(h, rho, emission, irradiance_, s, brightness_, progress);
     solved_settings_ = settings;
     vertex_brightness_ = VertexBrightness(*mesh_, brightness_, geometry.positions.size(), progress);
@@ -144,9 +147,11 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
 }
 
 Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
+  ProgressStages stages(progress);
+  stages.set(0.0, 0.95);
   solve(scene, geometry, progress);
   const auto t0 = std::chrono::steady_clock::now();
-  progress.set_stage(0.95, 1.0);
+  stages.set(0.95, 1.0);
   const int width = scene.camera.width, height = scene.camera.height;
   Image image(width, height);
   const CameraModel camera(scene.camera, width, height);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/radiosity/progress_stages.h"
 #include "core/util/error.h"
 
 namespace illum {
@@ -126,11 +127,21 @@ SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const
   report.rho_max = rho_max;
   const double contraction = 1.0 - std::min<double>(report.m_norm, rho_max);
   auto measure = [&] {
+    // In parallel over chunks of receivers; the maximum does not depend on
+    // the order, so neither does the result.
+    // Progress holds still meanwhile (a zero-width stage at the current point).
+    ProgressStages stages(progress);
+    const double done = std::min(1.0, static_cast<double>(report.iterations) / settings.max_iterations);
+    progress.set_stage(stages.at(done), stages.at(done));
+    const std::size_t chunk = 2048;
+    std::vector<float> chunk_worst((hierarchy.receivers.size() + chunk - 1) / chunk, 0.0f);
+    parallel_for(chunk_worst.size(), settings.threads, progress, [&](std::size_t c) {
+      const std::size_t end = std::min(hierarchy.receivers.size(), (c + 1) * chunk);
+      for (std::size_t i = c * chunk; i < end; ++i)
+        chunk_worst[c] = std::max(chunk_worst[c], s.residual(hierarchy.receivers[i], Rgb(0.0f)));
+    });
     float worst = 0.0f;
-    for (std::size_t i = 0; i < hierarchy.receivers.size(); ++i) {
-      if ((i & 1023) == 0) progress.check_cancelled();
-      worst = std::max(worst, s.residual(hierarchy.receivers[i], Rgb(0.0f)));
-    }
+    for (float w : chunk_worst) worst = std::max(worst, w);
     report.residual = worst;
     report.error_bound = contraction > 0.0 ? report.residual / contraction : std::numeric_limits<double>::infinity();
     report.converged = report.error_bound < settings.tolerance;

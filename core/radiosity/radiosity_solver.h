@@ -54,6 +54,7 @@ struct SolverSettings {
   // error of any leaf's brightness (brightness units, as the emission).
   double tolerance = 1e-3;
   int max_iterations = 1000;
+  int threads = 0;  // for the residual, which is evaluated in parallel (0 = all cores)
 };
 
 struct SolveReport {

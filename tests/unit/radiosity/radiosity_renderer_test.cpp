@@ -369,6 +369,28 @@ TEST(RadiosityRenderer, ErrorsNameWhatIsWrong) {
   }
 }
 
+TEST(RadiosityRenderer, ReportsProgressInOrder) {
+  const Scene s = cornell_box();
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  RadiosityRenderer r;
+  std::vector<double> seen;
+  Progress progress(
+      [&](double f) {
+        seen.push_back(f);
+        return true;
+      },
+      nullptr);
+  r.render(s, g, progress);
+  ASSERT_FALSE(seen.empty());
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    EXPECT_GE(seen[i], 0.0);
+    EXPECT_LE(seen[i], 1.0);
+    if (i > 0) {
+      EXPECT_GE(seen[i], seen[i - 1]) << "at report " << i;
+    }
+  }
+}
+
 TEST(RadiosityRenderer, Cancels) {
   const Scene s = cornell_box();
   const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
