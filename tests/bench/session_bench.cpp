@@ -167,6 +167,41 @@ void BM_EditRaytrace(benchmark::State& state) {
   o.preview_divisor = static_cast<int>(state.range(0));
   edit_material(state, sphere_scene(Method::raytrace, Shading::phong), 0, o, hits_reused);
 }
+// The same full-resolution ray trace in a warm session but with the primary
+// hits dropped (a camera "move" to the same place): what the kept hits save.
+void BM_WarmRaytraceWithoutKeptHits(benchmark::State& state) {
+  const Scene scene = sphere_scene(Method::raytrace, Shading::phong);
+  Session session(scene);
+  Progress progress;
+  session.render({}, progress);
+  const double cpu_start = process_cpu_ms();
+  for (auto _ : state) {
+    session.set_camera(session.scene().camera);
+    Image image = session.render({}, progress);
+    benchmark::DoNotOptimize(image.pixels.data());
+  }
+  report(state, cpu_start, scene);
+}
+
+// The rasterizer's re-shade called directly, without the Session around it:
+// the difference to BM_EditPhong is the session's own cost per edit.
+void BM_RendererOnlyReshadePhong(benchmark::State& state) {
+  Scene scene = sphere_scene(Method::raster, Shading::phong);
+  const SceneGeometry geometry = build_scene_geometry(scene, NormalWeighting::equal);
+  RasterRenderer renderer;
+  Progress progress;
+  renderer.render(scene, geometry, progress);
+  int frame = 0;
+  const double cpu_start = process_cpu_ms();
+  for (auto _ : state) {
+    scene.materials[0] = edited(scene.materials[0], ++frame);
+    renderer.invalidate(SceneChange::materials);
+    Image image = renderer.render(scene, geometry, progress);
+    benchmark::DoNotOptimize(image.pixels.data());
+  }
+  report(state, cpu_start, scene);
+}
+
 void BM_EditRadiosityCornell(benchmark::State& state) {
   Scene scene = cornell_box();
   std::size_t red = 0;
@@ -212,6 +247,8 @@ BENCHMARK(BM_EditGouraud)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime
 BENCHMARK(BM_FreshRaytrace)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_FreshRaytracePreview)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_EditRaytrace)->Arg(4)->Arg(2)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_WarmRaytraceWithoutKeptHits)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RendererOnlyReshadePhong)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_FreshRadiosityCornell)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_EditRadiosityCornell)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_ProfileImageAllocation)->Unit(benchmark::kMillisecond)->UseRealTime();
