@@ -24,11 +24,13 @@ bool is_degenerate(const glm::vec3& v1, const glm::vec3& v2, const glm::vec3& v3
 
 std::vector<glm::vec3> compute_vertex_normals(const std::vector<glm::vec3>& positions,
                                               const std::vector<glm::uvec3>& triangles,
-                                              NormalWeighting weighting) {
+                                              NormalWeighting weighting, const Progress* progress) {
   // Accumulated in double so the result does not depend on float rounding of
   // long sums around high-valence vertices.
   std::vector<glm::dvec3> sum(positions.size(), glm::dvec3(0.0));
-  for (const glm::uvec3& t : triangles) {
+  for (std::size_t i = 0; i < triangles.size(); ++i) {
+    if (progress && (i & 0xffff) == 0) progress->check_cancelled();
+    const glm::uvec3& t = triangles[i];
     const glm::vec3 &a = positions[t.x], &b = positions[t.y], &c = positions[t.z];
     const glm::vec3 n = triangle_normal(a, b, c);
     if (n == glm::vec3(0.0f)) continue;

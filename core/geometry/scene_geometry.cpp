@@ -30,7 +30,7 @@ float rescale_factor(const Scene& scene, const glm::mat4& world_from_object) {
 
 // Transforms object i's vertices into geometry's arrays starting at `first`.
 void transform_object(SceneGeometry& g, const Scene& scene, std::size_t object_index, std::size_t first,
-                      NormalWeighting weighting) {
+                      NormalWeighting weighting, const Progress* progress) {
   const Object& object = scene.objects[object_index];
   const Mesh& mesh = object.mesh;
   const glm::mat4& m = object.world_from_object;
@@ -40,10 +40,11 @@ void transform_object(SceneGeometry& g, const Scene& scene, std::size_t object_i
   std::vector<glm::vec3> computed;
   const std::vector<glm::vec3>* normals = &mesh.normals;
   if (mesh.normals.empty()) {
-    computed = compute_vertex_normals(mesh.positions, mesh.triangles, weighting);
+    computed = compute_vertex_normals(mesh.positions, mesh.triangles, weighting, progress);
     normals = &computed;
   }
   for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
+    if (progress && (v & 0xffff) == 0) progress->check_cancelled();
     g.positions[first + v] = glm::vec3(m * glm::vec4(mesh.positions[v], 1.0f));
     // A^-T n, renormalized: the seed's "Vertex Normal Vectors" (or rescaled).
     const glm::vec3 n = n_matrix * (*normals)[v];
@@ -109,8 +110,11 @@ SceneGeometry build_scene_geometry(const Scene& scene, NormalWeighting weighting
     const Object& object = scene.objects[i];
     const Mesh& mesh = object.mesh;
     g.object_first_vertex.push_back(static_cast<std::uint32_t>(first));
-    transform_object(g, scene, i, first, weighting);
+    transform_object(g, scene, i, first, weighting, progress);
     for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+      // One object may hold millions of triangles: poll inside it too, so a
+      // cancel is honoured within 100 ms (the preamble).
+      if (progress && (t & 0xffff) == 0xffff) progress->check_cancelled();
       const glm::uvec3 tri = mesh.triangles[t];
       // Zero-area triangles are skipped (and counted), never a NaN normal.
       if (is_degenerate(mesh.positions[tri.x], mesh.positions[tri.y], mesh.positions[tri.z])) {
@@ -126,6 +130,7 @@ SceneGeometry build_scene_geometry(const Scene& scene, NormalWeighting weighting
     first += mesh.positions.size();
   }
   g.object_first_vertex.push_back(static_cast<std::uint32_t>(first));
+  if (progress) progress->check_cancelled();
   g.face_normals.resize(g.triangles.size());
   compute_face_normals(g, scene);
   update_bounds(g);
@@ -134,7 +139,7 @@ SceneGeometry build_scene_geometry(const Scene& scene, NormalWeighting weighting
 
 void update_object_transform(SceneGeometry& g, const Scene& scene, std::size_t object_index) {
   transform_object(g, scene, object_index, g.object_first_vertex[object_index],
-                   scene.render.normal_weighting);
+                   scene.render.normal_weighting, nullptr);
   compute_face_normals(g, scene);
   update_bounds(g);
 }
