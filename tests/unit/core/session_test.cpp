@@ -1,6 +1,8 @@
 // A Session's caches must never show stale results: after every kind of edit,
 // the next render equals, bit for bit, a fresh render of the edited scene.
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -35,8 +37,11 @@ Image fresh_render(const Scene& scene) {
 void expect_identical(const Image& a, const Image& b, const char* what) {
   ASSERT_EQ(a.width, b.width) << what;
   ASSERT_EQ(a.height, b.height) << what;
+  float largest = 0.0f;  // for the message only: how far apart they are
+  for (std::size_t i = 0; i < a.pixels.size(); ++i)
+    for (int c = 0; c < 4; ++c) largest = std::max(largest, std::fabs(a.pixels[i][c] - b.pixels[i][c]));
   EXPECT_EQ(std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(glm::vec4)), 0)
-      << what << ": the cached render differs from a fresh one";
+      << what << ": the cached render differs from a fresh one (by up to " << largest << ")";
 }
 
 struct Case {
