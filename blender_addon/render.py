@@ -272,7 +272,7 @@ def _render_subprocess(engine, exported, width, height, stats, transparent):
         engine.update_stats("", stats + " | rendering in a separate process")
         t1 = time.perf_counter()
         try:
-            run_cli(["render", scene_path, "-o", image_path, "--quiet",
+            run_cli(["render", scene_path, "-o", image_path, "--quiet", "--transparent",
                      "--width", str(width), "--height", str(height)], engine.test_break)
         except capi.IllumError as e:
             if e.cancelled:

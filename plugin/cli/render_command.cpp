@@ -23,6 +23,7 @@ struct RenderArgs {
   std::string method, model, shading, samples, threads, width, height, memory_limit;
   std::string png_encoding = "srgb";
   bool quiet = false;
+  bool transparent = false;
   CLI::Option *method_opt, *model_opt, *shading_opt, *samples_opt, *threads_opt, *width_opt, *height_opt,
       *memory_opt;
 };
@@ -58,6 +59,10 @@ void run_render(const RenderArgs& a) {
                     " degenerate (zero-area) triangle" + (geometry.degenerate_triangles == 1 ? "" : "s"));
     image = session.render(overrides, bar.progress());
   }
+  // The scene's background is a colour like any other, so files are opaque
+  // (as POV-Ray writes them) unless coverage is asked for.
+  if (!a.transparent)
+    for (glm::vec4& p : image.pixels) p.a = 1.0f;
   write_image(a.output, image, write_options);
 
   if (!a.quiet) {
@@ -88,6 +93,8 @@ void add_render_command(CLI::App& app) {
   args->memory_opt = cmd->add_option("--memory-limit", args->memory_limit,
                                      "Memory cap in MiB for one render (default 8192, or ILLUM_MEMORY_LIMIT_MB)");
   cmd->add_flag("-q,--quiet", args->quiet, "No progress bar, no warnings, no summary line");
+  cmd->add_flag("--transparent", args->transparent,
+                "Keep coverage in the alpha channel (0 on background); by default images are opaque");
   cmd->callback([args] { run_render(*args); });
 }
 

@@ -26,7 +26,7 @@ TOLERANCE = 1e-3
 
 
 def cli_render(scene_path, image_path):
-    proc = subprocess.run([CLI, "render", scene_path, "-o", image_path, "--quiet"], capture_output=True, text=True)
+    proc = subprocess.run([CLI, "render", scene_path, "-o", image_path, "--quiet", "--transparent"], capture_output=True, text=True)
     if proc.returncode != 0:
         raise AssertionError("illum render failed (%d): %s" % (proc.returncode, proc.stderr.strip()))
     return T.load_exr(image_path)
