@@ -13,7 +13,10 @@
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
+#include <atomic>
+#include <chrono>
 #include <memory>
+#include <thread>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -26,6 +29,7 @@
 #include "core/scene/primitives.h"
 #include "core/scene/scene_io.h"
 #include "core/shading/illumination.h"
+#include "core/util/error.h"
 
 namespace illum {
 namespace {
@@ -167,6 +171,40 @@ void BM_EditRaytrace(benchmark::State& state) {
   o.preview_divisor = static_cast<int>(state.range(0));
   edit_material(state, sphere_scene(Method::raytrace, Shading::phong), 0, o, hits_reused);
 }
+// The viewport's case: the full-resolution refinement is in flight on
+// another thread when the edit arrives. Timed from the edit call to the
+// quick 320 x 180 image: the edit interrupts the refinement, waits for it to
+// stop, applies, and the preview renders from the kept hits.
+void BM_EditDuringRefinementRaytrace(benchmark::State& state) {
+  const Scene scene = sphere_scene(Method::raytrace, Shading::phong);
+  Session session(scene);
+  Progress warm;
+  RenderOverrides quick;
+  quick.preview_divisor = 4;
+  session.render(quick, warm);
+  session.render({}, warm);
+  int frame = 0;
+  for (auto _ : state) {
+    std::atomic<bool> started{false};
+    Progress refining([&](double) { started = true; return true; }, nullptr);
+    std::thread refinement([&] {
+      try {
+        session.render({}, refining);
+      } catch (const Error&) {  // cancelled by the edit, as intended
+      }
+    });
+    while (!started) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    const auto t0 = std::chrono::steady_clock::now();
+    session.set_material(0, edited(session.scene().materials[0], ++frame));
+    Progress progress;
+    Image image = session.render(quick, progress);
+    const auto t1 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(image.pixels.data());
+    refinement.join();
+    state.SetIterationTime(std::chrono::duration<double>(t1 - t0).count());
+  }
+}
+
 // The same full-resolution ray trace in a warm session but with the primary
 // hits dropped (a camera "move" to the same place): what the kept hits save.
 void BM_WarmRaytraceWithoutKeptHits(benchmark::State& state) {
@@ -247,6 +285,7 @@ BENCHMARK(BM_EditGouraud)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime
 BENCHMARK(BM_FreshRaytrace)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_FreshRaytracePreview)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_EditRaytrace)->Arg(4)->Arg(2)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_EditDuringRefinementRaytrace)->Unit(benchmark::kMillisecond)->UseManualTime()->MinTime(1.0);
 BENCHMARK(BM_WarmRaytraceWithoutKeptHits)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RendererOnlyReshadePhong)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_FreshRadiosityCornell)->Unit(benchmark::kMillisecond)->UseRealTime();
