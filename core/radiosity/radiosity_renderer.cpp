@@ -39,6 +39,7 @@ void RadiosityRenderer::invalidate(SceneChange change) {
     lit_ = false;
     solved_ = false;
     vertex_brightness_ = VertexBrightness();
+    vertex_layout_ = false;
     return;
   }
   if (has_change(change, SceneChange::lights)) {
@@ -66,7 +67,7 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
   if (!mesh_ || mesh_patch_size_ != settings.max_patch_size) {
     const auto t0 = std::chrono::steady_clock::now();
     mesh_.reset();
-    lit_ = solved_ = false;
+    lit_ = solved_ = vertex_layout_ = false;
     brightness_.clear();
     stages.set(0.0, 0.05);
     if (!rays_) rays_ = shared_ray_scene(geometry, &progress);
@@ -137,7 +138,11 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
     s.threads = scene.render.threads;
     stats_.solve = solve_radiosity(h, rho, emission, irradiance_, s, brightness_, progress);
     solved_settings_ = settings;
-    vertex_brightness_ = VertexBrightness(*mesh_, brightness_, geometry.positions.size(), progress);
+    if (!vertex_layout_) {
+      vertex_brightness_ = VertexBrightness(*mesh_, geometry.positions.size(), progress);
+      vertex_layout_ = true;
+    }
+    vertex_brightness_.update(*mesh_, brightness_);
     solved_ = true;
     stats_.solve_seconds = seconds_since(t0);
     stats_.resolved = true;

@@ -99,6 +99,7 @@ class RadiosityRenderer final : public Renderer {
   bool solved_ = false;
   RadiositySettings solved_settings_{};
   VertexBrightness vertex_brightness_;
+  bool vertex_layout_ = false;  // vertex_brightness_ laid out for mesh_
   std::vector<std::uint32_t> object_first_vertex_;
   // Per SceneGeometry triangle: its object and index in that object's mesh.
   std::vector<std::uint32_t> triangle_object_, triangle_source_;

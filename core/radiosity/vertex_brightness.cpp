@@ -22,31 +22,27 @@ struct NodeKeyHash {
     return static_cast<std::size_t>(h ^ (h >> 31));
   }
 };
-struct NodeValue {
-  glm::dvec3 weighted{0.0};
-  double weight = 0.0;
-  Rgb value{0.0f};
-};
-using NodeMap = std::unordered_map<NodeKey, NodeValue, NodeKeyHash>;
+using NodeMap = std::unordered_map<NodeKey, std::uint32_t, NodeKeyHash>;  // node -> index
 
 NodeKey key_of(std::uint32_t root, const glm::u64vec2& l) {
   return {root, static_cast<std::uint32_t>(l.x), static_cast<std::uint32_t>(l.y)};
 }
 
-// Sets the nodes strictly inside edge l0-l1 to the linear interpolation of
-// its ends. A node exists strictly inside only if the midpoint does (the
+// Records, for edge l0-l1 of a leaf, the nodes strictly inside it, each to be
+// set to the mean of the two ends of its half-edge (linear interpolation by
+// bisection). A node exists strictly inside only if the midpoint does (the
 // neighbour across the edge is subdivided there), so bisecting finds them all.
-void fix_edge(NodeMap& nodes, std::uint32_t root, glm::u64vec2 l0, glm::u64vec2 l1, Rgb v0, Rgb v1) {
+void fix_edge(const NodeMap& nodes, std::uint32_t root, glm::u64vec2 l0, glm::u64vec2 l1, std::uint32_t n0,
+              std::uint32_t n1, std::vector<std::array<std::uint32_t, 3>>& ops) {
   const std::uint64_t ax = l0.x + l1.x, ay = l0.y + l1.y;
   if ((ax & 1) || (ay & 1)) return;
   const glm::u64vec2 mid(ax / 2, ay / 2);
   if (mid == l0 || mid == l1) return;
   auto it = nodes.find(key_of(root, mid));
   if (it == nodes.end()) return;
-  const Rgb vm = 0.5f * (v0 + v1);
-  it->second.value = vm;
-  fix_edge(nodes, root, l0, mid, v0, vm);
-  fix_edge(nodes, root, mid, l1, vm, v1);
+  ops.push_back({it->second, n0, n1});
+  fix_edge(nodes, root, l0, mid, n0, it->second, ops);
+  fix_edge(nodes, root, mid, l1, it->second, n1, ops);
 }
 
 // Which of cell_children(c) holds lattice point (x, y).
@@ -66,34 +62,28 @@ int child_containing(const Cell& c, bool triangle, double x, double y) {
 
 }  // namespace
 
-VertexBrightness::VertexBrightness(const RadiosityMesh& mesh, std::span<const Rgb> brightness,
-                                   std::size_t vertex_count, Progress& progress) {
+VertexBrightness::VertexBrightness(const RadiosityMesh& mesh, std::size_t vertex_count, Progress& progress) {
   const PatchMesh& pm = mesh.patches;
-  const RadiosityHierarchy& h = mesh.hierarchy;
-  check_memory(mesh.leaves.size(), 4 * (sizeof(Rgb) + sizeof(NodeKey) + sizeof(NodeValue) + 16), "radiosity",
+  check_memory(mesh.leaves.size(), 4 * (sizeof(Rgb) + sizeof(NodeKey) + 3 * sizeof(std::uint32_t) + 32), "radiosity",
                "the vertex brightness");
   root_first_base_.assign(pm.roots.size(), kNoIndex);
   for (std::uint32_t i = static_cast<std::uint32_t>(pm.base_patches.size()); i-- > 0;)
     root_first_base_[pm.base_patches[i].root] = i;
 
-  // Leaf corners: area-weighted sums.
+  // Nodes: the distinct corners of the leaves.
   NodeMap nodes;
   nodes.reserve(mesh.leaves.size() * 2);
+  leaf_nodes_.assign(mesh.leaves.size() * 4, kNoIndex);
   std::array<glm::u64vec2, 4> l;
   for (std::size_t i = 0; i < mesh.leaves.size(); ++i) {
     if ((i & 4095) == 0) progress.check_cancelled();
-    const std::uint32_t e = mesh.leaves[i];
-    const Cell& c = mesh.element_cell[e];
+    const Cell& c = mesh.element_cell[mesh.leaves[i]];
     const int n = cell_lattice_corners(c, !pm.roots[c.root].is_quad(), l);
-    for (int k = 0; k < n; ++k) {
-      NodeValue& v = nodes[key_of(c.root, l[k])];
-      v.weighted += static_cast<double>(h.area[e]) * glm::dvec3(brightness[e]);
-      v.weight += h.area[e];
-    }
+    for (int k = 0; k < n; ++k)
+      leaf_nodes_[4 * i + k] = nodes.emplace(key_of(c.root, l[k]), static_cast<std::uint32_t>(nodes.size())).first->second;
   }
-  // Input vertices: every root corner that is one.
-  std::vector<glm::dvec3> vw(vertex_count, glm::dvec3(0.0));
-  std::vector<double> vwt(vertex_count, 0.0);
+  node_count_ = nodes.size();
+  // Root corners that are input vertices.
   auto root_corner = [&](const PatchRoot& r, int k) {
     const std::uint64_t L = kLatticeSize;
     if (!r.is_quad()) return k == 0 ? glm::u64vec2(0, 0) : k == 1 ? glm::u64vec2(L, 0) : glm::u64vec2(0, L);
@@ -104,46 +94,50 @@ VertexBrightness::VertexBrightness(const RadiosityMesh& mesh, std::span<const Rg
     const PatchRoot& r = pm.roots[ri];
     for (int k = 0; k < r.sides; ++k) {
       auto it = nodes.find(key_of(ri, root_corner(r, k)));
-      if (it == nodes.end() || r.vertices[k] >= vertex_count) continue;
-      vw[r.vertices[k]] += it->second.weighted;
-      vwt[r.vertices[k]] += it->second.weight;
-    }
-  }
-  vertices_.assign(vertex_count, Rgb(0.0f));
-  for (std::size_t v = 0; v < vertex_count; ++v)
-    if (vwt[v] > 0.0) vertices_[v] = Rgb(vw[v] / vwt[v]);
-  for (auto& [key, v] : nodes) v.value = v.weight > 0.0 ? Rgb(v.weighted / v.weight) : Rgb(0.0f);
-  for (std::uint32_t ri = 0; ri < pm.roots.size(); ++ri) {
-    const PatchRoot& r = pm.roots[ri];
-    for (int k = 0; k < r.sides; ++k) {
-      auto it = nodes.find(key_of(ri, root_corner(r, k)));
-      if (it != nodes.end() && r.vertices[k] < vertex_count) it->second.value = vertices_[r.vertices[k]];
+      if (it != nodes.end() && r.vertices[k] < vertex_count) vertex_nodes_.push_back({it->second, r.vertices[k]});
     }
   }
   // T-vertices, larger leaves first so that a leaf's corners are final when
   // its edges are interpolated.
-  std::vector<std::uint32_t> order(mesh.leaves.begin(), mesh.leaves.end());
+  std::vector<std::uint32_t> order(mesh.leaves.size());
+  for (std::uint32_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
-    return mesh.element_cell[x].level < mesh.element_cell[y].level;
+    return mesh.element_cell[mesh.leaves[x]].level < mesh.element_cell[mesh.leaves[y]].level;
   });
   for (std::size_t i = 0; i < order.size(); ++i) {
     if ((i & 4095) == 0) progress.check_cancelled();
-    const std::uint32_t e = order[i];
-    const Cell& c = mesh.element_cell[e];
+    const Cell& c = mesh.element_cell[mesh.leaves[order[i]]];
     const int n = cell_lattice_corners(c, !pm.roots[c.root].is_quad(), l);
-    std::array<Rgb, 4> v{};
-    for (int k = 0; k < n; ++k) v[k] = nodes.at(key_of(c.root, l[k])).value;
-    for (int k = 0; k < n; ++k) fix_edge(nodes, c.root, l[k], l[(k + 1) % n], v[k], v[(k + 1) % n]);
+    const std::uint32_t* ln = &leaf_nodes_[4 * static_cast<std::size_t>(order[i])];
+    for (int k = 0; k < n; ++k) fix_edge(nodes, c.root, l[k], l[(k + 1) % n], ln[k], ln[(k + 1) % n], t_ops_);
   }
-  leaf_slot_.assign(h.element_count(), kNoIndex);
-  corners_.resize(mesh.leaves.size() * 4);
+  leaf_slot_.assign(mesh.hierarchy.element_count(), kNoIndex);
+  for (std::size_t i = 0; i < mesh.leaves.size(); ++i) leaf_slot_[mesh.leaves[i]] = static_cast<std::uint32_t>(i);
+  vertices_.assign(vertex_count, Rgb(0.0f));
+  corners_.assign(mesh.leaves.size() * 4, Rgb(0.0f));
+}
+
+void VertexBrightness::update(const RadiosityMesh& mesh, std::span<const Rgb> brightness) {
+  const RadiosityHierarchy& h = mesh.hierarchy;
+  // Leaf corners: area-weighted means.
+  std::vector<glm::dvec4> node(node_count_, glm::dvec4(0.0));  // (sum A B, sum A)
   for (std::size_t i = 0; i < mesh.leaves.size(); ++i) {
     const std::uint32_t e = mesh.leaves[i];
-    leaf_slot_[e] = static_cast<std::uint32_t>(i);
-    const Cell& c = mesh.element_cell[e];
-    const int n = cell_lattice_corners(c, !pm.roots[c.root].is_quad(), l);
-    for (int k = 0; k < n; ++k) corners_[4 * i + k] = nodes.at(key_of(c.root, l[k])).value;
+    const glm::dvec4 w(static_cast<double>(h.area[e]) * glm::dvec3(brightness[e]), h.area[e]);
+    for (int k = 0; k < 4; ++k)
+      if (leaf_nodes_[4 * i + k] != kNoIndex) node[leaf_nodes_[4 * i + k]] += w;
   }
+  // Input vertices over every root sharing them.
+  std::vector<glm::dvec4> vw(vertices_.size(), glm::dvec4(0.0));
+  for (const auto& [n, v] : vertex_nodes_) vw[v] += node[n];
+  for (std::size_t v = 0; v < vertices_.size(); ++v)
+    vertices_[v] = vw[v].w > 0.0 ? Rgb(glm::dvec3(vw[v]) / vw[v].w) : Rgb(0.0f);
+  std::vector<Rgb> value(node_count_);
+  for (std::size_t n = 0; n < node_count_; ++n) value[n] = node[n].w > 0.0 ? Rgb(glm::dvec3(node[n]) / node[n].w) : Rgb(0.0f);
+  for (const auto& [n, v] : vertex_nodes_) value[n] = vertices_[v];
+  for (const auto& [n, a, b] : t_ops_) value[n] = 0.5f * (value[a] + value[b]);
+  for (std::size_t i = 0; i < leaf_nodes_.size(); ++i)
+    corners_[i] = leaf_nodes_[i] != kNoIndex ? value[leaf_nodes_[i]] : Rgb(0.0f);
 }
 
 Rgb VertexBrightness::at(const RadiosityMesh& mesh, std::uint32_t root, const glm::vec3& p) const {
@@ -191,7 +185,8 @@ Rgb VertexBrightness::at(const RadiosityMesh& mesh, std::uint32_t root, const gl
 
 std::size_t VertexBrightness::memory_bytes() const {
   return root_first_base_.capacity() * 4 + leaf_slot_.capacity() * 4 + corners_.capacity() * sizeof(Rgb) +
-         vertices_.capacity() * sizeof(Rgb);
+         vertices_.capacity() * sizeof(Rgb) + leaf_nodes_.capacity() * 4 + vertex_nodes_.capacity() * 8 +
+         t_ops_.capacity() * 12;
 }
 
 }  // namespace illum

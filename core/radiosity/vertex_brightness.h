@@ -11,7 +11,9 @@
 // neighbour) takes the value interpolated along that edge, so brightness has
 // no cracks where refinement levels meet. A point is then interpolated from
 // its leaf's corners: bilinearly in quads, linearly in triangles.
+#include <array>
 #include <cstdint>
+#include <utility>
 #include <span>
 #include <vector>
 
@@ -22,11 +24,13 @@ namespace illum {
 class VertexBrightness {
  public:
   VertexBrightness() = default;
-  // `brightness` per element of mesh.hierarchy; `vertex_count` is the number
-  // of SceneGeometry positions.
-  // Throws Error(cancelled) through `progress`.
-  VertexBrightness(const RadiosityMesh& mesh, std::span<const Rgb> brightness, std::size_t vertex_count,
-                   Progress& progress);
+  // The layout, once per mesh: which leaf corners are the same vertex, which
+  // are input vertices, which are T-vertices. `vertex_count` is the number of
+  // SceneGeometry positions. Throws Error(cancelled) through `progress`.
+  VertexBrightness(const RadiosityMesh& mesh, std::size_t vertex_count, Progress& progress);
+
+  // The values for a solution: `brightness` per element of mesh.hierarchy.
+  void update(const RadiosityMesh& mesh, std::span<const Rgb> brightness);
 
   // The interpolated brightness at world point p on root `root`.
   Rgb at(const RadiosityMesh& mesh, std::uint32_t root, const glm::vec3& p) const;
@@ -42,6 +46,10 @@ class VertexBrightness {
   std::vector<std::uint32_t> leaf_slot_;        // per element, index into corners_ / 4
   std::vector<Rgb> corners_;                    // 4 per leaf, in cell_lattice_corners order
   std::vector<Rgb> vertices_;
+  std::size_t node_count_ = 0;                  // distinct leaf corners
+  std::vector<std::uint32_t> leaf_nodes_;       // 4 per leaf (kNoIndex past a triangle's third)
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> vertex_nodes_;  // (node, input vertex)
+  std::vector<std::array<std::uint32_t, 3>> t_ops_;  // node <- mean of two nodes, in order
 };
 
 }  // namespace illum
