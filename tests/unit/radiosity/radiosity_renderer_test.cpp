@@ -369,6 +369,27 @@ TEST(RadiosityRenderer, ErrorsNameWhatIsWrong) {
   }
 }
 
+TEST(RadiosityRenderer, EmptyAndSingleTriangleScenes) {
+  Scene s = lamp_scene();
+  s.objects.clear();
+  RadiosityRenderer r;
+  Progress progress;
+  const Image empty = r.render(s, build_scene_geometry(s, NormalWeighting::equal), progress);
+  EXPECT_EQ(empty.at(3, 3), glm::vec4(0.0f));
+  // One triangle: one root, nothing to exchange with, lit by the sun.
+  Object tri;
+  tri.name = "tri";
+  tri.materials = {0};
+  tri.mesh.positions = {{0, 0, 0}, {10, 0, 0}, {0, 10, 0}};
+  tri.mesh.triangles = {{0, 1, 2}};
+  s.objects.push_back(tri);
+  r.invalidate(SceneChange::geometry);
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  r.render(s, g, progress);
+  EXPECT_EQ(r.stats().mesh.links, 0u);
+  for (const Rgb& v : r.vertex_radiosity(0)) EXPECT_NEAR(v.x, 0.4f, 1e-5f);
+}
+
 TEST(RadiosityRenderer, ReportsProgressInOrder) {
   const Scene s = cornell_box();
   const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
