@@ -439,8 +439,10 @@ class Builder {
     const PatchRoot& sroot = mesh_.patches.roots[s.cell.root];
     const CellInfo si = cell_info(s.cell);
     const glm::dvec3 ns(sroot.normal);
+    // Culling: the source wholly behind the receiver's plane, or the
+    // receiver wholly behind the source's (patches are one-sided).
     bool any_front = false, any_facing = false;
-    for (int k = 0; k < si.sides; ++k) any_front |= glm::dot(si.poly[k] - r.centre, nr) > 0.0 || glm::dot(si.poly[k] - r.poly[0], nr) > 0.0;
+    for (int k = 0; k < si.sides; ++k) any_front |= glm::dot(si.poly[k] - r.centre, nr) > 0.0;
     for (int k = 0; k < r.sides; ++k) any_facing |= glm::dot(r.poly[k] - si.poly[0], ns) > 0.0;
     if (!any_front || !any_facing) return;
     const double f = polygon_form_factor(std::span<const glm::dvec3>(r.poly.data(), r.sides),
