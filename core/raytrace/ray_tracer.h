@@ -189,7 +189,8 @@ class RayTracer final : public Renderer {
 
   // Primary hits are kept per view for this many views (the viewport's quick
   // low-resolution image and its full-resolution refinement), most recently
-  // used first.
+  // used first: one RayScene::Hit per sample, about 15 MB at 1280 x 720 with
+  // one sample.
   static constexpr std::size_t kKeptViews = 2;
 
  private:
