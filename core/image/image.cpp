@@ -1,17 +1,16 @@
 #include "core/image/image.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <string>
 #include <system_error>
 
-#include <unistd.h>
 
 #include <OpenImageIO/imageio.h>
 
 #include "core/util/error.h"
+#include "core/util/temporary_file.h"
 #include "core/util/memory_limit.h"
 
 namespace illum {
@@ -45,36 +44,6 @@ float clamp01(float v) {
 std::uint16_t quantize16(float v) {
   return static_cast<std::uint16_t>(std::lround(clamp01(v) * 65535.0f));
 }
-
-// A temporary file beside `target`, hidden, with the same extension so the
-// encoder is chosen exactly as for the target. Unique per process and call.
-fs::path temporary_path_for(const fs::path& target) {
-  static std::atomic<unsigned> counter{0};
-  const fs::path folder = target.parent_path();
-  const std::string name = "." + target.stem().string() + ".illum-tmp-" + std::to_string(::getpid()) +
-                           "-" + std::to_string(counter.fetch_add(1)) + target.extension().string();
-  return folder.empty() ? fs::path(name) : folder / name;
-}
-
-// Removes the temporary file unless the write went through.
-class TemporaryFile {
- public:
-  explicit TemporaryFile(fs::path path) : path_(std::move(path)) {}
-  ~TemporaryFile() {
-    if (!committed_) {
-      std::error_code ec;
-      fs::remove(path_, ec);
-    }
-  }
-  TemporaryFile(const TemporaryFile&) = delete;
-  TemporaryFile& operator=(const TemporaryFile&) = delete;
-  const fs::path& path() const { return path_; }
-  void commit() { committed_ = true; }
-
- private:
-  fs::path path_;
-  bool committed_ = false;
-};
 
 void check_destination(const fs::path& path) {
   if (path.empty()) throw Error(Status::invalid_argument, "image path", "is empty");
@@ -136,7 +105,7 @@ void write_image(const fs::path& path, const Image& image, const ImageWriteOptio
                 "the image holds " + std::to_string(image.pixels.size()) + " pixels, not " +
                     std::to_string(image.width) + " x " + std::to_string(image.height));
 
-  TemporaryFile temporary(temporary_path_for(path));
+  TemporaryFile temporary(path);
   const std::string tmp = temporary.path().string();
   auto out = OIIO::ImageOutput::create(tmp);
   if (!out) {
@@ -186,9 +155,6 @@ void write_image(const fs::path& path, const Image& image, const ImageWriteOptio
   }
   out.reset();
 
-  std::error_code ec;
-  fs::rename(temporary.path(), path, ec);
-  if (ec) throw Error(Status::io_error, quoted(path), "cannot write: " + ec.message());
   temporary.commit();
 }
 

@@ -3,9 +3,7 @@
 // same float, so read(write(s)) == s bit for bit; the camera is written as
 // its matrix. Files appear atomically: each is written to a temporary file in
 // the same folder and renamed over the target only once complete.
-#include <unistd.h>
 
-#include <atomic>
 #include <bit>
 #include <cerrno>
 #include <charconv>
@@ -18,6 +16,7 @@
 
 #include "core/scene/scene_detail.h"
 #include "core/scene/scene_io.h"
+#include "core/util/temporary_file.h"
 
 namespace illum {
 namespace {
@@ -28,13 +27,8 @@ using namespace scene_detail;
 // A file that exists under its name only once it is complete.
 class AtomicFile {
  public:
-  explicit AtomicFile(fs::path target) : target_(std::move(target)) {
-    static std::atomic<unsigned> counter{0};
-    const fs::path dir = target_.parent_path();
-    temp_ = (dir.empty() ? fs::path(".") : dir) /
-            ("." + target_.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-             std::to_string(counter.fetch_add(1)));
-    file_ = std::fopen(temp_.c_str(), "wb");
+  explicit AtomicFile(fs::path target) : target_(std::move(target)), temp_(target_) {
+    file_ = std::fopen(temp_.path().c_str(), "wb");
     if (!file_)
       throw Error(Status::io_error, target_.string(),
                   std::string("cannot create a temporary file beside it: ") + std::strerror(errno));
@@ -43,10 +37,6 @@ class AtomicFile {
   AtomicFile& operator=(const AtomicFile&) = delete;
   ~AtomicFile() {
     if (file_) std::fclose(file_);
-    if (!committed_) {
-      std::error_code ec;
-      fs::remove(temp_, ec);
-    }
   }
 
   // Bytes written so far.
@@ -70,22 +60,17 @@ class AtomicFile {
   }
 
   // Renames the finished temporary file over the target.
-  void commit() {
-    std::error_code ec;
-    fs::rename(temp_, target_, ec);
-    if (ec) throw Error(Status::io_error, target_.string(), "cannot replace it: " + ec.message());
-    committed_ = true;
-  }
+  void commit() { temp_.commit(); }
 
  private:
   [[noreturn]] void fail_io(const char* what) {
     throw Error(Status::io_error, target_.string(), std::string(what) + ": " + std::strerror(errno));
   }
 
-  fs::path target_, temp_;
+  fs::path target_;
+  TemporaryFile temp_;
   std::FILE* file_ = nullptr;
   std::uint64_t size_ = 0;
-  bool committed_ = false;
 };
 
 void append_number(std::string& out, float value) {
