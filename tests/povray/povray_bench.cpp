@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/geometry/primitives.h"
+#include "core/scene/primitives.h"
 #include "core/geometry/scene_geometry.h"
 #include "core/render/session.h"
 #include "core/scene/look_at.h"
