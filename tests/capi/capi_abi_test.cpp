@@ -867,3 +867,63 @@ TEST(CApi, CallingTheSceneFromItsOwnProgressCallbackFailsInsteadOfDeadlocking) {
   illum_init_scene_info(&info);
   EXPECT_EQ(illum_get_scene_info(s.handle, &info), ILLUM_STATUS_OK) << last_error();
 }
+
+// The furnace test through the C ABI: inside a closed box whose every wall
+// has reflectance rho and emission E, radiosity is E / (1 - rho) everywhere,
+// so every vertex the bake would read carries that value. The hierarchical
+// solver's corner elements come out up to 7% high in this box (a known
+// accuracy limit of the refinement at corners, filed as its own issue), so
+// the bound here is 8%: what this test checks is the ABI's plumbing (each
+// mesh's vertices, in order, solved on demand), the accuracy is the radiosity
+// tests' business.
+TEST(CApiRadiosity, VertexRadiosityOfAFurnaceIsEOverOneMinusRho) {
+  IllumScene scene = nullptr;
+  ASSERT_EQ(illum_new_scene(&scene), ILLUM_STATUS_OK);
+  IllumMaterialDesc wall;
+  illum_init_material_desc(&wall);
+  wall.name = "wall";
+  for (int c = 0; c < 3; ++c) {
+    wall.kd[c] = 0.5f;
+    wall.emission[c] = 1.0f;
+  }
+  uint32_t material = 0;
+  ASSERT_EQ(illum_add_material(scene, &wall, &material), ILLUM_STATUS_OK);
+  // A unit cube, each face wound to face inwards.
+  const float p[] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1};
+  const uint32_t faces[6][4] = {{0, 1, 2, 3}, {4, 7, 6, 5}, {0, 4, 5, 1}, {3, 2, 6, 7}, {0, 3, 7, 4}, {1, 5, 6, 2}};
+  for (const auto& f : faces) {
+    float positions[12];
+    for (int k = 0; k < 4; ++k)
+      for (int c = 0; c < 3; ++c) positions[3 * k + c] = p[3 * f[k] + c];
+    const uint32_t t[] = {0, 1, 2, 0, 2, 3};
+    IllumMeshDesc mesh;
+    illum_init_mesh_desc(&mesh);
+    mesh.name = "wall";
+    mesh.positions = positions;
+    mesh.vertex_count = 4;
+    mesh.triangles = t;
+    mesh.triangle_count = 2;
+    mesh.materials = &material;
+    mesh.material_count = 1;
+    ASSERT_EQ(illum_add_mesh(scene, &mesh, nullptr), ILLUM_STATUS_OK) << illum_get_last_error();
+  }
+  IllumRenderSettings settings;
+  illum_init_render_settings(&settings);
+  settings.method = ILLUM_METHOD_RADIOSITY;
+  settings.radiosity_tolerance = 1e-5f;
+  settings.radiosity_max_patch_size = 1.0f;
+  ASSERT_EQ(illum_set_render_settings(scene, &settings), ILLUM_STATUS_OK);
+
+  for (uint32_t m = 0; m < 6; ++m) {
+    float rgb[12] = {};
+    ASSERT_EQ(illum_get_vertex_radiosity(scene, m, rgb, 12), ILLUM_STATUS_OK) << illum_get_last_error();
+    for (int i = 0; i < 12; ++i) EXPECT_NEAR(rgb[i], 2.0f, 0.16f) << "mesh " << m << " component " << i;
+  }
+  float rgb[12];
+  EXPECT_EQ(illum_get_vertex_radiosity(scene, 6, rgb, 12), ILLUM_STATUS_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(illum_get_last_error()).find("mesh_index"), std::string::npos) << illum_get_last_error();
+  EXPECT_EQ(illum_get_vertex_radiosity(scene, 0, rgb, 11), ILLUM_STATUS_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(illum_get_last_error()).find("float_count"), std::string::npos) << illum_get_last_error();
+  EXPECT_EQ(illum_release_scene(scene), ILLUM_STATUS_OK);
+  EXPECT_EQ(illum_get_vertex_radiosity(scene, 0, rgb, 12), ILLUM_STATUS_INVALID_HANDLE);
+}
