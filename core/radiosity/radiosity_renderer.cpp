@@ -31,7 +31,10 @@ RadiosityRenderer::RadiosityRenderer() = default;
 RadiosityRenderer::~RadiosityRenderer() = default;
 
 void RadiosityRenderer::invalidate(SceneChange change) {
-  if (has_change(change, SceneChange::geometry)) {
+  // The hierarchy is refined on a brightness-times-form-factor bound that
+  // depends on the lamps, so a light edit rebuilds it: otherwise the kept
+  // links would be refined for the old lighting, unlike a fresh render's.
+  if (has_change(change, SceneChange::geometry) || has_change(change, SceneChange::lights)) {
     mesh_.reset();
     rays_.reset();
     irradiance_.clear();
@@ -41,10 +44,6 @@ void RadiosityRenderer::invalidate(SceneChange change) {
     vertex_brightness_ = VertexBrightness();
     vertex_layout_ = false;
     return;
-  }
-  if (has_change(change, SceneChange::lights)) {
-    lit_ = false;
-    solved_ = false;
   }
   if (has_change(change, SceneChange::materials)) solved_ = false;
 }

@@ -14,7 +14,8 @@
 //   camera    -> re-render only (lamps with eye_space also re-light);
 //   materials -> re-solve only, from the previous solution: no rays are cast
 //                for meshing, links or lamps;
-//   lights    -> lamp irradiance again (shadow feelers only), then re-solve;
+//   lights    -> everything: the hierarchy's refinement depends on the lamps,
+//                so a kept one would differ from a fresh render's;
 //   geometry  -> everything.
 // A change of render.radiosity.max_patch_size re-meshes; of tolerance or
 // max_iterations re-solves. Only diffuse light is modelled: kd is the

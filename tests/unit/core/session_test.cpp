@@ -1,5 +1,9 @@
 // A Session's caches must never show stale results: after every kind of edit,
 // the next render equals, bit for bit, a fresh render of the edited scene.
+// The one exception is radiosity after a material edit: its re-solve starts
+// from the previous solution (issue 5's fast re-solve, no rays cast), so it
+// agrees with a fresh solve to within the solver's stopping bound, and the
+// renders that follow it inherit that. It is compared at that bound.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -34,12 +38,17 @@ Image fresh_render(const Scene& scene) {
   return render_scene(scene, {}, progress);
 }
 
-void expect_identical(const Image& a, const Image& b, const char* what) {
+// `tolerance` 0 means bit for bit.
+void expect_identical(const Image& a, const Image& b, const char* what, float tolerance = 0.0f) {
   ASSERT_EQ(a.width, b.width) << what;
   ASSERT_EQ(a.height, b.height) << what;
-  float largest = 0.0f;  // for the message only: how far apart they are
+  float largest = 0.0f;  // how far apart they are
   for (std::size_t i = 0; i < a.pixels.size(); ++i)
     for (int c = 0; c < 4; ++c) largest = std::max(largest, std::fabs(a.pixels[i][c] - b.pixels[i][c]));
+  if (tolerance > 0.0f) {
+    EXPECT_LE(largest, tolerance) << what << ": the cached render differs from a fresh one by up to " << largest;
+    return;
+  }
   EXPECT_EQ(std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(glm::vec4)), 0)
       << what << ": the cached render differs from a fresh one (by up to " << largest << ")";
 }
@@ -53,6 +62,13 @@ class SessionEdits : public ::testing::TestWithParam<Case> {};
 
 TEST_P(SessionEdits, EveryEditGivesTheImageOfAFreshRender) {
   const Case c = GetParam();
+  // See the top of the file: a radiosity re-solve after a material edit and
+  // a fresh solve each stop once the residual bound |r|/(1 - rho_max) is
+  // under the tolerance (1e-3), so each is within that bound of the exact
+  // solution, and they are within twice it of each other; the default
+  // scene's rho_max is 0.8, and 2 * 1e-3 / (1 - 0.8) = 1e-2.
+  const float warm_start = c.method == Method::radiosity ? 1e-2f : 0.0f;
+  float tol = 0.0f;
   Session session(small_default_scene(c.method, c.shading));
   Progress progress;
   Image first;
@@ -62,39 +78,41 @@ TEST_P(SessionEdits, EveryEditGivesTheImageOfAFreshRender) {
     if (e.status() == Status::unsupported) GTEST_SKIP() << e.what();
     throw;
   }
-  expect_identical(first, fresh_render(session.scene()), "initial");
+  expect_identical(first, fresh_render(session.scene()), "initial", tol);
 
   Material m = session.scene().materials[0];
   m.kd = {0.1f, 0.7f, 0.2f};
   m.ks = Rgb(0.9f);
   m.n = 5.0f;
   session.set_material(0, m);
-  expect_identical(session.render({}, progress), fresh_render(session.scene()), "material edit");
+  tol = warm_start;
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "material edit", tol);
 
   Light l = session.scene().lights[0];
   l.color = Rgb(0.3f, 0.2f, 0.9f);
   l.kind = PointLight{{2.0f, -3.0f, 4.0f}};
   session.set_light(0, l);
-  expect_identical(session.render({}, progress), fresh_render(session.scene()), "light edit");
+  tol = 0.0f;  // a light edit rebuilds the radiosity hierarchy: exact again
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "light edit", tol);
 
   Camera cam = session.scene().camera;
   cam.world_from_camera = glm::inverse(glm::lookAt(glm::vec3(2.0f, -6.0f, 4.0f), glm::vec3(0.0f, 0.0f, 0.5f),
                                                    glm::vec3(0.0f, 0.0f, 1.0f)));
   session.set_camera(cam);
-  expect_identical(session.render({}, progress), fresh_render(session.scene()), "camera move");
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "camera move", tol);
 
   cam.width = 64;
   cam.height = 40;
   session.set_camera(cam);
-  expect_identical(session.render({}, progress), fresh_render(session.scene()), "resize");
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "resize", tol);
 
   session.set_object_transform(0, glm::translate(glm::mat4(1.0f), glm::vec3(-0.5f, 0.5f, 1.2f)));
-  expect_identical(session.render({}, progress), fresh_render(session.scene()), "transform edit");
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "transform edit", tol);
 
   RenderSettings r = session.scene().render;
   r.samples = 4;
   session.set_render_settings(r);
-  expect_identical(session.render({}, progress), fresh_render(session.scene()), "settings edit");
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "settings edit", tol);
 
   // Overrides apply to one render only and leave the caches consistent.
   RenderOverrides o;
@@ -103,8 +121,8 @@ TEST_P(SessionEdits, EveryEditGivesTheImageOfAFreshRender) {
   Scene overridden = session.scene();
   overridden.camera.width = 32;
   overridden.camera.height = 24;
-  expect_identical(session.render(o, progress), fresh_render(overridden), "override");
-  expect_identical(session.render({}, progress), fresh_render(session.scene()), "after override");
+  expect_identical(session.render(o, progress), fresh_render(overridden), "override", tol);
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "after override", tol);
 
   // The quick first image is a fresh render at the reduced resolution with
   // one sample: 64 x 40 / 3, rounded up, is 22 x 14.
@@ -114,17 +132,18 @@ TEST_P(SessionEdits, EveryEditGivesTheImageOfAFreshRender) {
   reduced.camera.width = 22;
   reduced.camera.height = 14;
   reduced.render.samples = 1;
-  expect_identical(session.render(quick, progress), fresh_render(reduced), "quick first image");
+  expect_identical(session.render(quick, progress), fresh_render(reduced), "quick first image", tol);
 
   // A material edit after it: both the quick image and the refinement of a
   // progressive render are fresh renders of the edited scene.
   m.kd = {0.6f, 0.3f, 0.5f};
   session.set_material(0, m);
+  tol = warm_start;
   reduced.materials = session.scene().materials;
   Image preview;
   const Image full = session.render_progressive({}, progress, [&](const Image& p) { preview = p; }, 3);
-  expect_identical(preview, fresh_render(reduced), "progressive: quick image after an edit");
-  expect_identical(full, fresh_render(session.scene()), "progressive: refinement after an edit");
+  expect_identical(preview, fresh_render(reduced), "progressive: quick image after an edit", tol);
+  expect_identical(full, fresh_render(session.scene()), "progressive: refinement after an edit", tol);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllMethods, SessionEdits,

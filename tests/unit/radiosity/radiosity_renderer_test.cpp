@@ -296,11 +296,12 @@ TEST(RadiosityRenderer, MaterialEditsResolveWithoutRays) {
   EXPECT_FALSE(r.stats().relit);
   EXPECT_FALSE(r.stats().resolved);
 
-  // A brighter lamp: shadow feelers again, but the links stay.
+  // A brighter lamp: the hierarchy is refined for the lamps, so it is built
+  // again (as a fresh render would build it) and lit again.
   s.lights[0].color = Rgb(1.0f);
   r.invalidate(SceneChange::lights);
   r.render(s, g, progress);
-  EXPECT_FALSE(r.stats().remeshed);
+  EXPECT_TRUE(r.stats().remeshed);
   EXPECT_TRUE(r.stats().relit);
   for (const Rgb& v : r.vertex_radiosity(0)) EXPECT_NEAR(v.x, 0.25f, 1e-5f);
 
