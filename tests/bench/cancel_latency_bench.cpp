@@ -6,9 +6,11 @@
 // is 100 ms (the preamble); tests/hardening asserts a generous 1 s bound.
 //
 // Arguments: method (0 raster, 1 raytrace, 2 radiosity), probe point k of
-// 0..7 (k / 8 of the uncancelled render time). The reported time is the
-// latency (manual time); counters: progress (the fraction reported when the
-// flag was set, which names the stage) and delay_s.
+// 0..7 (k / 8 of the median uncancelled render time). The reported time is
+// the latency (manual time); counters: progress (the fraction reported when
+// the flag was set, which names the stage) and delay_s. A point the render
+// sometimes finishes before is reported as skipped, not as zero latency.
+#include <algorithm>
 #include <map>
 
 #include <benchmark/benchmark.h>
@@ -28,10 +30,16 @@ const illum::Scene& scene_for(Method m) {
   return it->second;
 }
 
+// The median of three uncancelled renders (the first is slower: page faults).
 double uncancelled_seconds(Method m) {
   static std::map<Method, double> seconds;
   auto it = seconds.find(m);
-  if (it == seconds.end()) it = seconds.emplace(m, illum::hardening::render_seconds(scene_for(m))).first;
+  if (it == seconds.end()) {
+    double t[3];
+    for (double& x : t) x = illum::hardening::render_seconds(scene_for(m));
+    std::sort(t, t + 3);
+    it = seconds.emplace(m, t[1]).first;
+  }
   return it->second;
 }
 
@@ -41,13 +49,11 @@ void BM_CancelLatency(benchmark::State& state) {
   const double total = uncancelled_seconds(method);
   const double delay = total * k / points;
   double fraction = 0.0;
-  int missed = 0;
   for (auto _ : state) {
     const illum::hardening::CancelProbe p = illum::hardening::cancel_after(scene_for(method), delay);
     if (!p.cancelled) {
-      ++missed;
-      state.SetIterationTime(0.0);
-      continue;
+      state.SkipWithError("the render finished before the flag was set");
+      break;
     }
     fraction = p.fraction;
     state.SetIterationTime(p.latency_s);
@@ -55,7 +61,6 @@ void BM_CancelLatency(benchmark::State& state) {
   state.counters["progress"] = fraction;
   state.counters["delay_s"] = delay;
   state.counters["uncancelled_s"] = total;
-  state.counters["missed"] = missed;
   state.SetLabel(illum::method_name(method));
 }
 

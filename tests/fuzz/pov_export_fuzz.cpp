@@ -98,10 +98,10 @@ void check_sdl(const std::string& sdl) {
         if (i == 9 || directive.substr(i, 3) != " = ") fail("SDL #declare of a non-identifier", std::string(line));
       }
     }
-    for (char c : code) {
+    for (std::size_t i = 0; i < code.size(); ++i) {
+      const char c = code[i];
       if (c == '"') fail("SDL holds a quote outside a comment", std::string(line));
-      if (c == '#' && code.find_first_not_of(' ') != static_cast<std::size_t>(&c - code.data()))
-        fail("SDL holds '#' inside a line", std::string(line));
+      if (c == '#' && i != first) fail("SDL holds '#' inside a line", std::string(line));
       depth += c == '{' ? 1 : c == '}' ? -1 : 0;
       if (depth < 0) fail("SDL closes a brace it never opened", std::string(line));
     }

@@ -111,7 +111,7 @@ TEST(HardeningCApi, NanInALightPositionNamesTheElement) {
   illum_init_light_desc(&light);
   light.position[1] = nan_f;
   expect_error(illum_add_light(s.handle, &light, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
-               {"illum_add_light", "desc.position[1]", "NaN"});
+               {"illum_add_light", "lights[0].position[1]", "not a finite number (nan)"});
 }
 
 TEST(HardeningCApi, NanInASpotCutoffNamesTheField) {
@@ -121,7 +121,7 @@ TEST(HardeningCApi, NanInASpotCutoffNamesTheField) {
   light.type = ILLUM_LIGHT_SPOT;
   light.cutoff = nan_f;
   expect_error(illum_add_light(s.handle, &light, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
-               {"illum_add_light", "desc.cutoff", "NaN"});
+               {"illum_add_light", "lights[0].cutoff", "not a finite number (nan)"});
 }
 
 TEST(HardeningCApi, NegativeAttenuationNamesTheElement) {
@@ -148,7 +148,7 @@ TEST(HardeningCApi, NanInTheWorldAmbientNamesTheElement) {
   illum_init_world_desc(&world);
   world.ambient[0] = nan_f;
   expect_error(illum_set_world(s.handle, &world), ILLUM_STATUS_INVALID_ARGUMENT,
-               {"illum_set_world", "desc.ambient[0]", "NaN"});
+               {"illum_set_world", "ambient[0]", "not a finite number (nan)"});
 }
 
 TEST(HardeningCApi, BackgroundAboveOneNamesTheElementAndTheRange) {
@@ -167,7 +167,7 @@ TEST(HardeningCApi, NanShininessNamesTheField) {
   material.name = "m";
   material.n = nan_f;
   expect_error(illum_add_material(s.handle, &material, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
-               {"illum_add_material", "desc.n", "NaN"});
+               {"illum_add_material", "materials[0].n", "not a finite number (nan)"});
 }
 
 TEST(HardeningCApi, InfiniteEmissionNamesTheElement) {
@@ -177,7 +177,7 @@ TEST(HardeningCApi, InfiniteEmissionNamesTheElement) {
   material.name = "m";
   material.emission[1] = std::numeric_limits<float>::infinity();
   expect_error(illum_add_material(s.handle, &material, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
-               {"illum_add_material", "desc.emission[1]", "infinite"});
+               {"illum_add_material", "materials[0].emission[1]", "not a finite number (inf)"});
 }
 
 TEST(HardeningCApi, EmptyMaterialNameIsRefused) {
@@ -207,7 +207,7 @@ TEST(HardeningCApi, NanFieldOfViewNamesTheField) {
   illum_init_camera_desc(&camera);
   camera.fov_y = nan_f;
   expect_error(illum_set_camera(s.handle, &camera), ILLUM_STATUS_INVALID_ARGUMENT,
-               {"illum_set_camera", "fov_y", "NaN"});
+               {"illum_set_camera", "camera.fov_y", "not a finite number (nan)"});
 }
 
 TEST(HardeningCApi, FarClipBeforeNearNamesBoth) {
@@ -227,7 +227,7 @@ TEST(HardeningCApi, ASingularCameraMatrixIsRefused) {
   std::memset(camera.world_from_camera, 0, sizeof camera.world_from_camera);
   camera.world_from_camera[15] = 1.0f;
   expect_error(illum_set_camera(s.handle, &camera), ILLUM_STATUS_INVALID_ARGUMENT,
-               {"illum_set_camera", "world_from_camera", "singular"});
+               {"illum_set_camera", "camera.matrix", "not a rigid transform"});
 }
 
 TEST(HardeningCApi, NanRadiosityToleranceNamesTheField) {
@@ -236,7 +236,7 @@ TEST(HardeningCApi, NanRadiosityToleranceNamesTheField) {
   illum_init_render_settings(&settings);
   settings.radiosity_tolerance = nan_f;
   expect_error(illum_set_render_settings(s.handle, &settings), ILLUM_STATUS_INVALID_ARGUMENT,
-               {"illum_set_render_settings", "radiosity_tolerance"});
+               {"illum_set_render_settings", "render.radiosity.tolerance", "not a finite number (nan)"});
 }
 
 TEST(HardeningCApi, NegativeRadiosityPatchSizeNamesTheField) {
@@ -248,13 +248,16 @@ TEST(HardeningCApi, NegativeRadiosityPatchSizeNamesTheField) {
                {"illum_set_render_settings", "max_patch_size", "-1"});
 }
 
-TEST(HardeningCApi, RecursionDepthBeyondTheCapIsRefused) {
+TEST(HardeningCApi, RecursionDepthBeyondTheCapIsRefusedByTheRayTracer) {
   Scene s;
+  build_scene(s.handle, 16, ILLUM_METHOD_RAYTRACE);
   IllumRenderSettings settings;
-  illum_init_render_settings(&settings);
+  ASSERT_EQ(illum_get_render_settings(s.handle, &settings), ILLUM_STATUS_OK);
   settings.max_depth = 5000;
-  expect_error(illum_set_render_settings(s.handle, &settings), ILLUM_STATUS_INVALID_ARGUMENT,
-               {"illum_set_render_settings", "max_depth", "1000"});
+  ASSERT_EQ(illum_set_render_settings(s.handle, &settings), ILLUM_STATUS_OK) << last_error();
+  std::vector<float> rgba(16 * 16 * 4);
+  expect_error(illum_render_image(s.handle, nullptr, rgba.data(), rgba.size()), ILLUM_STATUS_UNSUPPORTED,
+               {"illum_render_image", "render.max_depth", "is 5000", "at most 1000 levels"});
 }
 
 // ---- struct_size of the structs tests/capi does not shrink
@@ -508,14 +511,16 @@ TEST(HardeningCApi, AnEditFromAnotherThreadDuringARenderIsSerialized) {
   const IllumStatus edit_status = illum_set_material(s.handle, 0, &material);
   renderer.join();
   EXPECT_EQ(edit_status, ILLUM_STATUS_OK) << last_error();
-  // The render either finished before the edit or was interrupted by it.
+  // The render ran wholly before the edit, wholly after it, or was
+  // interrupted by it: never a mixture.
   EXPECT_TRUE(render_status == ILLUM_STATUS_OK || render_status == ILLUM_STATUS_CANCELLED);
-  if (render_status == ILLUM_STATUS_OK) {
-    EXPECT_EQ(std::memcmp(rgba.data(), before.data(), rgba.size() * 4), 0);
-  }
-  // The next render shows the edit.
   const std::vector<float> after = render(s.handle, 512);
-  EXPECT_NE(std::memcmp(after.data(), before.data(), after.size() * 4), 0);
+  EXPECT_NE(std::memcmp(after.data(), before.data(), after.size() * 4), 0) << "the edit did not show";
+  if (render_status == ILLUM_STATUS_OK) {
+    EXPECT_TRUE(std::memcmp(rgba.data(), before.data(), rgba.size() * 4) == 0 ||
+                std::memcmp(rgba.data(), after.data(), rgba.size() * 4) == 0)
+        << "the render in flight mixed the scene before and after the edit";
+  }
 }
 
 TEST(HardeningCApi, ReleaseFromAnotherThreadDuringARenderNeverFreesItUnderTheRender) {

@@ -84,14 +84,12 @@ std::vector<BadText> bad_texts() {
   return {
       // A hostile file nests arrays a million deep: a recursive parser would
       // overflow the stack.
-      {"ArraysNestedAMillionDeep", nested('[', ']', 1000000, ""), parse, {"scene"}},
-      {"ObjectsNestedDeepInAnExtensionKey",
-       std::string("{") + valid_head + ", \"x_deep\": " + nested('[', ']', 200000, "1") +
-           ", \"objects\": [{\"name\": \"q\", \"material\": \"grey\", \"mesh\": " + quad_mesh + "}]}",
-       parse, {"x_deep"}},
-      {"TopLevelArray", "[1, 2, 3]", parse, {"expected an object"}},
-      {"TopLevelString", "\"illum\"", parse, {"expected an object"}},
-      {"NulByteInsideTheText", std::string("{\"illum\": 1,\0 \"camera\": {}}", 26), parse, {"scene"}},
+      {"ArraysNestedAMillionDeep", nested('[', ']', 1000000, ""), parse,
+       {"hostile.json", "expected a JSON object at the top level"}},
+      {"TopLevelArray", "[1, 2, 3]", parse, {"hostile.json", "expected a JSON object at the top level, got an array"}},
+      {"TopLevelString", "\"illum\"", parse, {"hostile.json", "expected a JSON object at the top level, got a string"}},
+      {"NulByteInsideTheText", std::string("{\"illum\": 1,\0 \"camera\": {}}", 26), parse,
+       {"hostile.json:1:13", "malformed JSON"}},
       {"InvalidUtf8InAName",
        std::string("{") + valid_head + ", \"objects\": [{\"name\": \"q\xff\xfe\", \"material\": \"grey\", \"mesh\": " +
            quad_mesh + "}]}",
@@ -139,6 +137,15 @@ TEST_P(SceneTextBadInput, IsRefusedWithAMessageNamingIt) {
 INSTANTIATE_TEST_SUITE_P(Hardening, SceneTextBadInput, ::testing::ValuesIn(bad_texts()),
                          [](const auto& info) { return std::string(info.param.name); });
 
+// Keys starting with x_ are the format's room for experiments and are
+// skipped, however deep the value inside them nests: no stack overflow.
+TEST(HardeningSceneText, DeepNestingInsideAnExtensionKeyIsSkippedWithoutACrash) {
+  const std::string text = std::string("{") + valid_head + ", \"x_deep\": " + nested('[', ']', 200000, "1") +
+                           ", \"objects\": [{\"name\": \"q\", \"material\": \"grey\", \"mesh\": " + quad_mesh + "}]}";
+  const Scene s = parse_scene(text, fs::temp_directory_path(), "deep.json");
+  EXPECT_EQ(s.objects.size(), 1u);
+}
+
 // ---- scene files on disk
 
 TEST(HardeningSceneFile, ADirectoryGivenAsTheSceneIsAnIoError) {
@@ -164,7 +171,7 @@ TEST(HardeningSceneFile, ABufferUriWithAnEmbeddedNulIsRefused) {
       R"([{"name": "q", "material": "grey", "mesh": {"positions": {"uri": "b.bin\u0000../../etc/passwd",
           "byte_offset": 0, "count": 3}, "triangles": [0, 0, 0]}}])");
   expect_error([&] { parse_scene(text, dir, "scene.json"); }, Status::parse_error,
-               {"objects[0].mesh.positions.uri"});
+               {"objects[0].mesh.positions.uri", "contains a NUL character"});
 }
 
 // ---- the memory cap: refused with out_of_memory, naming the cap, before
@@ -238,7 +245,8 @@ TEST(HardeningMemoryCap, RecursionDepthBeyondTheCapIsRefused) {
   s.render.method = Method::raytrace;
   s.render.max_depth = 100000;
   Progress progress;
-  expect_error([&] { render_scene(s, {}, progress); }, Status::invalid_argument, {"render.max_depth", "1000"});
+  expect_error([&] { render_scene(s, {}, progress); }, Status::unsupported,
+               {"render.max_depth", "is 100000", "at most 1000 levels"});
 }
 
 // ---- cancellation: every method, the flag set at points spread over the
