@@ -294,6 +294,16 @@ void clip_triangle(const glm::vec4 (&c)[3], std::uint8_t bits, std::uint32_t id,
     n = m;
     if (n < 3) return;
   }
+  // Rounding in the clipped vertices of extreme input (coordinates near
+  // FLT_MAX, denormal w) can leave a vertex at w <= 0 or well outside the
+  // guard band: such a piece is a sliver with no visible area, and projecting
+  // it would overflow the fixed-point conversion (found by capi_mesh_fuzz).
+  // Exactly clipped vertices are within guard * w, so twice that drops none.
+  for (int i = 0; i < n; ++i) {
+    const glm::vec4& v = poly[i].c;
+    const float bound = 2.0f * vp.guard * v.w;
+    if (!(v.w > 0.0f) || !(std::abs(v.x) <= bound) || !(std::abs(v.y) <= bound)) return;
+  }
   ScreenVertex sv[12];
   for (int i = 0; i < n; ++i) sv[i] = project(poly[i].c, vp);
   for (int i = 1; i + 1 < n; ++i) {

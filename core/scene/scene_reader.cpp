@@ -755,6 +755,9 @@ bool is_inside(const fs::path& outer, const fs::path& inner) {
 
 fs::path SceneReader::resolve_uri(const std::string& uri, const std::string& path) {
   if (uri.empty()) fail(path, "is empty (give the buffer file's path relative to the scene file)");
+  // The operating system stops a file name at a NUL ("b.bin\u0000../x" would
+  // open b.bin while the folder check saw the whole string).
+  if (uri.find('\0') != std::string::npos) fail(path, "contains a NUL character (\\u0000)");
   const fs::path relative(uri);
   if (relative.is_absolute() || relative.has_root_path())
     fail(path, "\"" + uri + "\" is an absolute path (buffer uris are relative to the scene file's folder)");
