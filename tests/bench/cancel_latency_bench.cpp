@@ -64,6 +64,39 @@ void BM_CancelLatency(benchmark::State& state) {
   state.SetLabel(illum::method_name(method));
 }
 
+// The flag set as a stage begins (progress fraction range(1) / 100): for
+// radiosity's lamps (70), solve (85) and image (95), which are too short to
+// hit reliably by time.
+void BM_CancelLatencyAtStage(benchmark::State& state) {
+  const Method method = static_cast<Method>(state.range(0));
+  const double fraction = static_cast<double>(state.range(1)) / 100.0;
+  double reported = 0.0;
+  for (auto _ : state) {
+    const illum::hardening::CancelProbe p = illum::hardening::cancel_at_fraction(scene_for(method), fraction);
+    if (!p.cancelled) {
+      state.SkipWithError("no progress report reached the stage");
+      break;
+    }
+    reported = p.fraction;
+    state.SetIterationTime(p.latency_s);
+  }
+  state.counters["progress"] = reported;
+  state.SetLabel(illum::method_name(method));
+}
+
+BENCHMARK(BM_CancelLatencyAtStage)
+    ->Args({0, 5})
+    ->Args({1, 5})
+    ->Args({2, 5})
+    ->Args({2, 70})
+    ->Args({2, 85})
+    ->Args({2, 95})
+    ->UseManualTime()
+    ->Iterations(1)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true)
+    ->Unit(benchmark::kMillisecond);
+
 void probe_points(benchmark::internal::Benchmark* b) {
   for (int m = 0; m < 3; ++m)
     for (int k = 0; k < points; ++k) b->Args({m, k});

@@ -93,6 +93,37 @@ inline CancelProbe cancel_after(const Scene& scene, double delay_s) {
   return probe;
 }
 
+// The flag set from the progress callback as soon as the render reports a
+// fraction >= `fraction` (the start of a stage, e.g. radiosity's lamps at 0.7,
+// solve at 0.85, image at 0.95), for stages too short to hit by time.
+inline CancelProbe cancel_at_fraction(const Scene& scene, double fraction) {
+  std::atomic<int> flag{0};
+  Clock::time_point set_at{};
+  CancelProbe probe;
+  Progress progress(
+      [&](double f) {
+        if (f >= fraction && flag.load() == 0) {
+          probe.fraction = f;
+          set_at = Clock::now();
+          flag.store(1);
+        }
+        return true;
+      },
+      &flag);
+  const Clock::time_point start = Clock::now();
+  try {
+    render_scene(scene, {}, progress);
+  } catch (const Error& e) {
+    if (e.status() != Status::cancelled) throw;
+    if (set_at != Clock::time_point{}) {
+      probe.cancelled = true;
+      probe.latency_s = std::chrono::duration<double>(Clock::now() - set_at).count();
+      probe.delay_s = std::chrono::duration<double>(set_at - start).count();
+    }
+  }
+  return probe;
+}
+
 // Flag-setting delays spread over a render of `total_s` seconds, so that every
 // stage longer than total_s / (count + 1) is hit at least once.
 inline std::vector<double> probe_delays(double total_s, int count) {

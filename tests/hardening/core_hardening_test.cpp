@@ -270,6 +270,16 @@ TEST_P(HardeningCancel, EveryStageStopsWithinOneSecond) {
                                 << p.latency_s << " s";
   }
   EXPECT_GE(cancelled, 4) << "the render (" << total << " s) mostly finished before the flag was set";
+  // Stages too short to hit by time: the flag set as each one begins.
+  std::vector<double> stage_starts = {0.05};
+  if (GetParam() == Method::radiosity) stage_starts = {0.05, 0.7, 0.85, 0.95};
+  for (double f : stage_starts) {
+    const hardening::CancelProbe p = hardening::cancel_at_fraction(scene, f);
+    // A stage shorter than the ~10 ms between reports may finish unreported.
+    if (!p.cancelled) continue;
+    worst = std::max(worst, p.latency_s);
+    EXPECT_LT(p.latency_s, 1.0) << "cancel at progress " << p.fraction << " took " << p.latency_s << " s";
+  }
   RecordProperty("uncancelled_seconds", std::to_string(total));
   RecordProperty("worst_latency_seconds", std::to_string(worst));
 }
