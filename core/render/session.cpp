@@ -214,15 +214,7 @@ Image Session::render(const RenderOverrides& overrides, Progress& progress) {
     // Everything but the objects, whose meshes no edit since touched: the
     // same rules and messages on a copy without the (large) objects, so a
     // re-shade does not walk every triangle again.
-    Scene view;
-    view.version = scene_.version;
-    view.camera = scene_.camera;
-    view.ambient = scene_.ambient;
-    view.background = scene_.background;
-    view.materials = scene_.materials;
-    view.lights = scene_.lights;
-    view.render = scene_.render;
-    validate_scene(view);
+    validate_scene(scene_without_objects(scene_));
   } else {
     validate_scene(scene_);
     objects_validated_ = true;

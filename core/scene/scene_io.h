@@ -30,6 +30,10 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& base_
 // the same JSON paths a file would have.
 void validate_scene(const Scene& scene);
 
+// A copy of the scene without its objects: what an edit of anything but the
+// meshes needs validated, without copying or walking every triangle.
+Scene scene_without_objects(const Scene& scene);
+
 struct SceneWriteOptions {
   // false: arrays inline in the JSON. true: arrays in one binary file beside
   // the JSON (`<stem>.bin`), referenced as buffers.

@@ -238,4 +238,16 @@ void validate_scene(const Scene& scene, Status status) {
 
 void validate_scene(const Scene& scene) { scene_detail::validate_scene(scene, Status::invalid_argument); }
 
+Scene scene_without_objects(const Scene& scene) {
+  Scene copy;
+  copy.version = scene.version;
+  copy.camera = scene.camera;
+  copy.ambient = scene.ambient;
+  copy.background = scene.background;
+  copy.materials = scene.materials;
+  copy.lights = scene.lights;
+  copy.render = scene.render;
+  return copy;
+}
+
 }  // namespace illum

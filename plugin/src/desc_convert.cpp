@@ -270,16 +270,4 @@ void desc_from_settings(const RenderSettings& s, IllumRenderSettings& d) {
   d.radiosity_tolerance = s.radiosity.tolerance;
 }
 
-Scene without_objects(const Scene& scene) {
-  Scene copy;
-  copy.version = scene.version;
-  copy.camera = scene.camera;
-  copy.ambient = scene.ambient;
-  copy.background = scene.background;
-  copy.materials = scene.materials;
-  copy.lights = scene.lights;
-  copy.render = scene.render;
-  return copy;
-}
-
 }  // namespace illum::abi

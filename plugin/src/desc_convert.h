@@ -35,8 +35,5 @@ std::optional<Method> method_from(int value, const char* argument, bool allow_de
 std::optional<Model> model_from(int value, const char* argument, bool allow_default);
 std::optional<Shading> shading_from(int value, const char* argument, bool allow_default);
 
-// A copy of the scene without its (possibly large) meshes: an edit is
-// applied to it and validated (validate_scene) before the session takes it.
-Scene without_objects(const Scene& scene);
 
 }  // namespace illum::abi

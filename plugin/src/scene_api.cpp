@@ -130,7 +130,7 @@ ILLUM_API IllumStatus illum_set_camera(IllumScene scene, const IllumCameraDesc* 
     check_desc(desc, "IllumCameraDesc", "desc", "illum_init_camera_desc");
     const Camera camera = camera_from_desc(*desc);
     with_session(scene, [&](Session& s) {
-      Scene check = without_objects(s.scene());
+      Scene check = scene_without_objects(s.scene());
       check.camera = camera;
       validate_scene(check);
       s.set_camera(camera);
@@ -149,7 +149,7 @@ ILLUM_API IllumStatus illum_set_world(IllumScene scene, const IllumWorldDesc* de
   return guarded("illum_set_world", [&] {
     check_desc(desc, "IllumWorldDesc", "desc", "illum_init_world_desc");
     with_session(scene, [&](Session& s) {
-      Scene check = without_objects(s.scene());
+      Scene check = scene_without_objects(s.scene());
       check.ambient = vec3_from(desc->ambient);
       check.background = vec3_from(desc->background);
       validate_scene(check);
@@ -162,7 +162,7 @@ ILLUM_API IllumStatus illum_set_render_settings(IllumScene scene, const IllumRen
   return guarded("illum_set_render_settings", [&] {
     check_desc(settings, "IllumRenderSettings", "settings", "illum_init_render_settings");
     with_session(scene, [&](Session& s) {
-      Scene check = without_objects(s.scene());
+      Scene check = scene_without_objects(s.scene());
       check.render = settings_from_desc(*settings, s.scene().render);
       validate_scene(check);
       s.set_render_settings(check.render);
@@ -185,7 +185,7 @@ ILLUM_API IllumStatus illum_add_material(IllumScene scene, const IllumMaterialDe
     Material material = material_from_desc(*desc);
     with_session(scene, [&](Session& s) {
       // Checked with the others for its ranges and its name's uniqueness.
-      Scene check = without_objects(s.scene());
+      Scene check = scene_without_objects(s.scene());
       check.materials.push_back(material);
       validate_scene(check);
       const std::size_t index = s.add_material(std::move(material));
@@ -200,7 +200,7 @@ ILLUM_API IllumStatus illum_set_material(IllumScene scene, uint32_t index, const
     Material material = material_from_desc(*desc);
     with_session(scene, [&](Session& s) {
       check_index(index, s.scene().materials.size(), "materials");
-      Scene check = without_objects(s.scene());
+      Scene check = scene_without_objects(s.scene());
       check.materials[index] = material;
       validate_scene(check);
       s.set_material(index, std::move(material));
@@ -213,7 +213,7 @@ ILLUM_API IllumStatus illum_add_light(IllumScene scene, const IllumLightDesc* de
     check_desc(desc, "IllumLightDesc", "desc", "illum_init_light_desc");
     Light light = light_from_desc(*desc);
     with_session(scene, [&](Session& s) {
-      Scene check = without_objects(s.scene());
+      Scene check = scene_without_objects(s.scene());
       check.lights.push_back(light);
       validate_scene(check);
       const std::size_t index = s.add_light(std::move(light));
@@ -228,7 +228,7 @@ ILLUM_API IllumStatus illum_set_light(IllumScene scene, uint32_t index, const Il
     Light light = light_from_desc(*desc);
     with_session(scene, [&](Session& s) {
       check_index(index, s.scene().lights.size(), "lights");
-      Scene check = without_objects(s.scene());
+      Scene check = scene_without_objects(s.scene());
       check.lights[index] = light;
       validate_scene(check);
       s.set_light(index, std::move(light));
