@@ -38,6 +38,20 @@ int main(int argc, char** argv) {
   add_povray_commands(app);
 #endif
 
+  // CLI11 only says "A subcommand is required" for an unknown word: name it.
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string known;
+    bool found = false;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      known += (known.empty() ? "" : ", ") + sub->get_name();
+      found = found || sub->get_name() == argv[1];
+    }
+    if (!found) {
+      print_error(std::string("unknown command \"") + argv[1] + "\" (the commands are " + known + ")");
+      return exit_code(Status::invalid_argument);
+    }
+  }
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -131,7 +131,7 @@ TEST_F(HardeningCli, ANegativeMemoryLimitIsRefusedNamingTheFlag) {
 // CLI11 reports a word that is no subcommand as a missing subcommand; the
 // message does not repeat the word.
 TEST_F(HardeningCli, AnUnknownSubcommandIsRefused) {
-  expect_failure("frobnicate", invalid_argument, {"subcommand is required"});
+  expect_failure("frobnicate", invalid_argument, {"unknown command", "frobnicate", "render"});
 }
 
 TEST_F(HardeningCli, InfoWithoutASceneIsRefused) { expect_failure("info", invalid_argument, {"scene"}); }
