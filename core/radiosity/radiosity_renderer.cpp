@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
+#include <span>
 #include <string>
 
 #include "core/geometry/camera_model.h"
@@ -31,12 +33,14 @@ RadiosityRenderer::RadiosityRenderer() = default;
 RadiosityRenderer::~RadiosityRenderer() = default;
 
 void RadiosityRenderer::invalidate(SceneChange change) {
+  if (has_change(change, SceneChange::camera | SceneChange::settings | SceneChange::geometry)) views_.clear();
   // The hierarchy is refined on a brightness-times-form-factor bound that
   // depends on the lamps, so a light edit rebuilds it: otherwise the kept
   // links would be refined for the old lighting, unlike a fresh render's.
+  // The Embree scene and the primary hits depend on the geometry only.
+  if (has_change(change, SceneChange::geometry)) rays_.reset();
   if (has_change(change, SceneChange::geometry) || has_change(change, SceneChange::lights)) {
     mesh_.reset();
-    rays_.reset();
     irradiance_.clear();
     brightness_.clear();
     lit_ = false;
@@ -73,6 +77,7 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
     stages.set(0.05, 0.7);
     mesh_ = std::make_unique<RadiosityMesh>(build_radiosity_mesh(scene, geometry, *rays_, options_, progress));
     mesh_patch_size_ = settings.max_patch_size;
+    ++mesh_generation_;
     object_first_vertex_ = geometry.object_first_vertex;
     triangle_object_ = geometry.triangle_object;
     triangle_source_ = geometry.triangle_source;
@@ -150,6 +155,62 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
                         vertex_brightness_.memory_bytes();
 }
 
+namespace {
+
+// Everything of a camera that CameraModel::primary_ray depends on (near and
+// far clip only the rasterizer).
+bool same_view(const Camera& a, const Camera& b) {
+  return a.projection == b.projection && a.world_from_camera == b.world_from_camera && a.fov_y == b.fov_y &&
+         a.ortho_height == b.ortho_height && a.width == b.width && a.height == b.height;
+}
+
+constexpr std::size_t kSampleBytes = sizeof(RayScene::Hit) + sizeof(VertexBrightness::Location);
+
+}  // namespace
+
+RadiosityRenderer::View* RadiosityRenderer::view_for(const Scene& scene, const SceneGeometry& geometry,
+                                                     const std::vector<Tile>& tiles, int samples) {
+  // Keyed on the whole view, not only on the invalidations: Session applies
+  // per-render overrides (a quick low-resolution image) without telling the
+  // renderer, so a changed camera or sample count must miss by itself.
+  for (std::size_t i = 0; i < views_.size(); ++i) {
+    View& v = views_[i];
+    if (!same_view(v.camera, scene.camera) || v.samples != samples || v.geometry != &geometry ||
+        v.triangles != geometry.triangles.size())
+      continue;
+    std::rotate(views_.begin(), views_.begin() + static_cast<std::ptrdiff_t>(i),
+                views_.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+    View& front = views_.front();
+    if (front.mesh != mesh_generation_) {
+      std::fill(front.located.begin(), front.located.end(), std::uint8_t{0});
+      front.mesh = mesh_generation_;
+    }
+    return &front;
+  }
+  const std::uint64_t count = static_cast<std::uint64_t>(scene.camera.width) *
+                              static_cast<std::uint64_t>(scene.camera.height) * static_cast<std::uint64_t>(samples);
+  if (count * kSampleBytes > memory_limit_bytes() / 8) return nullptr;
+  if (views_.size() >= kKeptViews) views_.pop_back();
+  View v;
+  v.camera = scene.camera;
+  v.samples = samples;
+  v.geometry = &geometry;
+  v.triangles = geometry.triangles.size();
+  v.mesh = mesh_generation_;
+  v.tile_offset.resize(tiles.size() + 1, 0);
+  for (std::size_t t = 0; t < tiles.size(); ++t)
+    v.tile_offset[t + 1] = v.tile_offset[t] + static_cast<std::size_t>(tiles[t].x1 - tiles[t].x0) *
+                                                  static_cast<std::size_t>(tiles[t].y1 - tiles[t].y0) *
+                                                  static_cast<std::size_t>(samples);
+  check_memory(v.tile_offset.back(), kSampleBytes, "radiosity", "the image's kept primary hits");
+  v.hits.resize(v.tile_offset.back());
+  v.locations.resize(v.tile_offset.back());
+  v.traced.assign(tiles.size(), 0);
+  v.located.assign(tiles.size(), 0);
+  views_.insert(views_.begin(), std::move(v));
+  return &views_.front();
+}
+
 Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
   ProgressStages stages(progress);
   stages.set(0.0, 0.95);
@@ -160,37 +221,81 @@ Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometr
   Image image(width, height);
   const CameraModel camera(scene.camera, width, height);
   const SampleGrid grid(std::max(1, scene.render.samples));
+  const int samples = grid.count();
   const std::vector<Tile> tiles = make_tiles(width, height);
   const glm::vec4 background(scene.background, 0.0f);
-  std::vector<std::uint64_t> rays(tiles.size(), 0);
+  View* kept = view_for(scene, geometry, tiles, samples);
+  std::vector<std::uint64_t> rays(tiles.size(), 0), located(tiles.size(), 0);
   // Step 4 for the view: the first surface along each sample's primary ray,
-  // and the vertex brightness interpolated at the hit.
+  // where it lies in the mesh, and the vertex brightness interpolated there.
+  // The first two are kept with the view; only the last depends on the
+  // solution.
   parallel_for(tiles.size(), scene.render.threads, progress, [&](std::size_t ti) {
     const Tile& t = tiles[ti];
+    const std::size_t count = static_cast<std::size_t>(t.x1 - t.x0) * static_cast<std::size_t>(t.y1 - t.y0) *
+                              static_cast<std::size_t>(samples);
+    std::vector<RayScene::Hit> own_hits;
+    std::vector<VertexBrightness::Location> own_locations;
+    std::span<RayScene::Hit> hits;
+    std::span<VertexBrightness::Location> where;
+    if (kept) {
+      hits = std::span<RayScene::Hit>(kept->hits).subspan(kept->tile_offset[ti], count);
+      where = std::span<VertexBrightness::Location>(kept->locations).subspan(kept->tile_offset[ti], count);
+    } else {
+      own_hits.resize(count);
+      own_locations.resize(count);
+      hits = own_hits;
+      where = own_locations;
+    }
+    if (!kept || !kept->traced[ti]) {
+      // The tile's primary rays as one coherent stream.
+      std::vector<Ray> primary;
+      primary.reserve(count);
+      for (int y = t.y0; y < t.y1; ++y)
+        for (int x = t.x0; x < t.x1; ++x)
+          for (int j = 0; j < grid.ny; ++j)
+            for (int i = 0; i < grid.nx; ++i)
+              primary.push_back(camera.primary_ray(static_cast<float>(x) + grid.offset_x(i),
+                                                   static_cast<float>(y) + grid.offset_y(j)));
+      rays_->intersect(primary, hits, 0.0f, std::numeric_limits<float>::infinity(), true);
+      rays[ti] = count;
+    }
+    if (!kept || !kept->located[ti]) {
+      for (std::size_t k = 0; k < count; ++k) {
+        const RayScene::Hit& hit = hits[k];
+        if (!hit.hit()) {
+          where[k] = VertexBrightness::Location();
+          continue;
+        }
+        const glm::uvec3& tri = geometry.triangles[hit.triangle];
+        const glm::vec3 p = (1.0f - hit.u - hit.v) * geometry.positions[tri.x] + hit.u * geometry.positions[tri.y] +
+                            hit.v * geometry.positions[tri.z];
+        where[k] = vertex_brightness_.locate(*mesh_, mesh_->patches.triangle_root[hit.triangle], p);
+      }
+      located[ti] = count;
+    }
+    if (kept) kept->traced[ti] = kept->located[ti] = 1;
+    std::size_t k = 0;
     for (int y = t.y0; y < t.y1; ++y)
       for (int x = t.x0; x < t.x1; ++x) {
         glm::vec4 sum(0.0f);
-        for (int j = 0; j < grid.ny; ++j)
-          for (int i = 0; i < grid.nx; ++i) {
-            const Ray ray = camera.primary_ray(static_cast<float>(x) + grid.offset_x(i),
-                                               static_cast<float>(y) + grid.offset_y(j));
-            const RayScene::Hit hit = rays_->intersect(ray);
-            ++rays[ti];
-            if (!hit.hit()) {
-              sum += background;
-              continue;
-            }
-            const glm::uvec3& tri = geometry.triangles[hit.triangle];
-            const glm::vec3 p = (1.0f - hit.u - hit.v) * geometry.positions[tri.x] + hit.u * geometry.positions[tri.y] +
-                                hit.v * geometry.positions[tri.z];
-            const Rgb b = vertex_brightness_.at(*mesh_, mesh_->patches.triangle_root[hit.triangle], p);
-            sum += glm::vec4(glm::clamp(b, Rgb(0.0f), Rgb(1.0f)), 1.0f);
+        for (int s = 0; s < samples; ++s, ++k) {
+          const VertexBrightness::Location& l = where[k];
+          if (l.corners == VertexBrightness::Location::kNone) {
+            sum += background;
+            continue;
           }
-        image.at(x, y) = glm::clamp(sum / static_cast<float>(grid.count()), glm::vec4(0.0f), glm::vec4(1.0f));
+          sum += glm::vec4(glm::clamp(vertex_brightness_.at(l), Rgb(0.0f), Rgb(1.0f)), 1.0f);
+        }
+        image.at(x, y) = glm::clamp(sum / static_cast<float>(samples), glm::vec4(0.0f), glm::vec4(1.0f));
       }
   });
-  stats_.render_rays = 0;
+  stats_.render_rays = stats_.render_located = 0;
   for (std::uint64_t r : rays) stats_.render_rays += r;
+  for (std::uint64_t l : located) stats_.render_located += l;
+  stats_.view_bytes = 0;
+  for (const View& v : views_) stats_.view_bytes += v.hits.capacity() * sizeof(RayScene::Hit) +
+                                                    v.locations.capacity() * sizeof(VertexBrightness::Location);
   stats_.render_seconds = seconds_since(t0);
   return image;
 }

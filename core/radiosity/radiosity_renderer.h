@@ -13,10 +13,16 @@
 // depends on what changed (Renderer::invalidate):
 //   camera    -> re-render only (lamps with eye_space also re-light);
 //   materials -> re-solve only, from the previous solution: no rays are cast
-//                for meshing, links or lamps;
-//   lights    -> everything: the hierarchy's refinement depends on the lamps,
-//                so a kept one would differ from a fresh render's;
+//                for meshing, links or lamps, nor for the image (below);
+//   lights    -> everything but the Embree scene and the image's primary
+//                hits: the hierarchy's refinement depends on the lamps, so a
+//                kept one would differ from a fresh render's;
 //   geometry  -> everything.
+// The image's primary hits, and where each lands in the mesh (its leaf and
+// interpolation weights), are kept per view (camera, resolution, samples),
+// so that after a material edit the image is only the kept locations shaded
+// with the new vertex brightness. A camera, settings or geometry change drops
+// them; a different view (the Session's quick preview) misses by itself.
 // A change of render.radiosity.max_patch_size re-meshes; of tolerance or
 // max_iterations re-solves. Only diffuse light is modelled: kd is the
 // reflectance rho, emission is E; ks, the scene's ambient term and the
@@ -32,11 +38,10 @@
 #include "core/radiosity/radiosity_mesh.h"
 #include "core/radiosity/radiosity_solver.h"
 #include "core/radiosity/vertex_brightness.h"
+#include "core/raytrace/ray_scene.h"
 #include "core/render/renderer.h"
 
 namespace illum {
-
-class RayScene;
 
 // What the last solve and render did. Times are wall-clock seconds of the
 // last run of each stage (0 when the stage was not needed).
@@ -44,9 +49,11 @@ struct RadiosityStats {
   RadiosityMeshStats mesh;        // patches, elements, links, rays of meshing and linking
   SolveReport solve;              // iterations, residual, error bound, converged
   std::uint64_t lamp_rays = 0;    // shadow feelers of the last lamp pass
-  std::uint64_t render_rays = 0;  // primary rays of the last render
+  std::uint64_t render_rays = 0;  // primary rays traced by the last render (kept hits are not traced)
+  std::uint64_t render_located = 0;  // samples of the last render located in the mesh (not kept)
   double mesh_seconds = 0.0, lamp_seconds = 0.0, solve_seconds = 0.0, render_seconds = 0.0;
   std::size_t memory_bytes = 0;   // mesh, links, solution and vertex brightness
+  std::size_t view_bytes = 0;     // the kept primary hits and locations of every kept view
   bool remeshed = false, relit = false, resolved = false;  // what the last call redid
 };
 
@@ -87,12 +94,40 @@ class RadiosityRenderer final : public Renderer {
   // or invalidate(SceneChange::geometry) after).
   void set_options(const RadiosityOptions& options) { options_ = options; }
 
+  // Views whose primary hits and locations are kept (the viewport's quick
+  // image and its refinement), most recently used first: 36 bytes per
+  // sample, about 2.4 MB for the 256 x 256 Cornell box.
+  static constexpr std::size_t kKeptViews = 2;
+
  private:
+  // One view's samples, tile by tile in render order: tile t's samples
+  // occupy [tile_offset[t], tile_offset[t + 1]), pixel by pixel, sample by
+  // sample. A tile's hits are valid once traced[t] is set and its locations
+  // once located[t] is (for the mesh of generation `mesh`); a cancelled
+  // render leaves the tiles it completed for the next one.
+  struct View {
+    Camera camera;
+    int samples = 0;
+    const SceneGeometry* geometry = nullptr;
+    std::size_t triangles = 0;
+    std::uint64_t mesh = 0;
+    std::vector<std::size_t> tile_offset;
+    std::vector<RayScene::Hit> hits;
+    std::vector<VertexBrightness::Location> locations;
+    std::vector<std::uint8_t> traced, located;
+  };
+  // The kept samples for this view, created (empty) if there are none;
+  // nullptr when they would take more than an eighth of the memory cap (the
+  // render then traces and locates into per-tile buffers as before).
+  View* view_for(const Scene& scene, const SceneGeometry& geometry, const std::vector<Tile>& tiles, int samples);
+
   RadiosityOptions options_;
   RadiosityStats stats_;
   std::shared_ptr<const RayScene> rays_;
   std::unique_ptr<RadiosityMesh> mesh_;
   float mesh_patch_size_ = -1.0f;        // the setting mesh_ was built for
+  std::uint64_t mesh_generation_ = 0;    // counts the meshes built, to key the kept locations
+  std::vector<View> views_;              // at most kKeptViews, most recent first
   std::vector<Rgb> irradiance_;          // lamps' H per element (leaves)
   bool lit_ = false;
   glm::mat4 lit_camera_{0.0f};           // for eye_space lamps

@@ -140,7 +140,8 @@ void VertexBrightness::update(const RadiosityMesh& mesh, std::span<const Rgb> br
     corners_[i] = leaf_nodes_[i] != kNoIndex ? value[leaf_nodes_[i]] : Rgb(0.0f);
 }
 
-Rgb VertexBrightness::at(const RadiosityMesh& mesh, std::uint32_t root, const glm::vec3& p) const {
+VertexBrightness::Location VertexBrightness::locate(const RadiosityMesh& mesh, std::uint32_t root,
+                                                    const glm::vec3& p) const {
   const PatchMesh& pm = mesh.patches;
   const RadiosityHierarchy& h = mesh.hierarchy;
   const PatchRoot& r = pm.roots[root];
@@ -165,22 +166,28 @@ Rgb VertexBrightness::at(const RadiosityMesh& mesh, std::uint32_t root, const gl
   std::uint32_t e = h.receivers[base];
   while (h.child_count[e] > 0) e = h.first_child[e] + child_containing(mesh.element_cell[e], tri, q.x, q.y);
   const Cell& c = mesh.element_cell[e];
-  const Rgb* v = &corners_[4 * static_cast<std::size_t>(leaf_slot_[e])];
+  Location l;
+  l.corners = 4 * leaf_slot_[e];
   const double s = c.size();
   const double x = std::clamp((q.x - c.a) / s, 0.0, 1.0), y = std::clamp((q.y - c.b) / s, 0.0, 1.0);
   if (!tri) {
     // Bilinear over corners (0,0), (1,0), (1,1), (0,1).
-    return static_cast<float>((1 - x) * (1 - y)) * v[0] + static_cast<float>(x * (1 - y)) * v[1] +
-           static_cast<float>(x * y) * v[2] + static_cast<float>((1 - x) * y) * v[3];
-  }
-  if (!c.down) {
+    l.w[0] = static_cast<float>((1 - x) * (1 - y));
+    l.w[1] = static_cast<float>(x * (1 - y));
+    l.w[2] = static_cast<float>(x * y);
+    l.w[3] = static_cast<float>((1 - x) * y);
+  } else if (!c.down) {
     // Corners (0,0), (1,0), (0,1).
-    const double w0 = std::max(0.0, 1 - x - y);
-    return static_cast<float>(w0) * v[0] + static_cast<float>(x) * v[1] + static_cast<float>(y) * v[2];
+    l.w[0] = static_cast<float>(std::max(0.0, 1 - x - y));
+    l.w[1] = static_cast<float>(x);
+    l.w[2] = static_cast<float>(y);
+  } else {
+    // Corners (1,0), (1,1), (0,1): weights 1 - y, x + y - 1, 1 - x.
+    l.w[0] = static_cast<float>(1 - y);
+    l.w[1] = static_cast<float>(std::max(0.0, x + y - 1));
+    l.w[2] = static_cast<float>(1 - x);
   }
-  // Corners (1,0), (1,1), (0,1): weights 1 - y, x + y - 1, 1 - x.
-  const double w1 = std::max(0.0, x + y - 1);
-  return static_cast<float>(1 - y) * v[0] + static_cast<float>(w1) * v[1] + static_cast<float>(1 - x) * v[2];
+  return l;
 }
 
 std::size_t VertexBrightness::memory_bytes() const {

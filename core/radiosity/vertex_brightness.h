@@ -32,8 +32,23 @@ class VertexBrightness {
   // The values for a solution: `brightness` per element of mesh.hierarchy.
   void update(const RadiosityMesh& mesh, std::span<const Rgb> brightness);
 
+  // Where a point lies in the mesh: the four corner values of its leaf
+  // (offset into the corner table) and their interpolation weights. It
+  // depends on the mesh only, not on the solution, so a view's points can be
+  // located once and shaded again after every re-solve.
+  struct Location {
+    static constexpr std::uint32_t kNone = 0xffffffffu;  // nothing there (background)
+    std::uint32_t corners = kNone;
+    float w[4] = {0.0f, 0.0f, 0.0f, 0.0f};  // w[3] is 0 in a triangular leaf
+  };
+  Location locate(const RadiosityMesh& mesh, std::uint32_t root, const glm::vec3& p) const;
+  // The interpolated brightness at a located point (corners != kNone).
+  Rgb at(const Location& l) const {
+    const Rgb* v = &corners_[l.corners];
+    return l.w[0] * v[0] + l.w[1] * v[1] + l.w[2] * v[2] + l.w[3] * v[3];
+  }
   // The interpolated brightness at world point p on root `root`.
-  Rgb at(const RadiosityMesh& mesh, std::uint32_t root, const glm::vec3& p) const;
+  Rgb at(const RadiosityMesh& mesh, std::uint32_t root, const glm::vec3& p) const { return at(locate(mesh, root, p)); }
 
   // Per SceneGeometry position: the area-weighted average brightness of the
   // leaves touching it (0 for a vertex no patch uses).
