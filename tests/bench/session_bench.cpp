@@ -245,18 +245,28 @@ void BM_EditRadiosityCornell(benchmark::State& state) {
   std::size_t red = 0;
   for (std::size_t i = 0; i < scene.materials.size(); ++i)
     if (scene.materials[i].name == "red") red = i;
-  double solve_s = 0.0;
+  double solve_s = 0.0, render_s = 0.0;
+  std::uint64_t rays = 0, sweeps = 0;
   int iterations = 0;
   edit_material(state, scene, red, {}, [&](const Session& s) {
     const auto* r = dynamic_cast<const RadiosityRenderer*>(s.kept_renderer(Method::radiosity));
     if (!r || r->stats().remeshed || !r->stats().resolved) return false;
     solve_s += r->stats().solve_seconds;
+    render_s += r->stats().render_seconds;
+    rays += r->stats().render_rays;
+    sweeps += static_cast<std::uint64_t>(r->stats().solve.iterations);
     ++iterations;
     return true;
   });
-  // The solve alone (the re-solve from the previous solution), and the
-  // pixels of the 256 x 256 view after it are the rest of the edit.
-  if (iterations > 0) state.counters["solve_ms_wall"] = 1e3 * solve_s / iterations;
+  // The solve alone (the re-solve from the previous solution) and the
+  // pixels of the 256 x 256 view after it (shaded from the kept primary
+  // hits: render_rays stays 0); the session's own work is the rest.
+  if (iterations > 0) {
+    state.counters["solve_ms_wall"] = 1e3 * solve_s / iterations;
+    state.counters["render_ms_wall"] = 1e3 * render_s / iterations;
+    state.counters["render_rays"] = static_cast<double>(rays) / iterations;
+    state.counters["solve_sweeps"] = static_cast<double>(sweeps) / iterations;
+  }
 }
 
 // Profile of the pieces of a re-shade outside the renderer's shading pass.

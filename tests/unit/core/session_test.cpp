@@ -15,6 +15,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 
+#include "core/radiosity/radiosity_renderer.h"
 #include "core/raytrace/ray_tracer.h"
 #include "core/render/session.h"
 #include "core/scene/default_scene.h"
@@ -254,6 +255,56 @@ TEST(Session, RayTracerReusesPrimaryHitsOnlyForMaterialAndLightEdits) {
   session.set_object_transform(0, glm::translate(glm::mat4(1.0f), glm::vec3(0.3f, -0.2f, 0.9f)));
   expect_identical(session.render({}, progress), fresh_render(session.scene()), "transform edit");
   EXPECT_FALSE(kept_ray_tracer(session).last_render_reused_primary_hits());
+}
+
+const RadiosityRenderer& kept_radiosity(const Session& session) {
+  const auto* r = dynamic_cast<const RadiosityRenderer*>(session.kept_renderer(Method::radiosity));
+  if (!r) throw Error(Status::internal, "test", "no radiosity renderer kept");
+  return *r;
+}
+
+TEST(Session, RadiosityShadesKeptPrimaryHitsAfterAMaterialEdit) {
+  Scene s = small_default_scene(Method::radiosity, Shading::gouraud);
+  s.render.samples = 2;
+  Session session(s);
+  Progress progress;
+  RenderOverrides quick;
+  quick.preview_divisor = 4;
+  session.render_progressive({}, progress, nullptr, 4);
+  EXPECT_EQ(kept_radiosity(session).stats().render_rays, 96u * 72u * 2u);
+
+  Material m = session.scene().materials[0];
+  m.kd = {0.2f, 0.6f, 0.3f};
+  session.set_material(0, m);
+  // Both views of a progressive render keep their hits: neither the quick
+  // image nor the refinement traces a ray or locates a sample again.
+  const Image preview = session.render(quick, progress);
+  EXPECT_TRUE(kept_radiosity(session).stats().resolved);
+  EXPECT_EQ(kept_radiosity(session).stats().render_rays, 0u);
+  const Image full = session.render({}, progress);
+  EXPECT_EQ(kept_radiosity(session).stats().render_rays, 0u);
+  EXPECT_EQ(kept_radiosity(session).stats().render_located, 0u);
+  // The re-solve differs from a fresh solve within the solver's bound (see
+  // the top of the file), so the kept hits are held against the same
+  // solution rendered with every hit traced again: a camera "move" to where
+  // it is drops them and keeps the solution.
+  session.set_camera(session.scene().camera);
+  expect_identical(session.render({}, progress), full, "kept hits against traced ones");
+  EXPECT_FALSE(kept_radiosity(session).stats().resolved);
+  EXPECT_EQ(kept_radiosity(session).stats().render_rays, 96u * 72u * 2u);
+  expect_identical(session.render(quick, progress), preview, "kept hits against traced ones, quick image");
+  EXPECT_EQ(kept_radiosity(session).stats().render_rays, 24u * 18u);
+
+  // A light edit rebuilds the solution (exactly a fresh one) and keeps the
+  // hits; a transform edit drops them.
+  Light l = session.scene().lights[0];
+  l.color = Rgb(0.8f, 0.7f, 0.4f);
+  session.set_light(0, l);
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "light edit");
+  EXPECT_EQ(kept_radiosity(session).stats().render_rays, 0u);
+  session.set_object_transform(0, glm::translate(glm::mat4(1.0f), glm::vec3(0.4f, -0.3f, 1.0f)));
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "transform edit");
+  EXPECT_EQ(kept_radiosity(session).stats().render_rays, 96u * 72u * 2u);
 }
 
 TEST(Session, QuickImageAndRefinementKeepTheirOwnPrimaryHits) {

@@ -6,6 +6,9 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+
+#include <glm/gtc/matrix_transform.hpp>
 
 #include <gtest/gtest.h>
 
@@ -329,6 +332,120 @@ TEST(RadiosityRenderer, CornellBoxEmissionEditKeepsTheLinks) {
   EXPECT_EQ(r.stats().mesh.links, links);
   const std::vector<Rgb> after = r.vertex_radiosity(back);
   for (std::size_t i = 0; i < before.size(); ++i) EXPECT_NEAR(after[i].x, 2.0f * before[i].x, 0.01f * before[i].x);
+}
+
+bool same_pixels(const Image& a, const Image& b) {
+  return a.width == b.width && a.height == b.height &&
+         std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(glm::vec4)) == 0;
+}
+
+// A fresh renderer's image of `s`, on one thread (the kept renders use all).
+Image fresh_image(Scene s) {
+  s.render.threads = 1;
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  RadiosityRenderer r;
+  Progress progress;
+  return r.render(s, g, progress);
+}
+
+TEST(RadiosityRenderer, KeptPrimaryHitsServeEditsUntilTheViewOrGeometryChanges) {
+  // The lamp scene with a point lamp (so the lamps refine the mesh), two
+  // samples per pixel, 40 x 30.
+  Scene s = lamp_scene();
+  s.lights[0].kind = PointLight{{3.0f, 4.0f, 6.0f}};
+  s.camera.width = 40;
+  s.camera.height = 30;
+  s.render.samples = 2;
+  const std::uint64_t samples = 40u * 30u * 2u;
+  SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  RadiosityRenderer r;
+  Progress progress;
+  EXPECT_TRUE(same_pixels(r.render(s, g, progress), fresh_image(s))) << "initial";
+  EXPECT_EQ(r.stats().render_rays, samples);
+  EXPECT_EQ(r.stats().render_located, samples);
+  EXPECT_GT(r.stats().view_bytes, 0u);
+
+  // A light edit rebuilds the mesh: the kept hits are located again in the
+  // new one, not traced, and the image is a fresh render's.
+  s.lights[0].color = Rgb(0.9f, 0.6f, 0.3f);
+  r.invalidate(SceneChange::lights);
+  EXPECT_TRUE(same_pixels(r.render(s, g, progress), fresh_image(s))) << "light edit";
+  EXPECT_TRUE(r.stats().remeshed);
+  EXPECT_EQ(r.stats().render_rays, 0u);
+  EXPECT_EQ(r.stats().render_located, samples);
+
+  // A material edit re-solves from the previous solution (within the
+  // solver's bound of a fresh one): neither traced nor located, and exactly
+  // the image that tracing and locating every sample again gives for that
+  // solution.
+  s.materials[0].kd = Rgb(0.3f, 0.6f, 0.2f);
+  r.invalidate(SceneChange::materials);
+  const Image edited = r.render(s, g, progress);
+  EXPECT_TRUE(r.stats().resolved);
+  EXPECT_EQ(r.stats().render_rays, 0u);
+  EXPECT_EQ(r.stats().render_located, 0u);
+  r.invalidate(SceneChange::camera);  // the same camera: the hits are dropped, the solution kept
+  EXPECT_TRUE(same_pixels(r.render(s, g, progress), edited)) << "material edit";
+  EXPECT_FALSE(r.stats().resolved);
+  EXPECT_EQ(r.stats().render_rays, samples);
+
+  // From here on compare with fresh renders: a light edit makes the
+  // solution a fresh one again.
+  s.lights[0].color = Rgb(0.7f);
+  r.invalidate(SceneChange::lights);
+  EXPECT_TRUE(same_pixels(r.render(s, g, progress), fresh_image(s))) << "second light edit";
+
+  s.camera.world_from_camera = look_at_matrix({2, -6, 12}, {5, 5, 0}, {0, 0, 1});
+  r.invalidate(SceneChange::camera);
+  EXPECT_TRUE(same_pixels(r.render(s, g, progress), fresh_image(s))) << "camera move";
+  EXPECT_EQ(r.stats().render_rays, samples);
+
+  s.camera.width = 24;
+  s.camera.height = 20;
+  r.invalidate(SceneChange::camera);
+  EXPECT_TRUE(same_pixels(r.render(s, g, progress), fresh_image(s))) << "resize";
+  EXPECT_EQ(r.stats().render_rays, 24u * 20u * 2u);
+
+  s.render.samples = 3;
+  r.invalidate(SceneChange::settings);
+  EXPECT_TRUE(same_pixels(r.render(s, g, progress), fresh_image(s))) << "samples";
+  EXPECT_EQ(r.stats().render_rays, 24u * 20u * 3u);
+
+  // A view change nobody announced (a Session's per-render override)
+  // misses the kept view by itself.
+  s.camera.width = 16;
+  EXPECT_TRUE(same_pixels(r.render(s, g, progress), fresh_image(s))) << "unannounced resize";
+  EXPECT_EQ(r.stats().render_rays, 16u * 20u * 3u);
+
+  // A geometry edit: the card moves, in place in the same SceneGeometry.
+  s.objects[1].world_from_object = glm::translate(glm::mat4(1.0f), glm::vec3(-2.0f, 1.0f, 0.5f));
+  update_object_transform(g, s, 1);
+  r.invalidate(SceneChange::geometry);
+  EXPECT_TRUE(same_pixels(r.render(s, g, progress), fresh_image(s))) << "geometry edit";
+  EXPECT_TRUE(r.stats().remeshed);
+  EXPECT_EQ(r.stats().render_rays, 16u * 20u * 3u);
+}
+
+TEST(RadiosityRenderer, TwoViewsKeepTheirHits) {
+  // The viewport's quick image and its refinement alternate: both stay kept.
+  Scene s = lamp_scene();
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  RadiosityRenderer r;
+  Progress progress;
+  Scene quick = s;
+  quick.camera.width = quick.camera.height = 8;
+  r.render(quick, g, progress);
+  r.render(s, g, progress);
+  for (float kd : {0.2f, 0.3f}) {
+    s.materials[0].kd = quick.materials[0].kd = Rgb(kd);
+    r.invalidate(SceneChange::materials);
+    const Image q = r.render(quick, g, progress);
+    EXPECT_EQ(r.stats().render_rays, 0u);
+    const Image full = r.render(s, g, progress);
+    EXPECT_EQ(r.stats().render_rays, 0u);
+    EXPECT_NEAR(full.at(16, 16).x, 0.8f * kd, 1e-4f);
+    EXPECT_NEAR(q.at(4, 4).x, 0.8f * kd, 1e-4f);
+  }
 }
 
 TEST(RadiosityRenderer, ImagesShowTheBrightnessClampedWithAlpha) {
