@@ -6,6 +6,7 @@
 
 #include "core/radiosity/progress_stages.h"
 #include "core/util/error.h"
+#include "core/util/memory_limit.h"
 
 namespace illum {
 
@@ -18,17 +19,44 @@ std::size_t RadiosityHierarchy::memory_bytes() const {
 
 namespace {
 
+// Two doubles in one SSE2 register (a GCC / Clang vector extension).
+using DoublePair = double __attribute__((vector_size(16)));
+
+// An element's brightness widened to double, padded to four lanes.
+struct WideRgb {
+  DoublePair xy, zw;  // w is 0
+};
+
+WideRgb widen(const Rgb& v) {
+  return {DoublePair{static_cast<double>(v.x), static_cast<double>(v.y)}, DoublePair{static_cast<double>(v.z), 0.0}};
+}
+
 struct Solver {
   const RadiosityHierarchy& h;
   std::span<const Rgb> rho, emission, irradiance;
   std::vector<Rgb>& b;
+  // b widened, kept equal to it by set(): the gather, nearly all of a
+  // sweep's work, then multiplies and adds two channels per instruction
+  // instead of widening three floats per link. The products and sums are the
+  // same, in the same order, so the result is bit for bit that of gathering
+  // from b.
+  std::vector<WideRgb> wide;
   float change = 0.0f;  // largest |B_new - B_old| of a leaf in the current sweep
 
+  void set(std::uint32_t e, const Rgb& v) {
+    b[e] = v;
+    wide[e] = widen(v);
+  }
+
   Rgb gathered(std::uint32_t e) const {
-    glm::dvec3 sum(0.0);
-    for (std::uint32_t k = h.link_begin[e]; k < h.link_begin[e + 1]; ++k)
-      sum += static_cast<double>(h.link_factor[k]) * glm::dvec3(b[h.link_source[k]]);
-    return Rgb(sum);
+    DoublePair xy{0.0, 0.0}, zw{0.0, 0.0};
+    for (std::uint32_t k = h.link_begin[e]; k < h.link_begin[e + 1]; ++k) {
+      const double f = static_cast<double>(h.link_factor[k]);
+      const WideRgb& src = wide[h.link_source[k]];
+      xy += f * src.xy;
+      zw += f * src.zw;
+    }
+    return Rgb(static_cast<float>(xy[0]), static_cast<float>(xy[1]), static_cast<float>(zw[0]));
   }
 
   // Gather at e, push `down` (what e's ancestors gathered) to the leaves and
@@ -40,12 +68,12 @@ struct Solver {
       const Rgb next = emission[e] + rho[e] * (irradiance[e] + total);
       const Rgb d = glm::abs(next - b[e]);
       change = std::max({change, d.x, d.y, d.z});
-      b[e] = next;
+      set(e, next);
       return next;
     }
     Rgb sum(0.0f);
     for (std::uint32_t c = h.first_child[e]; c < h.first_child[e] + n; ++c) sum += h.area[c] * update(c, total);
-    b[e] = sum / h.area[e];
+    set(e, sum / h.area[e]);
     return b[e];
   }
 
@@ -85,7 +113,7 @@ struct Solver {
     for (std::uint32_t a = h.parent[e]; a != RadiosityHierarchy::kNone; a = h.parent[a]) {
       Rgb sum(0.0f);
       for (std::uint32_t c = h.first_child[a]; c < h.first_child[a] + h.child_count[a]; ++c) sum += h.area[c] * b[c];
-      b[a] = sum / h.area[a];
+      set(a, sum / h.area[a]);
     }
   }
 };
@@ -116,7 +144,9 @@ SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const
     for (std::uint32_t e = 0; e < n; ++e)
       if (hierarchy.parent[e] == RadiosityHierarchy::kNone) pull_all(hierarchy, brightness, e);
   }
-  Solver s{hierarchy, reflectance, emission, irradiance, brightness};
+  check_memory(n, sizeof(WideRgb), "radiosity", "the solver's brightness");
+  Solver s{hierarchy, reflectance, emission, irradiance, brightness, std::vector<WideRgb>(n)};
+  for (std::size_t e = 0; e < n; ++e) s.wide[e] = widen(brightness[e]);
 
   SolveReport report;
   for (std::uint32_t r : hierarchy.receivers)
@@ -133,7 +163,10 @@ SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const
     ProgressStages stages(progress);
     const double done = std::min(1.0, static_cast<double>(report.iterations) / settings.max_iterations);
     progress.set_stage(stages.at(done), stages.at(done));
-    const std::size_t chunk = 2048;
+    // Small chunks: a receiver tree can hold thousands of links, and the
+    // residual is a whole sweep's gathering, so even a few hundred receivers
+    // are worth sharing between the workers.
+    const std::size_t chunk = 32;
     std::vector<float> chunk_worst((hierarchy.receivers.size() + chunk - 1) / chunk, 0.0f);
     parallel_for(chunk_worst.size(), settings.threads, progress, [&](std::size_t c) {
       const std::size_t end = std::min(hierarchy.receivers.size(), (c + 1) * chunk);
