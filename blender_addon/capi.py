@@ -251,7 +251,7 @@ def bpy_abspath(path):
 
 # Calls added to the header after version 0.1.0's first cut; a library
 # without them still loads (their users fall back or report UNSUPPORTED).
-_OPTIONAL = {"illum_init_scene_info"}
+_OPTIONAL = {"illum_init_scene_info", "illum_set_mesh"}
 
 
 def _declare(lib):
@@ -287,6 +287,7 @@ def _declare(lib):
         "illum_set_material": (S, [H, c.c_uint32, c.POINTER(MaterialDesc)]),
         "illum_set_light": (S, [H, c.c_uint32, c.POINTER(LightDesc)]),
         "illum_set_mesh_transform": (S, [H, c.c_uint32, c.POINTER(c.c_float)]),
+        "illum_set_mesh": (S, [H, c.c_uint32, c.POINTER(MeshDesc)]),
         "illum_get_scene_info": (S, [H, c.POINTER(SceneInfo)]),
         "illum_render_image": (S, [H, c.POINTER(RenderOptions), c.POINTER(c.c_float), c.c_size_t]),
         "illum_write_image": (S, [c.c_char_p, c.POINTER(c.c_float), c.c_uint32, c.c_uint32, c.c_int32]),
@@ -553,6 +554,12 @@ class Scene:
     def set_mesh_transform(self, index, matrix16):
         m = (ctypes.c_float * 16)(*matrix16)
         _call("illum_set_mesh_transform", self.handle, index, m)
+
+    def set_mesh(self, index, desc):
+        """Replaces mesh `index` with what add_mesh(desc) would add (desc.name
+        may be None to keep the name). An edit: a render of this scene in
+        flight on another thread returns cancelled."""
+        _call("illum_set_mesh", self.handle, index, ctypes.byref(desc))
 
     def info(self):
         if hasattr(library(), "illum_init_scene_info"):

@@ -67,12 +67,13 @@ void apply_overrides(const RenderOverrides& o, Camera& camera, RenderSettings& r
 Session::Session(Scene scene) : scene_(std::move(scene)) {}
 Session::~Session() = default;
 
+Session::PendingEdit::PendingEdit(Session& session) : session_(session) { session_.edits_pending_.fetch_add(1); }
+
+Session::PendingEdit::~PendingEdit() { session_.edits_pending_.fetch_sub(1); }
+
 std::unique_lock<std::mutex> Session::lock_for_edit() {
-  editors_waiting_.fetch_add(1);
-  interrupt_.store(1);
-  std::unique_lock lock(mutex_);
-  if (editors_waiting_.fetch_sub(1) == 1) interrupt_.store(0);
-  return lock;
+  const PendingEdit pending(*this);
+  return std::unique_lock(mutex_);
 }
 
 void Session::invalidate(SceneChange change) {
@@ -160,6 +161,14 @@ void Session::set_object_transform(std::size_t index, const glm::mat4& world_fro
     if (r) r->invalidate(SceneChange::geometry);
 }
 
+void Session::set_object_mesh(std::size_t index, Object object) {
+  const auto lock = lock_for_edit();
+  check_index(index, scene_.objects.size(), "objects");
+  objects_validated_ = false;
+  scene_.objects[index] = std::move(object);
+  invalidate(SceneChange::geometry);
+}
+
 void Session::replace_scene(Scene scene) {
   const auto lock = lock_for_edit();
   objects_validated_ = false;
@@ -194,7 +203,7 @@ Renderer& Session::renderer_for(Method method) {
 
 Image Session::render(const RenderOverrides& overrides, Progress& progress) {
   std::unique_lock lock(mutex_);
-  progress.set_interrupt_flag(&interrupt_);
+  progress.set_interrupt_flag(&edits_pending_);
   progress.check_cancelled();
   // The overrides apply to this render only: they are swapped into the scene
   // and back out, so the (possibly large) meshes are never copied.
@@ -239,7 +248,7 @@ Image Session::render_progressive(const RenderOverrides& overrides, Progress& pr
 
 std::vector<Rgb> Session::vertex_radiosity(std::size_t object_index, Progress& progress) {
   std::unique_lock lock(mutex_);
-  progress.set_interrupt_flag(&interrupt_);
+  progress.set_interrupt_flag(&edits_pending_);
   check_index(object_index, scene_.objects.size(), "objects");
   validate_scene(scene_);
   auto& radiosity = static_cast<RadiosityRenderer&>(renderer_for(Method::radiosity));

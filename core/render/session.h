@@ -42,6 +42,21 @@ void apply_overrides(const RenderOverrides& overrides, Camera& camera, RenderSet
 // the caller renders again. Renders are serialized.
 class Session {
  public:
+  // Announces an edit on behalf of a caller that must first take a lock of
+  // its own which a render also holds (the C ABI's handle lock). While it
+  // lives, a render in flight stops at its next cancellation check and a
+  // render that starts ends cancelled at once, so that lock is soon free.
+  class PendingEdit {
+   public:
+    explicit PendingEdit(Session& session);
+    ~PendingEdit();
+    PendingEdit(const PendingEdit&) = delete;
+    PendingEdit& operator=(const PendingEdit&) = delete;
+
+   private:
+    Session& session_;
+  };
+
   explicit Session(Scene scene = {});
   ~Session();
   Session(const Session&) = delete;
@@ -61,7 +76,16 @@ class Session {
   void set_ambient(Rgb ambient, Rgb background);
   void set_render_settings(const RenderSettings& settings);
   void set_object_transform(std::size_t index, const glm::mat4& world_from_object);
+  // Replaces objects[index] whole (its mesh, material slots, transform and
+  // name): a mesh edit. Checked like add_object, by the next render's
+  // validation (Error names e.g. objects[2].mesh.triangles[17]); every
+  // method's geometry is rebuilt.
+  void set_object_mesh(std::size_t index, Object object);
   void replace_scene(Scene scene);
+
+  // True while an edit waits for the render in flight: a render that ended
+  // cancelled meanwhile was stopped by that edit, not (only) by its caller.
+  bool edit_pending() const { return edits_pending_.load() != 0; }
 
   // World-space geometry, built on first use after a geometry change.
   const SceneGeometry& geometry(Progress* progress = nullptr);
@@ -98,8 +122,9 @@ class Session {
   std::unique_lock<std::mutex> lock_for_edit();
 
   std::mutex mutex_;
-  std::atomic<int> interrupt_{0};
-  std::atomic<int> editors_waiting_{0};
+  // How many edits wait for the render in flight; a render's Progress polls
+  // it as its interrupt flag, so non-zero stops the render.
+  std::atomic<int> edits_pending_{0};
 
   Scene scene_;
   std::unique_ptr<SceneGeometry> geometry_;

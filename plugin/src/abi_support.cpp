@@ -96,15 +96,30 @@ void unregister_scene(IllumScene handle) {
   }
 }
 
-SceneLock::SceneLock(IllumScene handle) : object_(find_scene(handle)) {
+SceneLock::SceneLock(IllumScene handle, Access access) : object_(find_scene(handle)), access_(access) {
   if (object_.get() == rendering_here)
     throw AbiError(ILLUM_STATUS_INVALID_ARGUMENT,
                    "scene: is being rendered on this thread; it cannot be used from its own progress callback");
+  if (access == Access::edit) {
+    // Announced until the handle lock is ours: the render holding it stops
+    // at its next check.
+    const Session::PendingEdit pending(object_->session);
+    lock_ = std::unique_lock<std::mutex>(object_->mutex);
+    return;
+  }
   lock_ = std::unique_lock<std::mutex>(object_->mutex);
+  // Started now, the render would only be interrupted by the edits waiting
+  // for this lock: they go first, and it renders the edited scene.
+  if (access == Access::render)
+    object_->edited.wait(lock_, [this] { return !object_->session.edit_pending(); });
 }
 
 SceneLock::~SceneLock() {
   if (rendering_) rendering_here = previous_rendering_;
+  if (access_ == Access::edit) {
+    lock_.unlock();
+    object_->edited.notify_all();
+  }
 }
 
 void SceneLock::mark_rendering() {

@@ -2,6 +2,7 @@
 // What every C ABI entry point shares: the one exception-catching wrapper, the
 // thread-local last error, the registry of live scene handles, struct_size
 // checks and the row-major matrix conversions. Internal to libillum.so.
+#include <condition_variable>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -16,10 +17,13 @@
 #include "illum/illum.h"
 
 // The object behind an IllumScene handle (illum.h declares it incomplete).
-// The mutex serializes calls on one scene: an edit from one thread waits for a
-// render on another to finish.
+// The mutex serializes calls on one scene and is held for a whole render, so
+// a render never sees half an edit. An edit from another thread first
+// interrupts the render (Session::PendingEdit), then takes the mutex; a
+// render about to start waits on `edited` for the edits announced so far.
 struct IllumSceneObject {
   std::mutex mutex;
+  std::condition_variable edited;
   illum::Session session;
 };
 
@@ -77,9 +81,14 @@ void unregister_scene(IllumScene handle);
 // The live scene behind a handle, locked for the duration of one call. A call
 // on a scene from inside that scene's own progress callback (same thread,
 // render under way) fails with INVALID_ARGUMENT instead of deadlocking.
+// Access::edit interrupts a render of the scene in flight on another thread
+// instead of waiting for it to finish; Access::read (queries) waits for it;
+// Access::render also lets the edits announced meanwhile go first, so that a
+// render and an edit never take turns failing each other.
 class SceneLock {
  public:
-  explicit SceneLock(IllumScene handle);
+  enum class Access { read, edit, render };
+  explicit SceneLock(IllumScene handle, Access access = Access::read);
   ~SceneLock();
   SceneLock(const SceneLock&) = delete;
   SceneLock& operator=(const SceneLock&) = delete;
@@ -91,6 +100,7 @@ class SceneLock {
  private:
   std::shared_ptr<IllumSceneObject> object_;
   std::unique_lock<std::mutex> lock_;
+  Access access_;
   bool rendering_ = false;
   const IllumSceneObject* previous_rendering_ = nullptr;
 };

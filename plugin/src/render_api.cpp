@@ -57,6 +57,21 @@ class CancelWatch {
   std::thread thread_;
 };
 
+// Runs a render of `session`; when an edit from another thread stopped it
+// (rather than the caller's flag or callback), the message says so, since
+// the caller's remedy differs: render again for the edited scene.
+template <class Body>
+auto interruptible(Session& session, Body&& body) {
+  try {
+    return body();
+  } catch (const Error& e) {
+    if (e.status() != Status::cancelled || !session.edit_pending()) throw;
+    throw AbiError(ILLUM_STATUS_CANCELLED,
+                   "cancelled: an edit of the scene from another thread interrupted it (render again for the "
+                   "edited scene)");
+  }
+}
+
 RenderOverrides overrides_from(const IllumRenderOptions& o) {
   RenderOverrides r;
   r.method = method_from(o.method, "options.method", true);
@@ -95,7 +110,7 @@ ILLUM_API IllumStatus illum_render_image(IllumScene scene, const IllumRenderOpti
                   std::to_string(o.row_order) + " is not one of 0 (top-down), 1 (bottom-up)");
     const RenderOverrides overrides = overrides_from(o);
 
-    SceneLock lock(scene);
+    SceneLock lock(scene, SceneLock::Access::render);
     Session& session = lock.session();
 
     const std::size_t width = overrides.width ? *overrides.width : session.scene().camera.width;
@@ -116,7 +131,7 @@ ILLUM_API IllumStatus illum_render_image(IllumScene scene, const IllumRenderOpti
     }
     Progress progress(callback, watch.flag());
     lock.mark_rendering();
-    const Image image = session.render(overrides, progress);
+    const Image image = interruptible(session, [&] { return session.render(overrides, progress); });
     if (static_cast<std::size_t>(image.width) != width || static_cast<std::size_t>(image.height) != height)
       throw Error(Status::internal, "illum_render_image",
                   "the renderer returned " + std::to_string(image.width) + " x " + std::to_string(image.height) +
@@ -133,7 +148,7 @@ ILLUM_API IllumStatus illum_render_image(IllumScene scene, const IllumRenderOpti
 ILLUM_API IllumStatus illum_get_vertex_radiosity(IllumScene scene, uint32_t mesh_index, float* rgb,
                                                  size_t float_count) {
   return guarded("illum_get_vertex_radiosity", [&] {
-    SceneLock lock(scene);
+    SceneLock lock(scene, SceneLock::Access::render);
     Session& session = lock.session();
     if (mesh_index >= session.scene().objects.size())
       throw Error(Status::invalid_argument, "mesh_index",
@@ -147,7 +162,8 @@ ILLUM_API IllumStatus illum_get_vertex_radiosity(IllumScene scene, uint32_t mesh
                       " vertices (" + std::to_string(needed) + " floats)");
     Progress progress;
     lock.mark_rendering();
-    const std::vector<Rgb> brightness = session.vertex_radiosity(mesh_index, progress);
+    const std::vector<Rgb> brightness =
+        interruptible(session, [&] { return session.vertex_radiosity(mesh_index, progress); });
     static_assert(sizeof(Rgb) == 3 * sizeof(float), "brightness is copied as RGB floats");
     std::memcpy(rgb, brightness.data(), brightness.size() * sizeof(Rgb));
   });

@@ -12,10 +12,19 @@ using namespace illum::abi;
 
 namespace {
 
-// Runs `body(session)` on the live scene behind `handle`, holding its lock.
+// Runs `body(session)` on the live scene behind `handle`, holding its lock
+// (a render of it in flight on another thread finishes first).
 template <class Body>
 void with_session(IllumScene handle, Body&& body) {
   SceneLock scene(handle);
+  body(scene.session());
+}
+
+// The same for an edit: a render of the scene in flight on another thread is
+// interrupted (it returns ILLUM_STATUS_CANCELLED) rather than waited for.
+template <class Body>
+void with_edit(IllumScene handle, Body&& body) {
+  SceneLock scene(handle, SceneLock::Access::edit);
   body(scene.session());
 }
 
@@ -129,7 +138,7 @@ ILLUM_API IllumStatus illum_set_camera(IllumScene scene, const IllumCameraDesc* 
   return guarded("illum_set_camera", [&] {
     check_desc(desc, "IllumCameraDesc", "desc", "illum_init_camera_desc");
     const Camera camera = camera_from_desc(*desc);
-    with_session(scene, [&](Session& s) {
+    with_edit(scene, [&](Session& s) {
       Scene check = scene_without_objects(s.scene());
       check.camera = camera;
       validate_scene(check);
@@ -148,7 +157,7 @@ ILLUM_API IllumStatus illum_get_camera(IllumScene scene, IllumCameraDesc* desc) 
 ILLUM_API IllumStatus illum_set_world(IllumScene scene, const IllumWorldDesc* desc) {
   return guarded("illum_set_world", [&] {
     check_desc(desc, "IllumWorldDesc", "desc", "illum_init_world_desc");
-    with_session(scene, [&](Session& s) {
+    with_edit(scene, [&](Session& s) {
       Scene check = scene_without_objects(s.scene());
       check.ambient = vec3_from(desc->ambient);
       check.background = vec3_from(desc->background);
@@ -161,7 +170,7 @@ ILLUM_API IllumStatus illum_set_world(IllumScene scene, const IllumWorldDesc* de
 ILLUM_API IllumStatus illum_set_render_settings(IllumScene scene, const IllumRenderSettings* settings) {
   return guarded("illum_set_render_settings", [&] {
     check_desc(settings, "IllumRenderSettings", "settings", "illum_init_render_settings");
-    with_session(scene, [&](Session& s) {
+    with_edit(scene, [&](Session& s) {
       Scene check = scene_without_objects(s.scene());
       check.render = settings_from_desc(*settings, s.scene().render);
       validate_scene(check);
@@ -183,7 +192,7 @@ ILLUM_API IllumStatus illum_add_material(IllumScene scene, const IllumMaterialDe
   return guarded("illum_add_material", [&] {
     check_desc(desc, "IllumMaterialDesc", "desc", "illum_init_material_desc");
     Material material = material_from_desc(*desc);
-    with_session(scene, [&](Session& s) {
+    with_edit(scene, [&](Session& s) {
       // Checked with the others for its ranges and its name's uniqueness.
       Scene check = scene_without_objects(s.scene());
       check.materials.push_back(material);
@@ -198,7 +207,7 @@ ILLUM_API IllumStatus illum_set_material(IllumScene scene, uint32_t index, const
   return guarded("illum_set_material", [&] {
     check_desc(desc, "IllumMaterialDesc", "desc", "illum_init_material_desc");
     Material material = material_from_desc(*desc);
-    with_session(scene, [&](Session& s) {
+    with_edit(scene, [&](Session& s) {
       check_index(index, s.scene().materials.size(), "materials");
       Scene check = scene_without_objects(s.scene());
       check.materials[index] = material;
@@ -212,7 +221,7 @@ ILLUM_API IllumStatus illum_add_light(IllumScene scene, const IllumLightDesc* de
   return guarded("illum_add_light", [&] {
     check_desc(desc, "IllumLightDesc", "desc", "illum_init_light_desc");
     Light light = light_from_desc(*desc);
-    with_session(scene, [&](Session& s) {
+    with_edit(scene, [&](Session& s) {
       Scene check = scene_without_objects(s.scene());
       check.lights.push_back(light);
       validate_scene(check);
@@ -226,7 +235,7 @@ ILLUM_API IllumStatus illum_set_light(IllumScene scene, uint32_t index, const Il
   return guarded("illum_set_light", [&] {
     check_desc(desc, "IllumLightDesc", "desc", "illum_init_light_desc");
     Light light = light_from_desc(*desc);
-    with_session(scene, [&](Session& s) {
+    with_edit(scene, [&](Session& s) {
       check_index(index, s.scene().lights.size(), "lights");
       Scene check = scene_without_objects(s.scene());
       check.lights[index] = light;
@@ -239,7 +248,7 @@ ILLUM_API IllumStatus illum_set_light(IllumScene scene, uint32_t index, const Il
 ILLUM_API IllumStatus illum_add_mesh(IllumScene scene, const IllumMeshDesc* desc, uint32_t* out_index) {
   return guarded("illum_add_mesh", [&] {
     check_desc(desc, "IllumMeshDesc", "desc", "illum_init_mesh_desc");
-    with_session(scene, [&](Session& s) {
+    with_edit(scene, [&](Session& s) {
       Object object = object_from_desc(*desc, s.scene().materials.size());
       const std::size_t index = s.add_object(std::move(object));
       if (out_index) *out_index = static_cast<uint32_t>(index);
@@ -250,9 +259,22 @@ ILLUM_API IllumStatus illum_add_mesh(IllumScene scene, const IllumMeshDesc* desc
 ILLUM_API IllumStatus illum_set_mesh_transform(IllumScene scene, uint32_t index, const float world_from_object[16]) {
   return guarded("illum_set_mesh_transform", [&] {
     const glm::mat4 m = matrix_from_rows(world_from_object, "world_from_object");
-    with_session(scene, [&](Session& s) {
+    with_edit(scene, [&](Session& s) {
       check_index(index, s.scene().objects.size(), "meshes");
       s.set_object_transform(index, m);
+    });
+  });
+}
+
+ILLUM_API IllumStatus illum_set_mesh(IllumScene scene, uint32_t index, const IllumMeshDesc* desc) {
+  return guarded("illum_set_mesh", [&] {
+    check_desc(desc, "IllumMeshDesc", "desc", "illum_init_mesh_desc");
+    with_edit(scene, [&](Session& s) {
+      check_index(index, s.scene().objects.size(), "meshes");
+      // desc.name is optional here: NULL keeps the object's name.
+      IllumMeshDesc named = *desc;
+      if (named.name == nullptr) named.name = s.scene().objects[index].name.c_str();
+      s.set_object_mesh(index, object_from_desc(named, s.scene().materials.size()));
     });
   });
 }

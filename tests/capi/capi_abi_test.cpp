@@ -1,6 +1,7 @@
 // The C ABI of libillum.so, used only through illum.h as a C caller (the
 // Blender add-on through ctypes) would: errors are statuses with messages,
 // never exceptions or crashes; cancellation; arrays vs files; row order.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -71,10 +72,10 @@ class Scene {
   IllumScene handle = nullptr;
 };
 
-// The camera 3 units in front of the grid (looking down -Z at it), a shiny
-// material and a point light: something lit with a highlight and background
-// around it.
-void build_test_scene(IllumScene scene, const Grid& grid, uint32_t width = 64, uint32_t height = 48) {
+// The camera 3 units in front of the origin (looking down -Z), a shiny
+// material (index 0) and a point light: everything of build_test_scene but
+// its mesh.
+void build_test_stage(IllumScene scene, uint32_t width, uint32_t height) {
   IllumCameraDesc camera;
   illum_init_camera_desc(&camera);
   std::memcpy(camera.world_from_camera, identity, sizeof identity);
@@ -104,7 +105,13 @@ void build_test_scene(IllumScene scene, const Grid& grid, uint32_t width = 64, u
   illum_init_light_desc(&light);
   light.position[0] = 0.5f, light.position[1] = 1.0f, light.position[2] = 2.0f;
   ASSERT_EQ(illum_add_light(scene, &light, nullptr), ILLUM_STATUS_OK) << last_error();
+}
 
+// The grid seen by build_test_stage's camera, lit with a highlight and
+// background around it.
+void build_test_scene(IllumScene scene, const Grid& grid, uint32_t width = 64, uint32_t height = 48) {
+  build_test_stage(scene, width, height);
+  uint32_t material_index = 0;
   IllumMeshDesc mesh;
   illum_init_mesh_desc(&mesh);
   mesh.name = "grid";
@@ -927,3 +934,364 @@ TEST(CApiRadiosity, VertexRadiosityOfAFurnaceIsEOverOneMinusRho) {
   EXPECT_EQ(illum_release_scene(scene), ILLUM_STATUS_OK);
   EXPECT_EQ(illum_get_vertex_radiosity(scene, 0, rgb, 12), ILLUM_STATUS_INVALID_HANDLE);
 }
+
+// ---- interactive sessions: edits from another thread, mesh replacement ------
+
+namespace {
+
+bool same_pixels(const std::vector<float>& a, const std::vector<float>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+void set_method(IllumScene scene, int32_t method) {
+  IllumRenderSettings settings;
+  illum_init_render_settings(&settings);
+  ASSERT_EQ(illum_get_render_settings(scene, &settings), ILLUM_STATUS_OK) << last_error();
+  settings.method = method;
+  settings.radiosity_max_patch_size = 0.5f;
+  ASSERT_EQ(illum_set_render_settings(scene, &settings), ILLUM_STATUS_OK) << last_error();
+}
+
+const char* method_label(int32_t method) {
+  return method == ILLUM_METHOD_RASTER ? "raster" : method == ILLUM_METHOD_RAYTRACE ? "raytrace" : "radiosity";
+}
+
+// A second grid, not the one build_test_scene adds: finer, turned and moved,
+// its triangles alternating between two material slots.
+struct OtherMesh {
+  Grid grid{7};
+  uint32_t materials[2] = {0, 0};
+  std::vector<uint32_t> slots;
+  IllumMeshDesc desc;
+  explicit OtherMesh(uint32_t second_material = 0) {
+    materials[1] = second_material;
+    for (uint32_t t = 0; t < grid.triangle_count(); ++t) slots.push_back(t % 2);
+    illum_init_mesh_desc(&desc);
+    desc.name = nullptr;
+    desc.positions = grid.positions.data();
+    desc.vertex_count = grid.vertex_count();
+    desc.triangles = grid.triangles.data();
+    desc.triangle_count = grid.triangle_count();
+    desc.materials = materials;
+    desc.material_count = 2;
+    desc.material_indices = slots.data();
+    // Rotation about Z by 30 degrees, scaled by 0.8, moved a little.
+    const float c = 0.8f * std::cos(30.0f * 3.14159265f / 180.0f), s = 0.8f * std::sin(30.0f * 3.14159265f / 180.0f);
+    const float m[16] = {c, -s, 0, 0.2f, s, c, 0, -0.1f, 0, 0, 0.8f, 0.3f, 0, 0, 0, 1};
+    std::memcpy(desc.world_from_object, m, sizeof m);
+  }
+};
+
+uint32_t add_second_material(IllumScene scene) {
+  IllumMaterialDesc material;
+  illum_init_material_desc(&material);
+  material.name = "second";
+  material.kd[0] = 0.1f, material.kd[1] = 0.6f, material.kd[2] = 0.8f;
+  material.reflect = 0.3f;
+  uint32_t index = 0;
+  EXPECT_EQ(illum_add_material(scene, &material, &index), ILLUM_STATUS_OK) << last_error();
+  return index;
+}
+
+using Edit = void (*)(IllumScene);
+
+void edit_material(IllumScene scene) {
+  IllumMaterialDesc material;
+  illum_init_material_desc(&material);
+  material.name = "shiny";
+  material.kd[0] = 0.2f, material.kd[1] = 0.8f, material.kd[2] = 0.3f;
+  material.ks[0] = material.ks[1] = material.ks[2] = 0.3f;
+  material.n = 8.0f;
+  EXPECT_EQ(illum_set_material(scene, 0, &material), ILLUM_STATUS_OK) << last_error();
+}
+
+void edit_light(IllumScene scene) {
+  IllumLightDesc light;
+  illum_init_light_desc(&light);
+  light.position[0] = -0.8f, light.position[1] = 0.2f, light.position[2] = 1.5f;
+  light.color[0] = 0.9f, light.color[1] = 0.6f, light.color[2] = 0.3f;
+  EXPECT_EQ(illum_set_light(scene, 0, &light), ILLUM_STATUS_OK) << last_error();
+}
+
+// The editing thread keeps its own copy of the camera (illum_get_camera
+// would wait for the render in flight): build_big_scene's.
+IllumCameraDesc big_scene_camera() {
+  IllumCameraDesc camera;
+  illum_init_camera_desc(&camera);
+  std::memcpy(camera.world_from_camera, identity, sizeof identity);
+  camera.world_from_camera[11] = 3.0f;
+  camera.width = camera.height = big_size;
+  camera.fov_y = 45.0f;
+  return camera;
+}
+
+void edit_camera(IllumScene scene) {
+  IllumCameraDesc camera = big_scene_camera();
+  camera.world_from_camera[3] = 0.3f;
+  camera.world_from_camera[7] = -0.2f;
+  EXPECT_EQ(illum_set_camera(scene, &camera), ILLUM_STATUS_OK) << last_error();
+}
+
+void edit_resolution(IllumScene scene) {
+  IllumCameraDesc camera = big_scene_camera();
+  camera.width = big_size * 3 / 4;
+  camera.height = big_size / 2;
+  EXPECT_EQ(illum_set_camera(scene, &camera), ILLUM_STATUS_OK) << last_error();
+}
+
+void edit_transform(IllumScene scene) {
+  float m[16];
+  std::memcpy(m, identity, sizeof m);
+  m[3] = -0.3f;
+  m[11] = 0.5f;
+  EXPECT_EQ(illum_set_mesh_transform(scene, 0, m), ILLUM_STATUS_OK) << last_error();
+}
+
+void edit_mesh(IllumScene scene) {
+  const OtherMesh other;
+  EXPECT_EQ(illum_set_mesh(scene, 0, &other.desc), ILLUM_STATUS_OK) << last_error();
+}
+
+struct InterruptCase {
+  const char* name;
+  int32_t method;
+  Edit edit;
+};
+
+class CApiSessionInterrupt : public ::testing::TestWithParam<InterruptCase> {};
+
+// The render in flight returns CANCELLED soon after the edit is called (the
+// edit returns once it has applied), and the next render is exactly the
+// image a fresh handle with the edit gives: nothing the interrupted render
+// half-built is kept.
+TEST_P(CApiSessionInterrupt, EditFromAnotherThreadCancelsRenderInFlight) {
+  const InterruptCase c = GetParam();
+  Scene s;
+  build_big_scene(s.handle);
+  set_method(s.handle, c.method);
+  std::vector<float> rgba(std::size_t{big_size} * big_size * 4);
+  CallbackState state;
+  IllumRenderOptions options;
+  illum_init_render_options(&options);
+  options.progress = count_calls;
+  options.user_data = &state;
+
+  IllumStatus status = ILLUM_STATUS_OK;
+  std::string message;
+  Clock::time_point returned;
+  std::thread renderer([&] {
+    status = illum_render_image(s.handle, &options, rgba.data(), rgba.size());
+    returned = Clock::now();
+    message = last_error();
+  });
+  while (state.calls.load() < 3) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  const Clock::time_point edit_at = Clock::now();
+  c.edit(s.handle);
+  const Clock::time_point edited_at = Clock::now();
+  renderer.join();
+  ASSERT_EQ(status, ILLUM_STATUS_CANCELLED) << "the render finished before the edit could interrupt it";
+  EXPECT_NE(message.find("illum_render_image"), std::string::npos) << message;
+  EXPECT_NE(message.find("an edit"), std::string::npos) << message;
+  const double stop_ms = std::chrono::duration<double, std::milli>(returned - edit_at).count();
+  const double edit_ms = std::chrono::duration<double, std::milli>(edited_at - edit_at).count();
+  EXPECT_LT(stop_ms, cancel_bound_ms);
+  EXPECT_LT(edit_ms, cancel_bound_ms);
+  std::printf("%s: the render stopped %.1f ms after the edit was called; the edit returned after %.1f ms\n",
+              c.name, stop_ms, edit_ms);
+
+  const std::vector<float> after = render(s.handle);
+  Scene fresh;
+  build_big_scene(fresh.handle);
+  set_method(fresh.handle, c.method);
+  c.edit(fresh.handle);
+  EXPECT_TRUE(same_pixels(after, render(fresh.handle))) << "the render after the edit differs from a fresh one";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    CApiSession, CApiSessionInterrupt,
+    ::testing::Values(InterruptCase{"material_raster", ILLUM_METHOD_RASTER, edit_material},
+                      InterruptCase{"material_raytrace", ILLUM_METHOD_RAYTRACE, edit_material},
+                      InterruptCase{"light_raster", ILLUM_METHOD_RASTER, edit_light},
+                      InterruptCase{"camera_raytrace", ILLUM_METHOD_RAYTRACE, edit_camera},
+                      InterruptCase{"resolution_raster", ILLUM_METHOD_RASTER, edit_resolution},
+                      InterruptCase{"transform_raster", ILLUM_METHOD_RASTER, edit_transform},
+                      InterruptCase{"mesh_raytrace", ILLUM_METHOD_RAYTRACE, edit_mesh}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+class CApiSessionStream : public ::testing::TestWithParam<int32_t> {};
+
+// A viewport's pattern: one thread renders again and again while another
+// streams edits (a light toggled between two states). Every render that
+// returns OK is exactly one of the two states' fresh images; the rest are
+// CANCELLED.
+TEST_P(CApiSessionStream, RendersDuringStreamingEditsAreNeverTorn) {
+  const int32_t method = GetParam();
+  const bool radiosity = method == ILLUM_METHOD_RADIOSITY;
+  const Grid grid(radiosity ? 4 : 30);
+  const uint32_t size = radiosity ? 64 : 160;
+  auto light_state = [](IllumScene scene, int which) {
+    IllumLightDesc light;
+    illum_init_light_desc(&light);
+    light.position[0] = which ? -0.6f : 0.5f, light.position[1] = 1.0f, light.position[2] = 2.0f;
+    light.color[0] = which ? 0.4f : 1.0f;
+    EXPECT_EQ(illum_set_light(scene, 0, &light), ILLUM_STATUS_OK) << last_error();
+  };
+  std::vector<float> expected[2];
+  for (int which = 0; which < 2; ++which) {
+    Scene fresh;
+    build_test_scene(fresh.handle, grid, size, size);
+    set_method(fresh.handle, method);
+    light_state(fresh.handle, which);
+    expected[which] = render(fresh.handle);
+  }
+  ASSERT_FALSE(same_pixels(expected[0], expected[1]));
+
+  Scene s;
+  build_test_scene(s.handle, grid, size, size);
+  set_method(s.handle, method);
+  light_state(s.handle, 0);
+  std::atomic<bool> editing{true};
+  int ok = 0, cancelled = 0, torn = 0, other = 0;
+  std::string other_message;
+  std::thread renderer([&] {
+    std::vector<float> rgba(std::size_t{size} * size * 4);
+    // At least a few renders once the edits are over, so the last state shows.
+    for (int after = 0; after < 3;) {
+      if (!editing.load()) ++after;
+      const IllumStatus status = illum_render_image(s.handle, nullptr, rgba.data(), rgba.size());
+      if (status == ILLUM_STATUS_OK) {
+        ++ok;
+        if (!same_pixels(rgba, expected[0]) && !same_pixels(rgba, expected[1])) ++torn;
+      } else if (status == ILLUM_STATUS_CANCELLED) {
+        ++cancelled;
+      } else {
+        ++other;
+        other_message = last_error();
+      }
+    }
+  });
+  const int edits = 40;
+  double longest_edit_ms = 0.0;
+  for (int i = 1; i <= edits; ++i) {
+    const Clock::time_point t0 = Clock::now();
+    light_state(s.handle, i % 2);
+    longest_edit_ms = std::max(longest_edit_ms, std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    std::this_thread::sleep_for(std::chrono::milliseconds(3 + i % 7));
+  }
+  editing = false;
+  renderer.join();
+  EXPECT_EQ(torn, 0) << torn << " of " << ok << " finished renders mixed the two states";
+  EXPECT_EQ(other, 0) << other_message;
+  EXPECT_GE(ok, 3);
+  // A render never starts only to be cancelled by an edit already waiting,
+  // so each edit cancels at most the one render in flight.
+  EXPECT_LE(cancelled, edits);
+  EXPECT_LT(longest_edit_ms, cancel_bound_ms);
+  std::printf("%s: %d renders finished (none torn), %d cancelled by %d edits; the longest edit took %.1f ms\n",
+              method_label(method), ok, cancelled, edits, longest_edit_ms);
+  EXPECT_TRUE(same_pixels(render(s.handle), expected[edits % 2]));
+}
+
+INSTANTIATE_TEST_SUITE_P(CApiSession, CApiSessionStream,
+                         ::testing::Values(ILLUM_METHOD_RASTER, ILLUM_METHOD_RAYTRACE, ILLUM_METHOD_RADIOSITY),
+                         [](const auto& info) { return std::string(method_label(info.param)); });
+
+class CApiSetMesh : public ::testing::TestWithParam<int32_t> {};
+
+// illum_set_mesh on a scene that has rendered (its caches built) gives the
+// image of a fresh scene whose mesh was added as the new one from the start.
+TEST_P(CApiSetMesh, GivesTheImageOfAFreshSceneBuiltWithTheNewMesh) {
+  const int32_t method = GetParam();
+  const Grid grid(method == ILLUM_METHOD_RADIOSITY ? 3 : 12);
+  Scene s;
+  build_test_scene(s.handle, grid);
+  const uint32_t second = add_second_material(s.handle);
+  set_method(s.handle, method);
+  const std::vector<float> before = render(s.handle);
+
+  const OtherMesh other(second);
+  ASSERT_EQ(illum_set_mesh(s.handle, 0, &other.desc), ILLUM_STATUS_OK) << last_error();
+  const std::vector<float> edited = render(s.handle);
+
+  // The fresh scene: the same camera, world, materials and light, and the
+  // new mesh added as mesh 0 (named, as illum_add_mesh requires).
+  Scene fresh;
+  build_test_stage(fresh.handle, 64, 48);
+  ASSERT_EQ(add_second_material(fresh.handle), second);
+  IllumMeshDesc named = other.desc;
+  named.name = "grid";
+  ASSERT_EQ(illum_add_mesh(fresh.handle, &named, nullptr), ILLUM_STATUS_OK) << last_error();
+  set_method(fresh.handle, method);
+  EXPECT_TRUE(same_pixels(edited, render(fresh.handle))) << "the edited scene differs from a fresh one";
+  EXPECT_FALSE(same_pixels(edited, before)) << "the new mesh did not show";
+
+  // desc.name NULL kept the mesh's name.
+  const fs::path file = scratch(std::string("set_mesh_") + method_label(method)) / "scene.json";
+  ASSERT_EQ(illum_save_scene(s.handle, file.c_str(), 0), ILLUM_STATUS_OK) << last_error();
+  std::ifstream in(file);
+  const std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(json.find("\"grid\""), std::string::npos) << "the mesh lost its name";
+
+  IllumSceneInfo info;
+  illum_init_scene_info(&info);
+  ASSERT_EQ(illum_get_scene_info(s.handle, &info), ILLUM_STATUS_OK) << last_error();
+  EXPECT_EQ(info.object_count, 1u);
+  EXPECT_EQ(info.vertex_count, other.grid.vertex_count());
+  EXPECT_EQ(info.triangle_count, other.grid.triangle_count());
+}
+
+// Each bad input is INVALID_ARGUMENT naming the field, and leaves the scene
+// as it was.
+TEST(CApiSession, SetMeshBadInputsNameTheField) {
+  Scene s;
+  const Grid grid(4);
+  build_test_scene(s.handle, grid);
+  const std::vector<float> before = render(s.handle);
+
+  OtherMesh other;
+  EXPECT_ERROR(illum_set_mesh(s.handle, 1, &other.desc), ILLUM_STATUS_INVALID_ARGUMENT, "illum_set_mesh", "index",
+               "out of range");
+  EXPECT_ERROR(illum_set_mesh(s.handle, 0, nullptr), ILLUM_STATUS_INVALID_ARGUMENT, "illum_set_mesh", "desc",
+               "NULL");
+  {
+    IllumMeshDesc small = other.desc;
+    small.struct_size = sizeof(IllumMeshDesc) - 4;
+    EXPECT_ERROR(illum_set_mesh(s.handle, 0, &small), ILLUM_STATUS_INVALID_ARGUMENT, "desc.struct_size",
+                 "IllumMeshDesc", "illum_init_mesh_desc");
+  }
+  {
+    std::vector<uint32_t> triangles = other.grid.triangles;
+    triangles[7] = other.grid.vertex_count();
+    IllumMeshDesc bad = other.desc;
+    bad.triangles = triangles.data();
+    EXPECT_ERROR(illum_set_mesh(s.handle, 0, &bad), ILLUM_STATUS_INVALID_ARGUMENT, "desc.triangles[7]",
+                 "out of range");
+  }
+  {
+    std::vector<float> positions = other.grid.positions;
+    positions[5] = std::numeric_limits<float>::quiet_NaN();
+    IllumMeshDesc bad = other.desc;
+    bad.positions = positions.data();
+    EXPECT_ERROR(illum_set_mesh(s.handle, 0, &bad), ILLUM_STATUS_INVALID_ARGUMENT, "desc.positions[5]", "NaN");
+  }
+  {
+    IllumMeshDesc bad = other.desc;
+    const uint32_t missing[2] = {0, 4};
+    bad.materials = missing;
+    EXPECT_ERROR(illum_set_mesh(s.handle, 0, &bad), ILLUM_STATUS_INVALID_ARGUMENT, "desc.materials[1]",
+                 "does not exist");
+  }
+  {
+    IllumMeshDesc bad = other.desc;
+    bad.world_from_object[6] = std::numeric_limits<float>::infinity();
+    EXPECT_ERROR(illum_set_mesh(s.handle, 0, &bad), ILLUM_STATUS_INVALID_ARGUMENT, "desc.world_from_object[6]");
+  }
+  EXPECT_ERROR(illum_set_mesh(nullptr, 0, &other.desc), ILLUM_STATUS_INVALID_HANDLE, "illum_set_mesh");
+  EXPECT_TRUE(same_pixels(render(s.handle), before)) << "a refused illum_set_mesh changed the scene";
+}
+
+INSTANTIATE_TEST_SUITE_P(CApiSession, CApiSetMesh,
+                         ::testing::Values(ILLUM_METHOD_RASTER, ILLUM_METHOD_RAYTRACE, ILLUM_METHOD_RADIOSITY),
+                         [](const auto& info) { return std::string(method_label(info.param)); });
+
+}  // namespace

@@ -404,6 +404,7 @@ TEST(HardeningCApi, EverySceneFunctionRefusesAReleasedHandle) {
       {"illum_set_material", [&] { return illum_set_material(scene, 0, &material); }},
       {"illum_set_light", [&] { return illum_set_light(scene, 0, &light); }},
       {"illum_set_mesh_transform", [&] { return illum_set_mesh_transform(scene, 0, identity); }},
+      {"illum_set_mesh", [&] { return illum_set_mesh(scene, 0, &mesh); }},
       {"illum_render_image", [&] { return illum_render_image(scene, nullptr, rgba.data(), rgba.size()); }},
       {"illum_save_scene", [&] { return illum_save_scene(scene, file.c_str(), 0); }},
   };
@@ -511,8 +512,8 @@ TEST(HardeningCApi, AnEditFromAnotherThreadDuringARenderIsSerialized) {
   const IllumStatus edit_status = illum_set_material(s.handle, 0, &material);
   renderer.join();
   EXPECT_EQ(edit_status, ILLUM_STATUS_OK) << last_error();
-  // The render ran wholly before the edit, wholly after it, or was
-  // interrupted by it: never a mixture.
+  // The render finished before the edit came, was interrupted by it
+  // (CANCELLED), or started after it: never a mixture.
   EXPECT_TRUE(render_status == ILLUM_STATUS_OK || render_status == ILLUM_STATUS_CANCELLED);
   const std::vector<float> after = render(s.handle, 512);
   EXPECT_NE(std::memcmp(after.data(), before.data(), after.size() * 4), 0) << "the edit did not show";

@@ -17,9 +17,13 @@
  *  - Colours are linear RGB in [0,1] unless stated; angles are in degrees.
  *  - Only the functions below are exported from libillum.so.
  *  - Thread safety: any function may be called from any thread. Calls on one
- *    scene are serialized (an edit waits for a render of the same scene on
- *    another thread to finish); different scenes render concurrently. Only
- *    the cancel flag is meant to be written while a render runs.
+ *    scene are serialized; different scenes render concurrently. An edit of
+ *    a scene (every illum_set_* and illum_add_* taking the scene) made while
+ *    another thread renders it does not wait for the render to finish: it
+ *    interrupts it, the render returns ILLUM_STATUS_CANCELLED (its last error
+ *    says an edit interrupted it), and the edit then applies. Queries
+ *    (illum_get_*, illum_save_scene) wait for the render instead. See
+ *    "interactive sessions" below.
  *  - A struct whose struct_size is smaller than this version's sizeof is
  *    rejected (ILLUM_STATUS_INVALID_ARGUMENT naming the struct); a larger one
  *    (a newer caller) is accepted and its extra fields ignored.
@@ -240,21 +244,39 @@ ILLUM_API IllumStatus illum_add_mesh(IllumScene scene, const IllumMeshDesc* desc
  *   illum_set_camera              re-rasterize       Embree scene kept     solution kept, new view
  *   illum_set_render_settings     re-rasterize       Embree scene kept     re-mesh only for a new patch size
  *   illum_set_mesh_transform,
- *   illum_add_mesh                everything         everything            everything
+ *   illum_set_mesh, _add_mesh     everything         everything            everything
+ *   (illum_add_material and illum_add_light keep what the matching set keeps)
  *
  * Whatever was kept, every render gives exactly (bit for bit) the image a
  * fresh scene with the same contents and options would give.
  *
+ * Edits and a render in flight: an edit from another thread interrupts a
+ * render of the same scene (illum_render_image, illum_get_vertex_radiosity)
+ * within about the cancel latency (100 ms), the render returns
+ * ILLUM_STATUS_CANCELLED with a last error saying an edit interrupted it,
+ * and the edit applies once the render has stopped; the edit call returns
+ * after that. The next render gives exactly what it would have given had
+ * the edit come between two renders.
+ * A render that returns ILLUM_STATUS_OK shows the scene wholly as it was
+ * before a concurrent edit, never a mixture; after CANCELLED the buffer's
+ * contents are unspecified. A render called while an edit is waiting for
+ * the scene lets it go first and renders the edited scene. An edit that is
+ * then refused (an invalid value) still interrupts. Queries such as
+ * illum_get_camera wait for a render in flight, so an editing thread should
+ * keep its own copy of what it edits rather than read it back first.
+ * illum_release_scene does not interrupt: the render in flight finishes on
+ * the released scene.
+ *
  * A slider loop is therefore: illum_set_material, then illum_render_image,
- * repeated (plugin/examples/reshade_loop.c). For a viewport, a quick first
- * image is illum_render_image with IllumRenderOptions width and height at a
- * fraction of the camera's and samples = 1, followed by the full-resolution
- * render; the
- * ray tracer keeps primary hits for the two most recent of these views, so
- * after a material or light edit neither traces primary rays again. To stop
- * a refinement when the next edit arrives, set the render's cancel_flag from
- * the editing thread before calling the edit (edits on a scene otherwise
- * wait for its render to finish, see Thread safety above).
+ * repeated (plugin/examples/reshade_loop.c); with the render on a worker
+ * thread, the UI thread just calls the edit, and the worker renders again
+ * whenever a render returns ILLUM_STATUS_CANCELLED. For a viewport, a quick
+ * first image is illum_render_image with IllumRenderOptions width and height
+ * at a fraction of the camera's and samples = 1, followed by the
+ * full-resolution render; the ray tracer keeps primary hits for the two most
+ * recent of these views, so after a material or light edit neither traces
+ * primary rays again. The cancel_flag remains the way to stop a render
+ * without an edit.
  */
 
 /* Edits: replace an existing item. The next render recomputes only what the
@@ -262,6 +284,15 @@ ILLUM_API IllumStatus illum_add_mesh(IllumScene scene, const IllumMeshDesc* desc
 ILLUM_API IllumStatus illum_set_material(IllumScene scene, uint32_t index, const IllumMaterialDesc* desc);
 ILLUM_API IllumStatus illum_set_light(IllumScene scene, uint32_t index, const IllumLightDesc* desc);
 ILLUM_API IllumStatus illum_set_mesh_transform(IllumScene scene, uint32_t index, const float world_from_object[16]);
+/* Replaces mesh `index` (the order of illum_add_mesh calls, or of the scene
+ * file's objects) with what illum_add_mesh(desc) would add: its positions,
+ * triangles, normals, materials and material_indices, and world_from_object
+ * (pass the current transform to keep it). desc->name may be NULL to keep
+ * the mesh's name. Checked like illum_add_mesh: the arrays and indices by
+ * this call (the message names the field, e.g. desc.triangles[17], and the
+ * scene is left unchanged), what needs the whole scene (a singular
+ * transform) by the next render. */
+ILLUM_API IllumStatus illum_set_mesh(IllumScene scene, uint32_t index, const IllumMeshDesc* desc);
 
 ILLUM_API IllumStatus illum_get_scene_info(IllumScene scene, IllumSceneInfo* info);
 

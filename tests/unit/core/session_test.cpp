@@ -147,6 +147,76 @@ TEST_P(SessionEdits, EveryEditGivesTheImageOfAFreshRender) {
   expect_identical(full, fresh_render(session.scene()), "progressive: refinement after an edit", tol);
 }
 
+// A mesh edit replaces an object whole (mesh, material slots, transform,
+// name); every method rebuilds its geometry, so the image is exactly that of
+// a fresh scene built with the new mesh, radiosity included.
+TEST_P(SessionEdits, ObjectMeshEditGivesTheImageOfAFreshSceneWithTheNewMesh) {
+  const Case c = GetParam();
+  const Scene original = small_default_scene(c.method, c.shading);
+  ASSERT_GE(original.objects.size(), 3u);
+  Session session(original);
+  Progress progress;
+  try {
+    session.render({}, progress);
+  } catch (const Error& e) {
+    if (e.status() == Status::unsupported) GTEST_SKIP() << e.what();
+    throw;
+  }
+
+  // Object 0 becomes a copy of object 2's mesh, elsewhere, with every
+  // triangle in its own material slot pattern.
+  Object replacement = original.objects[2];
+  replacement.name = "replacement";
+  replacement.world_from_object = glm::translate(glm::mat4(1.0f), glm::vec3(-0.8f, 0.6f, 0.4f)) *
+                                  glm::scale(glm::mat4(1.0f), glm::vec3(0.7f));
+  replacement.materials = {original.objects[0].materials[0], original.objects[2].materials[0]};
+  replacement.mesh.material_indices.assign(replacement.mesh.triangles.size(), 0);
+  for (std::size_t t = 0; t < replacement.mesh.material_indices.size(); t += 2)
+    replacement.mesh.material_indices[t] = 1;
+  session.set_object_mesh(0, replacement);
+  Scene rebuilt = original;
+  rebuilt.objects[0] = replacement;
+  expect_identical(session.render({}, progress), fresh_render(rebuilt), "mesh edit");
+
+  // A second mesh edit after a camera move: nothing of the first is kept.
+  Camera cam = session.scene().camera;
+  cam.world_from_camera = glm::inverse(glm::lookAt(glm::vec3(3.0f, -5.0f, 3.5f), glm::vec3(0.0f, 0.0f, 0.5f),
+                                                   glm::vec3(0.0f, 0.0f, 1.0f)));
+  session.set_camera(cam);
+  session.render({}, progress);
+  session.set_object_mesh(1, original.objects[0]);
+  rebuilt.camera = cam;
+  rebuilt.objects[1] = original.objects[0];
+  expect_identical(session.render({}, progress), fresh_render(rebuilt), "second mesh edit");
+}
+
+TEST(Session, BadObjectMeshEditIsRefusedNamingTheField) {
+  Session session(small_default_scene(Method::raster, Shading::phong));
+  Progress progress;
+  session.render({}, progress);
+  try {
+    session.set_object_mesh(9, session.scene().objects[0]);
+    FAIL() << "objects[9] was replaced";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.status(), Status::invalid_argument);
+    EXPECT_NE(std::string(e.what()).find("objects[9]"), std::string::npos) << e.what();
+  }
+  // Checked like add_object: by the render, naming the element.
+  Object bad = session.scene().objects[1];
+  bad.mesh.triangles[3] = glm::uvec3(0, 1, static_cast<unsigned>(bad.mesh.positions.size()));
+  const Object good = session.scene().objects[1];
+  session.set_object_mesh(1, bad);
+  try {
+    session.render({}, progress);
+    FAIL() << "a triangle with a vertex index out of range was rendered";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.status(), Status::invalid_argument);
+    EXPECT_NE(std::string(e.what()).find("objects[1].mesh.triangles[11]"), std::string::npos) << e.what();
+  }
+  session.set_object_mesh(1, good);
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "after the corrected mesh edit");
+}
+
 INSTANTIATE_TEST_SUITE_P(AllMethods, SessionEdits,
                          ::testing::Values(Case{Method::raster, Shading::flat}, Case{Method::raster, Shading::gouraud},
                                            Case{Method::raster, Shading::phong},
