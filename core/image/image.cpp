@@ -62,7 +62,7 @@ Error unknown_format(const fs::path& path) {
 
 }  // namespace
 
-Image::Image(int w, int h, glm::vec4 fill) {
+Image::Image(int w, int h, Uninitialized) {
   if (w < 0 || h < 0)
     throw Error(Status::invalid_argument, "image size",
                 std::to_string(w) + " x " + std::to_string(h) + " is negative");
@@ -70,7 +70,11 @@ Image::Image(int w, int h, glm::vec4 fill) {
                "a " + std::to_string(w) + " x " + std::to_string(h) + " image");
   width = w;
   height = h;
-  pixels.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), fill);
+  pixels.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+}
+
+Image::Image(int w, int h, glm::vec4 fill) : Image(w, h, Uninitialized{}) {
+  std::fill(pixels.begin(), pixels.end(), fill);
 }
 
 // IEC 61966-2-1 (sRGB), the encoding and decoding curves.

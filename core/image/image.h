@@ -6,16 +6,22 @@
 
 #include <glm/glm.hpp>
 
+#include "core/image/pixel_allocator.h"
+
 namespace illum {
 
 struct Image {
   int width = 0;
   int height = 0;
-  std::vector<glm::vec4> pixels;  // width * height, row-major, top row first
+  // width * height, row-major, top row first
+  std::vector<glm::vec4, PixelAllocator<glm::vec4>> pixels;
 
   Image() = default;
   // Checks the memory cap before allocating (Status::out_of_memory).
   Image(int width, int height, glm::vec4 fill = glm::vec4(0.0f));
+  // The same without filling: for renderers that write every pixel.
+  struct Uninitialized {};
+  Image(int width, int height, Uninitialized);
 
   glm::vec4& at(int x, int y) { return pixels[static_cast<std::size_t>(y) * width + x]; }
   const glm::vec4& at(int x, int y) const { return pixels[static_cast<std::size_t>(y) * width + x]; }

@@ -19,6 +19,10 @@ constexpr std::size_t vertex_chunk = std::size_t{1} << 15;
 constexpr std::size_t triangle_chunk = std::size_t{1} << 16;
 constexpr std::uint32_t no_material = std::numeric_limits<std::uint32_t>::max();
 constexpr std::uint8_t need_front = 1, need_back = 2;
+// The most the kept LightFactors may take (also at most a quarter of the
+// memory cap): 1280 x 720 with 16 samples and 2 lights is 413 MiB, beyond
+// it; such re-shades work from the visibility buffer as a fresh render does.
+constexpr std::uint64_t max_factor_bytes = std::uint64_t{256} << 20;
 
 bool same_camera(const Camera& a, const Camera& b) {
   return a.projection == b.projection && a.world_from_camera == b.world_from_camera && a.fov_y == b.fov_y &&
@@ -27,16 +31,6 @@ bool same_camera(const Camera& a, const Camera& b) {
 }
 
 [[gnu::always_inline]] inline Rgb clamp01(const Rgb& c) { return glm::clamp(c, Rgb(0.0f), Rgb(1.0f)); }
-
-// Illumination::shade for a model already taken out of the variant, so the
-// per-sample loops do not dispatch: unshadowed + every light's direct term.
-template <class M>
-inline Rgb shade_with(const M& model, const std::vector<PreparedLight>& lights, const SurfacePoint& p,
-                      const Material& m) {
-  Rgb sum = model.unshadowed(lights, p, m);
-  for (const PreparedLight& light : lights) sum += model.direct(light, p, m);
-  return sum;
-}
 
 // Whether the eye sees the side the face normal points to. Any point of the
 // triangle's plane gives the same sign.
@@ -56,17 +50,21 @@ struct ShadeContext {
   const std::uint32_t* vertex_material;
   const glm::vec3* vertex_front;
   const glm::vec3* vertex_back;
+  LightFactorBuffer& factors;
   Image& image;
 };
 
-// Per-sample colour for one shading method; `Flat` caches the colour of the
-// last triangle it shaded (one evaluation per triangle run).
+// Per-sample colour for one shading method. Flat keeps the colour of the
+// last triangle it shaded and Gouraud its three corner colours: samples come
+// in runs on one triangle, so each run looks the triangle up once.
 template <class M, Shading S>
 struct SampleShader {
   const ShadeContext& ctx;
   const M& model;
+  bool keep_factors = false;  // Phong: also store each sample's LightFactors
   std::uint32_t cached_triangle = no_triangle;
   Rgb cached_colour{0.0f};
+  Rgb cached_corners[3];
 
   Rgb corner_colour(std::uint32_t v, bool back, std::uint32_t material) const {
     if (ctx.vertex_material[v] == material) return back ? ctx.vertex_back[v] : ctx.vertex_front[v];
@@ -74,14 +72,24 @@ struct SampleShader {
     // material, so light this corner here.
     const glm::vec3& p = ctx.geometry.positions[v];
     const glm::vec3 n = back ? -ctx.geometry.normals[v] : ctx.geometry.normals[v];
-    return clamp01(shade_with(model, ctx.lights, {p, n, ctx.camera.to_eye(p)}, ctx.materials[material]));
+    return clamp01(shade_point(model, ctx.lights, {p, n, ctx.camera.to_eye(p)}, ctx.materials[material]));
   }
 
-  Rgb operator()(const VisibilitySample& s) {
+  Rgb operator()(const VisibilitySample& s, std::size_t index) {
     const SceneGeometry& g = ctx.geometry;
     const std::uint32_t id = s.triangle;
     if constexpr (S == Shading::flat) {
       if (id == cached_triangle) return cached_colour;
+    } else if constexpr (S == Shading::gouraud) {
+      if (id != cached_triangle) {
+        const glm::uvec3 tri = g.triangles[id];
+        const std::uint32_t material = g.triangle_material[id];
+        const bool back = !front_facing(ctx.camera, g.face_normals[id], g.positions[tri.x]) && ctx.reverses_back_faces;
+        for (int k = 0; k < 3; ++k) cached_corners[k] = corner_colour(tri[k], back, material);
+        cached_triangle = id;
+      }
+      const float b0 = 1.0f - s.b1 - s.b2;
+      return clamp01(b0 * cached_corners[0] + s.b1 * cached_corners[1] + s.b2 * cached_corners[2]);
     }
     const glm::uvec3 tri = g.triangles[id];
     const std::uint32_t material = g.triangle_material[id];
@@ -94,51 +102,118 @@ struct SampleShader {
       const glm::vec3 n = back ? -face_normal : face_normal;
       cached_triangle = id;
       cached_colour =
-          clamp01(shade_with(model, ctx.lights, {centroid, n, ctx.camera.to_eye(centroid)}, ctx.materials[material]));
+          clamp01(shade_point(model, ctx.lights, {centroid, n, ctx.camera.to_eye(centroid)}, ctx.materials[material]));
       return cached_colour;
-    } else if constexpr (S == Shading::gouraud) {
-      const Rgb c = b0 * corner_colour(tri.x, back, material) + s.b1 * corner_colour(tri.y, back, material) +
-                    s.b2 * corner_colour(tri.z, back, material);
-      return clamp01(c);
     } else {
       const glm::vec3 p = b0 * p0 + s.b1 * g.positions[tri.y] + s.b2 * g.positions[tri.z];
       const glm::vec3 ni = b0 * g.normals[tri.x] + s.b1 * g.normals[tri.y] + s.b2 * g.normals[tri.z];
       const float len = glm::length(ni);
       glm::vec3 n = len > 0.0f ? ni / len : face_normal;
       if (back) n = -n;
-      return clamp01(shade_with(model, ctx.lights, {p, n, ctx.camera.to_eye(p)}, ctx.materials[material]));
+      const SurfacePoint point{p, n, ctx.camera.to_eye(p)};
+      const Material& m = ctx.materials[material];
+      if (!keep_factors) return clamp01(shade_point(model, ctx.lights, point, m));
+      // shade_point taken apart, keeping the material-independent parts for
+      // the next re-shade: the same operations in the same order, so the
+      // kept path (shade_from_factors) gives these bits exactly.
+      ctx.factors.materials()[index] = material;
+      float* out = ctx.factors.factors(index);
+      Rgb ambient(0.0f);
+      if (ctx.factors.has_ambient()) {
+        ambient = model.light_ambient(ctx.lights, p);
+        *out++ = ambient.r;
+        *out++ = ambient.g;
+        *out++ = ambient.b;
+      }
+      Rgb sum = model.unshadowed_from(ambient, m);
+      for (const PreparedLight& light : ctx.lights) {
+        const LightFactors f = model.light_factors(light, point);
+        *out++ = f.diffuse;
+        *out++ = f.specular_scale;
+        *out++ = f.specular_base;
+        sum += model.direct_from(f, light, m);
+      }
+      return clamp01(sum);
     }
   }
 };
 
-template <class M, Shading S>
-void shade_tile(const ShadeContext& ctx, const M& model, int t) {
+// A kept sample's colour from its LightFactors: shade_point without the
+// geometry (see SampleShader's Phong branch, which stored them).
+template <class M>
+[[gnu::always_inline]] inline Rgb shade_from_factors(const M& model, const std::vector<PreparedLight>& lights,
+                                                     const LightFactorBuffer& factors, std::size_t index,
+                                                     const Material& m) {
+  const float* in = factors.factors(index);
+  Rgb ambient(0.0f);
+  if (factors.has_ambient()) {
+    ambient = Rgb(in[0], in[1], in[2]);
+    in += 3;
+  }
+  Rgb sum = model.unshadowed_from(ambient, m);
+  for (const PreparedLight& light : lights) {
+    sum += model.direct_from({in[0], in[1], in[2]}, light, m);
+    in += 3;
+  }
+  return clamp01(sum);
+}
+
+// Box-filters tile t into the image: `sample_colour(i, colour)` lights
+// sample i of the visibility buffer's order and says whether a triangle
+// covers it (else the background is taken).
+template <class SampleColour>
+[[gnu::always_inline]] inline void resolve_tile(const ShadeContext& ctx, int t, SampleColour&& sample_colour) {
   const VisibilityBuffer& vis = ctx.visibility;
   const Tile tile = vis.pixel_tile(t);
-  const VisibilitySample* block = vis.data() + static_cast<std::size_t>(t) * vis.tile_capacity();
+  const std::size_t block = static_cast<std::size_t>(t) * vis.tile_capacity();
   const int nx = vis.grid().nx, ny = vis.grid().ny, stride = vis.tile_sample_width();
   const float inv_count = 1.0f / static_cast<float>(nx * ny);
-  SampleShader<M, S> shader{ctx, model};
   for (int y = tile.y0; y < tile.y1; ++y) {
     for (int x = tile.x0; x < tile.x1; ++x) {
-      const VisibilitySample* first =
+      const std::size_t first =
           block + static_cast<std::size_t>((y - tile.y0) * ny) * stride + static_cast<std::size_t>((x - tile.x0) * nx);
       Rgb sum(0.0f);
       int covered = 0;
       for (int j = 0; j < ny; ++j) {
         for (int i = 0; i < nx; ++i) {
-          const VisibilitySample& s = first[static_cast<std::size_t>(j) * stride + i];
-          if (s.triangle == no_triangle) {
-            sum += ctx.background;
-          } else {
-            sum += shader(s);
+          Rgb colour;
+          if (sample_colour(first + static_cast<std::size_t>(j) * stride + i, colour)) {
+            sum += colour;
             ++covered;
+          } else {
+            sum += ctx.background;
           }
         }
       }
       ctx.image.at(x, y) = glm::vec4(sum * inv_count, static_cast<float>(covered) * inv_count);
     }
   }
+}
+
+template <class M, Shading S>
+void shade_tile(const ShadeContext& ctx, const M& model, int t, bool keep_factors) {
+  const VisibilitySample* samples = ctx.visibility.data();
+  SampleShader<M, S> shader{ctx, model, keep_factors};
+  resolve_tile(ctx, t, [&](std::size_t i, Rgb& colour) {
+    const VisibilitySample& s = samples[i];
+    if (s.triangle == no_triangle) {
+      if (keep_factors) ctx.factors.materials()[i] = LightFactorBuffer::no_material;
+      return false;
+    }
+    colour = shader(s, i);
+    return true;
+  });
+}
+
+template <class M>
+void shade_tile_from_factors(const ShadeContext& ctx, const M& model, int t) {
+  const std::uint32_t* materials = ctx.factors.materials();
+  resolve_tile(ctx, t, [&](std::size_t i, Rgb& colour) {
+    const std::uint32_t material = materials[i];
+    if (material == LightFactorBuffer::no_material) return false;
+    colour = shade_from_factors(model, ctx.lights, ctx.factors, i, ctx.materials[material]);
+    return true;
+  });
 }
 
 void check_geometry(const Scene& scene, const SceneGeometry& g) {
@@ -170,6 +245,35 @@ bool RasterRenderer::visibility_matches(const Scene& scene, const SceneGeometry&
   return visibility_valid_ && same_camera(camera_, scene.camera) && samples_ == scene.render.samples &&
          geometry_ == &geometry && triangle_count_ == geometry.triangles.size() &&
          vertex_count_ == geometry.positions.size();
+}
+
+void RasterRenderer::find_needed_vertices(const SceneGeometry& g, const CameraModel& camera, bool reverses,
+                                          int threads, Progress& progress) {
+  vertex_needed_.assign(g.positions.size(), 0);
+  const VisibilityBuffer& vis = visibility_;
+  parallel_for(static_cast<std::size_t>(vis.tile_count()), threads, progress, [&](std::size_t t) {
+    const VisibilitySample* block = vis.data() + t * vis.tile_capacity();
+    const Tile tile = vis.pixel_tile(static_cast<int>(t));
+    const int row_samples = (tile.x1 - tile.x0) * vis.grid().nx;
+    const int rows = (tile.y1 - tile.y0) * vis.grid().ny;
+    std::uint32_t last = no_triangle;
+    for (int r = 0; r < rows; ++r) {
+      for (int i = 0; i < row_samples; ++i) {
+        const std::uint32_t id = block[static_cast<std::size_t>(r) * vis.tile_sample_width() + i].triangle;
+        if (id == last || id == no_triangle) continue;
+        last = id;
+        const glm::uvec3 tri = g.triangles[id];
+        const bool back = reverses && !front_facing(camera, g.face_normals[id], g.positions[tri.x]);
+        const std::uint8_t bit = back ? need_back : need_front;
+        for (int k = 0; k < 3; ++k) {
+          const std::uint32_t v = tri[k];
+          if (vertex_material_[v] != g.triangle_material[id]) continue;
+          std::atomic_ref<std::uint8_t> flags(vertex_needed_[v]);
+          if ((flags.load(std::memory_order_relaxed) & bit) == 0) flags.fetch_or(bit, std::memory_order_relaxed);
+        }
+      }
+    }
+  });
 }
 
 void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeometry& g,
@@ -204,39 +308,22 @@ void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeome
     vertex_material_valid_ = true;
     material_geometry_ = &g;
     material_triangles_ = nt;
+    needed_generation_ = 0;
   }
 
-  // Which sides of which vertices the visible samples need.
+  // Which sides of which vertices the visible samples need: kept while the
+  // visibility buffer is (a material or light edit needs the same ones).
   stages.enter(0.3, 0.6);
   check_memory(nv, sizeof(std::uint8_t) + 2 * sizeof(glm::vec3), "geometry.positions", "Gouraud vertex colours");
-  vertex_needed_.assign(nv, 0);
   vertex_front_.resize(nv);
   vertex_back_.resize(nv);
   const bool reverses = illumination.reverses_back_faces();
-  const VisibilityBuffer& vis = visibility_;
-  parallel_for(static_cast<std::size_t>(vis.tile_count()), threads, progress, [&](std::size_t t) {
-    const VisibilitySample* block = vis.data() + t * vis.tile_capacity();
-    const Tile tile = vis.pixel_tile(static_cast<int>(t));
-    const int row_samples = (tile.x1 - tile.x0) * vis.grid().nx;
-    const int rows = (tile.y1 - tile.y0) * vis.grid().ny;
-    std::uint32_t last = no_triangle;
-    for (int r = 0; r < rows; ++r) {
-      for (int i = 0; i < row_samples; ++i) {
-        const std::uint32_t id = block[static_cast<std::size_t>(r) * vis.tile_sample_width() + i].triangle;
-        if (id == last || id == no_triangle) continue;
-        last = id;
-        const glm::uvec3 tri = g.triangles[id];
-        const bool back = reverses && !front_facing(camera, g.face_normals[id], g.positions[tri.x]);
-        const std::uint8_t bit = back ? need_back : need_front;
-        for (int k = 0; k < 3; ++k) {
-          const std::uint32_t v = tri[k];
-          if (vertex_material_[v] != g.triangle_material[id]) continue;
-          std::atomic_ref<std::uint8_t> flags(vertex_needed_[v]);
-          if ((flags.load(std::memory_order_relaxed) & bit) == 0) flags.fetch_or(bit, std::memory_order_relaxed);
-        }
-      }
-    }
-  });
+  if (needed_generation_ != visibility_generation_ || needed_reverses_ != reverses || vertex_needed_.size() != nv) {
+    needed_generation_ = 0;  // until the pass ran to the end
+    find_needed_vertices(g, camera, reverses, threads, progress);
+    needed_generation_ = visibility_generation_;
+    needed_reverses_ = reverses;
+  }
 
   // The model at each needed vertex (the seed's Gouraud shading), clamped to
   // [0,1] as the fixed pipeline clamps vertex colours (OpenGL 2.1 section 2.14.8).
@@ -254,9 +341,9 @@ void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeome
             const Material& m = scene.materials[vertex_material_[v]];
             const glm::vec3 to_eye = camera.to_eye(p);
             if (need & need_front)
-              vertex_front_[v] = clamp01(shade_with(model, illumination.lights(), {p, n, to_eye}, m));
+              vertex_front_[v] = clamp01(shade_point(model, illumination.lights(), {p, n, to_eye}, m));
             if (need & need_back)
-              vertex_back_[v] = clamp01(shade_with(model, illumination.lights(), {p, -n, to_eye}, m));
+              vertex_back_[v] = clamp01(shade_point(model, illumination.lights(), {p, -n, to_eye}, m));
           }
         },
         illumination.model());
@@ -267,11 +354,14 @@ Image RasterRenderer::render(const Scene& scene, const SceneGeometry& geometry, 
   check_geometry(scene, geometry);
   const Camera& cam = scene.camera;
   last_reshaded_ = visibility_matches(scene, geometry);
+  last_used_kept_factors_ = false;
   ProgressStages stages(progress);
   if (!last_reshaded_) {
     visibility_valid_ = false;
+    factors_.release();  // made for the old visibility; a fresh render needs none
     stages.enter(0.0, 0.5);
     rasterizer_.rasterize(cam, scene.render.samples, geometry, scene.render.threads, progress, visibility_);
+    ++visibility_generation_;
     camera_ = cam;
     samples_ = scene.render.samples;
     geometry_ = &geometry;
@@ -288,8 +378,32 @@ Image RasterRenderer::render(const Scene& scene, const SceneGeometry& geometry, 
     stages.enter(shade_from, shade_from + 0.1 * (1.0 - shade_from));
     shade_gouraud_vertices(scene, geometry, illumination, camera, progress);
   }
+
+  // Phong re-shades keep each sample's LightFactors (see light_factor_buffer.h):
+  // built on the first re-shade of a visibility buffer, so a one-shot render
+  // never pays for them, and used while only materials change.
+  bool keep_factors = false, use_factors = false;
+  LightFactorBuffer::Key key;
+  if (shading == Shading::phong && last_reshaded_) {
+    key = {visibility_generation_, illumination.lights(), scene.render.model, scene.render.local_viewer,
+           illumination.reverses_back_faces()};
+    use_factors = factors_.valid_for(key);
+    if (!use_factors) {
+      const bool has_ambient = std::visit(
+          [&](const auto& model) { return model.has_light_ambient(illumination.lights()); }, illumination.model());
+      const std::uint64_t bytes =
+          LightFactorBuffer::bytes_for(visibility_.size(), illumination.lights().size(), has_ambient);
+      keep_factors = bytes <= max_factor_bytes && bytes <= memory_limit_bytes() / 4;
+      if (keep_factors) {
+        factors_.reset(visibility_.size(), illumination.lights().size(), has_ambient);
+      } else {
+        factors_.release();
+      }
+    }
+  }
+
   stages.enter(shading == Shading::gouraud ? shade_from + 0.1 * (1.0 - shade_from) : shade_from, 1.0);
-  Image image(cam.width, cam.height);
+  Image image(cam.width, cam.height, Image::Uninitialized{});  // every tile writes all its pixels
   const ShadeContext ctx{geometry,
                          scene.materials,
                          illumination.lights(),
@@ -300,6 +414,7 @@ Image RasterRenderer::render(const Scene& scene, const SceneGeometry& geometry, 
                          vertex_material_.data(),
                          vertex_front_.data(),
                          vertex_back_.data(),
+                         factors_,
                          image};
   parallel_for(static_cast<std::size_t>(visibility_.tile_count()), scene.render.threads, progress, [&](std::size_t t) {
     // The model variant is resolved once per tile, not per sample.
@@ -307,20 +422,25 @@ Image RasterRenderer::render(const Scene& scene, const SceneGeometry& geometry, 
         [&](const auto& model) {
           using M = std::decay_t<decltype(model)>;
           const int tile = static_cast<int>(t);
+          if (use_factors) return shade_tile_from_factors<M>(ctx, model, tile);
           switch (shading) {
             case Shading::flat:
-              shade_tile<M, Shading::flat>(ctx, model, tile);
+              shade_tile<M, Shading::flat>(ctx, model, tile, false);
               break;
             case Shading::gouraud:
-              shade_tile<M, Shading::gouraud>(ctx, model, tile);
+              shade_tile<M, Shading::gouraud>(ctx, model, tile, false);
               break;
             case Shading::phong:
-              shade_tile<M, Shading::phong>(ctx, model, tile);
+              shade_tile<M, Shading::phong>(ctx, model, tile, keep_factors);
               break;
           }
         },
         illumination.model());
   });
+  // Only a pass that ran to the end leaves factors to keep (parallel_for
+  // throws on cancel, skipping this).
+  if (keep_factors) factors_.set_valid(std::move(key));
+  last_used_kept_factors_ = use_factors;
   return image;
 }
 

@@ -16,7 +16,9 @@
 // share of the samples; uncovered samples take scene.background.
 //
 // The visibility buffer is kept between renders: when only materials or
-// lights changed (invalidate), the next render only re-shades. Camera,
+// lights changed (invalidate), the next render only re-shades; under Phong
+// shading a re-shade after only a material change reads kept per-sample
+// light factors (light_factor_buffer.h) instead of the geometry. Camera,
 // settings and geometry changes drop it; it is also rebuilt whenever the
 // camera, the sample count or the geometry (its address and sizes) differ
 // from what it was made from, so only an in-place geometry edit relies on
@@ -25,6 +27,7 @@
 #include <vector>
 
 #include "core/geometry/camera_model.h"
+#include "core/raster/light_factor_buffer.h"
 #include "core/raster/rasterizer.h"
 #include "core/raster/visibility_buffer.h"
 #include "core/render/renderer.h"
@@ -41,17 +44,25 @@ class RasterRenderer final : public Renderer {
 
   // Whether the last render re-used the visibility buffer (re-shade only).
   bool last_render_reshaded_only() const { return last_reshaded_; }
+  // Whether the last render shaded from kept LightFactors (a Phong re-shade
+  // after a material edit: no geometry touched).
+  bool last_render_used_kept_factors() const { return last_used_kept_factors_; }
 
  private:
   bool visibility_matches(const Scene& scene, const SceneGeometry& geometry) const;
   // Lights the vertices the visible samples need (front and/or back side).
   void shade_gouraud_vertices(const Scene& scene, const SceneGeometry& geometry, const Illumination& illumination,
                               const CameraModel& camera, Progress& progress);
+  // Sets vertex_needed_ from the visibility buffer.
+  void find_needed_vertices(const SceneGeometry& geometry, const CameraModel& camera, bool reverses, int threads,
+                            Progress& progress);
 
   Rasterizer rasterizer_;
   VisibilityBuffer visibility_;
   bool visibility_valid_ = false;
   bool last_reshaded_ = false;
+  bool last_used_kept_factors_ = false;
+  std::uint64_t visibility_generation_ = 0;  // counts rasterizations
   // What the visibility buffer was made from.
   Camera camera_;
   int samples_ = 0;
@@ -66,7 +77,12 @@ class RasterRenderer final : public Renderer {
   const SceneGeometry* material_geometry_ = nullptr;
   std::size_t material_triangles_ = 0;
   std::vector<std::uint8_t> vertex_needed_;
+  std::uint64_t needed_generation_ = 0;  // the visibility buffer vertex_needed_ is for (0: none)
+  bool needed_reverses_ = false;
   std::vector<glm::vec3> vertex_front_, vertex_back_;
+
+  // Phong: each sample's LightFactors, for material-only re-shades.
+  LightFactorBuffer factors_;
 };
 
 }  // namespace illum

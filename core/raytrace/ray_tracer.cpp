@@ -450,7 +450,7 @@ Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progr
   const SampleGrid grid(scene.render.samples);
   const int samples = grid.count();
 
-  Image image(width, height);
+  Image image(width, height, Image::Uninitialized{});  // the tiles cover every pixel
   const std::vector<Tile> tiles = make_tiles(width, height, options_.tile_size);
   std::vector<RayCounts> tile_counts(tiles.size());
   PrimaryHits* kept = primary_hits_for(scene, geometry, tiles, samples);

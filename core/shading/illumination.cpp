@@ -71,13 +71,7 @@ Rgb Illumination::direct(std::size_t i, const SurfacePoint& p, const Material& m
 }
 
 Rgb Illumination::shade(const SurfacePoint& p, const Material& m) const {
-  return std::visit(
-      [&](const auto& model) {
-        Rgb sum = model.unshadowed(lights_, p, m);
-        for (const PreparedLight& light : lights_) sum += model.direct(light, p, m);
-        return sum;
-      },
-      model_);
+  return std::visit([&](const auto& model) { return shade_point(model, lights_, p, m); }, model_);
 }
 
 }  // namespace illum

@@ -35,6 +35,8 @@ struct PreparedLight {
   Rgb color{1.0f}, ambient{0.0f}, diffuse{1.0f}, specular{1.0f};
   glm::vec3 attenuation{1.0f, 0.0f, 0.0f};  // kc, kl, kq
   bool linear_falloff = false;              // Phong's 1/d
+
+  bool operator==(const PreparedLight&) const = default;
 };
 
 // Direction and distance from a point to a light, for the models and for
@@ -61,6 +63,25 @@ inline float spot_factor(const PreparedLight& light, const glm::vec3& to_light) 
   return light.exponent == 0.0f ? 1.0f : std::pow(std::max(c, 0.0f), light.exponent);
 }
 
+// One light's direct term at a point with the material left out: what the
+// model computes from the geometry (directions, distance, cone) before kd, ks
+// and n enter. Renderers that keep these per sample (the rasterizer's Phong
+// re-shade) answer a material edit without touching the geometry again;
+// every renderer goes through them, so kept and fresh give the same bits.
+struct LightFactors {
+  float diffuse = 0.0f;         // multiplies kd and the light's diffuse colour
+  float specular_scale = 0.0f;  // multiplies ks, the light's specular colour and base^n; 0: no term
+  float specular_base = 0.0f;   // in [0, 1]: raised to the material's n
+};
+
+// specular_scale * specular_base^n, the factor ks is multiplied by. Without
+// a specular colour the power is skipped: ks * it would be +0 anyway (the
+// base is in [0, 1] and n finite), and most matte samples save a pow.
+inline float specular_power(const LightFactors& f, const Material& m) {
+  if (m.ks == Rgb(0.0f)) return 0.0f;
+  return f.specular_scale * std::pow(f.specular_base, m.n);
+}
+
 // Phong's model as the seed writes it, per channel j:
 //   Ij = Iaj kdj + sum over lights Ipj (kdj cos(phi)/d + ksj cos^n(theta))
 // with cos(phi) = N.L, R the reflection of L about N, cos(theta) = max(R.V, 0),
@@ -70,22 +91,35 @@ class PhongModel {
  public:
   explicit PhongModel(Rgb ambient) : ambient_(ambient) {}
 
+  // Phong's model has no per-light ambient term (see OpenGLModel).
+  bool has_light_ambient(const std::vector<PreparedLight>&) const { return false; }
+  Rgb light_ambient(const std::vector<PreparedLight>&, const glm::vec3&) const { return Rgb(0.0f); }
   // Ia kd: the only term no shadow blocks.
+  Rgb unshadowed_from(const Rgb&, const Material& m) const { return ambient_ * m.kd; }
   Rgb unshadowed(const std::vector<PreparedLight>&, const SurfacePoint&, const Material& m) const {
-    return ambient_ * m.kd;
+    return unshadowed_from(Rgb(0.0f), m);
   }
 
-  Rgb direct(const PreparedLight& light, const SurfacePoint& p, const Material& m) const {
+  // spot cos(phi)/d, spot and cos(theta).
+  LightFactors light_factors(const PreparedLight& light, const SurfacePoint& p) const {
     const LightSample s = sample_light(light, p.position);
     const float n_dot_l = glm::dot(p.normal, s.to_light);
-    if (n_dot_l <= 0.0f) return Rgb(0.0f);
+    if (n_dot_l <= 0.0f) return {};
     const float spot = spot_factor(light, s.to_light);
-    if (spot == 0.0f) return Rgb(0.0f);
+    if (spot == 0.0f) return {};
     const float d = light.linear_falloff && std::isfinite(s.distance) ? std::max(s.distance, 1e-6f) : 1.0f;
     const glm::vec3 r = 2.0f * n_dot_l * p.normal - s.to_light;
     const float cos_theta = std::max(glm::dot(r, p.to_eye), 0.0f);
-    const float spec = std::pow(cos_theta, m.n);
-    return spot * light.color * (m.kd * (n_dot_l / d) + m.ks * spec);
+    return {spot * (n_dot_l / d), spot, cos_theta};
+  }
+
+  Rgb direct_from(const LightFactors& f, const PreparedLight& light, const Material& m) const {
+    if (f.specular_scale == 0.0f) return Rgb(0.0f);
+    return light.color * (m.kd * f.diffuse + m.ks * specular_power(f, m));
+  }
+
+  Rgb direct(const PreparedLight& light, const SurfacePoint& p, const Material& m) const {
+    return direct_from(light_factors(light, p), light, m);
   }
 
  private:
@@ -109,7 +143,6 @@ class OpenGLModel {
         camera_backward_(camera_backward),
         camera_position_(camera_position) {}
 
-
   // att * spot: OpenGL 2.1 eq. 2.4's attenuation (positional lights only) and eq. 2.5.
   static float light_scale(const PreparedLight& light, const LightSample& s) {
     float att = 1.0f;
@@ -120,30 +153,51 @@ class OpenGLModel {
     return att * spot_factor(light, s.to_light);
   }
 
-  // Emission, the global ambient term and every light's ambient term
-  // (att spot a_cm a_cli): the part no shadow blocks.
-  Rgb unshadowed(const std::vector<PreparedLight>& lights, const SurfacePoint& p, const Material& m) const {
-    const Rgb ka = m.ambient_reflectivity();
-    Rgb sum = m.emission + ka * global_ambient_;
+  bool has_light_ambient(const std::vector<PreparedLight>& lights) const {
+    for (const PreparedLight& light : lights)
+      if (light.ambient != Rgb(0.0f)) return true;
+    return false;
+  }
+  // sum_i att_i spot_i a_cli: the lights' ambient terms without a_cm.
+  Rgb light_ambient(const std::vector<PreparedLight>& lights, const glm::vec3& position) const {
+    Rgb sum(0.0f);
     for (const PreparedLight& light : lights) {
       if (light.ambient == Rgb(0.0f)) continue;
-      sum += light_scale(light, sample_light(light, p.position)) * ka * light.ambient;
+      sum += light_scale(light, sample_light(light, position)) * light.ambient;
     }
     return sum;
   }
+  // Emission, the global ambient term and every light's ambient term: the
+  // part no shadow blocks, from light_ambient's sum.
+  Rgb unshadowed_from(const Rgb& light_ambient, const Material& m) const {
+    const Rgb ka = m.ambient_reflectivity();
+    return m.emission + ka * global_ambient_ + ka * light_ambient;
+  }
+  Rgb unshadowed(const std::vector<PreparedLight>& lights, const SurfacePoint& p, const Material& m) const {
+    return unshadowed_from(light_ambient(lights, p.position), m);
+  }
 
-  // Diffuse and specular of one light: the part a shadow feeler can block.
-  Rgb direct(const PreparedLight& light, const SurfacePoint& p, const Material& m) const {
+  // att spot (n.L), att spot and n.h.
+  LightFactors light_factors(const PreparedLight& light, const SurfacePoint& p) const {
     const LightSample s = sample_light(light, p.position);
     const float n_dot_l = glm::dot(p.normal, s.to_light);
-    if (n_dot_l <= 0.0f) return Rgb(0.0f);
+    if (n_dot_l <= 0.0f) return {};
     const float scale = light_scale(light, s);
-    if (scale == 0.0f) return Rgb(0.0f);
+    if (scale == 0.0f) return {};
     const glm::vec3 eye = local_viewer_ ? local_eye_direction(p.position) : camera_backward_;
     const glm::vec3 h = glm::normalize(s.to_light + eye);
     const float n_dot_h = std::max(glm::dot(p.normal, h), 0.0f);
-    const float spec = std::pow(n_dot_h, m.n);
-    return scale * (n_dot_l * m.kd * light.diffuse + spec * m.ks * light.specular);
+    return {scale * n_dot_l, scale, n_dot_h};
+  }
+
+  // Diffuse and specular of one light: the part a shadow feeler can block.
+  Rgb direct_from(const LightFactors& f, const PreparedLight& light, const Material& m) const {
+    if (f.specular_scale == 0.0f) return Rgb(0.0f);
+    return f.diffuse * m.kd * light.diffuse + specular_power(f, m) * m.ks * light.specular;
+  }
+
+  Rgb direct(const PreparedLight& light, const SurfacePoint& p, const Material& m) const {
+    return direct_from(light_factors(light, p), light, m);
   }
 
  private:
@@ -158,6 +212,17 @@ class OpenGLModel {
   glm::vec3 camera_backward_;
   glm::vec3 camera_position_;
 };
+
+// A model's whole colour at a point: unshadowed + every light's direct term,
+// not clamped. A template so per-sample loops that took the model out of the
+// variant once do not dispatch again.
+template <class M>
+inline Rgb shade_point(const M& model, const std::vector<PreparedLight>& lights, const SurfacePoint& p,
+                       const Material& m) {
+  Rgb sum = model.unshadowed(lights, p, m);
+  for (const PreparedLight& light : lights) sum += model.direct(light, p, m);
+  return sum;
+}
 
 using IlluminationModel = std::variant<PhongModel, OpenGLModel>;
 

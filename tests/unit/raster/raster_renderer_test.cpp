@@ -19,6 +19,7 @@
 #include "core/geometry/scene_geometry.h"
 #include "core/scene/primitives.h"
 #include "core/util/error.h"
+#include "core/util/memory_limit.h"
 
 namespace illum {
 namespace {
@@ -386,6 +387,137 @@ TEST(RasterRenderer, ReshadesFromTheKeptVisibilityBufferAfterMaterialEdits) {
   scene.render.shading = Shading::phong;  // shading is not part of visibility
   renderer.render(scene, g, progress);
   EXPECT_TRUE(renderer.last_render_reshaded_only());
+}
+
+bool same_bits(const Image& a, const Image& b) {
+  return a.width == b.width && a.height == b.height &&
+         std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(glm::vec4)) == 0;
+}
+
+// A kept renderer after `scene` changed, against a fresh renderer.
+void expect_fresh_image(RasterRenderer& kept, const Scene& scene, const SceneGeometry& g, const char* what) {
+  Progress progress;
+  const Image image = kept.render(scene, g, progress);
+  RasterRenderer fresh;
+  EXPECT_TRUE(same_bits(image, fresh.render(scene, g, progress))) << what;
+}
+
+// The OpenGL model with everything that enters the kept LightFactors: a
+// spotlight with attenuation, per-light ambient terms (the kept ambient
+// sum), a local viewer and two-sided lighting.
+Scene opengl_busy_scene() {
+  Scene scene = busy_scene();
+  scene.render.model = Model::opengl;
+  scene.render.local_viewer = true;
+  scene.render.two_sided = true;
+  scene.lights[0].ambient = Rgb(0.2f, 0.1f, 0.05f);
+  scene.lights[0].attenuation = glm::vec3(1.0f, 0.2f, 0.05f);
+  Light spot;
+  spot.kind = SpotLight{{0.0f, 2.0f, -2.0f}, glm::normalize(glm::vec3(0.1f, -1.0f, -1.0f)), 35.0f, 4.0f};
+  spot.ambient = Rgb(0.05f);
+  scene.lights.push_back(spot);
+  scene.materials[1].ks = Rgb(0.3f);
+  scene.materials[1].n = 8.0f;
+  return scene;
+}
+
+TEST(RasterRenderer, PhongReshadesMaterialEditsFromKeptLightFactorsBitForBit) {
+  for (const Scene& base : {busy_scene(), opengl_busy_scene()}) {
+    Scene scene = base;
+    scene.render.shading = Shading::phong;
+    const SceneGeometry g = build_scene_geometry(scene, scene.render.normal_weighting);
+    RasterRenderer renderer;
+    Progress progress;
+    renderer.render(scene, g, progress);
+    EXPECT_FALSE(renderer.last_render_used_kept_factors()) << "a fresh render keeps no factors";
+
+    // The first re-shade stores the factors, the next ones read them.
+    scene.materials[0].kd = Rgb(0.2f, 0.8f, 0.4f);
+    renderer.invalidate(SceneChange::materials);
+    expect_fresh_image(renderer, scene, g, "first material edit");
+    EXPECT_FALSE(renderer.last_render_used_kept_factors());
+    for (float n : {5.0f, 0.0f, 120.0f}) {
+      scene.materials[0].n = n;
+      scene.materials[0].ks = Rgb(0.9f, 0.5f, 0.2f);
+      scene.materials[1].kd = Rgb(n / 200.0f);
+      scene.materials[1].ks = Rgb(0.0f);
+      renderer.invalidate(SceneChange::materials);
+      expect_fresh_image(renderer, scene, g, "kd/ks/n edit from the kept factors");
+      EXPECT_TRUE(renderer.last_render_used_kept_factors());
+    }
+    // Emission and ka enter only the unshadowed term.
+    scene.materials[1].emission = Rgb(0.1f, 0.0f, 0.2f);
+    scene.materials[1].ka = Rgb(0.9f);
+    renderer.invalidate(SceneChange::materials);
+    expect_fresh_image(renderer, scene, g, "emission and ka edit");
+    EXPECT_TRUE(renderer.last_render_used_kept_factors());
+
+    // A light edit, told or not, computes the factors again.
+    scene.lights[1].kind = PointLight{{-2.0f, 2.0f, 1.0f}};
+    expect_fresh_image(renderer, scene, g, "moved light, not told");
+    EXPECT_FALSE(renderer.last_render_used_kept_factors());
+    scene.materials[0].kd = Rgb(0.5f);
+    expect_fresh_image(renderer, scene, g, "material edit after the light edit");
+    EXPECT_TRUE(renderer.last_render_used_kept_factors());
+    scene.render.model = scene.render.model == Model::phong ? Model::opengl : Model::phong;
+    expect_fresh_image(renderer, scene, g, "other model");
+    EXPECT_FALSE(renderer.last_render_used_kept_factors());
+  }
+}
+
+TEST(RasterRenderer, ACancelledFactorPassLeavesNoFactorsToRead) {
+  Scene scene = busy_scene();
+  scene.render.shading = Shading::phong;
+  const SceneGeometry g = build_scene_geometry(scene, scene.render.normal_weighting);
+  RasterRenderer renderer;
+  Progress progress;
+  renderer.render(scene, g, progress);
+  scene.materials[0].kd = Rgb(0.1f);
+  std::atomic<int> cancel{1};
+  Progress cancelled({}, &cancel);
+  EXPECT_THROW(renderer.render(scene, g, cancelled), Error);
+  scene.materials[0].kd = Rgb(0.9f);
+  expect_fresh_image(renderer, scene, g, "after a cancelled factor pass");
+  EXPECT_FALSE(renderer.last_render_used_kept_factors());
+}
+
+TEST(RasterRenderer, FactorsBeyondAQuarterOfTheMemoryCapAreNotKept) {
+  Scene scene = busy_scene();  // 97 x 61 x 4 samples, 2 lights: 663 kB of factors
+  scene.render.shading = Shading::phong;
+  const SceneGeometry g = build_scene_geometry(scene, scene.render.normal_weighting);
+  const std::uint64_t saved = memory_limit_bytes();
+  set_memory_limit_bytes(std::uint64_t{1} << 20);
+  RasterRenderer renderer;
+  Progress progress;
+  renderer.render(scene, g, progress);
+  for (float kd : {0.3f, 0.6f}) {
+    scene.materials[0].kd = Rgb(kd);
+    expect_fresh_image(renderer, scene, g, "re-shade without kept factors");
+    EXPECT_TRUE(renderer.last_render_reshaded_only());
+    EXPECT_FALSE(renderer.last_render_used_kept_factors());
+  }
+  set_memory_limit_bytes(saved);
+}
+
+TEST(RasterRenderer, GouraudKeepsNeededVerticesOnlyForTheSameVisibilityAndSides) {
+  Scene scene = opengl_busy_scene();
+  scene.render.shading = Shading::gouraud;
+  const SceneGeometry g = build_scene_geometry(scene, scene.render.normal_weighting);
+  RasterRenderer renderer;
+  Progress progress;
+  renderer.render(scene, g, progress);
+  for (float kd : {0.3f, 0.6f}) {
+    scene.materials[0].kd = Rgb(kd, 0.2f, 0.1f);
+    expect_fresh_image(renderer, scene, g, "Gouraud material edit");
+    EXPECT_TRUE(renderer.last_render_reshaded_only());
+  }
+  // One-sided lighting needs no back colours: the sides needed change.
+  scene.render.two_sided = false;
+  expect_fresh_image(renderer, scene, g, "two-sided off");
+  scene.render.two_sided = true;
+  expect_fresh_image(renderer, scene, g, "two-sided on again");
+  scene.camera.world_from_camera[3] = glm::vec4(0.2f, 0.1f, 0.3f, 1.0f);
+  expect_fresh_image(renderer, scene, g, "moved camera");
 }
 
 TEST(RasterRenderer, CancelFlagStopsTheRender) {
