@@ -68,9 +68,11 @@ if(TARGET illum_cli)
 endif()
 
 # Illum against POV-Ray on a large mesh, scene parsing included (not run by
-# ctest): build povray_bench and run it.
-find_package(benchmark QUIET)
-if(benchmark_FOUND)
+# ctest): build povray_bench and run it. Built with the other benchmarks only.
+if(ILLUM_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET)
+endif()
+if(ILLUM_BUILD_BENCHMARKS AND benchmark_FOUND)
   add_executable(povray_bench ${CMAKE_CURRENT_SOURCE_DIR}/povray_bench.cpp)
   target_link_libraries(povray_bench PRIVATE illum_povray illum::core benchmark::benchmark)
   target_include_directories(povray_bench PRIVATE ${PROJECT_SOURCE_DIR})
