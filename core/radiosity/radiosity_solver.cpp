@@ -1,6 +1,7 @@
 #include "core/radiosity/radiosity_solver.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -156,7 +157,16 @@ SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const
     if (hierarchy.child_count[e] == 0) rho_max = std::max({rho_max, reflectance[e].x, reflectance[e].y, reflectance[e].z});
   report.rho_max = rho_max;
   const double contraction = 1.0 - std::min<double>(report.m_norm, rho_max);
-  auto measure = [&] {
+  // A residual this large already rules convergence out.
+  auto too_large = [&](float residual) {
+    return !(contraction > 0.0) || static_cast<double>(residual) / contraction >= settings.tolerance;
+  };
+  // `complete`: the whole maximum, for the report the solve returns.
+  // Otherwise the measure only decides whether to go on, and stops at the
+  // first receiver tree whose residual rules convergence out (a sweep
+  // follows, then another measure, so a partial maximum is never returned).
+  // Either way the decision is the same as a complete measure's.
+  auto measure = [&](bool complete) {
     // In parallel over chunks of receivers; the maximum does not depend on
     // the order, so neither does the result.
     // Progress holds still meanwhile (a zero-width stage at the current point).
@@ -168,10 +178,15 @@ SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const
     // are worth sharing between the workers.
     const std::size_t chunk = 32;
     std::vector<float> chunk_worst((hierarchy.receivers.size() + chunk - 1) / chunk, 0.0f);
+    std::atomic<bool> ruled_out{false};
     parallel_for(chunk_worst.size(), settings.threads, progress, [&](std::size_t c) {
       const std::size_t end = std::min(hierarchy.receivers.size(), (c + 1) * chunk);
-      for (std::size_t i = c * chunk; i < end; ++i)
-        chunk_worst[c] = std::max(chunk_worst[c], s.residual(hierarchy.receivers[i], Rgb(0.0f)));
+      for (std::size_t i = c * chunk; i < end; ++i) {
+        if (!complete && ruled_out.load(std::memory_order_relaxed)) return;
+        const float r = s.residual(hierarchy.receivers[i], Rgb(0.0f));
+        chunk_worst[c] = std::max(chunk_worst[c], r);
+        if (!complete && too_large(r)) ruled_out.store(true, std::memory_order_relaxed);
+      }
     });
     float worst = 0.0f;
     for (float w : chunk_worst) worst = std::max(worst, w);
@@ -179,7 +194,10 @@ SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const
     report.error_bound = contraction > 0.0 ? report.residual / contraction : std::numeric_limits<double>::infinity();
     report.converged = report.error_bound < settings.tolerance;
   };
-  if (warm) measure();
+  // Only a measure that finds the solve converged (which scans everything
+  // anyway) or follows the last sweep allowed can end it; the others may
+  // stop early.
+  if (warm) measure(settings.max_iterations < 1);
   // Gauss–Seidel over the receivers' trees: each tree gathers from the
   // current brightness of everything, including trees already updated in
   // this sweep, and its clusters are brought up to date at once. The
@@ -195,7 +213,8 @@ SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const
       s.pull_ancestors(r);
     }
     ++report.iterations;
-    if (s.change < 2.0 * settings.tolerance || report.iterations == settings.max_iterations) measure();
+    if (s.change < 2.0 * settings.tolerance || report.iterations == settings.max_iterations)
+      measure(report.iterations == settings.max_iterations);
     progress.report(std::min(1.0, static_cast<double>(report.iterations) / settings.max_iterations));
   }
   return report;
