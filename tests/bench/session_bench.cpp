@@ -269,6 +269,27 @@ void BM_EditRadiosityCornell(benchmark::State& state) {
   }
 }
 
+// The radiosity image alone, called on the renderer without an edit: the
+// solution is up to date, so this is the shading of the kept primary hits
+// (and the image around it), the render_ms_wall part of an edit.
+void BM_RendererOnlyRadiosityFromKeptHits(benchmark::State& state) {
+  const Scene& scene = cornell_box();
+  const SceneGeometry geometry = build_scene_geometry(scene, NormalWeighting::equal);
+  RadiosityRenderer renderer;
+  Progress progress;
+  renderer.render(scene, geometry, progress);
+  const double cpu_start = process_cpu_ms();
+  for (auto _ : state) {
+    Image image = renderer.render(scene, geometry, progress);
+    benchmark::DoNotOptimize(image.pixels.data());
+    if (renderer.stats().render_rays != 0 || renderer.stats().resolved) {
+      state.SkipWithError("the render did not take the kept hits");
+      break;
+    }
+  }
+  report(state, cpu_start, scene);
+}
+
 // Profile of the pieces of a re-shade outside the renderer's shading pass.
 void BM_ProfileImageAllocation(benchmark::State& state) {
   for (auto _ : state) {
@@ -300,6 +321,7 @@ BENCHMARK(BM_WarmRaytraceWithoutKeptHits)->Unit(benchmark::kMillisecond)->UseRea
 BENCHMARK(BM_RendererOnlyReshadePhong)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_FreshRadiosityCornell)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_EditRadiosityCornell)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_RendererOnlyRadiosityFromKeptHits)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_ProfileImageAllocation)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ProfileValidateWholeScene)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ProfileIlluminationSetup)->Unit(benchmark::kMicrosecond)->UseRealTime();
