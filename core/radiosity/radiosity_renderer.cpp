@@ -218,7 +218,7 @@ Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometr
   const auto t0 = std::chrono::steady_clock::now();
   stages.set(0.95, 1.0);
   const int width = scene.camera.width, height = scene.camera.height;
-  Image image(width, height);
+  Image image(width, height, Image::Uninitialized{});  // the tiles cover every pixel
   const CameraModel camera(scene.camera, width, height);
   const SampleGrid grid(std::max(1, scene.render.samples));
   const int samples = grid.count();

@@ -339,7 +339,7 @@ bool same_pixels(const Image& a, const Image& b) {
          std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(glm::vec4)) == 0;
 }
 
-// A fresh renderer's image of `s`, on one thread (the kept renders use all).
+// A fresh renderer's image of `s`, on one thread (the kept renders use three).
 Image fresh_image(Scene s) {
   s.render.threads = 1;
   const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
@@ -356,6 +356,7 @@ TEST(RadiosityRenderer, KeptPrimaryHitsServeEditsUntilTheViewOrGeometryChanges) 
   s.camera.width = 40;
   s.camera.height = 30;
   s.render.samples = 2;
+  s.render.threads = 3;  // fresh_image renders on one
   const std::uint64_t samples = 40u * 30u * 2u;
   SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
   RadiosityRenderer r;
