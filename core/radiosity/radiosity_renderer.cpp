@@ -165,6 +165,7 @@ bool same_view(const Camera& a, const Camera& b) {
 }
 
 constexpr std::size_t kSampleBytes = sizeof(RayScene::Hit) + sizeof(VertexBrightness::Location);
+constexpr int kTileSize = 32;
 
 }  // namespace
 
@@ -222,9 +223,14 @@ Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometr
   const CameraModel camera(scene.camera, width, height);
   const SampleGrid grid(std::max(1, scene.render.samples));
   const int samples = grid.count();
-  const std::vector<Tile> tiles = make_tiles(width, height);
+  const std::vector<Tile> tiles = make_tiles(width, height, kTileSize);
   const glm::vec4 background(scene.background, 0.0f);
   View* kept = view_for(scene, geometry, tiles, samples);
+  // Per worker: a tile's primary rays, and its hits and locations when they
+  // are not kept.
+  check_memory(static_cast<std::uint64_t>(kTileSize) * kTileSize * static_cast<std::uint64_t>(samples) *
+                   static_cast<std::uint64_t>(resolve_thread_count(scene.render.threads)),
+               sizeof(Ray) + (kept ? 0 : kSampleBytes), "render.samples", "the radiosity image's per-tile buffers");
   std::vector<std::uint64_t> rays(tiles.size(), 0), located(tiles.size(), 0);
   // Step 4 for the view: the first surface along each sample's primary ray,
   // where it lies in the mesh, and the vertex brightness interpolated there.

@@ -17,6 +17,7 @@
 #include "core/scene/look_at.h"
 #include "core/scene/scene_io.h"
 #include "core/util/error.h"
+#include "core/util/memory_limit.h"
 
 namespace illum {
 namespace {
@@ -447,6 +448,36 @@ TEST(RadiosityRenderer, TwoViewsKeepTheirHits) {
     EXPECT_NEAR(full.at(16, 16).x, 0.8f * kd, 1e-4f);
     EXPECT_NEAR(q.at(4, 4).x, 0.8f * kd, 1e-4f);
   }
+}
+
+TEST(RadiosityRenderer, HitsOverAnEighthOfTheMemoryCapAreNotKept) {
+  // 32 x 32 x 4 samples of 36 bytes are 147 KiB, over an eighth of a 1 MiB
+  // cap: every render traces again, into per-tile buffers, and gives the
+  // images of a renderer that keeps its hits.
+  Scene s = lamp_scene();
+  s.render.samples = 4;
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  RadiosityRenderer capped, kept;
+  Progress progress;
+  const std::uint64_t limit = memory_limit_bytes();
+  for (int k = 0; k < 2; ++k) {
+    s.materials[0].kd = Rgb(0.3f + 0.2f * static_cast<float>(k));
+    capped.invalidate(SceneChange::materials);
+    kept.invalidate(SceneChange::materials);
+    set_memory_limit_bytes(1u << 20);
+    Image image;
+    try {
+      image = capped.render(s, g, progress);
+    } catch (...) {
+      set_memory_limit_bytes(limit);
+      throw;
+    }
+    set_memory_limit_bytes(limit);
+    EXPECT_EQ(capped.stats().render_rays, 32u * 32u * 4u);
+    EXPECT_EQ(capped.stats().view_bytes, 0u);
+    EXPECT_TRUE(same_pixels(image, kept.render(s, g, progress))) << k;
+  }
+  EXPECT_EQ(kept.stats().render_rays, 0u);
 }
 
 TEST(RadiosityRenderer, ImagesShowTheBrightnessClampedWithAlpha) {
