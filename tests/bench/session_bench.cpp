@@ -157,8 +157,46 @@ void BM_FreshRaytracePreview(benchmark::State& state) {
 }
 void BM_FreshRadiosityCornell(benchmark::State& state) { fresh(state, cornell_box()); }
 
+// After the first edit (which stores the per-sample light factors) every
+// Phong re-shade must read them.
+auto phong_from_kept_factors() {
+  return [first = true](const Session& s) mutable {
+    const auto* r = dynamic_cast<const RasterRenderer*>(s.kept_renderer(Method::raster));
+    const bool ok = r && r->last_render_reshaded_only() && (first || r->last_render_used_kept_factors());
+    first = false;
+    return ok;
+  };
+}
+
 void BM_EditPhong(benchmark::State& state) {
-  edit_material(state, sphere_scene(Method::raster, Shading::phong), 0, {}, raster_reshaded);
+  edit_material(state, sphere_scene(Method::raster, Shading::phong), 0, {}, phong_from_kept_factors());
+}
+void BM_EditPhongOpenGLModel(benchmark::State& state) {
+  Scene scene = sphere_scene(Method::raster, Shading::phong);
+  scene.render.model = Model::opengl;
+  edit_material(state, scene, 0, {}, phong_from_kept_factors());
+}
+// A light dragged: every frame computes the light factors again (a re-shade
+// from the visibility buffer), for comparison with a material edit.
+void BM_LightEditPhong(benchmark::State& state) {
+  const Scene scene = sphere_scene(Method::raster, Shading::phong);
+  Session session(scene);
+  Progress progress;
+  session.render({}, progress);
+  int frame = 0;
+  const double cpu_start = process_cpu_ms();
+  for (auto _ : state) {
+    Light light = session.scene().lights[0];
+    light.kind = PointLight{{5.0f, 3.0f - 0.01f * static_cast<float>(++frame % 100), 4.0f}};
+    session.set_light(0, light);
+    Image image = session.render({}, progress);
+    benchmark::DoNotOptimize(image.pixels.data());
+    if (!raster_reshaded(session)) {
+      state.SkipWithError("the light edit did not re-shade");
+      break;
+    }
+  }
+  report(state, cpu_start, scene);
 }
 void BM_EditGouraud(benchmark::State& state) {
   edit_material(state, sphere_scene(Method::raster, Shading::gouraud), 0, {}, raster_reshaded);
@@ -311,6 +349,8 @@ void BM_ProfileIlluminationSetup(benchmark::State& state) {
 
 BENCHMARK(BM_FreshPhong)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_EditPhong)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_EditPhongOpenGLModel)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_LightEditPhong)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_FreshGouraud)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_EditGouraud)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_FreshRaytrace)->Unit(benchmark::kMillisecond)->UseRealTime();
