@@ -305,6 +305,11 @@ def _declare(lib):
     return missing
 
 
+def has_function(name):
+    """Whether the loaded library has the (optional) call `name`."""
+    return hasattr(library(), name)
+
+
 def library():
     """The loaded library (loaded on first use). Raises LibraryNotFound with
     every place that was tried."""
@@ -562,7 +567,7 @@ class Scene:
         _call("illum_set_mesh", self.handle, index, ctypes.byref(desc))
 
     def info(self):
-        if hasattr(library(), "illum_init_scene_info"):
+        if has_function("illum_init_scene_info"):
             info = _new_desc(SceneInfo, "illum_init_scene_info")
         else:
             storage = ctypes.create_string_buffer(ctypes.sizeof(SceneInfo) + _SLACK)

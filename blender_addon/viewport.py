@@ -4,9 +4,10 @@
 One library scene is kept per viewport engine. view_update sends only what
 changed: a material's values (illum_set_material: the library re-shades
 without re-exporting), a light (illum_set_light), an object's transform
-(illum_set_mesh_transform), the world and the render settings. A change of
-geometry, or objects added or removed, exports the scene again, because
-illum.h version 1 has no call that replaces or removes one mesh. view_draw
+(illum_set_mesh_transform), an object's geometry (illum_set_mesh: an edit in
+edit mode or of a modifier), the world and the render settings. Objects added
+or removed, or a change of instanced geometry, export the scene again
+(illum.h has no call that adds instances or removes a mesh). view_draw
 reads the view from the region (a camera move never re-exports geometry),
 renders synchronously with the viewport sample count, and draws the image as a
 gpu texture between bind_display_space_shader and unbind_display_space_shader,
@@ -113,6 +114,7 @@ class ViewportSession:
         (after every update was looked at, so each changed object is forgotten)."""
         ex = self.exported
         rebuild = False
+        remeshed = set()  # objects whose geometry was sent in this pass
         for update in depsgraph.updates:
             id_ = update.id
             if isinstance(id_, bpy.types.Material):
@@ -125,7 +127,10 @@ class ViewportSession:
                 elif id_.type in scene_export.GEOMETRY_TYPES:
                     if update.is_updated_geometry:
                         scene_export.forget_meshes(self.mesh_cache, object_name=id_.name)
-                        rebuild = True
+                        if id_.name not in remeshed:
+                            remeshed.add(id_.name)
+                            if not ex.update_mesh(id_, depsgraph, self.mesh_cache):
+                                rebuild = True
                     if update.is_updated_transform and not ex.update_transform(id_):
                         rebuild = True
                     if update.is_updated_shading:
@@ -138,8 +143,14 @@ class ViewportSession:
                     if obj.type == "LIGHT" and obj.data.name == id_.name and not ex.update_light(obj):
                         rebuild = True
             elif isinstance(id_, (bpy.types.Mesh, bpy.types.Curve)):
+                # New data: every object using it sends its new geometry.
                 scene_export.forget_meshes(self.mesh_cache, data_name=id_.name)
-                rebuild = True
+                for obj in depsgraph.objects:
+                    if obj.data is None or obj.data.name != id_.name or obj.name in remeshed:
+                        continue
+                    remeshed.add(obj.name)
+                    if not ex.update_mesh(obj, depsgraph, self.mesh_cache):
+                        rebuild = True
             elif isinstance(id_, bpy.types.Collection):
                 rebuild = True
             elif isinstance(id_, bpy.types.World):

@@ -137,7 +137,9 @@ class ExportedScene:
 
     # -- meshes --
 
-    def add_mesh(self, name, owner, arrays, slot_materials, matrix, is_instance):
+    def _mesh_desc(self, name, arrays, slot_materials, matrix):
+        """The IllumMeshDesc of one mesh; the returned materials array must
+        live until the library call that copies it."""
         materials = np.array([self.material(m) for m in slot_materials] or [self.material(None)],
                              dtype=np.uint32)
         d = capi.mesh_desc()
@@ -152,6 +154,10 @@ class ExportedScene:
         d.material_count = len(materials)
         if arrays.material_indices is not None and len(materials) > 1:
             d.material_indices = capi.uint32_ptr(arrays.material_indices)
+        return d, materials
+
+    def add_mesh(self, name, owner, arrays, slot_materials, matrix, is_instance):
+        d, _materials = self._mesh_desc(name, arrays, slot_materials, matrix)
         try:
             index = self.scene.add_mesh(d)
         except capi.IllumError as e:
@@ -161,6 +167,40 @@ class ExportedScene:
         self.triangle_count += arrays.triangle_count
         self.vertex_count += arrays.vertex_count
         return index
+
+    def update_mesh(self, obj, depsgraph, mesh_cache=None):
+        """Sends a (non-instanced) object's new geometry in place of its mesh
+        (illum_set_mesh): an edit in edit mode or of a modifier does not
+        export the scene again. False if the object is not that simple (not
+        in the scene, instanced, or without geometry now), or the library has
+        no illum_set_mesh: then the caller exports again."""
+        entries = self.object_meshes.get(obj.name)
+        if not entries or len(entries) != 1 or entries[0][1] or not capi.has_function("illum_set_mesh"):
+            return False
+        index = entries[0][0]
+        ev = obj.original.evaluated_get(depsgraph)
+        mesh, cleanup = _mesh_of(ev)
+        if mesh is None:
+            return False
+        try:
+            arrays = mesh_export.mesh_arrays(mesh, len(ev.material_slots))
+        finally:
+            if cleanup is not None:
+                cleanup()
+        if arrays is None or arrays.triangle_count == 0:
+            return False
+        d, _materials = self._mesh_desc(ev.name, arrays, _slot_materials(ev), ev.matrix_world.copy())
+        try:
+            self.scene.set_mesh(index, d)
+        except capi.IllumError as e:
+            raise ExportError("Object '%s': %s" % (ev.name, self.name_material_paths(str(e)))) from e
+        _owner, old = self.mesh_objects[index]
+        self.mesh_objects[index] = (obj.name, arrays)
+        self.triangle_count += arrays.triangle_count - old.triangle_count
+        self.vertex_count += arrays.vertex_count - old.vertex_count
+        if mesh_cache is not None:
+            mesh_cache[mesh_key(ev)] = arrays
+        return True
 
     def update_transform(self, obj):
         """Moves a (non-instanced) object's meshes; False if it is not simple."""

@@ -92,22 +92,33 @@ class Updates(unittest.TestCase):
         self.assertFalse(self.edit(lambda: setattr(bpy.context.scene.world, "color", (0.3, 0.1, 0.1))))
         self.assertTrue(np.array_equal(self.kept_image(), fresh_image()))
 
-    def test_geometry_edit_rereads_only_that_object(self):
-        keys_before = set(self.session.mesh_cache)
+    def test_geometry_edit_is_sent_for_that_object_only(self):
         arrays_before = {k: id(v) for k, v in self.session.mesh_cache.items()}
-        self.assertTrue(self.edit(lambda: setattr(bpy.data.objects["Sphere"].modifiers["Subsurf"], "levels", 2)))
-        forgotten = keys_before - set(self.session.mesh_cache)
-        self.assertEqual({k[0] for k in forgotten}, {"Sphere"})
-        # Rebuild as view_update does; the other objects' arrays are the same objects.
-        self.session.exported.close()
-        dg = bpy.context.evaluated_depsgraph_get()
-        self.session.exported = scene_export.export_depsgraph(dg, camera_desc=camera_desc(), for_viewport=True,
-                                                              mesh_cache=self.session.mesh_cache)
+        self.assertFalse(self.edit(lambda: setattr(bpy.data.objects["Sphere"].modifiers["Subsurf"], "levels", 2)),
+                         "a modifier edit of a plain object is sent with illum_set_mesh, not exported again")
+        # The other objects' arrays are the same objects; the sphere's are new.
         for k, v in self.session.mesh_cache.items():
-            if k in arrays_before and k not in forgotten:
-                self.assertEqual(id(v), arrays_before[k], k)
+            if k in arrays_before:
+                self.assertEqual(id(v) == arrays_before[k], k[0] != "Sphere", k)
+        self.assertTrue(np.array_equal(self.kept_image(), fresh_image()))
+        info = self.session.exported.scene.info()
+        self.assertEqual(info.triangle_count, self.session.exported.triangle_count)
+
+    def test_mesh_data_edit_is_sent(self):
+        def move_vertices():
+            mesh = bpy.data.objects["Cube"].data
+            for v in mesh.vertices:
+                v.co.z += 0.25 * v.co.x
+            mesh.update()
+        self.assertFalse(self.edit(move_vertices))
         self.assertTrue(np.array_equal(self.kept_image(), fresh_image()))
 
+    def test_geometry_edit_of_an_instanced_object_exports_again(self):
+        def move_vertex():
+            mesh = bpy.data.objects["Ico"].data  # in the collection instanced twice
+            mesh.vertices[0].co.x += 0.1
+            mesh.update()
+        self.assertTrue(self.edit(move_vertex))
 
 if __name__ == "__main__":
     T.run([Updates])
