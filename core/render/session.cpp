@@ -242,7 +242,9 @@ Image Session::render_progressive(const RenderOverrides& overrides, Progress& pr
   const Image preview = render(quick, progress);
   if (on_preview) on_preview(preview);
   // The lock is released in between: an edit that arrived during the
-  // preview is applied now and this render ends cancelled, at once.
+  // preview (and cancelled nothing, the preview being done) is applied
+  // first, and the full image is then of the edited scene; one still
+  // waiting when this render starts cancels it like any edit.
   return render(overrides, progress);
 }
 

@@ -99,7 +99,8 @@ class Session {
   // (handed to on_preview on this thread as soon as it is done), then the
   // full image of `overrides`, returned. Each is exactly what render() gives
   // for its overrides. An edit from another thread cancels whichever is in
-  // flight (Error(Status::cancelled)); the caller starts again.
+  // flight (Error(Status::cancelled)); the caller starts again. An edit
+  // applied between the two makes the full image that of the edited scene.
   Image render_progressive(const RenderOverrides& overrides, Progress& progress,
                            const std::function<void(const Image&)>& on_preview, int preview_divisor = 4);
 
