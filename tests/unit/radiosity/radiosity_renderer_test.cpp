@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
@@ -448,6 +449,41 @@ TEST(RadiosityRenderer, TwoViewsKeepTheirHits) {
     EXPECT_NEAR(full.at(16, 16).x, 0.8f * kd, 1e-4f);
     EXPECT_NEAR(q.at(4, 4).x, 0.8f * kd, 1e-4f);
   }
+}
+
+TEST(RadiosityRenderer, CancelledRenderLeavesNoStaleHits) {
+  // Cancelled part way through the image: the tiles done keep their hits,
+  // the others are traced by the next render, which is the image of a
+  // renderer that was never interrupted.
+  Scene s = lamp_scene();
+  s.camera.width = 320;
+  s.camera.height = 240;
+  s.render.samples = 16;
+  s.render.threads = 2;
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  RadiosityRenderer interrupted, whole;
+  Progress progress;
+  interrupted.solve(s, g, progress);
+  whole.render(s, g, progress);
+  bool cancelled = false;
+  Progress part_way([](double fraction) { return fraction < 0.97; }, nullptr);
+  try {
+    interrupted.render(s, g, part_way);
+  } catch (const Error& e) {
+    cancelled = e.status() == Status::cancelled;
+  }
+  s.materials[0].kd = Rgb(0.3f);
+  interrupted.invalidate(SceneChange::materials);
+  whole.invalidate(SceneChange::materials);
+  const Image image = interrupted.render(s, g, progress);
+  std::printf("cancelled part way: %s; the next render traced %llu of %u rays\n", cancelled ? "yes" : "no",
+              static_cast<unsigned long long>(interrupted.stats().render_rays), 320u * 240u * 16u);
+  if (cancelled) {
+    EXPECT_GT(interrupted.stats().render_rays, 0u);
+    EXPECT_LT(interrupted.stats().render_rays, 320u * 240u * 16u);
+  }
+  EXPECT_TRUE(same_pixels(image, whole.render(s, g, progress)));
+  EXPECT_EQ(whole.stats().render_rays, 0u);
 }
 
 TEST(RadiosityRenderer, HitsOverAnEighthOfTheMemoryCapAreNotKept) {
