@@ -4,15 +4,12 @@
  *   reshade_loop SCENE.json [EDITS [raster|raytrace|radiosity]]
  *
  * Opens the scene, renders it once (the fresh render: geometry, G-buffer or
- * Embree scene built), then EDITS times (default 20) replaces material 0
- * with one whose kd is a little different and renders again, printing each
- * render's wall-clock and process CPU time. The session behind the scene
- * handle keeps what the edit did not invalidate, so after the first render
- * each render is a re-shade.
- *
- * The C ABI has no material getter, so the edited material is built from
- * illum_init_material_desc's defaults with only kd (and the name) set: the
- * first edit also resets ks, n and the rest of material 0 to their defaults.
+ * Embree scene built), then EDITS times (default 20) reads material 0
+ * (illum_get_material), changes its kd a little and sets it again
+ * (illum_set_material; a NULL name keeps the material's), and renders,
+ * printing each render's wall-clock and process CPU time. The session behind
+ * the scene handle keeps what the edit did not invalidate, so after the first
+ * render each render is a re-shade.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -98,7 +95,7 @@ int main(int argc, char** argv) {
 
   IllumMaterialDesc material;
   illum_init_material_desc(&material);
-  material.name = "reshade_loop";
+  if (illum_get_material(scene, 0, &material) != ILLUM_STATUS_OK) return fail("illum_get_material");
   for (int i = 0; i < edits; ++i) {
     material.kd[0] = 0.2f + 0.6f * (float)(i % 7) / 6.0f;
     material.kd[1] = 0.5f;

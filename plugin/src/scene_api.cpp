@@ -203,12 +203,27 @@ ILLUM_API IllumStatus illum_add_material(IllumScene scene, const IllumMaterialDe
   });
 }
 
+ILLUM_API IllumStatus illum_get_material(IllumScene scene, uint32_t index, IllumMaterialDesc* desc) {
+  return guarded("illum_get_material", [&] {
+    check_desc(desc, "IllumMaterialDesc", "desc", "illum_init_material_desc");
+    with_session(scene, [&](Session& s) {
+      check_index(index, s.scene().materials.size(), "materials");
+      desc_from_material(s.scene().materials[index], *desc);
+    });
+  });
+}
+
 ILLUM_API IllumStatus illum_set_material(IllumScene scene, uint32_t index, const IllumMaterialDesc* desc) {
   return guarded("illum_set_material", [&] {
     check_desc(desc, "IllumMaterialDesc", "desc", "illum_init_material_desc");
-    Material material = material_from_desc(*desc);
+    // A NULL name keeps the material's own (what illum_get_material gives).
+    IllumMaterialDesc named = *desc;
+    static const char placeholder[] = "?";
+    if (!named.name) named.name = placeholder;
+    Material material = material_from_desc(named);
     with_edit(scene, [&](Session& s) {
       check_index(index, s.scene().materials.size(), "materials");
+      if (!desc->name) material.name = s.scene().materials[index].name;
       Scene check = scene_without_objects(s.scene());
       check.materials[index] = material;
       validate_scene(check);

@@ -654,6 +654,43 @@ TEST(CApi, SettingsAndCameraReadBackAsSet) {
   EXPECT_EQ(settings_back.samples, 4u);
 }
 
+TEST(CApi, MaterialReadsBackAsSetAndANullNameKeepsItsName) {
+  Scene s;
+  Grid grid(4);
+  build_test_scene(s.handle, grid);
+  const std::vector<float> before = render(s.handle);
+
+  IllumMaterialDesc m;
+  illum_init_material_desc(&m);
+  ASSERT_EQ(illum_get_material(s.handle, 0, &m), ILLUM_STATUS_OK) << last_error();
+  EXPECT_EQ(m.name, nullptr);
+  // Written back unchanged (name NULL): same scene, same image.
+  ASSERT_EQ(illum_set_material(s.handle, 0, &m), ILLUM_STATUS_OK) << last_error();
+  EXPECT_EQ(render(s.handle), before);
+
+  // A slider edit: only kd changes, the rest (ks, n, the name) stays.
+  const float ks = m.ks[0], n = m.n;
+  m.kd[0] = 0.05f;
+  ASSERT_EQ(illum_set_material(s.handle, 0, &m), ILLUM_STATUS_OK) << last_error();
+  IllumMaterialDesc back;
+  illum_init_material_desc(&back);
+  ASSERT_EQ(illum_get_material(s.handle, 0, &back), ILLUM_STATUS_OK) << last_error();
+  EXPECT_FLOAT_EQ(back.kd[0], 0.05f);
+  EXPECT_FLOAT_EQ(back.ks[0], ks);
+  EXPECT_FLOAT_EQ(back.n, n);
+  EXPECT_NE(render(s.handle), before);
+  const fs::path path = scratch("material_read_back") / "scene.json";
+  ASSERT_EQ(illum_save_scene(s.handle, path.c_str(), 0), ILLUM_STATUS_OK) << last_error();
+  std::ifstream saved(path);
+  const std::string text((std::istreambuf_iterator<char>(saved)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"shiny\""), std::string::npos) << "the name was kept: " << text.substr(0, 400);
+
+  EXPECT_EQ(illum_get_material(s.handle, 7, &back), ILLUM_STATUS_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(last_error()).find("materials"), std::string::npos) << last_error();
+  EXPECT_EQ(illum_get_material(s.handle, 0, nullptr), ILLUM_STATUS_INVALID_ARGUMENT);
+  EXPECT_EQ(illum_get_material(nullptr, 0, &back), ILLUM_STATUS_INVALID_HANDLE);
+}
+
 TEST(CApi, FileErrorsAreReportedWithThePath) {
   const fs::path dir = scratch("file_errors");
   IllumScene scene = nullptr;

@@ -281,7 +281,13 @@ ILLUM_API IllumStatus illum_add_mesh(IllumScene scene, const IllumMeshDesc* desc
 
 /* Edits: replace an existing item. The next render recomputes only what the
  * edit invalidates (a material edit re-shades, a camera move keeps geometry). */
+/* illum_set_material: desc->name NULL keeps the material's name. */
 ILLUM_API IllumStatus illum_set_material(IllumScene scene, uint32_t index, const IllumMaterialDesc* desc);
+/* Reads material `index` back into desc (initialized by
+ * illum_init_material_desc), name set to NULL: the library's strings are
+ * not handed out. A slider edit is illum_get_material, change kd / ks / n,
+ * illum_set_material. */
+ILLUM_API IllumStatus illum_get_material(IllumScene scene, uint32_t index, IllumMaterialDesc* desc);
 ILLUM_API IllumStatus illum_set_light(IllumScene scene, uint32_t index, const IllumLightDesc* desc);
 ILLUM_API IllumStatus illum_set_mesh_transform(IllumScene scene, uint32_t index, const float world_from_object[16]);
 /* Replaces mesh `index` (the order of illum_add_mesh calls, or of the scene
