@@ -5,6 +5,7 @@
 #include <limits>
 #include <span>
 #include <string>
+#include <utility>
 
 #include "core/geometry/camera_model.h"
 #include "core/geometry/sample_grid.h"
@@ -49,7 +50,9 @@ void RadiosityRenderer::invalidate(SceneChange change) {
     vertex_layout_ = false;
     return;
   }
-  if (has_change(change, SceneChange::materials)) solved_ = false;
+  // A material edit re-solves only when a reflectance or an emission changed
+  // (solve compares them): the solution depends on nothing else of a
+  // material, so a ks or n slider leaves it, and the image, as they are.
 }
 
 void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
@@ -125,8 +128,11 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
   }
 
   // Step 3.
+  std::vector<std::pair<Rgb, Rgb>> radiosity_materials;  // (rho, E) per material
+  radiosity_materials.reserve(scene.materials.size());
+  for (const Material& m : scene.materials) radiosity_materials.emplace_back(m.kd, m.emission);
   if (!solved_ || solved_settings_.tolerance != settings.tolerance ||
-      solved_settings_.max_iterations != settings.max_iterations) {
+      solved_settings_.max_iterations != settings.max_iterations || solved_materials_ != radiosity_materials) {
     const auto t0 = std::chrono::steady_clock::now();
     stages.set(0.85, 1.0);
     std::vector<Rgb> rho(n, Rgb(0.0f)), emission(n, Rgb(0.0f));
@@ -142,6 +148,7 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
     s.threads = scene.render.threads;
     stats_.solve = solve_radiosity(h, rho, emission, irradiance_, s, brightness_, progress);
     solved_settings_ = settings;
+    solved_materials_ = std::move(radiosity_materials);
     if (!vertex_layout_) {
       vertex_brightness_ = VertexBrightness(*mesh_, geometry.positions.size(), progress);
       vertex_layout_ = true;

@@ -12,8 +12,10 @@
 // The solution is view-independent and kept between renders; what is rebuilt
 // depends on what changed (Renderer::invalidate):
 //   camera    -> re-render only (lamps with eye_space also re-light);
-//   materials -> re-solve only, from the previous solution: no rays are cast
-//                for meshing, links or lamps, nor for the image (below);
+//   materials -> re-solve only, from the previous solution, and only when a
+//                kd or an emission changed (a ks or n edit keeps the
+//                solution): no rays are cast for meshing, links or lamps,
+//                nor for the image (below);
 //   lights    -> everything but the Embree scene and the image's primary
 //                hits: the hierarchy's refinement depends on the lamps, so a
 //                kept one would differ from a fresh render's;
@@ -33,6 +35,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "core/radiosity/radiosity_mesh.h"
@@ -134,6 +137,7 @@ class RadiosityRenderer final : public Renderer {
   std::vector<Rgb> brightness_;          // B per element
   bool solved_ = false;
   RadiositySettings solved_settings_{};
+  std::vector<std::pair<Rgb, Rgb>> solved_materials_;  // each material's (kd, emission) the solution is for
   VertexBrightness vertex_brightness_;
   bool vertex_layout_ = false;  // vertex_brightness_ laid out for mesh_
   std::vector<std::uint32_t> object_first_vertex_;

@@ -245,7 +245,9 @@ ILLUM_API IllumStatus illum_add_mesh(IllumScene scene, const IllumMeshDesc* desc
  *   illum_set_render_settings     re-rasterize       Embree scene kept     re-mesh only for a new patch size
  *   illum_set_mesh_transform,
  *   illum_set_mesh, _add_mesh     everything         everything            everything
- *   (illum_add_material and illum_add_light keep what the matching set keeps)
+ *   (illum_add_material and illum_add_light keep what the matching set keeps;
+ *   a material edit that leaves kd and emission as they were, a ks or n
+ *   slider, keeps the radiosity solution and image as they are)
  *
  * Whatever was kept, every render gives exactly (bit for bit) the image a
  * fresh scene with the same contents and options would give.

@@ -275,6 +275,20 @@ TEST(RadiosityRenderer, InterpolationHasNoCracksWhereRefinementLevelsMeet) {
   EXPECT_LT(steps[1], 0.7f * steps[0]) << steps[0] << " " << steps[1];
 }
 
+bool same_pixels(const Image& a, const Image& b) {
+  return a.width == b.width && a.height == b.height &&
+         std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(glm::vec4)) == 0;
+}
+
+// A fresh renderer's image of `s`, on one thread (the kept renders use three).
+Image fresh_image(Scene s) {
+  s.render.threads = 1;
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  RadiosityRenderer r;
+  Progress progress;
+  return r.render(s, g, progress);
+}
+
 TEST(RadiosityRenderer, MaterialEditsResolveWithoutRays) {
   Scene s = lamp_scene();
   const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
@@ -292,6 +306,24 @@ TEST(RadiosityRenderer, MaterialEditsResolveWithoutRays) {
   EXPECT_TRUE(r.stats().resolved);
   EXPECT_EQ(r.stats().mesh.rays, mesh_rays);
   for (const Rgb& v : r.vertex_radiosity(0)) EXPECT_NEAR(v.x, 0.2f, 1e-5f);
+
+  // ks and n play no part in radiosity: the solution, and the image, stay
+  // exactly as they were (no re-solve), which is also what a fresh render of
+  // the same kd and emission solves to.
+  const Image before_specular = r.render(s, g, progress);
+  s.materials[0].ks = Rgb(0.7f);
+  s.materials[0].n = 40.0f;
+  r.invalidate(SceneChange::materials);
+  EXPECT_TRUE(same_pixels(r.render(s, g, progress), before_specular)) << "ks/n edit";
+  EXPECT_FALSE(r.stats().resolved);
+  s.materials[0].emission = Rgb(0.01f);
+  r.invalidate(SceneChange::materials);
+  r.render(s, g, progress);
+  EXPECT_TRUE(r.stats().resolved) << "an emission edit re-solves";
+  s.materials[0].emission = Rgb(0.0f);
+  r.invalidate(SceneChange::materials);
+  r.render(s, g, progress);
+  EXPECT_TRUE(r.stats().resolved);
 
   // A new camera: the solution is view-independent.
   s.camera.world_from_camera = look_at_matrix({5, -20, 10}, {5, 5, 0}, {0, 0, 1});
@@ -334,20 +366,6 @@ TEST(RadiosityRenderer, CornellBoxEmissionEditKeepsTheLinks) {
   EXPECT_EQ(r.stats().mesh.links, links);
   const std::vector<Rgb> after = r.vertex_radiosity(back);
   for (std::size_t i = 0; i < before.size(); ++i) EXPECT_NEAR(after[i].x, 2.0f * before[i].x, 0.01f * before[i].x);
-}
-
-bool same_pixels(const Image& a, const Image& b) {
-  return a.width == b.width && a.height == b.height &&
-         std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(glm::vec4)) == 0;
-}
-
-// A fresh renderer's image of `s`, on one thread (the kept renders use three).
-Image fresh_image(Scene s) {
-  s.render.threads = 1;
-  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
-  RadiosityRenderer r;
-  Progress progress;
-  return r.render(s, g, progress);
 }
 
 TEST(RadiosityRenderer, KeptPrimaryHitsServeEditsUntilTheViewOrGeometryChanges) {
