@@ -56,4 +56,17 @@ glm::vec3 CameraModel::to_eye(const glm::vec3& p) const {
   return len > 0.0f ? d / len : backward_;
 }
 
+std::vector<Ray> tile_primary_rays(const CameraModel& camera, const Tile& tile, const SampleGrid& grid) {
+  std::vector<Ray> rays;
+  rays.reserve(static_cast<std::size_t>(tile.x1 - tile.x0) * static_cast<std::size_t>(tile.y1 - tile.y0) *
+               static_cast<std::size_t>(grid.count()));
+  for (int y = tile.y0; y < tile.y1; ++y)
+    for (int x = tile.x0; x < tile.x1; ++x)
+      for (int j = 0; j < grid.ny; ++j)
+        for (int i = 0; i < grid.nx; ++i)
+          rays.push_back(
+              camera.primary_ray(static_cast<float>(x) + grid.offset_x(i), static_cast<float>(y) + grid.offset_y(j)));
+  return rays;
+}
+
 }  // namespace illum

@@ -2,10 +2,14 @@
 // The camera of the scene format as matrices and rays. The rasterizer's
 // projection and the ray tracer's primary rays both come from here, so the two
 // methods line up pixel for pixel.
+#include <vector>
+
 #include <glm/glm.hpp>
 
+#include "core/geometry/sample_grid.h"
 #include "core/scene/look_at.h"  // look_at_matrix, shared with the scene reader
 #include "core/scene/scene.h"
+#include "core/util/parallel.h"
 
 namespace illum {
 
@@ -46,5 +50,10 @@ class CameraModel {
   int width_, height_;
   bool orthographic_;
 };
+
+// The primary rays of a tile, pixel by pixel (row by row) and within each
+// pixel sample by sample of `grid`: one coherent stream for Embree, in the
+// order the ray tracer and radiosity average samples back into pixels.
+std::vector<Ray> tile_primary_rays(const CameraModel& camera, const Tile& tile, const SampleGrid& grid);
 
 }  // namespace illum

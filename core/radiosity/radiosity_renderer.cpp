@@ -262,14 +262,7 @@ Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometr
     }
     if (!kept || !kept->traced[ti]) {
       // The tile's primary rays as one coherent stream.
-      std::vector<Ray> primary;
-      primary.reserve(count);
-      for (int y = t.y0; y < t.y1; ++y)
-        for (int x = t.x0; x < t.x1; ++x)
-          for (int j = 0; j < grid.ny; ++j)
-            for (int i = 0; i < grid.nx; ++i)
-              primary.push_back(camera.primary_ray(static_cast<float>(x) + grid.offset_x(i),
-                                                   static_cast<float>(y) + grid.offset_y(j)));
+      const std::vector<Ray> primary = tile_primary_rays(camera, t, grid);
       rays_->intersect(primary, hits, 0.0f, std::numeric_limits<float>::infinity(), true);
       rays[ti] = count;
     }

@@ -463,16 +463,8 @@ Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progr
       tile_hits = std::span<RayScene::Hit>(kept->hits).subspan(kept->tile_offset[index],
                                                                kept->tile_offset[index + 1] - kept->tile_offset[index]);
     const bool known = kept && kept->tile_done[index];
-    // The tile's primary rays, pixel by pixel and sample by sample, traced
-    // as one coherent stream.
-    std::vector<Ray> primary;
-    primary.reserve(static_cast<std::size_t>(tile.x1 - tile.x0) * (tile.y1 - tile.y0) * samples);
-    for (int y = tile.y0; y < tile.y1; ++y)
-      for (int x = tile.x0; x < tile.x1; ++x)
-        for (int j = 0; j < grid.ny; ++j)
-          for (int i = 0; i < grid.nx; ++i)
-            primary.push_back(camera.primary_ray(static_cast<float>(x) + grid.offset_x(i),
-                                                 static_cast<float>(y) + grid.offset_y(j)));
+    // The tile's primary rays, traced as one coherent stream.
+    const std::vector<Ray> primary = tile_primary_rays(camera, tile, grid);
     if (!known) counts.primary += primary.size();
     std::vector<Rgb> radiance(primary.size());
     std::vector<std::uint8_t> hit(primary.size());
