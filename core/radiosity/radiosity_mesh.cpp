@@ -10,7 +10,7 @@
 
 #include "core/radiosity/direct_light.h"
 #include "core/radiosity/form_factor.h"
-#include "core/radiosity/progress_stages.h"
+#include "core/util/progress_stages.h"
 #include "core/shading/illumination.h"
 #include "core/util/error.h"
 #include "core/util/memory_limit.h"
@@ -83,7 +83,7 @@ class Builder {
     min_area_ = 0.5 * finest * finest;
     // Per base patch: area, centre and the brightness estimate E + rho H
     // (H at the centre).
-    stages.set(0.0, 0.05);
+    stages.enter(0.0, 0.05);
     base_area_.resize(nb);
     base_centre_.resize(nb);
     base_estimate_.resize(nb);
@@ -128,7 +128,7 @@ class Builder {
     build_clusters();
 
     // Refinement, one task per base patch: each writes only its own tree.
-    stages.set(0.05, 0.9);
+    stages.enter(0.05, 0.9);
     check_memory(nb, sizeof(ReceiverTree) + 64, "radiosity", "the link refinement");
     std::vector<ReceiverTree> trees(nb);
     // Links are counted as they are made, so that the memory cap stops a
@@ -140,7 +140,7 @@ class Builder {
       check_memory(total, sizeof(LocalLink) + 2 * sizeof(std::uint32_t) + sizeof(float), "radiosity",
                    "the links (" + std::to_string(total) + " so far; raise render.radiosity.max_patch_size or the memory limit)");
     });
-    stages.set(0.9, 1.0);
+    stages.enter(0.9, 1.0);
     assemble(trees, progress);
   }
 
@@ -624,9 +624,9 @@ RadiosityMesh build_radiosity_mesh(const Scene& scene, const SceneGeometry& geom
                                    const RadiosityOptions& options, Progress& progress) {
   RadiosityMesh mesh;
   ProgressStages stages(progress);
-  stages.set(0.0, 0.02);
+  stages.enter(0.0, 0.02);
   mesh.patches = build_patch_mesh(geometry, scene.render.radiosity.max_patch_size, progress);
-  stages.set(0.02, 1.0);
+  stages.enter(0.02, 1.0);
   Builder(scene, geometry, rays, options, mesh).run(progress);
   return mesh;
 }

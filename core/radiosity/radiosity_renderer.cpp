@@ -10,7 +10,7 @@
 #include "core/geometry/camera_model.h"
 #include "core/geometry/sample_grid.h"
 #include "core/radiosity/direct_light.h"
-#include "core/radiosity/progress_stages.h"
+#include "core/util/progress_stages.h"
 #include "core/raytrace/ray_scene.h"
 #include "core/raytrace/ray_tracer.h"
 #include "core/shading/illumination.h"
@@ -75,9 +75,9 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
     mesh_.reset();
     lit_ = solved_ = vertex_layout_ = false;
     brightness_.clear();
-    stages.set(0.0, 0.05);
+    stages.enter(0.0, 0.05);
     if (!rays_) rays_ = shared_ray_scene(geometry, &progress);
-    stages.set(0.05, 0.7);
+    stages.enter(0.05, 0.7);
     mesh_ = std::make_unique<RadiosityMesh>(build_radiosity_mesh(scene, geometry, *rays_, options_, progress));
     mesh_patch_size_ = settings.max_patch_size;
     ++mesh_generation_;
@@ -96,7 +96,7 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
   // Lamps: shadow feelers from the leaves' sample points.
   if (!lit_ || (has_eye_space_lights(scene) && lit_camera_ != scene.camera.world_from_camera)) {
     const auto t0 = std::chrono::steady_clock::now();
-    stages.set(0.7, 0.85);
+    stages.enter(0.7, 0.85);
     check_memory(n, sizeof(Rgb), "radiosity", "the lamp irradiance");
     irradiance_.assign(n, Rgb(0.0f));
     const Illumination illumination(scene);
@@ -134,7 +134,7 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
   if (!solved_ || solved_settings_.tolerance != settings.tolerance ||
       solved_settings_.max_iterations != settings.max_iterations || solved_materials_ != radiosity_materials) {
     const auto t0 = std::chrono::steady_clock::now();
-    stages.set(0.85, 1.0);
+    stages.enter(0.85, 1.0);
     std::vector<Rgb> rho(n, Rgb(0.0f)), emission(n, Rgb(0.0f));
     for (std::size_t e = 0; e < n; ++e) {
       if (h.is_cluster[e]) continue;
@@ -221,10 +221,10 @@ RadiosityRenderer::View* RadiosityRenderer::view_for(const Scene& scene, const S
 
 Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
   ProgressStages stages(progress);
-  stages.set(0.0, 0.95);
+  stages.enter(0.0, 0.95);
   solve(scene, geometry, progress);
   const auto t0 = std::chrono::steady_clock::now();
-  stages.set(0.95, 1.0);
+  stages.enter(0.95, 1.0);
   const int width = scene.camera.width, height = scene.camera.height;
   Image image(width, height, Image::Uninitialized{});  // the tiles cover every pixel
   const CameraModel camera(scene.camera, width, height);

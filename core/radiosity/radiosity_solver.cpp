@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "core/radiosity/progress_stages.h"
+#include "core/util/progress_stages.h"
 #include "core/util/error.h"
 #include "core/util/memory_limit.h"
 

@@ -58,7 +58,6 @@ class LightFactorBuffer {
     key_ = std::move(key);
     valid_ = true;
   }
-  void invalidate() { valid_ = false; }
 
   bool has_ambient() const { return has_ambient_; }
   std::size_t floats_per_sample() const { return floats_per_sample_; }

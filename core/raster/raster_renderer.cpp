@@ -7,7 +7,7 @@
 #include <variant>
 
 #include "core/geometry/camera_model.h"
-#include "core/raster/progress_stages.h"
+#include "core/util/progress_stages.h"
 #include "core/shading/illumination.h"
 #include "core/util/error.h"
 #include "core/util/memory_limit.h"

@@ -8,7 +8,7 @@
 #include <utility>
 
 #include "core/geometry/camera_model.h"
-#include "core/raster/progress_stages.h"
+#include "core/util/progress_stages.h"
 #include "core/util/error.h"
 #include "core/util/memory_limit.h"
 

@@ -1,6 +1,8 @@
 #pragma once
-// Progress stages nested in the caller's: radiosity runs inside whatever
-// stage the caller (Session, the C ABI) set, and splits it further.
+// Splits the caller's progress stage into consecutive sub-stages (the
+// rasterizer's passes, radiosity's meshing, lamps and solve), so one render
+// reports a single rising fraction inside whatever stage the caller (Session,
+// the C ABI) set; the caller's stage is restored on exit.
 #include "core/util/parallel.h"
 
 namespace illum {
@@ -13,8 +15,9 @@ class ProgressStages {
   ProgressStages(const ProgressStages&) = delete;
   ProgressStages& operator=(const ProgressStages&) = delete;
 
-  // The next sub-stage: [a, b] of the caller's stage, 0 <= a <= b <= 1.
-  void set(double a, double b) { progress_.set_stage(at(a), at(b)); }
+  // The next work covers [from, to] (fractions in [0,1]) of the caller's stage.
+  void enter(double from, double to) { progress_.set_stage(at(from), at(to)); }
+  // Where `fraction` of the caller's stage lies in the whole operation.
   double at(double fraction) const { return begin_ + (end_ - begin_) * fraction; }
 
  private:
