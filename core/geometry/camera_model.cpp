@@ -69,4 +69,15 @@ std::vector<Ray> tile_primary_rays(const CameraModel& camera, const Tile& tile, 
   return rays;
 }
 
+std::vector<std::size_t> tiles_to_render(const std::vector<Tile>& tiles, const Scene& scene) {
+  std::vector<std::size_t> out;
+  out.reserve(tiles.size());
+  const std::optional<PixelRegion>& r = scene.render.region;
+  for (std::size_t i = 0; i < tiles.size(); ++i) {
+    const Tile& t = tiles[i];
+    if (!r || (t.x0 < r->x + r->width && r->x < t.x1 && t.y0 < r->y + r->height && r->y < t.y1)) out.push_back(i);
+  }
+  return out;
+}
+
 }  // namespace illum

@@ -56,4 +56,9 @@ class CameraModel {
 // order the ray tracer and radiosity average samples back into pixels.
 std::vector<Ray> tile_primary_rays(const CameraModel& camera, const Tile& tile, const SampleGrid& grid);
 
+// The indices of `tiles` a render of `scene` needs: those that overlap
+// scene.render.region, or all of them without a region. A renderer runs
+// only these and leaves the rest of its image unset; the Session crops.
+std::vector<std::size_t> tiles_to_render(const std::vector<Tile>& tiles, const Scene& scene);
+
 }  // namespace illum

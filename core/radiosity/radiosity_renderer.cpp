@@ -243,7 +243,9 @@ Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometr
   // where it lies in the mesh, and the vertex brightness interpolated there.
   // The first two are kept with the view; only the last depends on the
   // solution.
-  parallel_for(tiles.size(), scene.render.threads, progress, [&](std::size_t ti) {
+  const std::vector<std::size_t> needed = tiles_to_render(tiles, scene);  // the render region's
+  parallel_for(needed.size(), scene.render.threads, progress, [&](std::size_t n) {
+    const std::size_t ti = needed[n];
     const Tile& t = tiles[ti];
     const std::size_t count = static_cast<std::size_t>(t.x1 - t.x0) * static_cast<std::size_t>(t.y1 - t.y0) *
                               static_cast<std::size_t>(samples);

@@ -396,7 +396,9 @@ Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progr
   std::vector<RayCounts> tile_counts(tiles.size());
   PrimaryHits* kept = primary_hits_for(scene, geometry, tiles, samples);
   std::vector<std::uint8_t> tile_reused(tiles.size(), 0);
-  parallel_for(tiles.size(), scene.render.threads, progress, [&](std::size_t index) {
+  const std::vector<std::size_t> needed = tiles_to_render(tiles, scene);  // the render region's
+  parallel_for(needed.size(), scene.render.threads, progress, [&](std::size_t n) {
+    const std::size_t index = needed[n];
     const Tile& tile = tiles[index];
     RayCounts& counts = tile_counts[index];
     std::span<RayScene::Hit> tile_hits;

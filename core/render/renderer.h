@@ -33,7 +33,9 @@ class Renderer {
   // Renders scene (settings in scene.render; output size scene.camera.width x
   // height) from its world-space geometry. Output alpha is 1 where a surface
   // was hit and 0 on background (averaged over samples). Pixels are clamped
-  // to [0,1]. Throws Error (cancelled, out_of_memory, ...).
+  // to [0,1]. With scene.render.region set, only the pixels inside it must
+  // be set (each exactly as without a region); the Session crops to it.
+  // Throws Error (cancelled, out_of_memory, ...).
   virtual Image render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) = 0;
 
   // Drops whatever depended on `change`. The default keeps nothing.

@@ -1,5 +1,6 @@
 #include "core/render/session.h"
 
+#include <algorithm>
 #include <string>
 #include <utility>
 
@@ -33,6 +34,15 @@ void check_index(std::size_t index, std::size_t size, const char* array) {
                 "no such item (there are " + std::to_string(size) + ")");
 }
 
+// The render region's pixels of a full-size image whose other pixels may be
+// unset (the renderers render only the tiles the region needs).
+Image crop_to_region(const Image& full, const PixelRegion& r) {
+  Image out(r.width, r.height, Image::Uninitialized{});
+  for (int y = 0; y < r.height; ++y)
+    std::copy_n(&full.at(r.x, r.y + y), r.width, &out.at(0, y));
+  return out;
+}
+
 }  // namespace
 
 void apply_overrides(const RenderOverrides& o, Camera& camera, RenderSettings& r) {
@@ -55,6 +65,7 @@ void apply_overrides(const RenderOverrides& o, Camera& camera, RenderSettings& r
     if (*o.height < 1) throw Error(Status::invalid_argument, "height", "must be at least 1");
     camera.height = *o.height;
   }
+  if (o.region) r.region = *o.region;
   if (o.preview_divisor) {
     const int d = *o.preview_divisor;
     if (d < 1) throw Error(Status::invalid_argument, "preview_divisor", "must be at least 1");
@@ -232,7 +243,9 @@ Image Session::render(const RenderOverrides& overrides, Progress& progress) {
   progress.set_stage(0.0, 0.05);
   const SceneGeometry& g = geometry(&progress);
   progress.set_stage(0.05, 1.0);
-  return renderer.render(scene_, g, progress);
+  Image image = renderer.render(scene_, g, progress);
+  if (scene_.render.region) return crop_to_region(image, *scene_.render.region);
+  return image;
 }
 
 Image Session::render_progressive(const RenderOverrides& overrides, Progress& progress,

@@ -31,6 +31,9 @@ struct RenderOverrides {
   // up, and one sample per pixel. The image is exactly a fresh render at
   // that resolution with one sample. >= 1; 1 keeps the resolution.
   std::optional<int> preview_divisor;
+  // Render only this crop window of the (overridden) resolution; replaces
+  // the scene's render.region. The image is region->width x height.
+  std::optional<PixelRegion> region;
 };
 
 // Applies the overrides to a camera and settings (Error names the bad one).

@@ -110,6 +110,17 @@ struct RadiositySettings {
   int max_iterations = 1000;
 };
 
+// A crop window of the image (Blender's Render Region, one tile of a farm
+// render): columns [x, x + width) and rows [y, y + height) of the full
+// camera.width x camera.height image, row 0 at the top. A render with a
+// region returns a width x height image whose every pixel equals the same
+// pixel of the full render. (extension)
+struct PixelRegion {
+  int x = 0, y = 0;           // >= 0, in pixels
+  int width = 0, height = 0;  // >= 1, and x + width <= camera.width (likewise y)
+  bool operator==(const PixelRegion&) const = default;
+};
+
 struct RenderSettings {
   Method method = Method::raster;
   Model model = Model::phong;
@@ -122,6 +133,7 @@ struct RenderSettings {
   NormalWeighting normal_weighting = NormalWeighting::equal;  // extension
   NormalRescale opengl_normals = NormalRescale::normalize;    // extension
   RadiositySettings radiosity;
+  std::optional<PixelRegion> region;  // extension; absent = the whole image
 };
 
 struct Scene {

@@ -598,7 +598,7 @@ RenderSettings SceneReader::read_render(const Json& j) {
   const std::string path = "render";
   expect_object(j, path);
   check_keys(j, path, {"method", "model", "shading", "local_viewer", "two_sided", "samples", "max_depth", "threads",
-                       "radiosity", "normal_weighting"});
+                       "radiosity", "normal_weighting", "region"});
   RenderSettings r;
   if (const Json* v = find(j, "method"))
     r.method = static_cast<Method>(choice(*v, "render.method", {"raster", "raytrace", "radiosity"}));
@@ -620,6 +620,20 @@ RenderSettings SceneReader::read_render(const Json& j) {
     if (const Json* x = find(*v, "max_patch_size")) r.radiosity.max_patch_size = number(*x, child(rp, "max_patch_size"));
     if (const Json* x = find(*v, "tolerance")) r.radiosity.tolerance = number(*x, child(rp, "tolerance"));
     if (const Json* x = find(*v, "max_iterations")) r.radiosity.max_iterations = int_field(*x, child(rp, "max_iterations"));
+  }
+  if (const Json* v = find(j, "region")) {
+    const std::string rp = "render.region";
+    expect_object(*v, rp);
+    check_keys(*v, rp, {"x", "y", "width", "height"});
+    PixelRegion region;
+    int* fields[] = {&region.x, &region.y, &region.width, &region.height};
+    const char* names[] = {"x", "y", "width", "height"};
+    for (int k = 0; k < 4; ++k) {
+      const Json* x = find(*v, names[k]);
+      if (!x) fail(child(rp, names[k]), "is missing (a region needs x, y, width and height, in pixels)");
+      *fields[k] = int_field(*x, child(rp, names[k]));
+    }
+    r.region = region;
   }
   return r;
 }

@@ -213,6 +213,26 @@ void check_render(const RenderSettings& render, Status status) {
   check_int_at_least(render.radiosity.max_iterations, 1, "render.radiosity.max_iterations", status);
 }
 
+// The region lies inside the image (after any resolution override).
+void check_region(const Scene& scene, Status status) {
+  if (!scene.render.region) return;
+  const PixelRegion& r = *scene.render.region;
+  const Camera& c = scene.camera;
+  check_int_at_least(r.x, 0, "render.region.x", status);
+  check_int_at_least(r.y, 0, "render.region.y", status);
+  check_int_at_least(r.width, 1, "render.region.width", status);
+  check_int_at_least(r.height, 1, "render.region.height", status);
+  const auto image = " the " + std::to_string(c.width) + " x " + std::to_string(c.height) + " image";
+  if (static_cast<long long>(r.x) + r.width > c.width)
+    throw Error(status, "render.region",
+                "columns " + std::to_string(r.x) + " to " + std::to_string(static_cast<long long>(r.x) + r.width - 1) +
+                    " reach past the right edge of" + image);
+  if (static_cast<long long>(r.y) + r.height > c.height)
+    throw Error(status, "render.region",
+                "rows " + std::to_string(r.y) + " to " + std::to_string(static_cast<long long>(r.y) + r.height - 1) +
+                    " reach past the bottom edge of" + image);
+}
+
 }  // namespace
 
 void validate_scene(const Scene& scene, Status status) {
@@ -224,6 +244,7 @@ void validate_scene(const Scene& scene, Status status) {
   check_lights(scene.lights, status);
   check_objects(scene, status);
   check_render(scene.render, status);
+  check_region(scene, status);
   // A rough floor on what any method needs for the image: an RGBA float
   // (16 bytes) per sample. Checked here so an oversized resolution fails when
   // the scene is read, before a renderer allocates anything.

@@ -343,6 +343,19 @@ void emit_render(Emitter& e, const RenderSettings& r) {
   e.key("max_iterations");
   e.integer(r.radiosity.max_iterations);
   e.close('}');
+  if (r.region) {
+    e.key("region");
+    e.open('{');
+    e.key("x");
+    e.integer(r.region->x);
+    e.key("y");
+    e.integer(r.region->y);
+    e.key("width");
+    e.integer(r.region->width);
+    e.key("height");
+    e.integer(r.region->height);
+    e.close('}');
+  }
   e.close('}');
 }
 

@@ -8,6 +8,7 @@
 
 #include "cli_common.h"
 #include "info_command.h"
+#include "merge_command.h"
 #include "render_command.h"
 #include "core/util/error.h"
 
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
   app.footer(exit_code_help());
   add_render_command(app);
   add_info_command(app);
+  add_merge_command(app);
 #ifdef ILLUM_ADD_POVRAY_COMMANDS
   add_povray_commands(app);
 #endif

@@ -1,12 +1,16 @@
 #include "render_command.h"
 
 #include <chrono>
+#include <cctype>
 #include <cstdio>
+#include <filesystem>
+#include <optional>
 #include <memory>
 #include <string>
 
 #include "cli_common.h"
 #include "cli_values.h"
+#include "tile_split.h"
 #include "core/image/image.h"
 #include "core/render/session.h"
 #include "core/scene/default_scene.h"
@@ -22,11 +26,43 @@ struct RenderArgs {
   std::string output;
   std::string method, model, shading, samples, threads, width, height, memory_limit;
   std::string png_encoding = "srgb";
+  std::string tile, region;
   bool quiet = false;
   bool transparent = false;
   CLI::Option *method_opt, *model_opt, *shading_opt, *samples_opt, *threads_opt, *width_opt, *height_opt,
-      *memory_opt;
+      *memory_opt, *tile_opt, *region_opt;
 };
+
+// The crop window asked for by --tile or --region (or the scene's
+// render.region), in pixels of the image at its final resolution.
+std::optional<PixelRegion> requested_region(const RenderArgs& a, const Scene& scene, const RenderOverrides& o,
+                                            std::optional<TileIndex>* tile) {
+  if (*a.tile_opt && *a.region_opt)
+    throw Error(Status::invalid_argument, "--tile", "cannot be combined with --region (a tile is a region)");
+  if (*a.tile_opt) {
+    *tile = parse_tile_index(a.tile, "--tile");
+    return tile_region(o.width.value_or(scene.camera.width), o.height.value_or(scene.camera.height), **tile,
+                       "--tile");
+  }
+  if (*a.region_opt) return parse_region(a.region, "--region");
+  return scene.render.region;
+}
+
+// What a tile file records so that `illum merge` can put it in its place and
+// tell tiles of different renders apart.
+ImageWriteOptions tile_write_options(ImageWriteOptions options, const PixelRegion& region, int full_width,
+                                     int full_height, const std::optional<TileIndex>& tile, const std::string& render) {
+  options.window = ImageWriteOptions::Window{region.x, region.y, full_width, full_height};
+  if (tile) options.attributes.emplace_back("illum:tile", std::to_string(tile->index) + "/" + std::to_string(tile->count));
+  options.attributes.emplace_back("illum:render", render);
+  return options;
+}
+
+bool is_exr(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".exr";
+}
 
 void run_render(const RenderArgs& a) {
   output().quiet = a.quiet;
@@ -48,8 +84,16 @@ void run_render(const RenderArgs& a) {
   // A missing folder or unknown extension fails now, not after the render.
   check_image_path(a.output);
 
+  if (*a.tile_opt && !is_exr(a.output))
+    throw Error(Status::invalid_argument, "--output",
+                "a tile must be written to an .exr file (it records where the tile belongs), not " + a.output);
+
   const auto start = std::chrono::steady_clock::now();
   Session session(a.scene.empty() ? make_default_scene() : read_scene_file(a.scene));
+  std::optional<TileIndex> tile;
+  overrides.region = requested_region(a, session.scene(), overrides, &tile);
+  const int full_width = overrides.width.value_or(session.scene().camera.width);
+  const int full_height = overrides.height.value_or(session.scene().camera.height);
   Image image;
   {
     ProgressBar bar("rendering");
@@ -63,6 +107,18 @@ void run_render(const RenderArgs& a) {
   // (as POV-Ray writes them) unless coverage is asked for.
   if (!a.transparent)
     for (glm::vec4& p : image.pixels) p.a = 1.0f;
+  if (overrides.region && is_exr(a.output)) {
+    const RenderSettings& r = session.scene().render;
+    const std::string render =
+        (a.scene.empty() ? std::string("default scene") : std::filesystem::path(a.scene).filename().string()) + " | " +
+                               method_name(overrides.method.value_or(r.method)) + " " +
+                               model_name(overrides.model.value_or(r.model)) + " " +
+                               shading_name(overrides.shading.value_or(r.shading)) + " | " +
+                               std::to_string(overrides.samples.value_or(r.samples)) + " samples | " +
+                               std::to_string(full_width) + " x " + std::to_string(full_height) +
+                               (a.transparent ? " | transparent" : "");
+    write_options = tile_write_options(write_options, *overrides.region, full_width, full_height, tile, render);
+  }
   write_image(a.output, image, write_options);
 
   if (!a.quiet) {
@@ -92,6 +148,12 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--png-encoding", args->png_encoding, "PNG values: srgb (default) | linear; recorded in the file");
   args->memory_opt = cmd->add_option("--memory-limit", args->memory_limit,
                                      "Memory cap in MiB for one render (default 8192, or ILLUM_MEMORY_LIMIT_MB)");
+  args->tile_opt = cmd->add_option("--tile", args->tile,
+                                   "Render tile I of N (I/N, from 1) of a farm split into an .exr that records "
+                                   "where it belongs; `illum merge` puts the tiles together");
+  args->region_opt = cmd->add_option("--region", args->region,
+                                     "Render only X,Y,WIDTH,HEIGHT (pixels from the top-left; default the scene's "
+                                     "render.region, else the whole image); an .exr records where it belongs");
   cmd->add_flag("-q,--quiet", args->quiet, "No progress bar, no warnings, no summary line");
   cmd->add_flag("--transparent", args->transparent,
                 "Keep coverage in the alpha channel (0 on background); by default images are opaque");

@@ -1,0 +1,11 @@
+# Farm rendering: tiles (`illum render --tile`, `illum merge`) and the SLURM
+# job scripts in farm/. Label `farm`; the CLI test also carries `cli`.
+find_program(ILLUM_IDIFF idiff)
+find_program(ILLUM_OIIOTOOL oiiotool)
+if(NOT ILLUM_IDIFF OR NOT ILLUM_OIIOTOOL)
+  illum_missing_tool(idiff/oiiotool "farm.tiles_merge and farm.slurm")
+  return()
+endif()
+add_test(NAME farm.tiles_merge
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tile_merge_test.py $<TARGET_FILE:illum_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(farm.tiles_merge PROPERTIES LABELS "farm;cli" TIMEOUT 900)
