@@ -14,6 +14,7 @@ packages=(
   blender xvfb libgl1-mesa-dri xauth
   libosmesa6-dev
   chromium
+  slurm-wlm munge
 )
 
 missing=()

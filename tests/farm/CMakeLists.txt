@@ -9,3 +9,10 @@ endif()
 add_test(NAME farm.tiles_merge
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tile_merge_test.py $<TARGET_FILE:illum_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(farm.tiles_merge PROPERTIES LABELS "farm;cli" TIMEOUT 900)
+
+# A one-node SLURM cluster started and stopped by the test itself. Outside CI
+# a missing slurm-wlm/munge is reported loudly and the test is skipped (77);
+# under CI=true it fails.
+add_test(NAME farm.slurm
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.py $<TARGET_FILE:illum_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(farm.slurm PROPERTIES LABELS farm TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
