@@ -345,10 +345,69 @@ class SdlBuilder {
     }
   }
 
+  // The reflection and transmission of a ray-traced material. `pigment`
+  // comes in as the diffuse pigment; `transmit` and `filter` become the
+  // pigment's transmit and filter channels.
+  //
+  // POV-Ray (3.7, trace.cpp) reflects `reflection { min, max fresnel on }`
+  // with min + F (max - min) and, under conserve_energy, passes the pigment's
+  // transmitted colour filter * colour + transmit times 1 - that
+  // reflectance; past the critical angle it adds the reflected ray at weight
+  // 1, unfiltered, instead of the transmitted one. Ours reflects
+  // reflect + F transmit and transmits (1 - F) transmit tint (total
+  // internal reflection: reflect + transmit, untinted). With min = reflect,
+  // max = reflect + transmit and a transmitted colour of tint the two agree
+  // for every F exactly when reflect + transmit = 1, and the transmitted
+  // colour is `tint` only with filter 1 (opacity 0: no diffuse, ambient or
+  // emission shown), so exact glass has kd = 0 (Principled glass does).
+  std::string raytrace_finish(const Material& m, const std::string& path, Rgb& pigment, float& transmit) {
+    std::string f;
+    filter_ = 0.0f;
+    const bool fresnel = m.fresnel && m.transmit > 0.0f;
+    if (fresnel) {
+      f += " reflection { " + number(m.reflect) + ", " + number(m.reflect + m.transmit) + " fresnel on } conserve_energy";
+      if (std::abs(m.reflect + m.transmit - 1.0f) > 1e-6f)
+        approximate(path + ".fresnel", "POV-Ray's conserve_energy transmits transmit (1 - reflect - F transmit), ours "
+                                       "(1 - F) transmit: the same only when reflect + transmit = 1");
+      if (!lights_.empty())
+        approximate(path + ".fresnel", "POV-Ray's shadow rays through a transmitting surface ignore Fresnel; ours pass "
+                                       "(1 - F) transmit tint at each crossing");
+    } else if (m.reflect > 0.0f) {
+      f += " reflection " + number(m.reflect);
+    }
+    if (!(m.transmit > 0.0f)) return f;
+    const bool shows_local = m.kd != Rgb(0.0f) || (opengl_ && (m.ambient_reflectivity() != Rgb(0.0f) ||
+                                                               m.emission != Rgb(0.0f)));
+    if (!shows_local) {
+      // Opacity 0: the pigment colour only filters. The transmitted colour
+      // is filter * colour + transmit.
+      pigment = glm::max(m.tint, Rgb(kTinyPigment));
+      filter_ = fresnel ? 1.0f : m.transmit;
+      transmit = 0.0f;
+      if (!fresnel && m.transmit < 1.0f)
+        approximate(path + ".transmit", "POV-Ray's filter " + number(m.transmit) +
+                                            " leaves an opacity that scales nothing here but a dark pigment");
+      return f;
+    }
+    transmit = fresnel ? 1.0f : m.transmit;
+    // POV-Ray scales the ambient and diffuse terms by 1 - transmit; ours
+    // adds rho_tg I_xmit to the whole local term.
+    if (transmit < 0.999f) {
+      pigment = pigment / (1.0f - transmit);
+    } else {
+      approximate(path + ".transmit", "a surface that transmits everything shows no diffuse or ambient light in POV-Ray");
+    }
+    if (m.tint != Rgb(1.0f))
+      approximate(path + ".tint", "the tint of transmitted light is not exported on a surface with a diffuse colour "
+                                  "(POV-Ray's filter would tint by the diffuse colour)");
+    return f;
+  }
+
   std::string material_finish(const Material& m, std::size_t index, Rgb& pigment, float& transmit) {
     const std::string path = index_path("materials", index);
     pigment = pigment_of(m.kd);
     transmit = 0.0f;
+    filter_ = 0.0f;
     std::string f;
     if (radiosity_) {
       f = "ambient 0 diffuse 1 emission rgb " + vec3(m.emission / pigment);
@@ -371,35 +430,7 @@ class SdlBuilder {
     }
     if (m.ks != Rgb(0.0f) && !channels_equal(m.ks))
       approximate(path + ".ks", "POV-Ray takes one specular value: the mean of the three channels");
-    if (raytrace_) {
-      if (m.reflect > 0.0f) {
-        if (m.fresnel) {
-          // POV-Ray reflects rho F, F from the interior's ior, and
-          // conserve_energy transmits t (1 - rho F); ours transmits
-          // t (1 - F): the same when rho = 1 or nothing is transmitted.
-          f += " reflection { 0, " + number(m.reflect) + " fresnel on } conserve_energy";
-          if (m.reflect != 1.0f && m.transmit > 0.0f)
-            approximate(path + ".fresnel",
-                        "POV-Ray's conserve_energy transmits t (1 - reflect F) where ours transmits t (1 - F)");
-        } else {
-          f += " reflection " + number(m.reflect);
-        }
-      }
-      if (m.transmit > 0.0f) {
-        transmit = m.transmit;
-        // POV-Ray scales the ambient and diffuse terms by 1 - transmit; ours
-        // adds rho_tg I_xmit to the whole local term.
-        if (m.transmit < 0.999f) {
-          pigment = pigment / (1.0f - m.transmit);
-        } else if (m.kd != Rgb(0.0f)) {
-          approximate(path + ".transmit",
-                      "a surface that transmits everything shows no diffuse or ambient light in POV-Ray");
-        }
-        if (m.tint != Rgb(1.0f))
-          approximate(path + ".tint", "the tint of transmitted light is not exported (POV-Ray's filter would "
-                                      "tint by the diffuse colour)");
-      }
-    }
+    if (raytrace_) f += raytrace_finish(m, path, pigment, transmit);
     return f;
   }
 
@@ -412,9 +443,10 @@ class SdlBuilder {
       const std::string finish = material_finish(m, k, pigment, transmit);
       const std::string name = identifier("T", m.name, k);
       texture_names_[k] = name;
-      std::string pig = transmit > 0.0f ? "rgbt <" + number(pigment.r) + ", " + number(pigment.g) + ", " +
-                                              number(pigment.b) + ", " + number(transmit) + ">"
-                                        : "rgb " + vec3(pigment);
+      std::string pig = transmit > 0.0f || filter_ > 0.0f
+                            ? "rgbft <" + number(pigment.r) + ", " + number(pigment.g) + ", " + number(pigment.b) +
+                                  ", " + number(filter_) + ", " + number(transmit) + ">"
+                            : "rgb " + vec3(pigment);
       sdl_ += "#declare " + name + " = texture {  // material " + std::to_string(k) + " \"" +
               comment_text(m.name) + "\"\n  pigment { " + pig + " }\n  finish { " + finish + " }\n}\n";
     }
@@ -518,8 +550,8 @@ class SdlBuilder {
     float ior = 0.0f;
     for (std::uint32_t m : slots) {
       const Material& mat = scene_.materials[m];
-      // The ior matters for refraction and for Fresnel reflectance.
-      if (mat.transmit <= 0.0f && !(mat.fresnel && mat.reflect > 0.0f)) continue;
+      // The ior matters for refraction and Fresnel, both only where light is transmitted.
+      if (mat.transmit <= 0.0f) continue;
       if (ior == 0.0f) {
         ior = mat.ior;
       } else if (mat.ior != ior) {
@@ -606,6 +638,7 @@ class SdlBuilder {
   double radius_ = 1.0;
   std::vector<std::uint32_t> used_materials_;
   std::vector<std::string> texture_names_;
+  float filter_ = 0.0f;  // the filter channel of the last material_finish's pigment
 
  public:
   std::string sdl_;

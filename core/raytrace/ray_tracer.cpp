@@ -30,6 +30,51 @@ glm::vec3 hit_position(const SceneGeometry& g, const RayScene::Hit& hit) {
   return w * g.positions[tri.x] + hit.u * g.positions[tri.y] + hit.v * g.positions[tri.z];
 }
 
+// The smooth shading normal at a hit: the barycentric interpolation of the
+// vertex normals, renormalized; the geometric normal where there are none
+// or they cancel.
+glm::vec3 shading_normal(const SceneGeometry& g, const RayScene::Hit& hit) {
+  const glm::vec3& ng = g.face_normals[hit.triangle];
+  if (g.normals.size() != g.positions.size()) return ng;
+  const glm::uvec3& t = g.triangles[hit.triangle];
+  const float w = 1.0f - hit.u - hit.v;
+  const glm::vec3 n = w * g.normals[t.x] + hit.u * g.normals[t.y] + hit.v * g.normals[t.z];
+  const float len = glm::length(n);
+  return len > 0.0f && std::isfinite(len) ? n / len : ng;
+}
+
+// The normal facing a ray travelling along `d` for reflection, refraction
+// and Fresnel: the shading normal turned towards the ray, unless
+// interpolation turned it away from the ray (then the geometric one).
+glm::vec3 facing_normal(const glm::vec3& ns, const glm::vec3& ng, bool front, const glm::vec3& d) {
+  const glm::vec3 n = front ? ns : -ns;
+  if (glm::dot(n, d) < 0.0f) return n;
+  return front ? ng : -ng;
+}
+
+// The weights of the secondary rays at a surface: the reflection ray's
+// rho_rg and the transmission ray's rho_tg (before the tint). With fresnel
+// the surface reflects F transmit besides its own `reflect` and transmits
+// (1 - F) transmit; when the transmission ray cannot leave (total internal
+// reflection: `refracts` false) its whole share is reflected.
+struct SecondaryWeights {
+  Rgb reflect;
+  float transmit;
+};
+SecondaryWeights secondary_weights(const Material& m, float cos_i, float n1, float n2, bool refracts) {
+  SecondaryWeights w{Rgb(m.reflect), m.transmit};
+  if (m.fresnel && w.transmit > 0.0f) {
+    const float f = fresnel_reflectance(cos_i, n1, n2);
+    w.reflect += f * w.transmit;
+    w.transmit *= 1.0f - f;
+  }
+  if (w.transmit > 0.0f && !refracts) {
+    w.reflect += w.transmit;
+    w.transmit = 0.0f;
+  }
+  return w;
+}
+
 // A feeler crossing more surfaces than this is taken as blocked (only a
 // pathological mesh gets here; it keeps every query finite).
 constexpr int kMaxFeelerCrossings = 4096;
@@ -64,6 +109,21 @@ Rgb WhittedIntegrator::transmittance(glm::vec3 origin, const glm::vec3& directio
   return walk_transmissive(origin, direction, distance, counts);
 }
 
+Rgb WhittedIntegrator::feeler_crossing(const Material& m, const RayScene::Hit& hit, const glm::vec3& direction) const {
+  Rgb pass = m.transmit * m.tint;
+  if (!m.fresnel) return pass;
+  // The feeler is not refracted: it stands for the refracted path between
+  // the same two points, whose angles outside the glass are the feeler's
+  // angles. Fresnel's reflectance is the same both ways through a boundary
+  // (F(phi, 1 -> n) = F(phi', n -> 1)), so F is taken on the air side at
+  // every crossing, entering or leaving: a slab passes (1 - F)^2, as the
+  // eye ray through it does.
+  const glm::vec3& ng = geometry_.face_normals[hit.triangle];
+  const bool front = glm::dot(direction, ng) < 0.0f;
+  const glm::vec3 n = facing_normal(shading_normal(geometry_, hit), ng, front, direction);
+  return pass * (1.0f - fresnel_reflectance(-glm::dot(direction, n), 1.0f, m.ior));
+}
+
 Rgb WhittedIntegrator::walk_transmissive(glm::vec3 origin, const glm::vec3& direction, float distance,
                                          RayCounts& counts) const {
   // Through the surfaces along the feeler in order, nearest first.
@@ -75,10 +135,10 @@ Rgb WhittedIntegrator::walk_transmissive(glm::vec3 origin, const glm::vec3& dire
     if (!hit.hit()) return t;
     const Material& m = scene_.materials[geometry_.triangle_material[hit.triangle]];
     if (!(m.transmit > 0.0f)) return Rgb(0.0f);
-    t *= m.transmit * m.tint;
+    const glm::vec3& ng = geometry_.face_normals[hit.triangle];
+    t *= feeler_crossing(m, hit, direction);
     if (max_component(t) <= 0.0f) return Rgb(0.0f);
     // Continue from just past the crossed surface.
-    const glm::vec3& ng = geometry_.face_normals[hit.triangle];
     const RayScene::Side far_side =
         glm::dot(direction, ng) > 0.0f ? RayScene::Side::front : RayScene::Side::back;
     origin = rays_.offset_ray_origin(hit_position(geometry_, hit), ng, far_side);
@@ -181,16 +241,7 @@ void WhittedIntegrator::trace(std::span<const Ray> input, int depth, std::span<R
       // Inside from outside by the geometric normal: a front face is entered.
       const bool front = glm::dot(ray.direction, ng) < 0.0f;
 
-      // Smooth shading normal: the interpolated vertex normals, renormalized.
-      glm::vec3 ns = ng;
-      if (geometry_.normals.size() == geometry_.positions.size()) {
-        const glm::uvec3& t = geometry_.triangles[tri];
-        const float w = 1.0f - hit.u - hit.v;
-        const glm::vec3 n =
-            w * geometry_.normals[t.x] + hit.u * geometry_.normals[t.y] + hit.v * geometry_.normals[t.z];
-        const float len = glm::length(n);
-        if (len > 0.0f && std::isfinite(len)) ns = n / len;
-      }
+      const glm::vec3 ns = shading_normal(geometry_, hit);
 
       // Local illumination: the unshadowed part now, each light's direct
       // part once its feeler is traced.
@@ -209,27 +260,16 @@ void WhittedIntegrator::trace(std::span<const Ray> input, int depth, std::span<R
 
       // Secondary rays have depth + 1; past max_depth they contribute black.
       if (path.depth >= max_depth) continue;
-      float kr = m.reflect, kt = m.transmit;
-      if (!(kr > 0.0f) && !(kt > 0.0f)) continue;
-      // The normal facing the incoming ray for reflection and refraction:
-      // the shading normal, unless interpolation turned it away from the ray.
-      glm::vec3 n = front ? ns : -ns;
-      if (glm::dot(n, ray.direction) >= 0.0f) n = front ? ng : -ng;
+      if (!(max_component(Rgb(m.reflect)) > 0.0f) && !(m.transmit > 0.0f)) continue;
+      const glm::vec3 n = facing_normal(ns, ng, front, ray.direction);
       const float n1 = front ? 1.0f : m.ior;  // the side the ray comes from
       const float n2 = front ? m.ior : 1.0f;
       const std::optional<glm::vec3> refracted =
-          kt > 0.0f ? refract_direction(ray.direction, n, n1 / n2) : std::nullopt;
-      if (m.fresnel) {
-        const float f = fresnel_reflectance(-glm::dot(ray.direction, n), n1, n2);
-        kr *= f;
-        kt *= 1.0f - f;
-      }
-      if (kt > 0.0f && !refracted) {  // total internal reflection
-        kr += kt;
-        kt = 0.0f;
-      }
-      if (kr > 0.0f) {
-        const Rgb factor = path.factor * kr;
+          m.transmit > 0.0f ? refract_direction(ray.direction, n, n1 / n2) : std::nullopt;
+      const SecondaryWeights w = secondary_weights(m, -glm::dot(ray.direction, n), n1, n2, refracted.has_value());
+      const float kt = w.transmit;
+      if (max_component(w.reflect) > 0.0f) {
+        const Rgb factor = path.factor * w.reflect;
         if (max_component(factor) >= options_.min_weight) {
           const RayScene::Side side = front ? RayScene::Side::front : RayScene::Side::back;
           const glm::vec3 dir = glm::normalize(reflect_direction(ray.direction, n));

@@ -13,9 +13,12 @@
 //   segment to a point or spot light, a ray to infinity along a directional
 //   light. Every surface the feeler crosses multiplies the transmittance by
 //   its material's transmit * tint (0 for an opaque one, so an opaque blocker
-//   leaves exactly the unshadowed term); feelers are not refracted. A closed
-//   glass object therefore weakens a feeler twice, once at each surface, just
-//   as it weakens a transmission ray passing through it.
+//   leaves exactly the unshadowed term), and with fresnel by 1 - F, the
+//   weight a transmission ray gets there; feelers are not refracted, so F is
+//   taken at the feeler's angle on the air side (n 1 -> ior) at every
+//   crossing, which for a slab is exactly the refracted path's (1 - F)^2. A
+//   closed glass object therefore weakens a feeler twice, once at each
+//   surface, just as it weakens a transmission ray passing through it.
 // - Back faces (decided by the geometric normal against the ray direction)
 //   are lit with the reversed normal when Illumination::reverses_back_faces,
 //   else with the front one. The shading normal is the renormalized
@@ -26,12 +29,15 @@
 // - The transmission ray (rho_tg = material.transmit > 0) follows Snell's law
 //   with eta = 1/ior when entering (hitting a front face: outside is air,
 //   index 1) and ior when leaving. Past the critical angle the whole
-//   transmitted share goes to the reflection ray (total internal reflection).
-// - With material.fresnel, rho_rg is scaled by the exact unpolarized Fresnel
-//   reflectance F (core/raytrace/optics.h) at the angle of incidence and
-//   rho_tg by the transmittance 1 - F (F = 1 past the critical angle, so the
-//   transmitted share vanishes continuously there). F depends on ior only:
-//   an opaque mirror with fresnel and ior 1 reflects nothing.
+//   transmitted share goes to the reflection ray, untinted (total internal
+//   reflection), with or without fresnel.
+// - With material.fresnel a dielectric boundary splits the transmitted
+//   share by the exact unpolarized Fresnel reflectance F
+//   (core/raytrace/optics.h) at the angle of incidence: the surface reflects
+//   rho_rg = reflect + F transmit and transmits rho_tg = (1 - F) transmit.
+//   F = 1 past the critical angle, so there the whole transmitted share is
+//   reflected: nothing is lost. Fresnel changes nothing on an opaque surface
+//   (transmit 0): its `reflect` is a mirror's reflectance at every angle.
 // - A ray of depth greater than render.max_depth (the primary ray has depth
 //   0) is not traced and contributes black; a ray that hits nothing returns
 //   the background. max_depth 0 is local illumination with shadows only.
@@ -134,6 +140,9 @@ class WhittedIntegrator {
   // The walk through transmissive surfaces once a feeler is known to cross
   // at least one and to meet no opaque triangle.
   Rgb walk_transmissive(glm::vec3 origin, const glm::vec3& direction, float distance, RayCounts& counts) const;
+  // What a feeler along `direction` keeps crossing the transmissive surface
+  // of `hit` (material `m`): transmit * tint, times 1 - F with fresnel.
+  Rgb feeler_crossing(const Material& m, const RayScene::Hit& hit, const glm::vec3& direction) const;
 
   const Scene& scene_;
   const SceneGeometry& geometry_;

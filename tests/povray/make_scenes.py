@@ -259,15 +259,15 @@ def main():
     write("raytrace_fresnel", scene(
         (0.15, 0.15, 0.15),
         [FLOOR, BLUE, {"name": "fresnel glass", "kd": [0, 0, 0], "ks": [0.6, 0.6, 0.6], "n": 80, "transmit": 1.0,
-                       "reflect": 1.0, "ior": 1.5, "fresnel": True},
-         {"name": "fresnel lacquer", "kd": [0.5, 0.1, 0.1], "reflect": 0.6, "ior": 1.6, "fresnel": True}],
+                       "ior": 1.5, "fresnel": True, "tint": [0.9, 1.0, 0.95]},
+         {"name": "lacquer", "kd": [0.5, 0.1, 0.1], "reflect": 0.3}],
         [{"type": "point", "position": [1.5, -4, 4], "color": [1, 1, 1]}],
         [{"name": "checker floor", "materials": ["floor", "blue matte"], "mesh": checker},
          {"name": "glass sphere", "material": "fresnel glass", "mesh": uv_sphere(-0.6, 0, 1.0, 0.9, 48, 24)},
-         {"name": "lacquered box", "material": "fresnel lacquer", "mesh": box(1.3, 0.8, 0.6, 0.6, 0.6, 0.6)}],
+         {"name": "lacquered box", "material": "lacquer", "mesh": box(1.3, 0.8, 0.6, 0.6, 0.6, 0.6)}],
         {"method": "raytrace", "model": "phong", "max_depth": 6},
-        note="Fresnel: reflect and transmit scaled by the dielectric's reflectance F and 1 - F (glass reflects "
-             "more at grazing angles); an opaque lacquer reflects 0.6 F."))
+        note="Fresnel glass: it reflects F and transmits (1 - F) tint (glass reflects more at grazing angles); "
+             "past the critical angle everything is reflected. Its shadow passes (1 - F) tint per crossing."))
 
     write("raytrace_opengl_spot", scene(
         (0.05, 0.05, 0.05), [FLOOR, RED, {**GOLD, "reflect": 0.3}],

@@ -435,21 +435,130 @@ TEST(RayTracer, TransmissiveOccluderShadowCarriesItsTint) {
   expect_rgb_near(rgb(render(s).at(4, 4)), two);
 }
 
-// With fresnel on, a glass surface seen at normal incidence reflects
-// F(0) = 0.04 of what lies behind the viewer and transmits 0.96.
-TEST(RayTracer, FresnelScalesReflectionAndTransmission) {
+// A glass slab (top z = 1.2 facing up, bottom z = 1 facing down, both
+// 20 x 20) over a matte floor lit by ambient light only (Lf = Ia kd), the
+// background B above. A ray entering the top at angle phi meets both faces
+// at the same pair of angles (phi outside, phi' inside), so each face
+// reflects the same R and transmits the same T in either direction:
+//   without Fresnel  R = reflect, T = transmit
+//   with Fresnel     R = reflect + F transmit, T = (1 - F) transmit,
+// F = F(phi, 1 -> n) = F(phi', n -> 1) (Fresnel's reflectance is the same
+// both ways through a boundary). Summing the paths, each internal bounce a
+// factor R:
+//   I = R B + T^2 (Lf + R B + R^2 Lf + R^3 B + ...)
+//     = R B + T^2 (Lf + R B) / (1 - R^2)             (all depths)
+// and for max_depth d the series stops at the term of depth d (Lf is
+// reached at depth 2 + 2k, B through the top at depth 3 + 2k). At normal
+// incidence with reflect 0 this is the textbook slab transmittance
+// T^2 / (1 - R^2) = (1 - F)^2 / (1 - F^2) = (1 - F) / (1 + F) on Lf.
+struct SlabCase {
+  float reflect, transmit;
+  bool fresnel;
+};
+
+Rgb slab_closed_form(float r, float t, const Rgb& lf, const Rgb& b, int max_depth) {
+  if (max_depth < 0) return r * b + t * t * (lf + r * b) / (1.0f - r * r);
+  Rgb sum = max_depth >= 1 ? r * b : Rgb(0.0f);
+  float w = t * t;  // the path weight of the term at depth 2 + k
+  for (int depth = 2; depth <= max_depth; ++depth, w *= r) sum += w * ((depth % 2 == 0) ? lf : b);
+  return sum;
+}
+
+TEST(RayTracer, SlabTransmitsAndReflectsTheClosedFormEnergy) {
+  const float ior = 1.5f;
+  const Rgb floor_kd(0.2f, 0.5f, 0.9f), sky(0.6f, 0.3f, 0.1f);
+  for (const SlabCase c : {SlabCase{0.0f, 1.0f, false}, SlabCase{0.2f, 0.7f, false}, SlabCase{0.0f, 1.0f, true},
+                           SlabCase{0.1f, 0.9f, true}}) {
+    for (int max_depth : {5, 200}) {
+      Scene s;
+      s.ambient = Rgb(1.0f);
+      s.background = sky;
+      s.render.max_depth = max_depth;
+      Material glass = black_with(c.reflect, c.transmit, ior);
+      glass.fresnel = c.fresnel;
+      const std::size_t g = add_material(s, glass);
+      add_object(s, facing_z(1.2f, -10.0f, 10.0f, true), g);
+      add_object(s, facing_z(1.0f, -10.0f, 10.0f, false), g);
+      add_object(s, facing_z(0.0f, -100.0f, 100.0f, true), add_material(s, matte(floor_kd)));
+      SingleRay tracer(s);
+      for (float deg : {0.0f, 30.0f, 60.0f, 80.0f}) {
+        const float phi = glm::radians(deg);
+        const glm::vec3 d(std::sin(phi), 0.0f, -std::cos(phi));
+        const glm::vec3 origin = glm::vec3(0.0f, 0.0f, 1.2f) - 2.0f * d;
+        const float f = c.fresnel ? fresnel_reflectance(std::cos(phi), 1.0f, ior) : 0.0f;
+        const float r = c.reflect + f * c.transmit, t = (1.0f - f) * c.transmit;
+        const Rgb expected = slab_closed_form(r, t, floor_kd, sky, max_depth == 200 ? -1 : max_depth);
+        expect_rgb_near(tracer.trace(origin, d), expected, 2e-5f);
+        if (c.fresnel && c.reflect == 0.0f && deg == 0.0f && max_depth == 200) {
+          // The textbook value: (1 - F)/(1 + F) of the floor, F = 0.04.
+          EXPECT_NEAR(t * t / (1.0f - r * r), 0.96f / 1.04f, 1e-6f);
+        }
+      }
+    }
+  }
+}
+
+// A right-angle prism of glass (n = 1.5, tinted) with Fresnel on: a ray
+// entering a leg straight on (F0 = 0.04) meets the hypotenuse at 45 degrees,
+// past the critical angle: F = 1 there, and all of the transmitted share is
+// reflected (not lost), untinted, down through the other leg onto the floor.
+// Every leg crossing reflects F0 and transmits (1 - F0) tint; a ray
+// reflected at a leg bounces off the hypotenuse again (totally) and meets the
+// other leg, so the path sum is that of the slab with R = F0 and
+// T = (1 - F0) tint, the floor and the background alternating:
+//   I = F0 B + T^2 (Lf + F0 B) / (1 - F0^2).
+TEST(RayTracer, FresnelGlassPastTheCriticalAngleReflectsTotallyNotBlack) {
   Scene s;
   s.ambient = Rgb(1.0f);
-  Material glass = black_with(1.0f, 1.0f, 1.5f);
+  s.background = Rgb(0.5f, 0.25f, 0.75f);
+  s.render.max_depth = 200;
+  const Rgb tint(1.0f, 0.8f, 0.6f);
+  Material glass = black_with(0.0f, 1.0f, 1.5f, tint);
   glass.fresnel = true;
-  // A thin sheet (single surface, entering) over a matte floor; the sky behind the eye.
-  add_object(s, facing_z(1.0f, -10.0f, 10.0f, true), add_material(s, glass));
-  const Rgb floor_kd(0.2f, 0.4f, 0.6f);
-  add_object(s, facing_z(0.0f, -10.0f, 10.0f, true), add_material(s, matte(floor_kd)));
-  s.background = Rgb(0.5f, 0.25f, 1.0f);
-  ortho_camera(s, {0, 0, 5}, {0, 0, 0}, {0, 1, 0});
-  const float f = 0.04f;  // ((1 - 1.5) / (1 + 1.5))^2
-  expect_rgb_near(rgb(render(s).at(4, 4)), f * s.background + (1.0f - f) * floor_kd);
+  const std::size_t g = add_material(s, glass);
+  const glm::vec3 a0(0, -1, 0), b0(1, -1, 0), c0(0, -1, 1), a1(0, 1, 0), b1(1, 1, 0), c1(0, 1, 1);
+  add_object(s, triangle(a0, b0, c0), g);
+  add_object(s, triangle(a1, c1, b1), g);
+  add_object(s, quad(a0, a1, b1, b0), g);  // leg z = 0, facing -z
+  add_object(s, quad(a0, c0, c1, a1), g);  // leg x = 0, facing -x
+  add_object(s, quad(b0, b1, c1, c0), g);  // hypotenuse, facing (1, 0, 1)
+  const Rgb floor_kd(0.2f, 0.9f, 0.4f);
+  add_object(s, facing_z(-2.0f, -5.0f, 0.9f, true), add_material(s, matte(floor_kd)));
+  SingleRay tracer(s);
+  const float f0 = 0.04f;
+  const Rgb t = (1.0f - f0) * tint;
+  const Rgb expected = f0 * s.background + t * t * (floor_kd + f0 * s.background) / (1.0f - f0 * f0);
+  RayCounts counts;
+  expect_rgb_near(tracer.trace({-1.0f, 0.0f, 0.3f}, {1, 0, 0}, &counts), expected, 2e-5f);
+  EXPECT_GT(counts.reflection, 2u);
+}
+
+// A slab (transmit t, ior 1.5) between a directional light at angle phi and
+// a matte floor: the unrefracted feeler crosses both faces at phi, and with
+// Fresnel each crossing passes what an eye ray's transmission would:
+// (1 - F(phi)) t tint, F taken on the air side (a straight feeler stands for
+// the refracted path, whose outside angles are phi at both faces).
+// Without Fresnel each crossing passes t tint.
+TEST(RayTracer, FeelersThroughFresnelGlassCarryTheEyeRaysWeights) {
+  const float ior = 1.5f, transmit = 0.9f;
+  const Rgb kd(0.6f, 0.7f, 0.8f), tint(1.0f, 0.75f, 0.5f);
+  for (bool fresnel : {false, true}) {
+    for (float deg : {0.0f, 40.0f, 60.0f}) {
+      Scene s;
+      const float phi = glm::radians(deg);
+      add_object(s, facing_z(0.0f, -10.0f, 10.0f, true), add_material(s, matte(kd)));
+      Material glass = black_with(0.0f, transmit, ior, tint);
+      glass.fresnel = fresnel;
+      const std::size_t g = add_material(s, glass);
+      add_object(s, facing_z(1.2f, -10.0f, 10.0f, true), g);
+      add_object(s, facing_z(1.0f, -10.0f, 10.0f, false), g);
+      s.lights.push_back(directional({-std::sin(phi), 0.0f, -std::cos(phi)}));
+      perspective_camera(s, {6, 0, 0.5f}, {0, 0, 0}, {0, 0, 1});
+      const float f = fresnel ? fresnel_reflectance(std::cos(phi), 1.0f, ior) : 0.0f;
+      const Rgb crossing = (1.0f - f) * transmit * tint;
+      expect_rgb_near(rgb(render(s).at(4, 4)), kd * std::cos(phi) * crossing * crossing);
+    }
+  }
 }
 
 TEST(RayTracer, AlphaIsCoverageAndBackgroundWhereNothingIsHit) {
