@@ -182,6 +182,10 @@ class RenderOptions(ctypes.Structure):
         ("threads", ctypes.c_uint32),
         ("width", ctypes.c_uint32),
         ("height", ctypes.c_uint32),
+        ("region_x", ctypes.c_uint32),
+        ("region_y", ctypes.c_uint32),
+        ("region_width", ctypes.c_uint32),
+        ("region_height", ctypes.c_uint32),
     ]
 
 

@@ -24,7 +24,11 @@ import numpy as np
 
 from . import capi
 from .export import camera as camera_export
+from .export import light as light_export
+from .export import material as material_export
+from .export import mesh as mesh_export
 from .export import scene as scene_export
+from .export import world as world_export
 
 # Figures of the last final render, for the statistics line and the benchmark.
 last_stats = {}
@@ -35,18 +39,24 @@ class RenderFailed(Exception):
 
 
 def render_pixels(exported, width, height, test_break=lambda: False, on_progress=None,
-                  row_order=capi.ROWS_BOTTOM_UP, poll_seconds=0.02, out=None, threaded=True, **overrides):
+                  row_order=capi.ROWS_BOTTOM_UP, poll_seconds=0.02, out=None, threaded=True, region=None,
+                  **overrides):
     """Renders an exported scene into a flat float32 RGBA buffer (`out` when
     it has the right size, else a new one).
+
+    region: None, or (x, y, w, h) in pixels of the width x height image from
+    its top-left corner: only that window is rendered and the buffer holds
+    w x h pixels (border render).
 
     threaded: runs the library on a worker thread while this thread polls
     test_break() and reports on_progress(fraction). Otherwise (the viewport's
     quick re-renders) the call is made directly, without the polling delay.
     Raises capi.IllumError (status CANCELLED when test_break stopped it)."""
-    if out is not None and out.size == width * height * 4 and out.dtype == np.float32:
+    size = (region[2] * region[3] if region else width * height) * 4
+    if out is not None and out.size == size and out.dtype == np.float32:
         pixels = out
     else:
-        pixels = np.empty(width * height * 4, dtype=np.float32)
+        pixels = np.empty(size, dtype=np.float32)
     cancel = capi.CancelFlag()
     fraction = [0.0]
 
@@ -60,6 +70,8 @@ def render_pixels(exported, width, height, test_break=lambda: False, on_progress
     options.progress = callback
     cancel.attach(options)
     options.width, options.height = width, height
+    if region:
+        options.region_x, options.region_y, options.region_width, options.region_height = region
     for key, value in overrides.items():
         setattr(options, key, value)
 
@@ -155,53 +167,179 @@ def fail(engine, message):
         engine.error_set(message)
 
 
+def border_region(render, width, height):
+    """Blender's Render Region in pixels, (x, y, w, h) from the image's
+    top-left corner, or None without one. Blender's own rounding
+    (render_init_from_main: each border fraction times the resolution in
+    single precision, truncated), so the window is exactly the result Blender
+    allocated; a border covering the whole frame is no border (RE_InitState)."""
+    if not render.use_border:
+        return None
+    f = np.float32
+    x0, x1 = (int(f(v) * f(width)) for v in (render.border_min_x, render.border_max_x))
+    y0, y1 = (int(f(v) * f(height)) for v in (render.border_min_y, render.border_max_y))
+    if (x0, y0, x1, y1) == (0, 0, width, height):
+        return None
+    if x1 - x0 < 1 or y1 - y0 < 1:
+        raise RenderFailed("the Render Region is smaller than one pixel (Output Properties > Format > Render Region)")
+    return (x0, height - y1, x1 - x0, y1 - y0)
+
+
+# The library scene of the previous frame of an animation render (`blender -a`,
+# Render Animation), with what it was made from but the camera: a next frame
+# that differs only in the camera reuses it with illum_set_camera, so the
+# library keeps its BVH and radiosity solution. Anything else that changed
+# (an object, a deformation, a material, a light, the world, the settings)
+# exports the frame again.
+_kept = None  # (frame key, ExportedScene)
+
+
+def _drop_kept():
+    global _kept
+    if _kept is not None:
+        _kept[1].close()
+        _kept = None
+
+
+def _values(desc):
+    """A ctypes desc's field values, comparable between frames (pointers left out)."""
+    out = []
+    for name, _type in desc._fields_:
+        v = getattr(desc, name)
+        if hasattr(v, "_length_"):
+            v = tuple(v)
+        elif hasattr(v, "contents") or callable(v):
+            continue
+        out.append((name, v))
+    return tuple(out)
+
+
+def _mesh_fingerprint(obj, mesh_cache):
+    """A digest of an evaluated object's mesh arrays, filling mesh_cache (the
+    export reuses the arrays)."""
+    import hashlib
+
+    key = scene_export.mesh_key(obj)
+    if key not in mesh_cache:
+        mesh, cleanup = scene_export._mesh_of(obj)
+        try:
+            mesh_cache[key] = None if mesh is None else mesh_export.mesh_arrays(mesh, len(obj.material_slots))
+        finally:
+            if cleanup is not None:
+                cleanup()
+    arrays = mesh_cache[key]
+    if arrays is None:
+        return None
+    h = hashlib.blake2b(digest_size=16)
+    for a in (arrays.positions, arrays.normals, arrays.triangles, arrays.material_indices):
+        h.update(b"-" if a is None else np.ascontiguousarray(a).tobytes())
+    return h.digest()
+
+
+def _frame_key(depsgraph, mesh_cache):
+    """Everything of a frame the library scene is made of, except the camera."""
+    import bpy
+
+    bscene = depsgraph.scene
+    warnings = []
+    key = [bpy.data.filepath, bscene.name, _values(scene_export.render_settings(bscene.illum, False)),
+           _values(world_export.world_desc(bscene.world))]
+    for inst in depsgraph.object_instances:
+        obj = inst.object
+        name = scene_export._instance_name(inst) if inst.is_instance else obj.name
+        matrix = tuple(tuple(row) for row in inst.matrix_world)
+        if obj.type == "LIGHT":
+            key.append(("light", name, _values(light_export.light_desc(obj.data, inst.matrix_world, name, warnings))))
+        elif obj.type in scene_export.GEOMETRY_TYPES:
+            materials = tuple(_values(material_export.export_material(slot.material)) for slot in obj.material_slots)
+            key.append(("mesh", name, matrix, materials, _mesh_fingerprint(obj, mesh_cache)))
+    return key
+
+
+def _export_frame(engine, depsgraph, width, height, animation):
+    """The library scene for this render: the kept one of the previous frame
+    with this frame's camera when only the camera changed, else a new
+    export. Returns (exported, reused)."""
+    global _kept
+    mesh_cache = {}
+    key = None
+    if animation:
+        key = _frame_key(depsgraph, mesh_cache)
+        if _kept is not None and _kept[0] == key:
+            exported = _kept[1]
+            cam = depsgraph.scene.camera
+            if cam is None:
+                raise scene_export.ExportError("The scene has no camera: add one, or set Scene > Camera")
+            exported.set_camera(camera_export.camera_desc(cam.evaluated_get(depsgraph), width, height, []))
+            return exported, True
+    _drop_kept()
+    exported = scene_export.export_depsgraph(depsgraph, test_break=engine.test_break, mesh_cache=mesh_cache)
+    if key is not None:
+        _kept = (key, exported)
+    return exported, False
+
+
 def render_final(engine, depsgraph, use_subprocess=False):
     last_stats.clear()
     scene = depsgraph.scene
     width, height = camera_export.resolution(scene.render)
     t0 = time.perf_counter()
     engine.update_stats("", "Illum: exporting")
+    # Frames of an animation keep the library scene between them (in-process only).
+    animation = bool(getattr(engine, "is_animation", False)) and not use_subprocess and not engine.is_preview
     try:
-        exported = scene_export.export_depsgraph(depsgraph, test_break=engine.test_break)
+        region = border_region(scene.render, width, height)
+        exported, reused = _export_frame(engine, depsgraph, width, height, animation)
     except scene_export.Cancelled:
         return
+    except RenderFailed as e:
+        fail(engine, "Illum: %s" % e)
+        return
     except (scene_export.ExportError, capi.IllumError) as e:
+        _drop_kept()
         last_stats["status"] = getattr(e.__cause__, "status", getattr(e, "status", None))
         fail(engine, "Illum export failed: %s" % e)
         return
     t1 = time.perf_counter()
-    if not engine.is_preview:  # previews use Blender's area lights: no warnings for those
+    last_stats.update(reused_scene=reused, region=region)
+    if not engine.is_preview and not reused:  # previews use Blender's area lights: no warnings for those
         for w in exported.warnings:
             engine.report({"WARNING"}, w)
-    stats = "Illum | %d objects, %d triangles | export %.2f s" % (
-        len(exported.mesh_objects), exported.triangle_count, t1 - t0)
+    stats = "Illum | %d objects, %d triangles | %s %.2f s" % (
+        len(exported.mesh_objects), exported.triangle_count, "camera update" if reused else "export", t1 - t0)
     try:
         if use_subprocess:
-            _render_subprocess(engine, exported, width, height, stats, scene.render.film_transparent)
+            _render_subprocess(engine, exported, width, height, stats, scene.render.film_transparent, region)
             return
-        engine.update_stats("", stats + " | rendering")
-
-        def on_progress(f):
-            engine.update_progress(f)
-            engine.update_stats("", "%s | rendering %d%%" % (stats, int(f * 100)))
-
-        try:
-            pixels = render_pixels(exported, width, height, engine.test_break, on_progress)
-        except capi.IllumError as e:
-            last_stats["status"] = e.status
-            if e.cancelled:
-                return
-            fail(engine, "Illum render failed: %s" % exported.name_material_paths(str(e)))
-            return
-        t2 = time.perf_counter()
-        to_blender_alpha(pixels, exported.background, scene.render.film_transparent)
-        write_result(engine, pixels, width, height)
-        t3 = time.perf_counter()
-        last_stats.update(export=t1 - t0, render=t2 - t1, result=t3 - t2, total=t3 - t0,
-                          triangles=exported.triangle_count, width=width, height=height)
-        engine.update_stats("", "%s | render %.2f s" % (stats, t2 - t1))
+        _render_in_process(engine, exported, (width, height), region, scene.render.film_transparent, stats, t0, t1)
     finally:
-        exported.close()
+        if _kept is None or _kept[1] is not exported:
+            exported.close()
+
+
+def _render_in_process(engine, exported, size, region, transparent, stats, t0, t1):
+    width, height = size
+    engine.update_stats("", stats + " | rendering")
+
+    def on_progress(f):
+        engine.update_progress(f)
+        engine.update_stats("", "%s | rendering %d%%" % (stats, int(f * 100)))
+
+    try:
+        pixels = render_pixels(exported, width, height, engine.test_break, on_progress, region=region)
+    except capi.IllumError as e:
+        last_stats["status"] = e.status
+        if not e.cancelled:
+            fail(engine, "Illum render failed: %s" % exported.name_material_paths(str(e)))
+        return
+    t2 = time.perf_counter()
+    w, h = (region[2], region[3]) if region else (width, height)
+    to_blender_alpha(pixels, exported.background, transparent)
+    write_result(engine, pixels, w, h)
+    t3 = time.perf_counter()
+    last_stats.update(export=t1 - t0, render=t2 - t1, result=t3 - t2, total=t3 - t0,
+                      triangles=exported.triangle_count, width=w, height=h)
+    engine.update_stats("", "%s | render %.2f s" % (stats, t2 - t1))
 
 
 def find_cli():
@@ -263,7 +401,7 @@ def run_cli(args, test_break=lambda: False, poll_seconds=0.02):
     return b"".join(out_chunks).decode("utf-8", "replace")
 
 
-def _render_subprocess(engine, exported, width, height, stats, transparent):
+def _render_subprocess(engine, exported, width, height, stats, transparent, region=None):
     tmp = tempfile.mkdtemp(prefix="illum_render_")
     try:
         scene_path = os.path.join(tmp, "scene.json")
@@ -273,7 +411,8 @@ def _render_subprocess(engine, exported, width, height, stats, transparent):
         t1 = time.perf_counter()
         try:
             run_cli(["render", scene_path, "-o", image_path, "--quiet", "--transparent",
-                     "--width", str(width), "--height", str(height)], engine.test_break)
+                     "--width", str(width), "--height", str(height)] +
+                    (["--region", ",".join(map(str, region))] if region else []), engine.test_break)
         except capi.IllumError as e:
             if e.cancelled:
                 return
@@ -282,8 +421,9 @@ def _render_subprocess(engine, exported, width, height, stats, transparent):
             fail(engine, "Illum render failed: %s" % exported.name_material_paths(str(e)))
             return
         t2 = time.perf_counter()
-        pixels = to_blender_alpha(load_exr(image_path, width, height), exported.background, transparent)
-        write_result(engine, pixels, width, height)
+        w, h = (region[2], region[3]) if region else (width, height)
+        pixels = to_blender_alpha(load_exr(image_path, w, h), exported.background, transparent)
+        write_result(engine, pixels, w, h)
         last_stats.update(render=t2 - t1, subprocess=True)
     except (capi.IllumError, RenderFailed) as e:
         fail(engine, "Illum render failed: %s" % e)

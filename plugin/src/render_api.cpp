@@ -3,6 +3,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -81,6 +82,10 @@ RenderOverrides overrides_from(const IllumRenderOptions& o) {
   if (o.threads != 0) r.threads = checked_int(o.threads, "options.threads");
   if (o.width != 0) r.width = checked_int(o.width, "options.width");
   if (o.height != 0) r.height = checked_int(o.height, "options.height");
+  if (o.region_width != 0 || o.region_height != 0)
+    r.region = PixelRegion{checked_int(o.region_x, "options.region_x"), checked_int(o.region_y, "options.region_y"),
+                           checked_int(o.region_width, "options.region_width"),
+                           checked_int(o.region_height, "options.region_height")};
   return r;
 }
 
@@ -113,8 +118,14 @@ ILLUM_API IllumStatus illum_render_image(IllumScene scene, const IllumRenderOpti
     SceneLock lock(scene, SceneLock::Access::render);
     Session& session = lock.session();
 
-    const std::size_t width = overrides.width ? *overrides.width : session.scene().camera.width;
-    const std::size_t height = overrides.height ? *overrides.height : session.scene().camera.height;
+    // A render region (the options' or the scene file's) is the image's size.
+    const std::optional<PixelRegion> region = overrides.region ? overrides.region : session.scene().render.region;
+    const std::size_t width = region            ? region->width
+                              : overrides.width ? *overrides.width
+                                                : session.scene().camera.width;
+    const std::size_t height = region             ? region->height
+                               : overrides.height ? *overrides.height
+                                                  : session.scene().camera.height;
     const std::size_t needed = width * height * 4;
     require_pointer(rgba, "rgba");
     if (float_count < needed)

@@ -321,6 +321,13 @@ typedef struct IllumRenderOptions {
   uint32_t samples;           /* 0 = scene's */
   uint32_t threads;           /* 0 = scene's */
   uint32_t width, height;     /* 0 = the camera's resolution */
+  /* A crop window (Blender's Render Region, a farm tile) in pixels of the
+   * image at the resolution above, from its top-left corner: only it is
+   * rendered and the buffer holds region_width x region_height pixels, each
+   * bit-identical to that pixel of the whole image. region_width and
+   * region_height 0 (the default) render the whole image; a window reaching
+   * past the image is ILLUM_STATUS_INVALID_ARGUMENT naming render.region. */
+  uint32_t region_x, region_y, region_width, region_height;
 } IllumRenderOptions;
 
 ILLUM_API void illum_init_render_options(IllumRenderOptions* options);
