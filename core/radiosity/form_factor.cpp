@@ -71,15 +71,43 @@ double point_polygon_form_factor(const glm::dvec3& p, const glm::dvec3& n,
   return std::max(0.0, sum / (2.0 * std::numbers::pi));
 }
 
-double polygon_form_factor(std::span<const glm::dvec3> receiver, std::span<const glm::dvec3> source,
-                           int order) {
+FactorSpread polygon_form_factor_spread(std::span<const glm::dvec3> receiver, std::span<const glm::dvec3> source,
+                                        int order) {
   const glm::dvec3 n = polygon_normal(receiver);
   double integral = 0.0, area = 0.0;
+  FactorSpread out{0.0, std::numeric_limits<double>::max(), 0.0};
   for_each_quadrature_point(receiver, order, [&](const glm::dvec3& x, double w) {
-    integral += w * point_polygon_form_factor(x, n, source);
+    const double f = point_polygon_form_factor(x, n, source);
+    integral += w * f;
     area += w;
+    out.min = std::min(out.min, f);
+    out.max = std::max(out.max, f);
   });
-  return area > 0.0 ? integral / area : 0.0;
+  out.mean = area > 0.0 ? integral / area : 0.0;
+  return out;
+}
+
+double polygon_form_factor(std::span<const glm::dvec3> receiver, std::span<const glm::dvec3> source,
+                           int order) {
+  return polygon_form_factor_spread(receiver, source, order).mean;
+}
+
+int adaptive_quadrature_order(std::span<const glm::dvec3> receiver, std::span<const glm::dvec3> source,
+                              int min_order, int max_order) {
+  glm::dvec3 cr(0.0), cs(0.0);
+  for (const glm::dvec3& p : receiver) cr += p;
+  for (const glm::dvec3& p : source) cs += p;
+  cr /= static_cast<double>(receiver.size());
+  cs /= static_cast<double>(source.size());
+  double diameter = 0.0;
+  for (const glm::dvec3& p : receiver) diameter = std::max(diameter, 2.0 * glm::length(p - cr));
+  // The distance from the receiver's centre to the nearest source corner or
+  // the source's centre: small next to a shared edge or a contact.
+  double gap = glm::length(cs - cr);
+  for (const glm::dvec3& p : source) gap = std::min(gap, glm::length(p - cr));
+  if (!(gap > 0.0)) return max_order;
+  const double wanted = std::ceil(2.0 * diameter / gap);
+  return static_cast<int>(std::clamp(wanted, static_cast<double>(min_order), static_cast<double>(max_order)));
 }
 
 }  // namespace illum

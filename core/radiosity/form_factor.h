@@ -75,4 +75,23 @@ void for_each_quadrature_point(std::span<const glm::dvec3> polygon, int order, V
 double polygon_form_factor(std::span<const glm::dvec3> receiver, std::span<const glm::dvec3> source,
                            int order);
 
+// The same integral with the smallest and largest point-to-polygon factor
+// met at the quadrature points: how much the kernel varies over the
+// receiver, which decides whether the receiver can take the link's average
+// factor for all of its parts (Hanrahan, Salzman & Aupperle 1991: refine
+// until the transfer is nearly constant over the receiver).
+struct FactorSpread {
+  double mean = 0.0, min = 0.0, max = 0.0;
+};
+FactorSpread polygon_form_factor_spread(std::span<const glm::dvec3> receiver, std::span<const glm::dvec3> source,
+                                        int order);
+
+// A Gauss–Legendre order for the outer integral that grows with the
+// receiver's size over its distance to the source (2 diameter / gap, the gap
+// from the receiver's centre to the source's nearest corner or centre),
+// clamped to [min_order, max_order]: far pairs need few points, a receiver
+// next to its source many (the kernel changes quickly near a shared edge).
+int adaptive_quadrature_order(std::span<const glm::dvec3> receiver, std::span<const glm::dvec3> source,
+                              int min_order, int max_order);
+
 }  // namespace illum

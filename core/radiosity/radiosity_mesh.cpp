@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -16,6 +17,13 @@
 #include "core/util/memory_limit.h"
 
 namespace illum {
+
+int facing_cone(const glm::vec3& n) {
+  const glm::vec3 a = glm::abs(n);
+  const int axis = a.x >= a.y ? (a.x >= a.z ? 0 : 2) : (a.y >= a.z ? 1 : 2);
+  const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+  return (2 * axis + (n[axis] > 0.0f ? 1 : 0)) * 4 + 2 * (n[u] > 0.0f ? 1 : 0) + (n[v] > 0.0f ? 1 : 0);
+}
 
 void cell_sample_points(const PatchRoot& root, const Cell& cell, int depth, std::vector<glm::dvec3>& out) {
   if (depth == 0) {
@@ -118,6 +126,7 @@ class Builder {
     reference_ = std::max(mean + ambient_, 1e-12);
     threshold_ = options_.link_error * reference_ * size * size;
     lamp_threshold_ = options_.lamp_error * reference_;
+    variation_threshold_ = options_.variation_error * reference_;
     // Per root, the brightest of its base patches (the oracle's B_j for cells).
     root_estimate_.assign(pm.roots.size(), 0.0f);
     for (std::size_t i = 0; i < nb; ++i) {
@@ -141,7 +150,10 @@ class Builder {
                    "the links (" + std::to_string(total) + " so far; raise render.radiosity.max_patch_size or the memory limit)");
     });
     stages.enter(0.9, 1.0);
+    const std::vector<float> openness = base_openness(trees);
     assemble(trees, progress);
+    scale_pushes(progress);
+    set_pull_weights(openness);
   }
 
  private:
@@ -194,15 +206,7 @@ class Builder {
       clo = glm::min(clo, glm::vec3(base_centre_[b]));
       chi = glm::max(chi, glm::vec3(base_centre_[b]));
     }
-    const glm::vec3 ext = chi - clo;
-    const int axis = ext.x >= ext.y ? (ext.x >= ext.z ? 0 : 2) : (ext.y >= ext.z ? 1 : 2);
-    const std::uint32_t half = count / 2;
-    auto begin = mesh_.bvh_order.begin() + first;
-    // Ties broken by index, so the split is the same on every run.
-    std::nth_element(begin, begin + half, begin + count, [&](std::uint32_t a, std::uint32_t b) {
-      const double ca = base_centre_[a][axis], cb = base_centre_[b][axis];
-      return ca < cb || (ca == cb && a < b);
-    });
+    const std::uint32_t half = split_range(first, count, chi - clo);
     std::array<std::uint32_t, 2> child{};
     const std::uint32_t ranges[2][2] = {{first, half}, {first + half, count - half}};
     for (int s = 0; s < 2; ++s) {
@@ -216,28 +220,73 @@ class Builder {
     node.count = count;
     node.child = child;
     double area = 0.0, ab = 0.0;
-    std::array<double, 6> facing{};
+    std::array<glm::dvec3, kFacingCones> facing{};
     for (std::uint32_t k = first; k < first + count; ++k) {
       const std::uint32_t b = mesh_.bvh_order[k];
-      const glm::vec3 n = mesh_.patches.roots[mesh_.patches.base_patches[b].root].normal;
+      const glm::vec3 n = base_normal(b);
       area += base_area_[b];
       ab += base_area_[b] * base_estimate_[b];
-      for (int a = 0; a < 3; ++a) {
-        facing[2 * a] += base_area_[b] * std::max(0.0f, -n[a]);
-        facing[2 * a + 1] += base_area_[b] * std::max(0.0f, n[a]);
-      }
+      facing[facing_cone(n)] += base_area_[b] * glm::dvec3(n);
     }
     node.area = static_cast<float>(area);
-    for (int k = 0; k < 6; ++k) node.facing[k] = static_cast<float>(facing[k]);
+    if (count > kExactFacing) {
+      node.facing = static_cast<std::uint32_t>(mesh_.facing.size());
+      FacingTable& table = mesh_.facing.emplace_back();
+      for (int k = 0; k < kFacingCones; ++k) table[k] = glm::vec3(facing[k]);
+    }
     node.brightness_estimate = static_cast<float>((area > 0.0 ? ab / area : 0.0) + ambient_);
     return index;
   }
 
+  // The six groups of normals by their dominant axis and its sign.
+  int normal_group(std::uint32_t b) const { return facing_cone(base_normal(b)) / 4; }
+
+  // Reorders [first, first + count) of bvh_order and returns the size of the
+  // first part. While the range mixes patches of several normal groups it is
+  // split between groups, so that clusters below the top few face one way:
+  // a cluster's brightness is then the mean of patches that all face a
+  // receiver they can light, not diluted by back-facing or edge-on ones
+  // (Sillion 1995's concern). Then at the median of the longest axis of the
+  // patches' centres. Ties are broken by index, so the split is the same on
+  // every run.
+  std::uint32_t split_range(std::uint32_t first, std::uint32_t count, const glm::vec3& extent) {
+    auto begin = mesh_.bvh_order.begin() + first;
+    unsigned groups = 0;
+    for (auto it = begin; it != begin + count; ++it) groups |= 1u << normal_group(*it);
+    if (std::popcount(groups) > 1) {
+      // The lower half of the groups present go first.
+      int seen = 0, cut = 0;
+      for (int g = 0; g < 6; ++g)
+        if (groups & (1u << g) && ++seen == (std::popcount(groups) + 1) / 2) cut = g;
+      const auto mid = std::stable_partition(begin, begin + count, [&](std::uint32_t b) { return normal_group(b) <= cut; });
+      return static_cast<std::uint32_t>(mid - begin);
+    }
+    const int axis = extent.x >= extent.y ? (extent.x >= extent.z ? 0 : 2) : (extent.y >= extent.z ? 1 : 2);
+    const std::uint32_t half = count / 2;
+    std::nth_element(begin, begin + half, begin + count, [&](std::uint32_t a, std::uint32_t b) {
+      const double ca = base_centre_[a][axis], cb = base_centre_[b][axis];
+      return ca < cb || (ca == cb && a < b);
+    });
+    return half;
+  }
+
+  glm::vec3 base_normal(std::uint32_t b) const {
+    return mesh_.patches.roots[mesh_.patches.base_patches[b].root].normal;
+  }
+
   // Projected area of cluster c seen from direction d (unit, from the
-  // cluster towards the viewer).
-  static double facing_area(const ClusterNode& c, const glm::dvec3& d) {
+  // cluster towards the viewer): sum over its patches of A max(0, n . d),
+  // exactly for small clusters, by normal cones for large ones.
+  double facing_area(const ClusterNode& c, const glm::dvec3& d) const {
     double sum = 0.0;
-    for (int a = 0; a < 3; ++a) sum += std::abs(d[a]) * c.facing[2 * a + (d[a] > 0.0 ? 1 : 0)];
+    if (c.facing == kNoIndex) {
+      for (std::uint32_t k = c.first; k < c.first + c.count; ++k) {
+        const std::uint32_t b = mesh_.bvh_order[k];
+        sum += base_area_[b] * std::max(0.0, glm::dot(glm::dvec3(base_normal(b)), d));
+      }
+      return sum;
+    }
+    for (const glm::vec3& n : mesh_.facing[c.facing]) sum += std::max(0.0, glm::dot(glm::dvec3(n), d));
     return sum;
   }
 
@@ -413,7 +462,7 @@ class Builder {
       bool open = contains || dist < options_.cluster_distance * radius + rr || cos_r <= 0.0;
       double f = 0.0;
       if (!open) {
-        f = cos_r * facing_area(c, -d / dist) / (kPi * dist * dist);
+        f = cluster_kernel(r, nr, c);
         open = c.brightness_estimate * f * r.area > threshold_ && (c.area >= r.area || !can_r);
         if (!open && c.brightness_estimate * f * r.area > threshold_) {
           split_receiver();
@@ -445,9 +494,11 @@ class Builder {
     for (int k = 0; k < si.sides; ++k) any_front |= glm::dot(si.poly[k] - r.centre, nr) > 0.0;
     for (int k = 0; k < r.sides; ++k) any_facing |= glm::dot(r.poly[k] - si.poly[0], ns) > 0.0;
     if (!any_front || !any_facing) return;
-    const double f = polygon_form_factor(std::span<const glm::dvec3>(r.poly.data(), r.sides),
-                                         std::span<const glm::dvec3>(si.poly.data(), si.sides),
-                                         options_.quadrature_order);
+    const std::span<const glm::dvec3> rpoly(r.poly.data(), r.sides), spoly(si.poly.data(), si.sides);
+    const int order =
+        adaptive_quadrature_order(rpoly, spoly, options_.quadrature_order, options_.max_quadrature_order);
+    const FactorSpread spread = polygon_form_factor_spread(rpoly, spoly, order);
+    const double f = spread.mean;
     if (f <= 0.0) return;
     const double bfa = root_estimate_[s.cell.root] * f * r.area;
     const bool can_s = splittable(s.cell, si.area);
@@ -463,6 +514,12 @@ class Builder {
     // however dim the source).
     if ((bfa > threshold_ || f > options_.max_link_factor) && (can_r || can_s)) {
       descend();
+      return;
+    }
+    // The receiver's parts would all take the average factor: split it
+    // while the kernel varies across it by more than its share of the error.
+    if (can_r && root_estimate_[s.cell.root] * (spread.max - spread.min) > variation_threshold_) {
+      split_receiver();
       return;
     }
     double v = visibility(t, rs, s, depth_for(options_.visibility_rays));
@@ -527,6 +584,8 @@ class Builder {
       h.first_child.push_back(static_cast<std::uint32_t>(order.size()));
       if (it.cluster != kNoIndex) {
         cluster_id[it.cluster] = id;
+        element_cluster_.resize(id + 1, kNoIndex);
+        element_cluster_[id] = it.cluster;
         h.child_count.push_back(2);
         h.is_cluster.push_back(1);
         mesh_.element_cell.push_back(Cell{kNoIndex, 0, false, 0, 0});
@@ -599,8 +658,118 @@ class Builder {
     mesh_.stats.links = link_total;
     mesh_.stats.memory_bytes = h.memory_bytes() + mesh_.element_cell.capacity() * sizeof(Cell) +
                                mesh_.leaves.capacity() * 4 + mesh_.clusters.capacity() * sizeof(ClusterNode) +
+                               mesh_.facing.capacity() * sizeof(FacingTable) +
                                mesh_.bvh_order.capacity() * 4 + pm.base_patches.capacity() * sizeof(Cell) +
                                pm.roots.capacity() * sizeof(PatchRoot) + pm.triangle_root.capacity() * 4;
+  }
+
+  // --- Cluster weights ---
+
+  // Per base patch: its area-weighted row sum (how much of the scene it
+  // exchanges light with, visibility included), mapped to a weight in
+  // [0, 1] that is 1 from half a hemisphere up.
+  std::vector<float> base_openness(const std::vector<ReceiverTree>& trees) const {
+    std::vector<float> out(trees.size(), 1.0f);
+    for (std::size_t i = 0; i < trees.size(); ++i) {
+      double sum = 0.0;
+      for (const LocalLink& l : trees[i].links) sum += l.factor * cell_info(trees[i].nodes[l.node].cell).area;
+      out[i] = static_cast<float>(std::clamp(2.0 * sum / base_area_[i], 0.0, 1.0));
+    }
+    return out;
+  }
+
+  void set_pull_weights(const std::vector<float>& openness) {
+    RadiosityHierarchy& h = mesh_.hierarchy;
+    h.pull_weight = h.area;
+    for (std::size_t i = 0; i < h.receivers.size(); ++i) h.pull_weight[h.receivers[i]] *= openness[i];
+    // Clusters bottom-up (children have larger ids); cells keep their area.
+    for (std::size_t k = h.element_count(); k-- > 0;) {
+      if (!h.is_cluster[k]) continue;
+      float sum = 0.0f;
+      for (std::uint32_t c = h.first_child[k]; c < h.first_child[k] + h.child_count[k]; ++c) sum += h.pull_weight[c];
+      h.pull_weight[k] = sum;
+    }
+  }
+
+  // --- Leaves' share of their ancestors' links ---
+
+  // The unoccluded factor from the cell `r` to element `source` (a cell or,
+  // when element_cluster_ says so, a cluster): what refinement computes for
+  // a link, without its visibility.
+  double link_kernel(const CellInfo& r, const glm::dvec3& nr, std::uint32_t source) const {
+    const std::uint32_t cluster = source < element_cluster_.size() ? element_cluster_[source] : kNoIndex;
+    if (cluster != kNoIndex) return cluster_kernel(r, nr, mesh_.clusters[cluster]);
+    const CellInfo si = cell_info(mesh_.element_cell[source]);
+    const std::span<const glm::dvec3> rpoly(r.poly.data(), r.sides), spoly(si.poly.data(), si.sides);
+    const int order =
+        adaptive_quadrature_order(rpoly, spoly, options_.quadrature_order, options_.max_quadrature_order);
+    return polygon_form_factor(rpoly, spoly, order);
+  }
+
+  // The point-source factor from a receiver to a cluster at its centre,
+  // bounded like a disk's of the same area seen face on, A / (pi d^2 + A),
+  // so it never exceeds 1 near the cluster.
+  // Within kKernelDistance radii the sum over the cluster's children is
+  // taken instead (base patches exactly, point to polygon), so the kernel
+  // stays accurate where the point-source approximation is not.
+  double cluster_kernel(const CellInfo& r, const glm::dvec3& nr, const ClusterNode& c) const {
+    constexpr double kKernelDistance = 6.0;
+    const glm::dvec3 d = 0.5 * (glm::dvec3(c.lo) + glm::dvec3(c.hi)) - r.centre;
+    const double dist = glm::length(d);
+    if (dist < kKernelDistance * 0.5 * glm::length(glm::dvec3(c.hi - c.lo))) {
+      double sum = 0.0;
+      for (std::uint32_t ch : c.child) {
+        if (!(ch & kBaseFlag)) {
+          sum += cluster_kernel(r, nr, mesh_.clusters[ch]);
+          continue;
+        }
+        const CellInfo si = cell_info(mesh_.patches.base_patches[ch & ~kBaseFlag]);
+        sum += point_polygon_form_factor(r.centre, nr, std::span<const glm::dvec3>(si.poly.data(), si.sides));
+      }
+      return sum;
+    }
+    const double cos_r = dist > 0.0 ? glm::dot(d, nr) / dist : 0.0;
+    if (cos_r <= 0.0) return 0.0;
+    const double projected = facing_area(c, -d / dist);
+    return cos_r * projected / (kPi * dist * dist + projected);
+  }
+
+  struct Pushed {
+    std::uint32_t source;
+    float factor;   // with visibility, as linked
+    double kernel;  // the unoccluded factor from the link's receiver
+  };
+
+  // Sets push_scale for the leaves below element e, `above` holding the
+  // links of e's ancestors.
+  void scale_subtree(std::uint32_t e, std::vector<Pushed>& above) {
+    RadiosityHierarchy& h = mesh_.hierarchy;
+    const Cell& cell = mesh_.element_cell[e];
+    const CellInfo info = cell_info(cell);
+    const glm::dvec3 nr(mesh_.patches.roots[cell.root].normal);
+    if (h.child_count[e] == 0) {
+      double pushed = 0.0, own = 0.0;
+      for (const Pushed& p : above) {
+        pushed += p.factor;
+        own += p.kernel > 0.0 ? p.factor * link_kernel(info, nr, p.source) / p.kernel : p.factor;
+      }
+      h.push_scale[e] = pushed > 0.0 ? static_cast<float>(own / pushed) : 1.0f;
+      return;
+    }
+    const std::size_t mark = above.size();
+    for (std::uint32_t k = h.link_begin[e]; k < h.link_begin[e + 1]; ++k)
+      above.push_back({h.link_source[k], h.link_factor[k], link_kernel(info, nr, h.link_source[k])});
+    for (std::uint32_t c = h.first_child[e]; c < h.first_child[e] + h.child_count[e]; ++c) scale_subtree(c, above);
+    above.resize(mark);
+  }
+
+  void scale_pushes(Progress& progress) {
+    RadiosityHierarchy& h = mesh_.hierarchy;
+    h.push_scale.assign(h.element_count(), 1.0f);
+    parallel_for(h.receivers.size(), scene_.render.threads, progress, [&](std::size_t i) {
+      std::vector<Pushed> above;
+      scale_subtree(h.receivers[i], above);
+    });
   }
 
   const Scene& scene_;
@@ -614,8 +783,10 @@ class Builder {
   std::vector<float> base_estimate_;
   std::vector<float> root_estimate_;
   std::vector<std::uint32_t> bvh_position_;  // inverse of bvh_order
+  std::vector<std::uint32_t> element_cluster_;  // per element id: its cluster, kNoIndex for cells
   Progress* progress_ = nullptr;
   double min_area_ = 0.0, ambient_ = 0.0, reference_ = 1.0, threshold_ = 0.0, lamp_threshold_ = 0.0;
+  double variation_threshold_ = 0.0;
 };
 
 }  // namespace

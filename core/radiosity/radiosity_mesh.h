@@ -47,8 +47,16 @@ struct RadiosityOptions {
   // Larger is more accurate and costs more links (about quadratically).
   double cluster_distance = 3.0;
   // Gauss–Legendre points per direction on the receiver for patch-to-patch
-  // form factors (the inner integral is exact).
+  // form factors (the inner integral is exact): at least quadrature_order,
+  // more for receivers large beside their distance to the source, up to
+  // max_quadrature_order (form_factor.h, adaptive_quadrature_order).
   int quadrature_order = 2;
+  int max_quadrature_order = 10;
+  // A receiver is split while the point-to-source factor varies across it
+  // by more than variation_error * (reference brightness) / B_source: its
+  // parts all take the link's average factor, so the variation is the error
+  // of their row sums (Hanrahan, Salzman & Aupperle 1991).
+  double variation_error = 0.1;
   // Visibility rays per link; partly occluded links get `partial_rays`.
   int visibility_rays = 4;
   int partial_rays = 16;
@@ -60,15 +68,27 @@ struct RadiosityOptions {
 struct ClusterNode {
   glm::vec3 lo{0.0f}, hi{0.0f};
   float area = 0.0f;
-  // Area-weighted facing areas along -x, +x, -y, +y, -z, +z: sum over patches
-  // of A max(0, +-n_axis).
-  std::array<float, 6> facing{};
+  // Clusters of more than kExactFacing patches: their index in
+  // RadiosityMesh::facing (smaller ones sum over their patches exactly).
+  std::uint32_t facing = 0xffffffffu;
   std::uint32_t first = 0, count = 0;  // range in RadiosityMesh::bvh_order
   // Children: a cluster index, or a base patch index with kBaseFlag set.
   std::array<std::uint32_t, 2> child{};
   float brightness_estimate = 0.0f;  // area-weighted mean, for the oracle
 };
 inline constexpr std::uint32_t kBaseFlag = 0x80000000u;
+
+// A large cluster's patches grouped by the direction of their normals into
+// 24 cones (the dominant axis and its sign, then the signs of the other two
+// components), each with the sum of A n over its patches. The projected
+// area seen from direction d, sum over patches of A max(0, n . d), is then
+// sum over cones of max(0, N_cone . d): exact except for the cones that
+// straddle d's horizon (Sillion 1995's directional cluster sums, with cones
+// instead of spherical harmonics).
+inline constexpr int kFacingCones = 24;
+inline constexpr std::uint32_t kExactFacing = 32;
+using FacingTable = std::array<glm::vec3, kFacingCones>;
+int facing_cone(const glm::vec3& normal);
 
 struct RadiosityMeshStats {
   std::size_t base_patches = 0, clusters = 0, elements = 0, leaves = 0, links = 0;
@@ -80,6 +100,7 @@ struct RadiosityMesh {
   PatchMesh patches;
   std::vector<ClusterNode> clusters;      // clusters[0] is the top when any
   std::vector<std::uint32_t> bvh_order;   // base patch indices in cluster order
+  std::vector<FacingTable> facing;         // of the clusters larger than kExactFacing
   RadiosityHierarchy hierarchy;
   // Per element: its cell (clusters: root = kNoIndex).
   std::vector<Cell> element_cell;

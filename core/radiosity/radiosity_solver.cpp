@@ -15,10 +15,25 @@ std::size_t RadiosityHierarchy::memory_bytes() const {
   return parent.capacity() * sizeof(std::uint32_t) + first_child.capacity() * sizeof(std::uint32_t) +
          child_count.capacity() + area.capacity() * sizeof(float) + is_cluster.capacity() +
          receivers.capacity() * sizeof(std::uint32_t) + link_begin.capacity() * sizeof(std::uint32_t) +
-         link_source.capacity() * sizeof(std::uint32_t) + link_factor.capacity() * sizeof(float);
+         link_source.capacity() * sizeof(std::uint32_t) + link_factor.capacity() * sizeof(float) +
+         push_scale.capacity() * sizeof(float);
 }
 
 namespace {
+
+float pull_weight(const RadiosityHierarchy& h, std::uint32_t e) {
+  return h.pull_weight.empty() ? h.area[e] : h.pull_weight[e];
+}
+
+// An inner element's brightness: its children's mean, weighted by
+// pull_weight (the area, unless patches hidden from everything count less).
+Rgb children_mean(const RadiosityHierarchy& h, const std::vector<Rgb>& b, std::uint32_t e) {
+  const std::uint32_t first = h.first_child[e], end = first + h.child_count[e];
+  const bool weighted = pull_weight(h, e) > 0.0f;
+  Rgb sum(0.0f);
+  for (std::uint32_t c = first; c < end; ++c) sum += (weighted ? pull_weight(h, c) : h.area[c]) * b[c];
+  return sum / (weighted ? pull_weight(h, e) : h.area[e]);
+}
 
 // Two doubles in one SSE2 register (a GCC / Clang vector extension).
 using DoublePair = double __attribute__((vector_size(16)));
@@ -60,10 +75,17 @@ struct Solver {
     return Rgb(static_cast<float>(xy[0]), static_cast<float>(xy[1]), static_cast<float>(zw[0]));
   }
 
+  float scale(std::uint32_t e) const { return h.push_scale.empty() ? 1.0f : h.push_scale[e]; }
+
+  // What e gathers in all: its own links and, scaled at leaves, `down`.
+  Rgb total(std::uint32_t e, const Rgb& down) const {
+    return (h.child_count[e] == 0 ? scale(e) * down : down) + gathered(e);
+  }
+
   // Gather at e, push `down` (what e's ancestors gathered) to the leaves and
   // pull their new brightness back up; writes B of the whole subtree.
   Rgb update(std::uint32_t e, const Rgb& down) {
-    const Rgb total = down + gathered(e);
+    const Rgb total = this->total(e, down);
     const std::uint32_t n = h.child_count[e];
     if (n == 0) {
       const Rgb next = emission[e] + rho[e] * (irradiance[e] + total);
@@ -81,7 +103,7 @@ struct Solver {
   // The same evaluation without writing: the largest |T(B) - B| over e's
   // leaves, where T(B) = E + rho (H + M B) is one Jacobi step.
   float residual(std::uint32_t e, const Rgb& down) const {
-    const Rgb total = down + gathered(e);
+    const Rgb total = this->total(e, down);
     const std::uint32_t n = h.child_count[e];
     if (n == 0) {
       const Rgb r = glm::abs(emission[e] + rho[e] * (irradiance[e] + total) - b[e]);
@@ -96,25 +118,25 @@ struct Solver {
   // Row sums: each leaf's factors, its own and its ancestors'. Returns the
   // largest max_channel(rho) * row sum of a leaf, with the largest row sum
   // in `largest`.
-  float row_sums(std::uint32_t e, double down, double& largest) const {
-    double f = down;
-    for (std::uint32_t k = h.link_begin[e]; k < h.link_begin[e + 1]; ++k) f += h.link_factor[k];
+  float row_sums(std::uint32_t e, double down, double& largest, double& smallest) const {
     const std::uint32_t n = h.child_count[e];
+    double f = n == 0 ? scale(e) * down : down;
+    for (std::uint32_t k = h.link_begin[e]; k < h.link_begin[e + 1]; ++k) f += h.link_factor[k];
     if (n == 0) {
       largest = std::max(largest, f);
+      smallest = std::min(smallest, f);
       return static_cast<float>(f) * std::max({rho[e].x, rho[e].y, rho[e].z});
     }
     float worst = 0.0f;
     for (std::uint32_t c = h.first_child[e]; c < h.first_child[e] + n; ++c)
-      worst = std::max(worst, row_sums(c, f, largest));
+      worst = std::max(worst, row_sums(c, f, largest, smallest));
     return worst;
   }
 
   void pull_ancestors(std::uint32_t e) {
     for (std::uint32_t a = h.parent[e]; a != RadiosityHierarchy::kNone; a = h.parent[a]) {
       Rgb sum(0.0f);
-      for (std::uint32_t c = h.first_child[a]; c < h.first_child[a] + h.child_count[a]; ++c) sum += h.area[c] * b[c];
-      set(a, sum / h.area[a]);
+      set(a, children_mean(h, b, a));
     }
   }
 };
@@ -123,9 +145,8 @@ struct Solver {
 Rgb pull_all(const RadiosityHierarchy& h, std::vector<Rgb>& b, std::uint32_t e) {
   const std::uint32_t n = h.child_count[e];
   if (n == 0) return b[e];
-  Rgb sum(0.0f);
-  for (std::uint32_t c = h.first_child[e]; c < h.first_child[e] + n; ++c) sum += h.area[c] * pull_all(h, b, c);
-  b[e] = sum / h.area[e];
+  for (std::uint32_t c = h.first_child[e]; c < h.first_child[e] + n; ++c) pull_all(h, b, c);
+  b[e] = children_mean(h, b, e);
   return b[e];
 }
 
@@ -150,8 +171,10 @@ SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const
   for (std::size_t e = 0; e < n; ++e) s.wide[e] = widen(brightness[e]);
 
   SolveReport report;
+  report.min_row_sum = std::numeric_limits<double>::infinity();
   for (std::uint32_t r : hierarchy.receivers)
-    report.m_norm = std::max<double>(report.m_norm, s.row_sums(r, 0.0, report.max_row_sum));
+    report.m_norm = std::max<double>(report.m_norm, s.row_sums(r, 0.0, report.max_row_sum, report.min_row_sum));
+  if (hierarchy.receivers.empty()) report.min_row_sum = 0.0;
   float rho_max = 0.0f;
   for (std::uint32_t e = 0; e < n; ++e)
     if (hierarchy.child_count[e] == 0) rho_max = std::max({rho_max, reflectance[e].x, reflectance[e].y, reflectance[e].z});

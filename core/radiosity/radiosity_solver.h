@@ -44,6 +44,21 @@ struct RadiosityHierarchy {
   std::vector<std::uint32_t> link_source;
   std::vector<float> link_factor;
 
+  // Per element, read at leaves (empty: all 1): the factor by which a leaf
+  // scales what its ancestors gathered before adding its own links'. A leaf
+  // takes its ancestors' links with their average factors over the larger
+  // ancestor; the scale is the ratio of the factors its own area has to
+  // those links' sources to those averages, so that its row sum is what its
+  // own geometry gives (a closed scene's is 1) rather than its ancestor's.
+  std::vector<float> push_scale;
+  // Per element (empty: the area): its weight in its parent's brightness.
+  // Below the base patches the area; a base patch's area times how open it
+  // is (a patch that exchanges light with little of the scene, such as
+  // floor under a box, counts less in its clusters' brightness, which
+  // stands for what a far receiver sees); a cluster's the sum of its
+  // children's.
+  std::vector<float> pull_weight;
+
   std::size_t element_count() const { return area.size(); }
   std::size_t link_count() const { return link_source.size(); }
   std::size_t memory_bytes() const;
@@ -67,6 +82,7 @@ struct SolveReport {
   // every leaf its ancestor's average factor, exceed it a little near
   // corners while keeping the area-weighted sum, and so the energy, right.
   double max_row_sum = 0.0;
+  double min_row_sum = 0.0;  // the smallest (a closed scene's are all 1)
   // residual / (1 - min(m_norm, rho_max)): the issue's ||r|| / (1 - rho_max),
   // which bounds the error of the solve for factors whose row sums are at
   // most 1; +inf when that is >= 1.
