@@ -95,6 +95,8 @@ class MaterialDesc(ctypes.Structure):
         ("ior", ctypes.c_float),
         ("tint", _f3),
         ("fresnel", ctypes.c_int32),
+        ("has_reflect_color", ctypes.c_int32),
+        ("reflect_color", _f3),
     ]
 
 

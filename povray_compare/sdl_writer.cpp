@@ -365,15 +365,19 @@ class SdlBuilder {
     filter_ = 0.0f;
     const bool fresnel = m.fresnel && m.transmit > 0.0f;
     if (fresnel) {
-      f += " reflection { " + number(m.reflect) + ", " + number(m.reflect + m.transmit) + " fresnel on } conserve_energy";
-      if (std::abs(m.reflect + m.transmit - 1.0f) > 1e-6f)
+      f += " reflection { rgb " + vec3(m.reflect) + ", rgb " + vec3(m.reflect + Rgb(m.transmit)) +
+           " fresnel on } conserve_energy";
+      if (!channels_equal(m.reflect) || std::abs(m.reflect.r + m.transmit - 1.0f) > 1e-6f)
         approximate(path + ".fresnel", "POV-Ray's conserve_energy transmits transmit (1 - reflect - F transmit), ours "
                                        "(1 - F) transmit: the same only when reflect + transmit = 1");
       if (!lights_.empty())
         approximate(path + ".fresnel", "POV-Ray's shadow rays through a transmitting surface ignore Fresnel; ours pass "
                                        "(1 - F) transmit tint at each crossing");
-    } else if (m.reflect > 0.0f) {
-      f += " reflection " + number(m.reflect);
+    } else if (m.reflect != Rgb(0.0f)) {
+      // A coloured reflection exactly: POV-Ray's reflection colour is a
+      // per-channel weight (its `metallic` keyword would add an angle
+      // dependence of its own).
+      f += " reflection { rgb " + vec3(m.reflect) + " }";
     }
     if (!(m.transmit > 0.0f)) return f;
     const bool shows_local = m.kd != Rgb(0.0f) || (opengl_ && (m.ambient_reflectivity() != Rgb(0.0f) ||
@@ -461,7 +465,7 @@ class SdlBuilder {
     std::string finish = lit ? "ambient 0 diffuse 0.5 brilliance 0 emission 0.5" : "ambient 0 diffuse 0 emission 1";
     std::string pig = "rgb " + vec3(c);
     if (raytrace_) {
-      if (m.reflect > 0.0f) finish += " reflection " + number(m.reflect);
+      if (m.reflect != Rgb(0.0f)) finish += " reflection { rgb " + vec3(m.reflect) + " }";
       if (m.transmit > 0.0f)
         pig = "rgbt <" + number(c.r) + ", " + number(c.g) + ", " + number(c.b) + ", " + number(m.transmit) + ">";
     }

@@ -36,7 +36,7 @@ Scene make_default_scene() {
       material("matte_blue", {0.20f, 0.35f, 0.75f}, Rgb(0.0f), 1.0f),
       material("floor", {0.70f, 0.70f, 0.68f}, Rgb(0.05f), 4.0f),
   };
-  scene.materials[3].reflect = 0.25f;  // a faint reflection under ray tracing
+  scene.materials[3].reflect = Rgb(0.25f);  // a faint reflection under ray tracing
 
   Light key;
   key.kind = PointLight{{-4.0f, -5.0f, 6.0f}};

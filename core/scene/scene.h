@@ -36,7 +36,7 @@ struct Material {
   float n = 1.0f;               // shininess (Phong exponent), >= 0
   std::optional<Rgb> ka;        // ambient reflectivity (OpenGL model); unset means = kd
   Rgb emission{0.0f};           // >= 0, unbounded: OpenGL emission, radiosity E
-  float reflect = 0.0f;         // rho_rg, ray tracing
+  Rgb reflect{0.0f};            // rho_rg per channel, ray tracing (a metal reflects its colour)
   float transmit = 0.0f;        // rho_tg, ray tracing
   float ior = 1.0f;             // >= 1
   Rgb tint{1.0f};               // colour of transmitted light

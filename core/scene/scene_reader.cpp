@@ -489,7 +489,9 @@ Material SceneReader::read_material(const Json& j, const std::string& path) {
   if (const Json* v = find(j, "n")) m.n = number(*v, child(path, "n"));
   if (const Json* v = find(j, "ka")) m.ka = rgb(*v, child(path, "ka"));
   if (const Json* v = find(j, "emission")) m.emission = rgb(*v, child(path, "emission"));
-  if (const Json* v = find(j, "reflect")) m.reflect = number(*v, child(path, "reflect"));
+  // A number means grey, an RGB triple a coloured reflection (extension).
+  if (const Json* v = find(j, "reflect"))
+    m.reflect = v->is_number() ? Rgb(number(*v, child(path, "reflect"))) : rgb(*v, child(path, "reflect"));
   if (const Json* v = find(j, "transmit")) m.transmit = number(*v, child(path, "transmit"));
   if (const Json* v = find(j, "ior")) m.ior = number(*v, child(path, "ior"));
   if (const Json* v = find(j, "tint")) m.tint = rgb(*v, child(path, "tint"));

@@ -224,7 +224,10 @@ void emit_material(Emitter& e, const Material& m) {
   e.key("emission");
   e.vec3(m.emission);
   e.key("reflect");
-  e.number(m.reflect);
+  if (m.reflect.r == m.reflect.g && m.reflect.g == m.reflect.b)
+    e.number(m.reflect.r);  // grey: a number, as format 1 without the extension reads it
+  else
+    e.vec3(m.reflect);
   e.key("transmit");
   e.number(m.transmit);
   e.key("ior");

@@ -99,7 +99,7 @@ Material material_from_desc(const IllumMaterialDesc& d) {
   m.n = d.n;
   m.ka = optional_rgb(d.has_ka, d.ka, "desc.has_ka");
   m.emission = vec3_from(d.emission);
-  m.reflect = d.reflect;
+  m.reflect = flag_from(d.has_reflect_color, "desc.has_reflect_color") ? vec3_from(d.reflect_color) : Rgb(d.reflect);
   m.transmit = d.transmit;
   m.ior = d.ior;
   m.tint = vec3_from(d.tint);
@@ -115,7 +115,10 @@ void desc_from_material(const Material& m, IllumMaterialDesc& d) {
   d.has_ka = m.ka ? 1 : 0;
   store_vec3(m.ambient_reflectivity(), d.ka);
   store_vec3(m.emission, d.emission);
-  d.reflect = m.reflect;
+  const bool grey = m.reflect.r == m.reflect.g && m.reflect.g == m.reflect.b;
+  d.reflect = grey ? m.reflect.r : (m.reflect.r + m.reflect.g + m.reflect.b) / 3.0f;
+  d.has_reflect_color = grey ? 0 : 1;
+  store_vec3(m.reflect, d.reflect_color);
   d.transmit = m.transmit;
   d.ior = m.ior;
   store_vec3(m.tint, d.tint);

@@ -48,13 +48,13 @@ Scene bench_scene() {
   Material mirror;
   mirror.name = "mirror";
   mirror.kd = Rgb(0.05f);
-  mirror.reflect = 0.9f;
+  mirror.reflect = Rgb(0.9f);
   Material glass;
   glass.name = "glass";
   glass.kd = Rgb(0.0f);
   glass.ks = Rgb(0.5f);
   glass.n = 80.0f;
-  glass.reflect = 1.0f;
+  glass.reflect = Rgb(0.0f);  // Fresnel glass reflects F (issue 14: reflect + F transmit)
   glass.transmit = 1.0f;
   glass.ior = 1.5f;
   glass.tint = Rgb(0.95f, 1.0f, 0.95f);

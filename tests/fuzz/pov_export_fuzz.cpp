@@ -194,7 +194,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     mat.n = in.value(0, 200);
     if (in.byte() & 1) mat.ka = in.colour();
     mat.emission = in.colour() * in.value(0, 20);
-    mat.reflect = in.value(0, 1);
+    mat.reflect = illum::Rgb(in.value(0, 1));
     mat.transmit = in.value(0, 1);
     mat.ior = in.value(1, 3);
     mat.tint = in.colour();

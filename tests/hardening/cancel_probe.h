@@ -166,7 +166,7 @@ inline Scene probe_scene(Method method, int scale = 1) {
   mirror.kd = Rgb(0.3f);
   mirror.ks = Rgb(0.3f);
   mirror.n = 20.0f;
-  mirror.reflect = method == Method::raytrace ? 0.5f : 0.0f;
+  mirror.reflect = Rgb(method == Method::raytrace ? 0.5f : 0.0f);
   s.materials.push_back(mirror);
   Object grid = grid_object(method == Method::radiosity ? 24 * scale : 160 * scale,
                             static_cast<std::uint32_t>(s.materials.size() - 1), "probe grid");

@@ -307,7 +307,7 @@ Scene small_scene(Method method, Shading shading, int threads) {
   s.render.threads = threads;
   s.render.radiosity.max_patch_size = 1.0f;
   if (method == Method::raytrace) {
-    s.materials[0].reflect = 0.4f;
+    s.materials[0].reflect = Rgb(0.4f);
     s.materials[0].transmit = 0.3f;
     s.materials[0].ior = 1.5f;
   }

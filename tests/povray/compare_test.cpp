@@ -207,7 +207,7 @@ TEST(ReferenceScenes, CoverEveryMethodModelShadingLightKindMirrorAndGlass) {
     }
     if (scene.render.method == Method::raytrace)
       for (const Material& m : scene.materials) {
-        mirror = mirror || m.reflect >= 0.5f;
+        mirror = mirror || m.reflect.r >= 0.5f;
         glass = glass || (m.transmit >= 0.5f && m.ior > 1.0f);
       }
   }

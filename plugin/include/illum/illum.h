@@ -157,6 +157,13 @@ typedef struct IllumMaterialDesc {
   float ior;            /* >= 1. Default 1 */
   float tint[3];        /* default 1 */
   int32_t fresnel;      /* default 0 */
+  /* A coloured reflection (a metal reflects its colour): with
+     has_reflect_color, rho_rg per channel is reflect_color, each in [0,1],
+     and `reflect` is ignored; 0 (the default) means rho_rg = reflect in
+     every channel. Read back as has_reflect_color 1 only when the channels
+     differ. */
+  int32_t has_reflect_color;
+  float reflect_color[3];
 } IllumMaterialDesc;
 
 typedef struct IllumLightDesc {

@@ -278,7 +278,7 @@ Scene mirror_and_glass_scene() {
   Scene s = small_default_scene(Method::raytrace, Shading::phong);
   s.render.samples = 4;
   s.render.max_depth = 3;
-  s.materials[0].reflect = 0.4f;
+  s.materials[0].reflect = Rgb(0.4f);
   if (s.materials.size() > 1) {
     s.materials[1].transmit = 0.5f;
     s.materials[1].ior = 1.5f;
@@ -294,7 +294,7 @@ TEST(Session, RayTracerReusesPrimaryHitsOnlyForMaterialAndLightEdits) {
 
   Material m = session.scene().materials[0];
   m.kd = {0.2f, 0.8f, 0.1f};
-  m.reflect = 0.7f;
+  m.reflect = Rgb(0.7f);
   session.set_material(0, m);
   expect_identical(session.render({}, progress), fresh_render(session.scene()), "material edit");
   EXPECT_TRUE(kept_ray_tracer(session).last_render_reused_primary_hits());

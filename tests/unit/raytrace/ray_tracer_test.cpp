@@ -74,7 +74,7 @@ Material black_with(float reflect, float transmit, float ior = 1.0f, Rgb tint = 
   Material m;
   m.kd = Rgb(0.0f);
   m.ks = Rgb(0.0f);
-  m.reflect = reflect;
+  m.reflect = Rgb(reflect);
   m.transmit = transmit;
   m.ior = ior;
   m.tint = tint;
@@ -368,6 +368,20 @@ TEST(RayTracer, RecursionDepthsGiveTheDocumentedSums) {
   s.objects.pop_back();
   s.render.max_depth = 5;
   expect_rgb_near(rgb(render(s).at(4, 4)), la + ra * s.background);
+}
+
+// A coloured mirror (a metal: reflect = its colour) weights each channel of
+// the reflected light by its own reflectance: La + rho_rg * Lb per channel.
+TEST(RayTracer, ColouredReflectionWeighsEachChannel) {
+  Scene s;
+  s.ambient = Rgb(0.5f);
+  const Rgb gold(1.0f, 0.766f, 0.336f);
+  Material a = black_with(0.0f, 0.0f), b = matte(Rgb(0.8f, 0.6f, 0.9f));
+  a.reflect = gold;
+  add_object(s, facing_z(0.0f, -100.0f, 100.0f, true), add_material(s, a));
+  add_object(s, facing_z(2.0f, -100.0f, 100.0f, false), add_material(s, b));
+  ortho_camera(s, {0, 0, 1}, {0, 0, 0}, {0, 1, 0});
+  expect_rgb_near(rgb(render(s).at(4, 4)), gold * s.ambient * b.kd);
 }
 
 // The contribution cut-off (off by default) drops rays whose path weight

@@ -50,7 +50,7 @@ TEST(SceneReader, MinimalSceneGetsEveryDefault) {
   EXPECT_FALSE(m.ka.has_value());
   expect_vec3(m.ambient_reflectivity(), 1, 0, 0);  // ka = kd
   expect_vec3(m.emission, 0, 0, 0);
-  EXPECT_EQ(m.reflect, 0.0f);
+  EXPECT_EQ(m.reflect, Rgb(0.0f));
   EXPECT_EQ(m.transmit, 0.0f);
   EXPECT_EQ(m.ior, 1.0f);
   expect_vec3(m.tint, 1, 1, 1);
@@ -144,7 +144,7 @@ TEST(SceneReader, EveryFieldIsRead) {
   ASSERT_TRUE(m.ka.has_value());
   expect_vec3(*m.ka, 0.05f, 0.06f, 0.07f);
   expect_vec3(m.emission, 17, 12, 4);  // emission is not limited to 1
-  EXPECT_EQ(m.reflect, 0.1f);
+  EXPECT_EQ(m.reflect, Rgb(0.1f));
   EXPECT_EQ(m.transmit, 0.9f);
   EXPECT_EQ(m.ior, 1.5f);
   expect_vec3(m.tint, 0.9f, 1, 0.8f);
@@ -169,6 +169,29 @@ TEST(SceneReader, EveryFieldIsRead) {
   EXPECT_EQ(s.render.radiosity.max_patch_size, 0.25f);
   EXPECT_EQ(s.render.radiosity.tolerance, 0.01f);
   EXPECT_EQ(s.render.radiosity.max_iterations, 50);
+}
+
+// reflect: a number is grey, an RGB triple a coloured reflection (issue 14);
+// the writer gives back what it read.
+TEST(SceneReader, ReflectIsANumberOrAnRgbTriple) {
+  json j = minimal_scene();
+  j["materials"][0]["reflect"] = json::array({1.0, 0.766, 0.336});
+  const Scene gold = parse(j);
+  expect_vec3(gold.materials[0].reflect, 1.0f, 0.766f, 0.336f);
+  const json written = json::parse(scene_to_json(gold));
+  EXPECT_TRUE(written["materials"][0]["reflect"].is_array());
+  EXPECT_EQ(parse(written).materials[0].reflect, gold.materials[0].reflect);
+  j["materials"][0]["reflect"] = 0.5;
+  const Scene grey = parse(j);
+  EXPECT_EQ(grey.materials[0].reflect, Rgb(0.5f));
+  EXPECT_EQ(json::parse(scene_to_json(grey))["materials"][0]["reflect"], 0.5);
+  j["materials"][0]["reflect"] = json::array({1.0, 1.5, 0.0});
+  try {
+    parse(j);
+    FAIL() << "expected a range error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("materials[0].reflect"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SceneReader, LookAtCameraLooksDownMinusZWithUpAsY) {

@@ -38,7 +38,7 @@ Scene rich_scene() {
   a.n = 123.456f;
   a.ka = Rgb{0.01f, 0.02f, 0.03f};
   a.emission = {17.0f, 12.5f, 4.25f};
-  a.reflect = 0.15f;
+  a.reflect = Rgb(0.15f);
   a.transmit = 0.85f;
   a.ior = 1.52f;
   a.tint = {0.9f, 0.95f, 1.0f};
@@ -154,7 +154,7 @@ TEST(SceneWriter, NegativeZeroKeepsItsSign) {
 
 TEST(SceneWriter, FloatsUseTheShortestExactDigits) {
   Scene s = rich_scene();
-  s.materials[1].reflect = 0.1f;
+  s.materials[1].reflect = Rgb(0.1f);
   const std::string text = scene_to_json(s);
   EXPECT_NE(text.find("\"reflect\": 0.1,"), std::string::npos);
 }
