@@ -144,6 +144,9 @@ class IllumMaterialSettings(bpy.types.PropertyGroup):
         name="Reflect", description="Fraction of light reflected (ray tracing)", min=0.0, max=1.0,
         default=0.0, subtype="FACTOR", update=material_update("reflect"),
     )
+    reflect_color: _rgb("Reflect Colour", (1.0, 1.0, 1.0),
+                        "Colour of the reflection: the reflectance per primary is Reflect times this "
+                        "(a metal reflects its own colour)", update=material_update("reflect_color"))
     transmit: FloatProperty(
         name="Transmit", description="Fraction of light transmitted (ray tracing)", min=0.0, max=1.0,
         default=0.0, subtype="FACTOR", update=material_update("transmit"),
@@ -155,7 +158,8 @@ class IllumMaterialSettings(bpy.types.PropertyGroup):
     tint: _rgb("Tint", (1.0, 1.0, 1.0), "Colour that light passing through the surface takes on",
                update=material_update("tint"))
     fresnel: BoolProperty(
-        name="Fresnel", description="Scale reflect and transmit by the Fresnel reflectance",
+        name="Fresnel", description="A dielectric: reflect F times transmit as well and transmit (1 - F) times "
+        "transmit, F the Fresnel reflectance at the angle of incidence",
         update=material_update("fresnel"),
     )
 

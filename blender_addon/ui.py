@@ -121,6 +121,7 @@ class ILLUM_PT_material(IllumPanel, bpy.types.Panel):
         layout.prop(p, "emission")
         col = layout.column(heading="Ray Tracing")
         col.prop(p, "reflect")
+        col.prop(p, "reflect_color")
         col.prop(p, "transmit")
         col.prop(p, "ior")
         col.prop(p, "tint")

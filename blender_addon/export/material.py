@@ -5,7 +5,9 @@ what the artist already set in Blender.
 The mapping from a Principled BSDF (the node linked to the active Material
 Output's Surface) or, without nodes, from the material's viewport settings:
 
-  kd       = base colour * (1 - metallic)
+  kd       = base colour * (1 - metallic) * (1 - transmission): Principled's
+             diffuse lobe is what neither the metal nor the glass takes, so
+             kd + reflect + transmit never exceeds 1
   ks       = mix(specular, base colour, metallic) * (1 - roughness)
              (specular is Principled's "Specular", 0.5 by default)
   n        = 2 / r^4 - 2 with r = roughness, clamped to [1, 1000]: the usual
@@ -13,11 +15,15 @@ Output's Surface) or, without nodes, from the material's viewport settings:
              alpha = r^2 (n = 2/alpha^2 - 2); roughness 0.5 gives n = 30
   ka       = kd (not separate)
   emission = emission colour * emission strength
-  reflect  = metallic * (1 - roughness)
-  transmit = transmission
+  reflect  = metallic * (1 - roughness), in the colour reflect_color =
+             base colour (a metal reflects its own colour; white when not
+             metallic): rho_rg = reflect * reflect_color per channel
+  transmit = transmission * (1 - metallic) (the dielectric's share)
   ior      = IOR (at least 1)
   tint     = base colour when transmission > 0, else white
-  fresnel  = transmission > 0
+  fresnel  = transmit > 0: glass reflects F transmit (more at grazing
+             angles, everything past the critical angle) and transmits
+             (1 - F) transmit
 
 Every colour is clamped to the format's [0,1] (emission to >= 0). Once the
 values are derived they are stored on the material (material.illum) and are
@@ -25,7 +31,8 @@ the artist's to change; "Set from Blender Material" derives them again.
 """
 from .. import capi
 
-FIELDS = ("kd", "ks", "n", "use_ka", "ka", "emission", "reflect", "transmit", "ior", "tint", "fresnel")
+FIELDS = ("kd", "ks", "n", "use_ka", "ka", "emission", "reflect", "reflect_color", "transmit", "ior", "tint",
+          "fresnel")
 
 
 def _clamp01(x):
@@ -87,7 +94,8 @@ def derive_from_blender(material):
     metallic, specular, roughness, transmission = (
         _clamp01(metallic), _clamp01(specular), _clamp01(roughness), _clamp01(transmission))
     base = _rgb01(base)
-    kd = tuple(c * (1.0 - metallic) for c in base)
+    transmit = transmission * (1.0 - metallic)
+    kd = tuple(c * (1.0 - metallic) * (1.0 - transmission) for c in base)
     ks = tuple((specular * (1.0 - metallic) + c * metallic) * (1.0 - roughness) for c in base)
     r4 = roughness ** 4
     n = 1000.0 if r4 <= 2.0 / 1002.0 else min(max(2.0 / r4 - 2.0, 1.0), 1000.0)
@@ -99,10 +107,11 @@ def derive_from_blender(material):
         "ka": kd,
         "emission": tuple(max(float(v), 0.0) for v in emission),
         "reflect": metallic * (1.0 - roughness),
-        "transmit": transmission,
+        "reflect_color": base if metallic > 0.0 else (1.0, 1.0, 1.0),
+        "transmit": transmit,
         "ior": max(ior, 1.0),
         "tint": base if transmission > 0.0 else (1.0, 1.0, 1.0),
-        "fresnel": transmission > 0.0,
+        "fresnel": transmit > 0.0,
     }
 
 
@@ -142,6 +151,10 @@ def material_desc(name, values):
     d.ka[:] = tuple(values["ka"])
     d.emission[:] = tuple(values["emission"])
     d.reflect = values["reflect"]
+    rho = tuple(values["reflect"] * c for c in values.get("reflect_color", (1.0, 1.0, 1.0)))
+    if hasattr(d, "has_reflect_color") and len(set(rho)) > 1:
+        d.has_reflect_color = 1
+        d.reflect_color[:] = rho
     d.transmit = values["transmit"]
     d.ior = values["ior"]
     d.tint[:] = tuple(values["tint"])

@@ -20,7 +20,7 @@ set(illum_blender_env
   "ILLUM_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/out"
   "PYTHONDONTWRITEBYTECODE=1")
 
-foreach(name capi export render cancel subprocess bake viewport_updates border animation)
+foreach(name capi export render cancel subprocess bake viewport_updates border animation principled)
   add_test(NAME blender_${name}
     COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
             --python ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py)
