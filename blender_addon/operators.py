@@ -84,6 +84,11 @@ class ILLUM_OT_compare_povray(bpy.types.Operator):
             context.window_manager.progress_begin(0, 1)
             try:
                 final_render.run_cli(["compare", scene_path, "-o", report_dir])
+            except final_render.RenderFailed:
+                # A comparison beyond the thresholds exits non-zero but
+                # writes its report: that is a verdict, not a failure.
+                if report_verdict(report_dir) is None:
+                    raise
             finally:
                 context.window_manager.progress_end()
         except (scene_export.ExportError, capi.IllumError, final_render.RenderFailed) as e:
@@ -95,7 +100,10 @@ class ILLUM_OT_compare_povray(bpy.types.Operator):
         html = os.path.join(report_dir, "report.html")
         if self.open_report and os.path.isfile(html) and not bpy.app.background:
             webbrowser.open("file://" + html)
-        self.report({"INFO"}, "Illum vs POV-Ray: %s (%s)" % (summary or "see the report", html))
+        verdict = report_verdict(report_dir)
+        verdict_text = {True: "PASS", False: "FAIL"}.get(verdict, "no verdict")
+        self.report({"INFO"} if verdict else {"WARNING"},
+                    "Illum vs POV-Ray: %s, %s (%s)" % (verdict_text, summary or "see the report", html))
         return {"FINISHED"}
 
 
@@ -111,6 +119,17 @@ def load_report_images(report_dir):
             image.reload()
             images.append(image)
     return images
+
+
+def report_verdict(report_dir):
+    """True or False: whether the comparison passed its thresholds (the
+    default exact ones unless a file was given); None without a report."""
+    try:
+        with open(os.path.join(report_dir, "report.json"), encoding="utf-8") as f:
+            verdict = json.load(f).get("verdict")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return bool(verdict.get("pass")) if isinstance(verdict, dict) else None
 
 
 def report_summary(report_dir):

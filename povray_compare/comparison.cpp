@@ -68,8 +68,15 @@ ComparisonResult compare_scene(const fs::path& scene_file, const fs::path& out_d
   r.scene_file = scene_file.string();
   // Resolve POV-Ray first: without it there is nothing to compare with.
   find_povray(options.povray_binary);
-  std::optional<Thresholds> thresholds;
-  if (!options.thresholds_file.empty()) thresholds = read_thresholds(options.thresholds_file, r.scene_name);
+  // Without a file a scene is judged by the default exact limits, the ones
+  // the reference suite's "default" holds (issue 14: every comparison gets
+  // a verdict).
+  std::optional<Thresholds> thresholds = Thresholds{};
+  if (!options.thresholds_file.empty()) {
+    thresholds = read_thresholds(options.thresholds_file, r.scene_name);
+  } else {
+    thresholds->why = "the default exact limits (no --thresholds file given)";
+  }
 
   auto start = Clock::now();
   const Scene file_scene = read_scene_file(scene_file);
