@@ -121,6 +121,29 @@ def check_merge_errors(tmp, tiles):
                  "region outside the image")
 
 
+def check_scene_file_region(tmp):
+    """render.region in the scene file is the same window as --region."""
+    import json
+    d = os.path.join(tmp, "scene_region")
+    os.mkdir(d)
+    with open(os.path.join(SCENES, "raytrace_mirror.json")) as f:
+        scene = json.load(f)
+    scene.setdefault("render", {})["region"] = {"x": 37, "y": 45, "width": 71, "height": 50}
+    path = os.path.join(d, "scene.json")
+    with open(path, "w") as f:
+        json.dump(scene, f)
+    from_file = os.path.join(d, "from_file.exr")
+    run(["render", path, "-q", "-o", from_file])
+    from_flag = os.path.join(d, "from_flag.exr")
+    run(["render", os.path.join(SCENES, "raytrace_mirror.json"), "-q", "--region", "37,45,71,50", "-o", from_flag])
+    same(from_flag, from_file, "render.region in the scene file")
+    del scene["render"]["region"]["height"]
+    with open(path, "w") as f:
+        json.dump(scene, f)
+    expect_error(["render", path, "-o", os.path.join(d, "x.exr")], ["render.region.height", "missing"],
+                 "region without a height")
+
+
 def main():
     with tempfile.TemporaryDirectory(prefix="illum_tiles_") as tmp:
         first_tiles = None
@@ -128,6 +151,7 @@ def main():
             tiles = check_case(tmp, name, os.path.join(SCENES, scene), flags)
             first_tiles = first_tiles or tiles
         check_merge_errors(tmp, first_tiles)
+        check_scene_file_region(tmp)
     if failures:
         print("\n".join(failures))
         return 1
