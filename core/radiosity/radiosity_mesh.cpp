@@ -696,14 +696,12 @@ class Builder {
   // The unoccluded factor from the cell `r` to element `source` (a cell or,
   // when element_cluster_ says so, a cluster): what refinement computes for
   // a link, without its visibility.
-  double link_kernel(const CellInfo& r, const glm::dvec3& nr, std::uint32_t source) const {
+  double link_kernel(const CellInfo& r, const glm::dvec3& nr, std::uint32_t source, int max_order) const {
     const std::uint32_t cluster = source < element_cluster_.size() ? element_cluster_[source] : kNoIndex;
     if (cluster != kNoIndex) return cluster_kernel(r, nr, mesh_.clusters[cluster]);
     const CellInfo si = cell_info(mesh_.element_cell[source]);
     const std::span<const glm::dvec3> rpoly(r.poly.data(), r.sides), spoly(si.poly.data(), si.sides);
-    const int order =
-        adaptive_quadrature_order(rpoly, spoly, options_.quadrature_order, options_.max_quadrature_order);
-    return polygon_form_factor(rpoly, spoly, order);
+    return polygon_form_factor(rpoly, spoly, adaptive_quadrature_order(rpoly, spoly, options_.quadrature_order, max_order));
   }
 
   // The point-source factor from a receiver to a cluster at its centre,
@@ -734,6 +732,10 @@ class Builder {
     return cos_r * projected / (kPi * dist * dist + projected);
   }
 
+  // The scale is a ratio of two factors computed alike, so their common
+  // quadrature error mostly cancels: a lower order than the links' serves.
+  static constexpr int kScaleOrder = 4;
+
   struct Pushed {
     std::uint32_t source;
     float factor;   // with visibility, as linked
@@ -751,14 +753,14 @@ class Builder {
       double pushed = 0.0, own = 0.0;
       for (const Pushed& p : above) {
         pushed += p.factor;
-        own += p.kernel > 0.0 ? p.factor * link_kernel(info, nr, p.source) / p.kernel : p.factor;
+        own += p.kernel > 0.0 ? p.factor * link_kernel(info, nr, p.source, kScaleOrder) / p.kernel : p.factor;
       }
       h.push_scale[e] = pushed > 0.0 ? static_cast<float>(own / pushed) : 1.0f;
       return;
     }
     const std::size_t mark = above.size();
     for (std::uint32_t k = h.link_begin[e]; k < h.link_begin[e + 1]; ++k)
-      above.push_back({h.link_source[k], h.link_factor[k], link_kernel(info, nr, h.link_source[k])});
+      above.push_back({h.link_source[k], h.link_factor[k], link_kernel(info, nr, h.link_source[k], kScaleOrder)});
     for (std::uint32_t c = h.first_child[e]; c < h.first_child[e] + h.child_count[e]; ++c) scale_subtree(c, above);
     above.resize(mark);
   }

@@ -15,11 +15,19 @@
 // cluster's box (occlusion inside the cluster already darkens its patches).
 // The number of links grows about linearly with the number of patches.
 //
-// Known limits: a leaf gathers its ancestors' links with their average
-// factors, so corner leaves can gather a little more than a hemisphere (see
-// SolveReport::max_row_sum); cluster links are an approximation whose bias
-// shrinks with cluster_distance (the Cornell box's indirectly lit ceiling is
-// about 10% darker at the default 3 than with clusters kept 8 radii away).
+// A leaf gathers its ancestors' links scaled by the ratio of its own factors
+// to those links' sources to the links' averages (RadiosityHierarchy::
+// push_scale), so a closed scene's row sums are 1 at every leaf; receivers
+// are also split while the kernel varies much across them, and the outer
+// quadrature's order grows as a receiver nears its source. Clusters are
+// split by normal group first, so a cluster's patches face one way, and
+// seen through 24 normal cones and a bounded kernel.
+//
+// Known limits (tests/unit/radiosity/radiosity_furnace_test.cpp and
+// radiosity_cycles_test.cpp give the figures): partly hidden links take
+// their visibility from 4-16 rays; a cluster's brightness is not
+// direction-dependent; the Cornell box's indirectly lit ceiling reads about
+// 9 % darker than Cycles'.
 #include <cstdint>
 #include <vector>
 

@@ -179,7 +179,11 @@ SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const
   for (std::uint32_t e = 0; e < n; ++e)
     if (hierarchy.child_count[e] == 0) rho_max = std::max({rho_max, reflectance[e].x, reflectance[e].y, reflectance[e].z});
   report.rho_max = rho_max;
-  const double contraction = 1.0 - std::min<double>(report.m_norm, rho_max);
+  // ||M||_inf over the leaves (inner elements and clusters are convex
+  // combinations of leaves), so ||B - B*|| <= ||r|| / (1 - ||M||) holds
+  // whatever the row sums are; rho_max would not bound it where they
+  // exceed 1.
+  const double contraction = 1.0 - report.m_norm;
   // A residual this large already rules convergence out.
   auto too_large = [&](float residual) {
     return !(contraction > 0.0) || static_cast<double>(residual) / contraction >= settings.tolerance;

@@ -77,15 +77,15 @@ struct SolveReport {
   double residual = 0.0;     // ||E + M B - B||_inf over leaves and channels after the last sweep
   double m_norm = 0.0;       // ||M||_inf = max over leaves of rho_i * sum_j F_ij
   double rho_max = 0.0;      // the largest reflectance of a leaf (any channel)
-  // The largest row sum sum_j F_ij of a leaf (its links' and its ancestors'
-  // factors). Exact factors give at most 1; hierarchical links, which give
-  // every leaf its ancestor's average factor, exceed it a little near
-  // corners while keeping the area-weighted sum, and so the energy, right.
+  // The largest row sum sum_j F_ij of a leaf (its links' factors and its
+  // ancestors', scaled by its push_scale). Exact factors give at most 1, a
+  // closed scene's exactly 1; quadrature, visibility sampling and the
+  // clusters' point-source kernel leave them a little off.
   double max_row_sum = 0.0;
   double min_row_sum = 0.0;  // the smallest (a closed scene's are all 1)
-  // residual / (1 - min(m_norm, rho_max)): the issue's ||r|| / (1 - rho_max),
-  // which bounds the error of the solve for factors whose row sums are at
-  // most 1; +inf when that is >= 1.
+  // residual / (1 - m_norm): a bound on the largest error of any leaf's
+  // brightness against the exact solution of the linked system, whatever
+  // the row sums (a contraction's a-posteriori bound); +inf when m_norm >= 1.
   double error_bound = 0.0;
   bool converged = false;    // error_bound < tolerance
 };
