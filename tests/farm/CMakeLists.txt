@@ -15,4 +15,7 @@ set_tests_properties(farm.tiles_merge PROPERTIES LABELS "farm;cli" TIMEOUT 900)
 # under CI=true it fails.
 add_test(NAME farm.slurm
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.py $<TARGET_FILE:illum_cli> ${PROJECT_SOURCE_DIR})
-set_tests_properties(farm.slurm PROPERTIES LABELS farm TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
+# With Blender and the staged add-on it also renders two frames of a .blend
+# through `illum-farm blender`.
+set_tests_properties(farm.slurm PROPERTIES LABELS farm TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL ON
+  ENVIRONMENT "ILLUM_ADDON_SCRIPTS=${ILLUM_ADDON_SCRIPTS};CI=$ENV{CI}")

@@ -58,7 +58,7 @@ class Cluster:
     def __init__(self, root):
         self.root = root
         self.procs = []
-        self.env = dict(os.environ, SLURM_CONF=os.path.join(root, "slurm.conf"))
+        self.env = dict(without_pyenv(os.environ), SLURM_CONF=os.path.join(root, "slurm.conf"))
 
     def path(self, *parts):
         return os.path.join(self.root, *parts)
@@ -234,6 +234,62 @@ def submit(cluster, args):
     return dict(line.split() for line in p.stdout.splitlines())
 
 
+def without_pyenv(env):
+    """The environment minus a pyenv interpreter's folders: Blender takes the
+    first python3.x on PATH as its Python home, and a pyenv one (the
+    interpreter running this test, here) lacks the system's numpy."""
+    root = env.get("PYENV_ROOT", "/.pyenv/")
+    out = {k: v for k, v in env.items() if not k.startswith("PYENV") and not k.startswith("_PYENV")}
+    out["PATH"] = os.pathsep.join(p for p in env.get("PATH", "").split(os.pathsep) if root not in p)
+    return out
+
+
+def make_blend(work):
+    """The animation of tests/blender/test_animation.py saved as a .blend
+    (ray tracing), or None (with a warning; a failure under CI) without
+    Blender or the staged add-on."""
+    scripts = os.environ.get("ILLUM_ADDON_SCRIPTS", "")
+    if not shutil.which("blender") or not os.path.isdir(os.path.join(scripts, "addons", "illum")):
+        message = "blender or the staged add-on (ILLUM_ADDON_SCRIPTS) is missing: the Blender frames are not run"
+        if UNDER_CI:
+            raise RuntimeError(message)
+        print("WARNING: " + message)
+        return None
+    blend = os.path.join(work, "animation.blend")
+    tests = os.path.join(SOURCE, "tests", "blender")
+    expr = ("import sys; sys.path.insert(0, %r); import bpy; import test_animation as A; "
+            "A.build_animation('RAYTRACE'); bpy.ops.wm.save_as_mainfile(filepath=%r)" % (tests, blend))
+    env = dict(without_pyenv(os.environ), ILLUM_TEST_OUT=work)
+    p = subprocess.run(["blender", "-b", "--factory-startup", "--python-exit-code", "1", "--python-expr", expr],
+                       env=env, capture_output=True, text=True)
+    if p.returncode != 0:
+        raise RuntimeError("making the .blend failed:\n" + p.stdout[-3000:] + p.stderr[-3000:])
+    return blend
+
+
+def blender_frame_args(blend, out_pattern, frame):
+    return ["blender", "-b", blend, "--addons", "illum", "-E", "ILLUM", "-o", out_pattern, "-F", "OPEN_EXR",
+            "-f", str(frame)]
+
+
+def check_blender_frames(cluster, work, blend, failures):
+    """Each frame SLURM rendered with Blender equals the same command run here."""
+    previous = None
+    for frame in (1, 2):
+        ref_pattern = os.path.join(work, "blend_ref_####")
+        subprocess.run(blender_frame_args(blend, ref_pattern, frame), env=cluster.env, check=True, capture_output=True)
+        ref = os.path.join(work, "blend_ref_%04d.exr" % frame)
+        out = os.path.join(work, "out", "blend_%04d.exr" % frame)
+        if not os.path.exists(out):
+            failures.append("no Blender frame %s" % out)
+            continue
+        same(ref, out, "Blender frame %d rendered by SLURM" % frame, failures)
+        if previous and subprocess.run(["idiff", "-fail", "0", "-warn", "0", previous, ref],
+                                       capture_output=True).returncode == 0:
+            failures.append("Blender frames 1 and 2 are the same image: the camera did not move")
+        previous = ref
+
+
 def check_completed(cluster, ids, failures):
     for job in ids:
         for jid, task, state, code in cluster.job_states(job):
@@ -274,8 +330,14 @@ def main():
         scenes = frame_scenes(work)
         frame_jobs = submit(cluster, ["frames", os.path.join(work, "frames", "scene_####.json"), "1", "4",
                                       os.path.join(work, "out", "frame_####.exr")])
-        ids = list(tile_jobs.values()) + list(frame_jobs.values())
-        print("submitted: tiles %s, frames %s" % (tile_jobs, frame_jobs))
+        blend = make_blend(work)
+        blender_jobs = {}
+        if blend:
+            cluster.env["BLENDER_USER_SCRIPTS"] = os.environ["ILLUM_ADDON_SCRIPTS"]
+            blender_jobs = submit(cluster, ["blender", blend, "1", "2", os.path.join(work, "out", "blend_####"),
+                                            "--", "--addons", "illum"])
+        ids = list(tile_jobs.values()) + list(frame_jobs.values()) + list(blender_jobs.values())
+        print("submitted: tiles %s, frames %s, blender frames %s" % (tile_jobs, frame_jobs, blender_jobs))
         cluster.wait_jobs(ids, time.time() + JOB_TIMEOUT)
         print("all jobs done in %.1f s" % (time.time() - t1))
         check_completed(cluster, ids, failures)
@@ -299,6 +361,8 @@ def main():
                 previous = ref
             else:
                 failures.append("no frame %s" % out)
+        if blend:
+            check_blender_frames(cluster, work, blend, failures)
         if failures:
             cluster.dump_logs()
     except BaseException as e:
