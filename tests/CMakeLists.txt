@@ -1,6 +1,21 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Suites that need a tool from outside the build (Blender, Xvfb, OSMesa,
+# POV-Ray, Chromium) report a missing one with illum_missing_tool(). Under CI
+# (CI=true) that is a configure error naming the tool: a suite that is not
+# registered cannot fail, so it must not be able to pass by not running.
+# Elsewhere it is a warning, listing what will not run, at the end of the
+# configure step.
+set(ILLUM_CI OFF)
+if("$ENV{CI}" STREQUAL "true" OR "$ENV{CI}" STREQUAL "1")
+  set(ILLUM_CI ON)
+endif()
+set_property(GLOBAL PROPERTY ILLUM_MISSING_TOOLS "")
+function(illum_missing_tool tool suite)
+  set_property(GLOBAL APPEND PROPERTY ILLUM_MISSING_TOOLS "${tool} (not found on PATH): ${suite} will not run")
+endfunction()
+
 # Unit tests: tests/unit/<concept>/<name>_test.cpp becomes one executable that
 # links only illum_<concept> (and what it depends on); tests/unit/core/ links
 # the whole of illum::core.
@@ -27,6 +42,33 @@ foreach(dir ${unit_dirs})
       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES LABELS unit)
   endforeach()
 endforeach()
+# The image tests read files back with OpenImageIO itself, a reader that is
+# not the code under test (core/image links only OpenEXR and libpng).
+target_link_libraries(image_io_test PRIVATE OpenImageIO::OpenImageIO)
+
+# Rules the compiler does not check (tools/check_sources.py): no raw
+# GTEST_SKIP in the tests, no function in core/ over 80 lines. The functions
+# listed are being rewritten under other issues (radiosity's builder and
+# solve, the ray tracer's recursion) and leave the list as they are split.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(illum_long_functions_in_progress
+  core/raytrace/ray_scene.cpp:RayScene::build
+  core/raytrace/ray_tracer.cpp:WhittedIntegrator::trace
+  core/raytrace/ray_tracer.cpp:RayTracer::render
+  core/raster/raster_renderer.cpp:RasterRenderer::render
+  core/raster/rasterizer.cpp:Rasterizer::run
+  core/radiosity/patch_mesh.cpp:build_patch_mesh
+  core/radiosity/radiosity_mesh.cpp:refine
+  core/radiosity/radiosity_mesh.cpp:assemble
+  core/radiosity/radiosity_renderer.cpp:RadiosityRenderer::solve
+  core/radiosity/radiosity_renderer.cpp:RadiosityRenderer::render
+  core/radiosity/radiosity_solver.cpp:solve_radiosity)
+foreach(check skips functions)
+  add_test(NAME source.${check}
+    COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check_sources.py ${PROJECT_SOURCE_DIR} --only ${check}
+            --allow ${illum_long_functions_in_progress})
+  set_tests_properties(source.${check} PROPERTIES LABELS source)
+endforeach()
 
 if(ILLUM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
@@ -40,3 +82,14 @@ foreach(f ${extra_suites})
     add_subdirectory(${n})
   endif()
 endforeach()
+
+get_property(missing_tools GLOBAL PROPERTY ILLUM_MISSING_TOOLS)
+if(missing_tools)
+  list(JOIN missing_tools "\n  " missing_text)
+  if(ILLUM_CI)
+    message(FATAL_ERROR "CI=true but tools the tests need are missing (install them with .ci/install_deps.sh):\n  "
+                        "${missing_text}")
+  endif()
+  message(WARNING "TESTS THAT WILL NOT RUN (their tools are missing; .ci/install_deps.sh installs them):\n  "
+                  "${missing_text}")
+endif()

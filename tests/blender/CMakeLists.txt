@@ -4,9 +4,10 @@
 # unpacks to), so `ninja illum_blender_addon_zip` (part of `all`) must have run.
 # test_viewport.py needs a window: it runs under xvfb-run, in a window sized
 # so that the 3D viewport's region is about 1280x720.
-find_program(BLENDER_EXECUTABLE blender)
+# Looked up on PATH only (a PATH without Blender means no Blender, as for a user).
+find_program(BLENDER_EXECUTABLE blender PATHS ENV PATH NO_DEFAULT_PATH)
 if(NOT BLENDER_EXECUTABLE)
-  message(STATUS "blender not found: the Blender add-on tests are not registered")
+  illum_missing_tool(blender "the Blender add-on tests (label blender)")
   return()
 endif()
 if(NOT TARGET illum_blender_addon_zip)
@@ -18,7 +19,9 @@ set(illum_blender_env
   "ILLUM_LIBRARY=$<TARGET_FILE:illum>"
   "ILLUM_CLI=$<TARGET_FILE:illum_cli>"
   "ILLUM_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/out"
-  "PYTHONDONTWRITEBYTECODE=1")
+  "PYTHONDONTWRITEBYTECODE=1"
+  "ILLUM_GENERATED_INCLUDE=${ILLUM_GENERATED_INCLUDE}"
+  "CI=$ENV{CI}")
 
 foreach(name capi export render cancel subprocess bake viewport_updates border animation principled)
   add_test(NAME blender_${name}
@@ -34,11 +37,13 @@ add_test(NAME blender_install
   COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
           --python ${CMAKE_CURRENT_SOURCE_DIR}/test_install.py)
 set_tests_properties(blender_install PROPERTIES
-  ENVIRONMENT "ILLUM_ADDON_ZIP=${ILLUM_ADDON_ZIP};BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/install_scripts;ILLUM_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/out;PYTHONDONTWRITEBYTECODE=1"
+  ENVIRONMENT "ILLUM_ADDON_ZIP=${ILLUM_ADDON_ZIP};BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/install_scripts;ILLUM_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/out;PYTHONDONTWRITEBYTECODE=1;CI=$ENV{CI}"
   LABELS blender TIMEOUT 600)
 
-find_program(XVFB_RUN xvfb-run)
-if(XVFB_RUN)
+find_program(XVFB_RUN xvfb-run PATHS ENV PATH NO_DEFAULT_PATH)
+if(NOT XVFB_RUN)
+  illum_missing_tool(xvfb-run "the Rendered-viewport test blender_viewport")
+else()
   add_test(NAME blender_viewport
     COMMAND ${XVFB_RUN} -a -s "-screen 0 1600x900x24"
             ${BLENDER_EXECUTABLE} --factory-startup --window-geometry 0 0 1559 861 --python-exit-code 1

@@ -208,7 +208,18 @@ def run(test_case_classes):
     for cls in test_case_classes:
         suite.addTests(loader.loadTestsFromTestCase(cls))
     result = unittest.TextTestRunner(verbosity=2, stream=sys.stdout).run(suite)
+    ok = result.wasSuccessful()
+    if under_ci() and result.skipped:
+        # Under CI a skipped test is a failed one: it would pass by not running.
+        for test, reason in result.skipped:
+            print("FAIL (CI=true, skipping is failing): %s: %s" % (test.id(), reason))
+        ok = False
     sys.stdout.flush()
     # Exit here either way: Blender's own exit status after the script is 1
     # whenever the last render failed, which the bad-value tests do on purpose.
-    sys.exit(0 if result.wasSuccessful() else 1)
+    sys.exit(0 if ok else 1)
+
+
+def under_ci():
+    """True under CI (CI=true), where a test may not skip."""
+    return os.environ.get("CI", "") in ("true", "1")

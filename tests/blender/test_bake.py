@@ -6,10 +6,10 @@ POV-Ray exports the Blender scene, runs illum compare and loads the images
 Blender."""
 import json
 import os
-import subprocess
 import sys
 import unittest
 
+import bmesh
 import bpy
 import numpy as np
 
@@ -19,6 +19,7 @@ import illum_blender_test as T  # noqa: E402
 T.enable_addon()
 capi = T.submodule("capi")
 operators = T.submodule("operators")
+scene_export = T.submodule("export.scene")
 OUT = T.out_dir("bake")
 
 
@@ -38,39 +39,91 @@ def cornell_like():
     return scene
 
 
+def illum_material(name, kd, emission):
+    """A material with these Illum values (no highlight)."""
+    mat = T.principled(name, kd)
+    props = mat.illum
+    props.kd, props.ks, props.emission = kd, (0.0, 0.0, 0.0), emission
+    props.initialized = True
+    return mat
+
+
+def furnace_box(kd, emission):
+    """Only a closed cube seen from inside (its faces turned inwards), every
+    face emitting `emission` with reflectance `kd`."""
+    scene = T.build_scene()
+    for obj in list(bpy.data.objects):
+        if obj.type != "CAMERA":
+            bpy.data.objects.remove(obj, do_unlink=True)
+    bpy.ops.mesh.primitive_cube_add(size=4.0, location=(0.0, 0.0, 0.0))
+    box = bpy.context.active_object
+    box.name = "Box"
+    mesh = box.data
+    bm = bmesh.new()
+    bm.from_mesh(mesh)
+    bmesh.ops.reverse_faces(bm, faces=bm.faces)
+    bm.to_mesh(mesh)
+    bm.free()
+    mesh.materials.append(illum_material("Furnace", kd, emission))
+    scene.illum.method = "RADIOSITY"
+    return scene, box
+
+
+def baked_corners(mesh, attribute):
+    attr = mesh.attributes.get(attribute)
+    rgba = np.empty(len(mesh.loops) * 4, dtype=np.float32)
+    attr.data.foreach_get("color", rgba)
+    return attr, rgba.reshape(-1, 4)
+
+
 class Bake(unittest.TestCase):
-    def test_bake_writes_a_corner_colour_attribute(self):
+    def test_bake_writes_the_library_vertex_radiosity_at_each_corner(self):
         cornell_like()
         floor = bpy.data.objects["Floor"].data
         positions_before = np.empty(len(floor.vertices) * 3, dtype=np.float32)
         floor.vertices.foreach_get("co", positions_before)
-        try:
-            result = bpy.ops.illum.bake_radiosity(attribute="illum_radiosity")
-        except RuntimeError as e:
-            if "has no %s" % capi.RADIOSITY_VERTEX_COLORS in str(e) or "not available" in str(e):
-                self.skipTest("radiosity results are not available from this libillum: %s" % e)
-            raise
+        result = bpy.ops.illum.bake_radiosity(attribute="illum_radiosity")
         self.assertEqual(result, {"FINISHED"})
-        attr = floor.attributes.get("illum_radiosity")
-        self.assertIsNotNone(attr)
+        attr, rgba = baked_corners(floor, "illum_radiosity")
         self.assertEqual((attr.domain, attr.data_type), ("CORNER", "FLOAT_COLOR"))
-        rgba = np.empty(len(floor.loops) * 4, dtype=np.float32)
-        attr.data.foreach_get("color", rgba)
-        rgb = rgba.reshape(-1, 4)[:, :3]
-        self.assertGreater(float(rgb.max()), 0.0, "the floor under the lamp receives light")
+
+        # The same scene, exported again and solved through the C ABI
+        # (illum_get_vertex_radiosity): each corner holds its vertex's value.
+        exported = scene_export.export_depsgraph(bpy.context.evaluated_depsgraph_get())
+        try:
+            names = [owner for owner, _a in exported.mesh_objects]
+            colors = capi.radiosity_vertex_colors(exported.scene, [a.vertex_count for _o, a in exported.mesh_objects])
+            arrays = exported.mesh_objects[names.index("Floor")][1]
+            expected = operators.corner_colors(floor, arrays, colors[names.index("Floor")])
+        finally:
+            exported.close()
+        self.assertIsNotNone(expected)
+        np.testing.assert_array_equal(rgba[:, :3], expected)
+        self.assertTrue(np.all(rgba[:, 3] == 1.0))
+        self.assertGreater(float(expected.max()), 0.0, "the floor under the lamp receives light")
         positions_after = np.empty_like(positions_before)
         floor.vertices.foreach_get("co", positions_after)
         self.assertTrue(np.array_equal(positions_before, positions_after), "geometry untouched")
 
+    def test_furnace_box_bakes_emission_over_one_minus_reflectance(self):
+        # A closed box, every face emitting E with reflectance rho: all light
+        # stays in the box, so B = E + rho B everywhere, B = E / (1 - rho)
+        # (closed form; the solver's own furnace test in tests/unit/radiosity
+        # checks the same on its own meshes).
+        kd, emission = (0.5, 0.25, 0.75), (0.5, 1.0, 0.25)
+        _scene, box = furnace_box(kd, emission)
+        self.assertEqual(bpy.ops.illum.bake_radiosity(attribute="illum_radiosity"), {"FINISHED"})
+        _attr, rgba = baked_corners(box.data, "illum_radiosity")
+        expected = np.array(emission) / (1.0 - np.array(kd))
+        worst = np.abs(rgba[:, :3] / expected - 1.0).max()
+        print("furnace: expected %s, baked min %s max %s, worst relative error %.2e"
+              % (expected, rgba[:, :3].min(axis=0), rgba[:, :3].max(axis=0), worst))
+        # Issue 13's target for radiosity: every vertex within 1 % of the closed form.
+        self.assertLess(worst, 1e-2)
+
 
 class Compare(unittest.TestCase):
     def test_compare_loads_both_images(self):
-        cli = os.environ.get("ILLUM_CLI", "")
-        if not cli:
-            self.skipTest("ILLUM_CLI is not set")
-        help_text = subprocess.run([cli, "--help"], capture_output=True, text=True).stdout
-        if "compare" not in help_text:
-            self.skipTest("this illum has no compare subcommand yet")
         T.build_scene()
         bpy.context.scene.illum.shading = "PHONG"  # POV-Ray's smooth triangles are Phong shading
         before = set(bpy.data.images.keys())

@@ -15,8 +15,6 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import illum_blender_test as T  # noqa: E402
 
 T.enable_addon()
-capi = T.submodule("capi")
-render = T.submodule("render")
 OUT = T.out_dir("render")
 CLI = os.environ.get("ILLUM_CLI", "")
 
@@ -40,12 +38,7 @@ class RenderMatchesCli(unittest.TestCase):
         s = scene.illum
         s.method, s.model, s.shading, s.samples = method, model, shading, samples
         f12_path = os.path.join(OUT, tag + "_f12.exr")
-        try:
-            f12 = T.render_f12(f12_path)
-        except RuntimeError as e:
-            if render.last_stats.get("status") == capi.STATUS_UNSUPPORTED:
-                self.skipTest("%s is not available in this libillum: %s" % (method, e))
-            raise
+        f12 = T.render_f12(f12_path)
         self.assertEqual(f12.shape, (120, 160, 4))
         scene_path = os.path.join(OUT, tag + ".json")
         self.assertEqual(bpy.ops.export_scene.illum(filepath=scene_path), {"FINISHED"})

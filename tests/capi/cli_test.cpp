@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/skip_or_fail.h"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -211,7 +213,7 @@ TEST_F(Cli, OverTheMemoryLimitIsOutOfMemoryWithNoFile) {
 }
 
 TEST_F(Cli, ProgressBarOnlyOnATerminal) {
-  if (std::system("command -v script >/dev/null 2>&1") != 0) GTEST_SKIP() << "no script(1) to fake a terminal";
+  if (std::system("command -v script >/dev/null 2>&1") != 0) ILLUM_SKIP_OR_FAIL() << "no script(1) to fake a terminal";
   // script(1) gives the command a pseudo-terminal for stdout and stderr.
   const std::string inner = "'" + std::string(ILLUM_CLI) + "' render -o tty.png --width 256 --height 256 --samples 4";
   const Outcome r = illum("--version && script -qec \"" + inner + "\" /dev/null");

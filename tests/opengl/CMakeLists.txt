@@ -5,7 +5,7 @@ if(PKG_CONFIG_FOUND)
   pkg_check_modules(OSMESA IMPORTED_TARGET osmesa)
 endif()
 if(NOT OSMESA_FOUND)
-  message(STATUS "OSMesa not found: the OpenGL reference tests are not built (install libosmesa6-dev)")
+  illum_missing_tool("OSMesa (pkg-config osmesa, Debian libosmesa6-dev)" "the OpenGL reference tests (label opengl)")
   return()
 endif()
 

@@ -17,9 +17,14 @@ foreach(src ${povray_tests})
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES LABELS povray)
 endforeach()
 
+find_program(POVRAY_EXECUTABLE povray PATHS ENV PATH NO_DEFAULT_PATH)
+if(NOT POVRAY_EXECUTABLE)
+  illum_missing_tool(povray "the POV-Ray comparisons (label povray)")
+endif()
+
 # `illum compare` on every reference scene; it exits non-zero when the
 # comparison exceeds the scene's limits in tests/scenes/thresholds.json.
-if(TARGET illum_cli)
+if(TARGET illum_cli AND POVRAY_EXECUTABLE)
   set(scene_dir ${PROJECT_SOURCE_DIR}/tests/scenes)
   set(report_dir ${CMAKE_CURRENT_BINARY_DIR}/reports)
   file(GLOB reference_scenes CONFIGURE_DEPENDS ${scene_dir}/*.json)
@@ -58,8 +63,10 @@ if(TARGET illum_cli)
 
   # The report as a person sees it: headless Chromium loads it, both images
   # and the metrics must be there.
-  find_program(CHROMIUM_EXECUTABLE NAMES chromium chromium-browser google-chrome)
-  if(CHROMIUM_EXECUTABLE)
+  find_program(CHROMIUM_EXECUTABLE NAMES chromium chromium-browser google-chrome PATHS ENV PATH NO_DEFAULT_PATH)
+  if(NOT CHROMIUM_EXECUTABLE)
+    illum_missing_tool(chromium "the report-in-a-browser test povray_compare.report_in_chromium")
+  else()
     add_test(NAME povray_compare.report_in_chromium
       COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_in_chromium.sh $<TARGET_FILE:illum_cli> ${CHROMIUM_EXECUTABLE}
               ${scene_dir}/raytrace_glass.json ${report_dir}/chromium)

@@ -15,6 +15,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/skip_or_fail.h"
+
 #include "core/image/image.h"
 #include "core/render/session.h"
 #include "core/scene/default_scene.h"
@@ -44,7 +46,7 @@ TEST_P(DefaultSceneGolden, MatchesTheGoldenImageWithinTolerance) {
   linear.png_encoding = PngEncoding::linear;
   if (std::getenv("ILLUM_UPDATE_GOLDEN")) {
     write_image(golden, ours, linear);
-    GTEST_SKIP() << "rewrote " << golden;
+    ILLUM_SKIP_OR_FAIL() << "rewrote " << golden;
   }
   ASSERT_TRUE(std::filesystem::exists(golden)) << golden << " is missing (ILLUM_UPDATE_GOLDEN=1 writes it)";
   const Image expected = read_image(golden);

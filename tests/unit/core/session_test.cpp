@@ -72,13 +72,7 @@ TEST_P(SessionEdits, EveryEditGivesTheImageOfAFreshRender) {
   float tol = 0.0f;
   Session session(small_default_scene(c.method, c.shading));
   Progress progress;
-  Image first;
-  try {
-    first = session.render({}, progress);
-  } catch (const Error& e) {
-    if (e.status() == Status::unsupported) GTEST_SKIP() << e.what();
-    throw;
-  }
+  const Image first = session.render({}, progress);
   expect_identical(first, fresh_render(session.scene()), "initial", tol);
 
   Material m = session.scene().materials[0];
@@ -156,12 +150,7 @@ TEST_P(SessionEdits, ObjectMeshEditGivesTheImageOfAFreshSceneWithTheNewMesh) {
   ASSERT_GE(original.objects.size(), 3u);
   Session session(original);
   Progress progress;
-  try {
-    session.render({}, progress);
-  } catch (const Error& e) {
-    if (e.status() == Status::unsupported) GTEST_SKIP() << e.what();
-    throw;
-  }
+  session.render({}, progress);
 
   // Object 0 becomes a copy of object 2's mesh, elsewhere, with every
   // triangle in its own material slot pattern.
