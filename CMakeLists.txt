@@ -22,8 +22,14 @@ elseif(ILLUM_SANITIZE STREQUAL "thread")
   add_link_options(-fsanitize=thread)
 endif()
 
+# Release optimization: -O2, appended after CMake's Release -O3 (GCC and
+# Clang obey the last -O), so the compile lines and every ccache entry stay
+# as they were. -O2 vs -O3 is not settled by a measurement yet: configure a
+# second build with -DILLUM_RELEASE_OPTIMIZATION=-O3 and run tests/bench's
+# raster_bench and raytrace_bench from both in the same go to decide.
+set(ILLUM_RELEASE_OPTIMIZATION "-O2" CACHE STRING "Optimization flag of Release builds (-O2 or -O3)")
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
-  add_compile_options(-O2)
+  add_compile_options(${ILLUM_RELEASE_OPTIMIZATION})
 endif()
 add_compile_options(-Wall -Wextra)
 
@@ -44,9 +50,18 @@ find_package(embree 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
+# The version: project(VERSION) above is the only place it is written. It
+# reaches illum.h (and so libillum.so's illum_get_version) through the
+# generated illum/illum_config.h, the CLI's --version through
+# ILLUM_VERSION_STRING, and the add-on's bl_info and blender_manifest.toml
+# through blender_addon/stage.cmake (VERSION).
+set(ILLUM_GENERATED_INCLUDE ${PROJECT_BINARY_DIR}/include)
+configure_file(plugin/include/illum/illum_config.h.in ${ILLUM_GENERATED_INCLUDE}/illum/illum_config.h @ONLY)
+
 add_subdirectory(core)
 add_subdirectory(povray_compare)
 add_subdirectory(plugin)
+target_include_directories(illum PUBLIC ${ILLUM_GENERATED_INCLUDE})
 add_subdirectory(blender_addon)
 
 if(ILLUM_BUILD_TESTS)

@@ -15,13 +15,15 @@ set(stage ${ILLUM_ADDON_SCRIPTS}/addons/illum)
 
 add_custom_command(
   OUTPUT ${ILLUM_ADDON_ZIP}
-  COMMAND ${CMAKE_COMMAND} -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR} -DSTAGE=${stage}
+  COMMAND ${CMAKE_COMMAND} -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR} -DSTAGE=${stage} -DVERSION=${PROJECT_VERSION}
           -DLIBRARY=$<TARGET_FILE:illum> -DCLI=$<TARGET_FILE:illum_cli>
+          -DIMAGE_MODULE=$<TARGET_FILE:illum_image_oiio>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/stage.cmake
   COMMAND ${CMAKE_COMMAND} -E rm -f ${ILLUM_ADDON_ZIP}
   COMMAND ${CMAKE_COMMAND} -E chdir ${ILLUM_ADDON_SCRIPTS}/addons
           ${CMAKE_COMMAND} -E tar cf ${ILLUM_ADDON_ZIP} --format=zip illum
-  DEPENDS ${illum_addon_sources} ${CMAKE_CURRENT_SOURCE_DIR}/stage.cmake illum illum_cli
+  DEPENDS ${illum_addon_sources} ${CMAKE_CURRENT_SOURCE_DIR}/stage.cmake ${PROJECT_SOURCE_DIR}/CMakeLists.txt
+          illum illum_cli illum_image_oiio
   COMMENT "Packing the Blender add-on into illum_blender_addon.zip"
   VERBATIM)
 add_custom_target(illum_blender_addon_zip ALL DEPENDS ${ILLUM_ADDON_ZIP})

@@ -6,7 +6,7 @@ engine. See README.md beside this file."""
 bl_info = {
     "name": "Illum",
     "author": "The Illum authors",
-    "version": (0, 1, 0),
+    "version": (0, 0, 0),  # placeholder: staging writes CMake's project version here
     "blender": (3, 4, 0),
     "location": "Render Properties > Render Engine > Illum; File > Export > Illum Scene",
     "description": "Classic illumination models (Phong, OpenGL), Whitted ray tracing and radiosity",

@@ -255,16 +255,13 @@ def bpy_abspath(path):
         return path
 
 
-# Calls added to the header after version 0.1.0's first cut; a library
-# without them still loads (their users fall back or report UNSUPPORTED).
-_OPTIONAL = {"illum_init_scene_info", "illum_set_mesh"}
-
-
-def _declare(lib):
+def declarations():
+    """{name: (restype, argtypes)} of every function in illum.h, in the
+    header's order (tests/blender/test_capi.py checks it against the header)."""
     c = ctypes
     S = c.c_int  # IllumStatus is a C enum: int-sized
     H = c.c_void_p
-    decl = {
+    return {
         "illum_get_version": (c.c_uint32, []),
         "illum_get_last_error": (c.c_char_p, []),
         "illum_set_memory_limit": (S, [c.c_uint64]),
@@ -280,7 +277,6 @@ def _declare(lib):
         "illum_init_light_desc": (None, [c.POINTER(LightDesc)]),
         "illum_init_mesh_desc": (None, [c.POINTER(MeshDesc)]),
         "illum_init_render_settings": (None, [c.POINTER(RenderSettings)]),
-        "illum_init_render_options": (None, [c.POINTER(RenderOptions)]),
         "illum_init_scene_info": (None, [c.POINTER(SceneInfo)]),
         "illum_set_camera": (S, [H, c.POINTER(CameraDesc)]),
         "illum_get_camera": (S, [H, c.POINTER(CameraDesc)]),
@@ -291,29 +287,30 @@ def _declare(lib):
         "illum_add_light": (S, [H, c.POINTER(LightDesc), c.POINTER(c.c_uint32)]),
         "illum_add_mesh": (S, [H, c.POINTER(MeshDesc), c.POINTER(c.c_uint32)]),
         "illum_set_material": (S, [H, c.c_uint32, c.POINTER(MaterialDesc)]),
+        "illum_get_material": (S, [H, c.c_uint32, c.POINTER(MaterialDesc)]),
         "illum_set_light": (S, [H, c.c_uint32, c.POINTER(LightDesc)]),
         "illum_set_mesh_transform": (S, [H, c.c_uint32, c.POINTER(c.c_float)]),
         "illum_set_mesh": (S, [H, c.c_uint32, c.POINTER(MeshDesc)]),
         "illum_get_scene_info": (S, [H, c.POINTER(SceneInfo)]),
+        "illum_init_render_options": (None, [c.POINTER(RenderOptions)]),
         "illum_render_image": (S, [H, c.POINTER(RenderOptions), c.POINTER(c.c_float), c.c_size_t]),
+        "illum_get_vertex_radiosity": (S, [H, c.c_uint32, c.POINTER(c.c_float), c.c_size_t]),
         "illum_write_image": (S, [c.c_char_p, c.POINTER(c.c_float), c.c_uint32, c.c_uint32, c.c_int32]),
     }
+
+
+def _declare(lib):
+    """Sets every function's types; returns the names the library lacks."""
     missing = []
-    for name, (restype, argtypes) in decl.items():
+    for name, (restype, argtypes) in declarations().items():
         try:
             fn = getattr(lib, name)
         except AttributeError:
-            if name not in _OPTIONAL:
-                missing.append(name)
+            missing.append(name)
             continue
         fn.restype = restype
         fn.argtypes = argtypes
     return missing
-
-
-def has_function(name):
-    """Whether the loaded library has the (optional) call `name`."""
-    return hasattr(library(), name)
 
 
 def library():
@@ -549,6 +546,12 @@ class Scene:
     def set_material(self, index, desc):
         _call("illum_set_material", self.handle, index, ctypes.byref(desc))
 
+    def material(self, index):
+        """Material `index` as a MaterialDesc (its name is not handed out: None)."""
+        desc = material_desc()
+        _call("illum_get_material", self.handle, index, ctypes.byref(desc))
+        return desc
+
     def add_light(self, desc):
         i = ctypes.c_uint32()
         _call("illum_add_light", self.handle, ctypes.byref(desc), ctypes.byref(i))
@@ -573,13 +576,7 @@ class Scene:
         _call("illum_set_mesh", self.handle, index, ctypes.byref(desc))
 
     def info(self):
-        if has_function("illum_init_scene_info"):
-            info = _new_desc(SceneInfo, "illum_init_scene_info")
-        else:
-            storage = ctypes.create_string_buffer(ctypes.sizeof(SceneInfo) + _SLACK)
-            info = SceneInfo.from_buffer(storage)
-            info._storage = storage
-            info.struct_size = ctypes.sizeof(SceneInfo)
+        info = _new_desc(SceneInfo, "illum_init_scene_info")
         _call("illum_get_scene_info", self.handle, ctypes.byref(info))
         return info
 
@@ -596,35 +593,16 @@ def write_image(path, rgba, width, height, png_encoding=PNG_SRGB):
 
 # ---- radiosity results --------------------------------------------------------
 
-# The C ABI call that returns a mesh's per-vertex radiosity brightness (the
-# core's RadiosityRenderer::vertex_radiosity), expected as
-#   IllumStatus illum_get_vertex_radiosity(IllumScene scene, uint32_t mesh_index,
-#                                          float* rgb, size_t float_count);
-# solving first when there is no solution yet, 3 floats per vertex in the
-# order of the mesh's positions. illum.h does not declare it yet; until the
-# loaded library exports it, baking reports ILLUM_STATUS_UNSUPPORTED.
-RADIOSITY_VERTEX_COLORS = "illum_get_vertex_radiosity"
-
 
 def radiosity_vertex_colors(scene, vertex_counts):
-    """Solves radiosity for `scene` and returns, per mesh (in add order), a
-    float32 array of 3 * vertex_count brightness values."""
-    lib = library()
-    fn = getattr(lib, RADIOSITY_VERTEX_COLORS, None)
-    if fn is None:
-        raise IllumError(
-            STATUS_UNSUPPORTED,
-            "this libillum (%s) has no %s: radiosity results cannot be baked yet"
-            % (_lib_path, RADIOSITY_VERTEX_COLORS),
-            RADIOSITY_VERTEX_COLORS,
-        )
+    """Solves radiosity for `scene` (illum_get_vertex_radiosity) and returns,
+    per mesh (in add order), a float32 array of 3 * vertex_count values in
+    the order of the mesh's positions."""
     import numpy as np
 
-    fn.restype = ctypes.c_int
-    fn.argtypes = [ctypes.c_void_p, ctypes.c_uint32, ctypes.POINTER(ctypes.c_float), ctypes.c_size_t]
     out = []
     for index, count in enumerate(vertex_counts):
         rgb = np.empty(count * 3, dtype=np.float32)
-        check(fn(scene.handle, index, float_ptr(rgb), rgb.size), RADIOSITY_VERTEX_COLORS)
+        _call("illum_get_vertex_radiosity", scene.handle, index, float_ptr(rgb), rgb.size)
         out.append(rgb)
     return out

@@ -175,7 +175,7 @@ class ExportedScene:
         in the scene, instanced, or without geometry now), or the library has
         no illum_set_mesh: then the caller exports again."""
         entries = self.object_meshes.get(obj.name)
-        if not entries or len(entries) != 1 or entries[0][1] or not capi.has_function("illum_set_mesh"):
+        if not entries or len(entries) != 1 or entries[0][1]:
             return False
         index = entries[0][0]
         ev = obj.original.evaluated_get(depsgraph)

@@ -6,10 +6,7 @@ using illum::abi::guarded;
 
 extern "C" {
 
-ILLUM_API uint32_t illum_get_version(void) {
-  return (static_cast<uint32_t>(ILLUM_VERSION_MAJOR) << 16) | (static_cast<uint32_t>(ILLUM_VERSION_MINOR) << 8) |
-         static_cast<uint32_t>(ILLUM_VERSION_PATCH);
-}
+ILLUM_API uint32_t illum_get_version(void) { return static_cast<uint32_t>(ILLUM_VERSION); }
 
 ILLUM_API const char* illum_get_last_error(void) { return illum::abi::last_error_text(); }
 
