@@ -13,6 +13,7 @@ packages=(
   povray
   blender xvfb libgl1-mesa-dri xauth
   libosmesa6-dev
+  libopenexr-dev libpng-dev linux-perf
   chromium
   slurm-wlm munge
 )

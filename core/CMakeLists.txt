@@ -18,7 +18,9 @@ endfunction()
 
 illum_concept_library(util DEPS glm::glm Threads::Threads)
 illum_concept_library(scene DEPS illum_util nlohmann_json::nlohmann_json)
-illum_concept_library(image DEPS illum_util OpenImageIO::OpenImageIO)
+illum_concept_library(image DEPS illum_util illum_image_backends)
+# OpenEXR, libpng and the OpenImageIO module (core/image/CMakeLists.txt).
+add_subdirectory(image)
 illum_concept_library(geometry DEPS illum_scene)
 illum_concept_library(shading DEPS illum_geometry)
 illum_concept_library(raster DEPS illum_shading illum_image)

@@ -5,5 +5,5 @@ file(GLOB povray_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(illum_povray STATIC ${povray_sources})
 target_include_directories(illum_povray PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(illum_povray PUBLIC illum::core CLI11::CLI11
-  PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json)
 set_target_properties(illum_povray PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

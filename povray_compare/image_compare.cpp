@@ -4,10 +4,6 @@
 #include <cmath>
 #include <memory>
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
-#include <OpenImageIO/imageio.h>
-
 #include "core/util/error.h"
 
 namespace illum::pov {
@@ -24,27 +20,13 @@ void check_same_size(const Image& a, const Image& b, const char* what) {
                     std::to_string(b.width) + "x" + std::to_string(b.height));
 }
 
-OIIO::ImageBuf wrap(const Image& image) {
-  OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::FLOAT);
-  // ImageBuf wraps caller memory without copying; compare only reads it.
-  return OIIO::ImageBuf(spec, const_cast<glm::vec4*>(image.pixels.data()));
-}
-
 }  // namespace
 
 Image read_povray_png(const std::filesystem::path& path) {
-  auto in = OIIO::ImageInput::open(path.string());
-  if (!in) throw Error(Status::io_error, path.string(), "cannot read POV-Ray's image: " + OIIO::geterror());
-  const OIIO::ImageSpec& spec = in->spec();
-  const int channels = spec.nchannels;
-  std::vector<float> data(static_cast<std::size_t>(spec.width) * spec.height * channels);
-  if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, data.data()))
-    throw Error(Status::io_error, path.string(), "cannot read POV-Ray's image: " + in->geterror());
-  Image image(spec.width, spec.height);
-  for (std::size_t i = 0; i < image.pixels.size(); ++i) {
-    const float* p = &data[i * channels];
-    image.pixels[i] = channels >= 3 ? glm::vec4(p[0], p[1], p[2], 1.0f) : glm::vec4(p[0], p[0], p[0], 1.0f);
-  }
+  ImageReadOptions raw;
+  raw.decode_srgb = false;
+  Image image = read_image(path, raw);
+  for (glm::vec4& p : image.pixels) p.a = 1.0f;
   return image;
 }
 
@@ -123,15 +105,11 @@ ComparisonMetrics compare_images(const Image& ours, const Image& theirs, const s
     m.fraction_over_5 = static_cast<double>(m.over_5) / n;
     m.fraction_over_tolerance = static_cast<double>(m.over_tolerance) / n;
   }
-  const OIIO::ImageBuf a = wrap(ours), b = wrap(theirs);
-  OIIO::ROI roi = OIIO::get_roi(a.spec());
-  roi.chbegin = 0;
-  roi.chend = 3;
-  const auto r = OIIO::ImageBufAlgo::compare(a, b, 5.0f / 255.0f, 1.0f / 255.0f, roi, 1);
-  m.all_mean_error = r.meanerror;
-  m.all_rms_error = r.rms_error;
-  m.all_psnr = std::isfinite(r.PSNR) ? r.PSNR : 999.0;
-  m.all_max_error = r.maxerror;
+  const ImageDifference all = image_difference(ours, theirs, "comparison");
+  m.all_mean_error = all.mean_error;
+  m.all_rms_error = all.rms_error;
+  m.all_psnr = all.psnr;
+  m.all_max_error = all.max_error;
   return m;
 }
 

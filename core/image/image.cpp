@@ -4,14 +4,15 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <optional>
 #include <system_error>
 
-
-#include <OpenImageIO/imageio.h>
-
+#include "core/image/exr_file.h"
+#include "core/image/oiio_module.h"
+#include "core/image/png_file.h"
 #include "core/util/error.h"
-#include "core/util/temporary_file.h"
 #include "core/util/memory_limit.h"
+#include "core/util/temporary_file.h"
 
 namespace illum {
 namespace {
@@ -29,20 +30,26 @@ std::string lower(std::string s) {
   return s;
 }
 
+// The formats written without OpenImageIO.
+enum class Writer { exr, png, oiio };
+
+Writer writer_for(const fs::path& path) {
+  const std::string e = lower(path.extension().string());
+  if (e == ".exr") return Writer::exr;
+  if (e == ".png") return Writer::png;
+  return Writer::oiio;
+}
+
 // Formats that hold linear floats; every other format gets integer values,
 // encoded as the options say.
-bool is_float_format(const std::string& extension) {
-  const std::string e = lower(extension);
+bool is_float_format(const fs::path& path) {
+  const std::string e = lower(path.extension().string());
   return e == ".exr" || e == ".hdr";
 }
 
 float clamp01(float v) {
   if (!(v > 0.0f)) return 0.0f;  // also NaN
   return v < 1.0f ? v : 1.0f;
-}
-
-std::uint16_t quantize16(float v) {
-  return static_cast<std::uint16_t>(std::lround(clamp01(v) * 65535.0f));
 }
 
 void check_destination(const fs::path& path) {
@@ -58,6 +65,77 @@ void check_destination(const fs::path& path) {
 Error unknown_format(const fs::path& path) {
   return Error(Status::invalid_argument, quoted(path),
                "no image format is known for the extension '" + path.extension().string() + "' (use .png or .exr)");
+}
+
+void check_writable_by_oiio(const fs::path& path) {
+  if (path.extension().empty()) throw unknown_format(path);
+  if (!oiio_codec(quoted(path), "write a " + path.extension().string() + " file").can_write(path.string()))
+    throw unknown_format(path);
+}
+
+void check_image_size(const fs::path& path, const Image& image) {
+  if (image.width <= 0 || image.height <= 0)
+    throw Error(Status::invalid_argument, quoted(path),
+                "cannot write an empty image (" + std::to_string(image.width) + " x " +
+                    std::to_string(image.height) + ")");
+  const std::size_t count = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
+  if (image.pixels.size() != count)
+    throw Error(Status::internal, quoted(path),
+                "the image holds " + std::to_string(image.pixels.size()) + " pixels, not " +
+                    std::to_string(image.width) + " x " + std::to_string(image.height));
+}
+
+// Any other format: floats for .hdr, 16-bit integers (encoded as asked) for
+// the rest, through OpenImageIO.
+void write_oiio_file(const fs::path& file, const fs::path& target, const Image& image,
+                     const ImageWriteOptions& options) {
+  EncodedPixels pixels;
+  pixels.width = image.width;
+  pixels.height = image.height;
+  pixels.channels = 4;
+  pixels.floats = is_float_format(target);
+  const bool srgb = !pixels.floats && options.png_encoding == PngEncoding::srgb;
+  const char* encoding = srgb ? "sRGB" : "linear";
+  pixels.attributes = {{"oiio:ColorSpace", encoding}, {encoding_attribute, encoding}, {"Software", "Illum"}};
+  pixels.attributes.insert(pixels.attributes.end(), options.attributes.begin(), options.attributes.end());
+  std::vector<std::uint16_t> samples;
+  if (pixels.floats) {
+    pixels.data = image.pixels.data();
+  } else {
+    check_memory(image.pixels.size(), sizeof(std::uint16_t) * 4, quoted(target), "the image's file buffer");
+    samples = encode_samples16(image, options.png_encoding);
+    pixels.data = samples.data();
+  }
+  const std::string why = oiio_codec(quoted(target), "write it").write(file.string(), pixels);
+  if (!why.empty()) throw Error(Status::io_error, quoted(target), "cannot write: " + why);
+}
+
+// Which encoding a read file holds: our own record first, then OpenImageIO's
+// colour space, then the format's convention (integer files are sRGB, float
+// files linear).
+bool holds_srgb(const DecodedPixels& d) {
+  const std::string ours = lower(d.encoding);
+  const std::string colorspace = lower(d.colorspace);
+  if (ours == "srgb" || ours == "linear") return ours == "srgb";
+  if (colorspace == "srgb" || colorspace == "linear" || colorspace == "scene_linear") return colorspace == "srgb";
+  return !d.float_file;
+}
+
+Image image_from_decoded(const DecodedPixels& d, bool srgb) {
+  Image image(d.width, d.height, glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
+  const int channels = d.channels;
+  const int alpha = d.alpha_channel >= 0 ? d.alpha_channel : (channels == 2 || channels >= 4 ? channels - 1 : -1);
+  const int colour_channels = channels >= 3 ? 3 : 1;
+  for (std::size_t i = 0; i < image.pixels.size(); ++i) {
+    const float* p = &d.data[i * channels];
+    glm::vec4& q = image.pixels[i];
+    for (int c = 0; c < 3; ++c) {
+      const float v = p[colour_channels == 3 ? c : 0];
+      q[c] = srgb ? linear_from_srgb(v) : v;
+    }
+    if (alpha >= 0) q.a = p[alpha];
+  }
+  return image;
 }
 
 }  // namespace
@@ -90,132 +168,64 @@ float linear_from_srgb(float encoded) {
 
 void check_image_path(const fs::path& path) {
   check_destination(path);
-  if (!OIIO::ImageOutput::create(path.string())) {
-    OIIO::geterror();  // clear OpenImageIO's pending message; ours says more
-    throw unknown_format(path);
-  }
+  if (writer_for(path) == Writer::oiio) check_writable_by_oiio(path);
 }
 
 void write_image(const fs::path& path, const Image& image, const ImageWriteOptions& options) {
-  using OIIO::TypeDesc;
   check_destination(path);
-  if (image.width <= 0 || image.height <= 0)
-    throw Error(Status::invalid_argument, quoted(path),
-                "cannot write an empty image (" + std::to_string(image.width) + " x " +
-                    std::to_string(image.height) + ")");
-  const std::size_t count = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
-  if (image.pixels.size() != count)
-    throw Error(Status::internal, quoted(path),
-                "the image holds " + std::to_string(image.pixels.size()) + " pixels, not " +
-                    std::to_string(image.width) + " x " + std::to_string(image.height));
+  check_image_size(path, image);
+  const Writer writer = writer_for(path);
+  if (writer == Writer::oiio) check_writable_by_oiio(path);
 
   TemporaryFile temporary(path);
-  const std::string tmp = temporary.path().string();
-  auto out = OIIO::ImageOutput::create(tmp);
-  if (!out) {
-    OIIO::geterror();
-    throw unknown_format(path);
+  switch (writer) {
+    case Writer::exr: write_exr_file(temporary.path(), quoted(path), image, options); break;
+    case Writer::png: write_png_file(temporary.path(), quoted(path), image, options); break;
+    case Writer::oiio: write_oiio_file(temporary.path(), path, image, options); break;
   }
-
-  const bool floats = is_float_format(path.extension().string());
-  const bool srgb = !floats && options.png_encoding == PngEncoding::srgb;
-  const int channels = out->supports("alpha") ? 4 : 3;
-
-  TypeDesc file_format = floats ? (options.exr_half ? TypeDesc::HALF : TypeDesc::FLOAT) : TypeDesc::UINT16;
-  OIIO::ImageSpec spec(image.width, image.height, channels, file_format);
-  const char* encoding = srgb ? "sRGB" : "linear";
-  spec.attribute("oiio:ColorSpace", encoding);
-  spec.attribute(encoding_attribute, encoding);
-  // Our alpha is coverage and colours are not premultiplied by it: tell the
-  // writer not to divide by alpha (PNG stores straight alpha).
-  spec.attribute("oiio:UnassociatedAlpha", 1);
-  spec.attribute("Software", "Illum");
-
-  bool ok = out->open(tmp, spec);
-  if (ok) {
-    if (floats) {
-      check_memory(count, sizeof(float) * channels, quoted(path), "the image's file buffer");
-      std::vector<float> data(count * channels);
-      for (std::size_t i = 0; i < count; ++i)
-        for (int c = 0; c < channels; ++c) data[i * channels + c] = image.pixels[i][c];
-      ok = out->write_image(TypeDesc::FLOAT, data.data());
-    } else {
-      check_memory(count, sizeof(std::uint16_t) * channels, quoted(path), "the image's file buffer");
-      std::vector<std::uint16_t> data(count * channels);
-      for (std::size_t i = 0; i < count; ++i) {
-        const glm::vec4& p = image.pixels[i];
-        for (int c = 0; c < 3; ++c) data[i * channels + c] = quantize16(srgb ? srgb_from_linear(p[c]) : p[c]);
-        // Alpha is coverage, never gamma-encoded.
-        if (channels == 4) data[i * channels + 3] = quantize16(p.a);
-      }
-      ok = out->write_image(TypeDesc::UINT16, data.data());
-    }
-  }
-  const bool closed = out->close();
-  if (!ok || !closed) {
-    std::string why = out->geterror();
-    if (why.empty()) why = "the encoder failed";
-    throw Error(Status::io_error, quoted(path), "cannot write: " + why);
-  }
-  out.reset();
-
   temporary.commit();
 }
 
-Image read_image(const fs::path& path) {
-  using OIIO::TypeDesc;
+Image read_image(const fs::path& path, const ImageReadOptions& options, ImageFileInfo* info) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw Error(Status::io_error, quoted(path), "cannot read: no such file");
-  OIIO::ImageSpec config;
-  // Give the stored values back as they are (no premultiplying by alpha).
-  config.attribute("oiio:UnassociatedAlpha", 1);
-  auto in = OIIO::ImageInput::open(path.string(), &config);
-  if (!in) {
-    std::string why = OIIO::geterror();
-    if (why.empty()) why = "not an image OpenImageIO can read";
-    throw Error(Status::io_error, quoted(path), "cannot read: " + why);
-  }
-  const OIIO::ImageSpec& spec = in->spec();
-  const int channels = spec.nchannels;
-  if (spec.width <= 0 || spec.height <= 0 || channels <= 0)
-    throw Error(Status::io_error, quoted(path), "cannot read: the image is empty");
-  const std::uint64_t count = static_cast<std::uint64_t>(spec.width) * static_cast<std::uint64_t>(spec.height);
-  check_memory(count, sizeof(float) * static_cast<std::uint64_t>(channels) + sizeof(glm::vec4), quoted(path),
-               "reading the image");
-
-  std::vector<float> data(count * channels);
-  if (!in->read_image(0, 0, 0, channels, TypeDesc::FLOAT, data.data())) {
-    std::string why = in->geterror();
-    throw Error(Status::io_error, quoted(path), "cannot read: " + (why.empty() ? "decoding failed" : why));
-  }
-
-  // Which encoding: our own record first, then OpenImageIO's colour space,
-  // then the format's convention (integer files are sRGB, float files linear).
-  const std::string ours = lower(spec.get_string_attribute(encoding_attribute));
-  const std::string colorspace = lower(spec.get_string_attribute("oiio:ColorSpace"));
-  const TypeDesc::BASETYPE base = static_cast<TypeDesc::BASETYPE>(spec.format.basetype);
-  const bool float_file = base == TypeDesc::FLOAT || base == TypeDesc::HALF || base == TypeDesc::DOUBLE;
-  bool srgb;
-  if (ours == "srgb" || ours == "linear")
-    srgb = ours == "srgb";
-  else if (colorspace == "srgb" || colorspace == "linear" || colorspace == "scene_linear")
-    srgb = colorspace == "srgb";
-  else
-    srgb = !float_file;
-
-  Image image(spec.width, spec.height, glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
-  const int alpha = spec.alpha_channel >= 0 ? spec.alpha_channel : (channels == 2 || channels >= 4 ? channels - 1 : -1);
-  const int colour_channels = channels >= 3 ? 3 : 1;
-  for (std::size_t i = 0; i < count; ++i) {
-    const float* p = &data[i * channels];
-    glm::vec4& q = image.pixels[i];
-    for (int c = 0; c < 3; ++c) {
-      const float v = p[colour_channels == 3 ? c : 0];
-      q[c] = srgb ? linear_from_srgb(v) : v;
+  DecodedPixels decoded;
+  // An Error thrown while checking the size is kept here, not thrown through
+  // the module.
+  std::optional<Error> refused;
+  const auto accept = [&](const DecodedPixels& header) {
+    const std::uint64_t count = static_cast<std::uint64_t>(header.width) * static_cast<std::uint64_t>(header.height);
+    try {
+      check_memory(count, sizeof(float) * static_cast<std::uint64_t>(header.channels) + sizeof(glm::vec4),
+                   quoted(path), "reading the image");
+    } catch (const Error& e) {
+      refused = e;
+      return false;
     }
-    if (alpha >= 0) q.a = p[alpha];
+    return true;
+  };
+  const std::string why = oiio_codec(quoted(path), "read it").read(path.string(), decoded, accept);
+  if (refused) throw *refused;
+  if (!why.empty()) throw Error(Status::io_error, quoted(path), "cannot read: " + why);
+  if (info != nullptr) {
+    info->window = {decoded.x, decoded.y, decoded.full_width, decoded.full_height};
+    info->channel_names = decoded.channel_names;
+    info->attributes = decoded.attributes;
   }
-  return image;
+  return image_from_decoded(decoded, options.decode_srgb && holds_srgb(decoded));
+}
+
+ImageDifference image_difference(const Image& a, const Image& b, const std::string& what) {
+  if (a.width != b.width || a.height != b.height || a.pixels.size() != b.pixels.size())
+    throw Error(Status::invalid_argument, what,
+                "images differ in size: " + std::to_string(a.width) + "x" + std::to_string(a.height) + " and " +
+                    std::to_string(b.width) + "x" + std::to_string(b.height));
+  ImageDifference d;
+  const std::string why = oiio_codec(what, "compare the images")
+                              .compare(a.width, a.height, &a.pixels.data()->x, &b.pixels.data()->x, d);
+  if (!why.empty()) throw Error(Status::internal, what, "cannot compare: " + why);
+  if (!std::isfinite(d.psnr)) d.psnr = 999.0;
+  return d;
 }
 
 }  // namespace illum

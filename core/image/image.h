@@ -2,6 +2,9 @@
 // A rendered image: linear RGBA floats, row 0 at the top.
 #include <cstddef>
 #include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -33,11 +36,53 @@ struct Image {
 // chunk "illum:encoding" = "sRGB" / "linear").
 enum class PngEncoding { srgb, linear };
 
+// OpenEXR's compression methods. none, rle, zips, zip and piz are lossless;
+// dwaa and dwab are lossy (DCT-based, for RGB colour). The default is chosen
+// by measurement (README, "Image files").
+enum class ExrCompression { none, rle, zips, zip, piz, dwaa, dwab };
+
 struct ImageWriteOptions {
   PngEncoding png_encoding = PngEncoding::srgb;
   // EXR only: store half floats instead of 32-bit floats (smaller files,
   // about 3 significant digits).
   bool exr_half = false;
+  ExrCompression exr_compression = ExrCompression::zip;
+  // EXR only: the image is the part of a larger full_width x full_height
+  // image whose top-left pixel is (x, y) (a tile of a farm render): stored
+  // as the file's data window inside its display window.
+  struct Window {
+    int x = 0, y = 0, full_width = 0, full_height = 0;
+  };
+  std::optional<Window> window;
+  // String metadata written into the file as they are (name, value).
+  std::vector<std::pair<std::string, std::string>> attributes;
+};
+
+// Reading options. decode_srgb = false gives integer files' stored values
+// scaled to [0,1] without the sRGB curve (what a comparison with another
+// renderer's PNG wants).
+struct ImageReadOptions {
+  bool decode_srgb = true;
+};
+
+// What a file holds besides its pixels (read_image fills it when asked).
+struct ImageFileInfo {
+  // The pixels' place in the full image (a tile's data window inside its
+  // display window); the whole image for ordinary files.
+  ImageWriteOptions::Window window;
+  std::vector<std::string> channel_names;  // as stored, e.g. R G B A
+  std::vector<std::pair<std::string, std::string>> attributes;  // string metadata
+};
+
+// Statistics of a - b over the RGB channels of two images of the same size,
+// as OpenImageIO's ImageBufAlgo::compare computes them: mean and RMS of the
+// absolute differences, PSNR in dB (999 for identical images), the largest
+// difference.
+struct ImageDifference {
+  double mean_error = 0.0;
+  double rms_error = 0.0;
+  double psnr = 0.0;
+  double max_error = 0.0;
 };
 
 // The sRGB transfer function pair (IEC 61966-2-1): the exact piecewise curve
@@ -51,18 +96,25 @@ float linear_from_srgb(float encoded);
 // handles. (Permissions are only found out by writing.)
 void check_image_path(const std::filesystem::path& path);
 
-// Writes by extension (.exr: linear float; .png: 16-bit; anything OpenImageIO
-// supports). Atomic: written to a temporary file in the same folder, then
-// renamed, so an error never leaves a partial file. Throws Error(io_error)
+// Writes by extension (.exr: linear float, through OpenEXR; .png: 16-bit,
+// through libpng; anything else OpenImageIO supports, through its module,
+// loaded on first use: image_codec.h). Atomic: written to a temporary file
+// in the same folder, then renamed, so an error never leaves a partial file. Throws Error(io_error)
 // (a missing folder, an unwritable path, a failing encoder) with the path in
 // the message, or Error(invalid_argument) for an empty image or an extension
 // no format handles.
 void write_image(const std::filesystem::path& path, const Image& image,
                  const ImageWriteOptions& options = {});
 
-// Reads any image OpenImageIO can read into linear RGBA floats; sRGB-encoded
-// files (by their metadata, or 8/16-bit PNGs without it) are decoded. Grey
-// images are spread to RGB; a missing alpha channel reads as 1.
-Image read_image(const std::filesystem::path& path);
+// Reads any image OpenImageIO can read (through its module) into linear RGBA
+// floats; sRGB-encoded files (by their metadata, or 8/16-bit PNGs without
+// it) are decoded unless options say not to. Grey images are spread to RGB;
+// a missing alpha channel reads as 1.
+Image read_image(const std::filesystem::path& path, const ImageReadOptions& options = {},
+                 ImageFileInfo* info = nullptr);
+
+// Compares two images of the same size (Error(invalid_argument) otherwise)
+// through OpenImageIO's module; `what` names them in messages.
+ImageDifference image_difference(const Image& a, const Image& b, const std::string& what);
 
 }  // namespace illum

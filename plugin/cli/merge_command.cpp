@@ -7,7 +7,6 @@
 #include <string>
 #include <vector>
 
-#include <OpenImageIO/imageio.h>
 
 #include "cli_common.h"
 #include "tile_split.h"
@@ -39,33 +38,30 @@ std::string quoted(const std::string& path) { return "'" + path + "'"; }
   throw Error(Status::invalid_argument, quoted(path), what);
 }
 
+std::string attribute(const ImageFileInfo& info, const std::string& name) {
+  for (const auto& [key, value] : info.attributes)
+    if (key == name) return value;
+  return {};
+}
+
 TileFile read_tile(const std::string& path) {
-  OIIO::ImageSpec config;
-  config.attribute("oiio:UnassociatedAlpha", 1);
-  auto in = OIIO::ImageInput::open(path, &config);
-  if (!in) {
-    const std::string why = OIIO::geterror();
-    throw Error(Status::io_error, quoted(path), "cannot read: " + (why.empty() ? "not an image" : why));
-  }
-  const OIIO::ImageSpec& spec = in->spec();
+  ImageFileInfo info;
   TileFile t;
   t.path = path;
-  t.region = PixelRegion{spec.x - spec.full_x, spec.y - spec.full_y, spec.width, spec.height};
-  t.full_width = spec.full_width;
-  t.full_height = spec.full_height;
-  t.render = spec.get_string_attribute("illum:render");
-  const std::string tile = spec.get_string_attribute("illum:tile");
+  t.pixels = read_image(path, {}, &info);
+  t.region = PixelRegion{info.window.x, info.window.y, t.pixels.width, t.pixels.height};
+  t.full_width = info.window.full_width;
+  t.full_height = info.window.full_height;
+  t.render = attribute(info, "illum:render");
+  const std::string tile = attribute(info, "illum:tile");
   if (!tile.empty()) t.tile = parse_tile_index(tile, quoted(path) + " illum:tile");
-  if (spec.nchannels != 4 || spec.channelnames.size() != 4 || spec.channelnames[3] != "A")
-    fail(path, "is not an RGBA image written by `illum render` (it has " + std::to_string(spec.nchannels) +
-                   " channels)");
+  const std::size_t channels = info.channel_names.size();
+  if (channels != 4 || info.channel_names[3] != "A")
+    fail(path, "is not an RGBA image written by `illum render` (it has " + std::to_string(channels) + " channels)");
   if (t.region.x < 0 || t.region.y < 0 || t.region.x + t.region.width > t.full_width ||
       t.region.y + t.region.height > t.full_height)
     fail(path, "its pixels (" + describe_region(t.region) + ") lie outside its " + std::to_string(t.full_width) +
                    " x " + std::to_string(t.full_height) + " image");
-  t.pixels = Image(t.region.width, t.region.height, Image::Uninitialized{});
-  if (!in->read_image(0, 0, 0, 4, OIIO::TypeDesc::FLOAT, t.pixels.pixels.data()))
-    throw Error(Status::io_error, quoted(path), "cannot read: " + in->geterror());
   return t;
 }
 
