@@ -59,6 +59,9 @@ struct PovLight {
   glm::dvec3 colour{1.0};
   double cutoff_degrees = 0.0, tightness = 0.0;
   double fade_distance = 0.0, fade_power = 0.0;
+  // area_light: axes and samples per axis (0: a point light).
+  glm::dvec3 area_u{0.0}, area_v{0.0};
+  int area_samples = 0;
 };
 
 class SdlBuilder {
@@ -201,6 +204,23 @@ class SdlBuilder {
     sdl_ += s + "}\n\n";
   }
 
+  // POV-Ray's area_light places n x n lights from -axis/2 to +axis/2 in
+  // steps of axis/(n - 1), corners included, each with 1/n^2 of the colour
+  // (no jitter, adaptive 0: every one traced). Axes shortened by (n - 1)/n
+  // put them on the centres of our n x n cells of the rectangle exactly.
+  // POV-Ray's `circular` disk is its own map of the grid, not Shirley's.
+  void area_light(const LightArea& area, const std::string& path, PovLight& l) {
+    const int n = scene_.render.area_samples;
+    if (n < 2) return;  // one sample: the centre, a point light
+    const double shrink = static_cast<double>(n - 1) / n;
+    l.area_u = glm::dvec3(area.u) * shrink;
+    l.area_v = glm::dvec3(area.v) * shrink;
+    l.area_samples = n;
+    if (area.shape == LightArea::Shape::disk)
+      approximate(path + ".area", "a disk light is exported as the rectangle around it (POV-Ray's circular area "
+                                  "light maps the grid onto the disk differently)");
+  }
+
   void write_light(const PovLight& l, const std::string& comment) {
     std::string s = "light_source {  // " + comment + "\n  " + vec3(l.position) + ", rgb " + vec3(l.colour) + "\n";
     if (l.kind == PreparedLight::Kind::spot) {
@@ -213,6 +233,9 @@ class SdlBuilder {
     }
     if (l.fade_distance > 0.0)
       s += "  fade_distance " + number(l.fade_distance) + "\n  fade_power " + number(l.fade_power) + "\n";
+    if (l.area_samples > 1)
+      s += "  area_light " + vec3(l.area_u) + ", " + vec3(l.area_v) + ", " + std::to_string(l.area_samples) + ", " +
+           std::to_string(l.area_samples) + "\n";
     sdl_ += s + "}\n";
   }
 
@@ -242,6 +265,7 @@ class SdlBuilder {
         base.cutoff_degrees = spot->cutoff;
         base.tightness = spot->exponent;
       }
+      if (light.area && raytrace_) area_light(*light.area, path, base);
       const std::string comment = "light " + std::to_string(i);
       if (id_pass_) {
         base.colour = glm::dvec3(1.0 / static_cast<double>(lights_.size()));

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "core/geometry/camera_model.h"
@@ -75,6 +76,37 @@ SecondaryWeights secondary_weights(const Material& m, float cos_i, float n1, flo
   return w;
 }
 
+// Shirley and Chiu's concentric map of the square [-1,1]^2 onto the unit
+// disk ("A Low Distortion Map Between Disk and Square", 1997): strata of the
+// square stay compact strata of the disk.
+glm::vec2 concentric_disk(float a, float b) {
+  if (a == 0.0f && b == 0.0f) return glm::vec2(0.0f);
+  constexpr float quarter_pi = 0.785398163f;
+  if (std::abs(a) > std::abs(b)) {
+    const float phi = quarter_pi * (b / a);
+    return a * glm::vec2(std::cos(phi), std::sin(phi));
+  }
+  const float phi = 2.0f * quarter_pi - quarter_pi * (a / b);
+  return b * glm::vec2(std::cos(phi), std::sin(phi));
+}
+
+// The sample points of an area light, as offsets from its centre: the
+// centres of an n x n grid of equal cells over the rectangle spanned by u
+// and v (no jitter, so every render and POV-Ray's area_light agree), or that
+// grid mapped onto the disk.
+std::vector<glm::vec3> area_offsets(const LightArea& area, int n) {
+  std::vector<glm::vec3> out;
+  out.reserve(static_cast<std::size_t>(n) * n);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const float a = (i + 0.5f) / n - 0.5f, b = (j + 0.5f) / n - 0.5f;  // in [-1/2, 1/2]
+      const glm::vec2 q = area.shape == LightArea::Shape::disk ? 0.5f * concentric_disk(2.0f * a, 2.0f * b)
+                                                                 : glm::vec2(a, b);
+      out.push_back(q.x * area.u + q.y * area.v);
+    }
+  return out;
+}
+
 // A feeler crossing more surfaces than this is taken as blocked (only a
 // pathological mesh gets here; it keeps every query finite).
 constexpr int kMaxFeelerCrossings = 4096;
@@ -91,6 +123,11 @@ WhittedIntegrator::WhittedIntegrator(const Scene& scene, const SceneGeometry& ge
       any_transmissive_ = true;
       break;
     }
+  // Area lights in world space (eye-space lights cannot have one), in the
+  // order of Illumination::lights(), which follows the scene's.
+  area_offsets_.resize(illumination.lights().size());
+  for (std::size_t i = 0; i < scene.lights.size() && i < area_offsets_.size(); ++i)
+    if (scene.lights[i].area) area_offsets_[i] = area_offsets(*scene.lights[i].area, scene.render.area_samples);
   if (any_transmissive_) {
     transmissive_.resize(geometry.triangle_material.size());
     for (std::size_t i = 0; i < transmissive_.size(); ++i) transmissive_[i] = by_material[geometry.triangle_material[i]];
@@ -162,6 +199,34 @@ struct WhittedIntegrator::Feeler {
   Rgb contribution;
   std::uint32_t sample;
 };
+
+void WhittedIntegrator::add_feeler(const PreparedLight& light, const glm::vec3& p, const glm::vec3& ng,
+                                   const Feeler& feeler, std::vector<RayScene::Segment>& segments,
+                                   std::vector<Feeler>& feelers) const {
+  const LightSample s = sample_light(light, p);
+  const RayScene::Side light_side = glm::dot(s.to_light, ng) >= 0.0f ? RayScene::Side::front : RayScene::Side::back;
+  segments.push_back({rays_.offset_ray_origin(p, ng, light_side), s.to_light, s.distance});
+  feelers.push_back(feeler);
+}
+
+void WhittedIntegrator::add_area_feelers(std::size_t i, const SurfacePoint& sp, const Material& m,
+                                         const glm::vec3& ng, const Rgb& factor, std::uint32_t sample,
+                                         std::vector<RayScene::Segment>& segments,
+                                         std::vector<Feeler>& feelers) const {
+  // Shaded from the centre, as POV-Ray's area_light does: the area
+  // softens the shadow only (the highlight stays the point light's).
+  const Rgb direct = illumination_.direct(i, sp, m);
+  if (direct == Rgb(0.0f)) return;
+  const std::vector<glm::vec3>& offsets = area_offsets_[i];
+  const Rgb carried = factor * (direct / static_cast<float>(offsets.size()));
+  PreparedLight point = illumination_.lights()[i];
+  const glm::vec3 centre = point.position;
+  for (const glm::vec3& offset : offsets) {
+    point.position = centre + offset;
+    add_feeler(point, sp.position, ng, {carried, sample}, segments, feelers);
+  }
+}
+
 
 Rgb WhittedIntegrator::trace(const Ray& ray, int depth, RayCounts& counts) const {
   Rgb radiance(0.0f);
@@ -249,13 +314,13 @@ void WhittedIntegrator::trace(std::span<const Ray> input, int depth, std::span<R
       const SurfacePoint sp{p, reverse ? -ns : ns, -ray.direction};
       out += path.factor * illumination_.unshadowed(sp, m);
       for (std::size_t i = 0; i < lights.size(); ++i) {
+        if (!area_offsets_[i].empty()) {
+          add_area_feelers(i, sp, m, ng, path.factor, path.sample, segments, feelers);
+          continue;
+        }
         const Rgb direct = illumination_.direct(i, sp, m);
         if (direct == Rgb(0.0f)) continue;  // nothing a feeler could block
-        const LightSample s = sample_light(lights[i], p);
-        const RayScene::Side light_side =
-            glm::dot(s.to_light, ng) >= 0.0f ? RayScene::Side::front : RayScene::Side::back;
-        segments.push_back({rays_.offset_ray_origin(p, ng, light_side), s.to_light, s.distance});
-        feelers.push_back({path.factor * direct, path.sample});
+        add_feeler(lights[i], p, ng, {path.factor * direct, path.sample}, segments, feelers);
       }
 
       // Secondary rays have depth + 1; past max_depth they contribute black.

@@ -56,7 +56,7 @@
 #include "core/image/image.h"
 #include "core/raytrace/ray_scene.h"
 #include "core/raytrace/ray_scene_registry.h"
-#include "core/render/renderer.h"
+#include "core/base/renderer.h"
 #include "core/scene/scene.h"
 #include "core/shading/illumination.h"
 #include "core/util/parallel.h"
@@ -143,6 +143,14 @@ class WhittedIntegrator {
   // What a feeler along `direction` keeps crossing the transmissive surface
   // of `hit` (material `m`): transmit * tint, times 1 - F with fresnel.
   Rgb feeler_crossing(const Material& m, const RayScene::Hit& hit, const glm::vec3& direction) const;
+  // A feeler from p (geometric normal ng) to `light`, carrying `feeler`.
+  void add_feeler(const PreparedLight& light, const glm::vec3& p, const glm::vec3& ng, const Feeler& feeler,
+                  std::vector<RayScene::Segment>& segments, std::vector<Feeler>& feelers) const;
+  // The area_samples^2 feelers of area light i, each carrying its share of
+  // the direct term lit from its own sample point.
+  void add_area_feelers(std::size_t i, const SurfacePoint& sp, const Material& m, const glm::vec3& ng,
+                        const Rgb& factor, std::uint32_t sample, std::vector<RayScene::Segment>& segments,
+                        std::vector<Feeler>& feelers) const;
 
   const Scene& scene_;
   const SceneGeometry& geometry_;
@@ -151,6 +159,7 @@ class WhittedIntegrator {
   RayTracerOptions options_;
   bool any_transmissive_ = false;  // some triangle's material has transmit > 0
   std::vector<std::uint8_t> transmissive_;  // per triangle: its material has transmit > 0
+  std::vector<std::vector<glm::vec3>> area_offsets_;  // per light: its area's sample points, empty for a point
 };
 
 class RayTracer final : public Renderer {

@@ -63,6 +63,19 @@ using LightKind = std::variant<PointLight, DirectionalLight, SpotLight>;
 
 enum class Falloff { none, linear };
 
+// The emitting surface of a point or spot light (extension, issue 14): a
+// rectangle or a disk (an ellipse) centred on the light's position, spanned
+// by u and v (world units; the rectangle's edge vectors, the disk's two
+// diameters). Ray tracing samples it with area_samples x area_samples
+// stratified shadow feelers, each lighting from its own point with the
+// light's cone and attenuation; the raster methods and radiosity light from
+// the centre.
+struct LightArea {
+  enum class Shape { rectangle, disk };
+  Shape shape = Shape::rectangle;
+  glm::vec3 u{1.0f, 0.0f, 0.0f}, v{0.0f, 1.0f, 0.0f};
+};
+
 struct Light {
   LightKind kind;
   Rgb color{1.0f};                        // Ip of Phong's model
@@ -71,6 +84,7 @@ struct Light {
   glm::vec3 attenuation{1.0f, 0.0f, 0.0f};  // kc, kl, kq (OpenGL)
   Falloff falloff = Falloff::none;        // Phong's 1/d on the diffuse term
   bool eye_space = false;                 // the light moves with the camera
+  std::optional<LightArea> area;          // extension; absent = a point
 
   Rgb diffuse_color() const { return diffuse.value_or(color); }
   Rgb specular_color() const { return specular.value_or(color); }
@@ -133,6 +147,7 @@ struct RenderSettings {
   NormalWeighting normal_weighting = NormalWeighting::equal;  // extension
   NormalRescale opengl_normals = NormalRescale::normalize;    // extension
   RadiositySettings radiosity;
+  int area_samples = 4;  // extension: feelers per axis of an area light, [1, 64]
   std::optional<PixelRegion> region;  // extension; absent = the whole image
 };
 

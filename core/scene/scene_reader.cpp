@@ -502,7 +502,7 @@ Material SceneReader::read_material(const Json& j, const std::string& path) {
 Light SceneReader::read_light(const Json& j, const std::string& path) {
   expect_object(j, path);
   check_keys(j, path, {"type", "position", "direction", "color", "ambient", "diffuse", "specular", "attenuation",
-                       "falloff", "cutoff", "exponent", "eye_space"});
+                       "falloff", "cutoff", "exponent", "eye_space", "area"});
   const std::size_t type = choice(require(j, path, "type"), child(path, "type"), {"point", "directional", "spot"});
   const char* type_text = type == 0 ? "a point light" : type == 1 ? "a directional light" : "a spot light";
   // Keys of another kind of light are a mistake (a wrong type, most likely),
@@ -546,6 +546,19 @@ Light SceneReader::read_light(const Json& j, const std::string& path) {
   if (const Json* v = find(j, "falloff"))
     light.falloff = choice(*v, child(path, "falloff"), {"none", "linear"}) == 0 ? Falloff::none : Falloff::linear;
   if (const Json* v = find(j, "eye_space")) light.eye_space = boolean(*v, child(path, "eye_space"));
+  if (const Json* v = find(j, "area")) {
+    if (type == 1) fail(child(path, "area"), "a directional light has no area (only point and spot lights do)");
+    const std::string ap = child(path, "area");
+    expect_object(*v, ap);
+    check_keys(*v, ap, {"shape", "u", "v"});
+    LightArea area;
+    area.shape = choice(require(*v, ap, "shape"), child(ap, "shape"), {"rectangle", "disk"}) == 0
+                     ? LightArea::Shape::rectangle
+                     : LightArea::Shape::disk;
+    area.u = vec3(require(*v, ap, "u"), child(ap, "u"));
+    area.v = vec3(require(*v, ap, "v"), child(ap, "v"));
+    light.area = area;
+  }
   return light;
 }
 
@@ -600,7 +613,7 @@ RenderSettings SceneReader::read_render(const Json& j) {
   const std::string path = "render";
   expect_object(j, path);
   check_keys(j, path, {"method", "model", "shading", "local_viewer", "two_sided", "samples", "max_depth", "threads",
-                       "radiosity", "normal_weighting", "region"});
+                       "radiosity", "normal_weighting", "region", "area_samples"});
   RenderSettings r;
   if (const Json* v = find(j, "method"))
     r.method = static_cast<Method>(choice(*v, "render.method", {"raster", "raytrace", "radiosity"}));
@@ -612,6 +625,7 @@ RenderSettings SceneReader::read_render(const Json& j) {
   if (const Json* v = find(j, "samples")) r.samples = int_field(*v, "render.samples");
   if (const Json* v = find(j, "max_depth")) r.max_depth = int_field(*v, "render.max_depth");
   if (const Json* v = find(j, "threads")) r.threads = int_field(*v, "render.threads");
+  if (const Json* v = find(j, "area_samples")) r.area_samples = int_field(*v, "render.area_samples");
   if (const Json* v = find(j, "normal_weighting"))
     r.normal_weighting =
         static_cast<NormalWeighting>(choice(*v, "render.normal_weighting", {"equal", "area", "angle"}));

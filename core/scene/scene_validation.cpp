@@ -88,6 +88,19 @@ void check_direction(const glm::vec3& d, const std::string& path, Status status)
     throw Error(status, path, "is not a unit vector (its length is " + format_number(length) + ")");
 }
 
+void check_light_area(const Light& light, const std::string& path, Status status) {
+  const std::string ap = child(path, "area");
+  if (std::holds_alternative<DirectionalLight>(light.kind))
+    throw Error(status, ap, "a directional light has no area (only point and spot lights do)");
+  if (light.eye_space)
+    throw Error(status, ap, "an eye-space light cannot have an area (give the light in world space)");
+  check_finite_vec3(light.area->u, child(ap, "u"), status);
+  check_finite_vec3(light.area->v, child(ap, "v"), status);
+  const glm::vec3 n = glm::cross(light.area->u, light.area->v);
+  if (!(glm::dot(n, n) > 0.0f))
+    throw Error(status, ap, "u and v must span a surface (they are zero or parallel)");
+}
+
 void check_lights(const std::vector<Light>& lights, Status status) {
   for (std::size_t i = 0; i < lights.size(); ++i) {
     const Light& light = lights[i];
@@ -113,6 +126,7 @@ void check_lights(const std::vector<Light>& lights, Status status) {
       throw Error(status, att, "[0, 0, 0] would divide by zero (give kc, kl or kq above 0)");
     if (light.falloff != Falloff::none && light.falloff != Falloff::linear)
       throw Error(status, child(path, "falloff"), "is not \"none\" or \"linear\"");
+    if (light.area) check_light_area(light, path, status);
   }
 }
 
@@ -208,6 +222,9 @@ void check_render(const RenderSettings& render, Status status) {
   check_int_at_least(render.samples, 1, "render.samples", status);
   check_int_at_least(render.max_depth, 0, "render.max_depth", status);
   check_int_at_least(render.threads, 0, "render.threads", status);
+  check_int_at_least(render.area_samples, 1, "render.area_samples", status);
+  if (render.area_samples > 64)
+    throw Error(status, "render.area_samples", "is " + std::to_string(render.area_samples) + ", at most 64");
   check_closed(render.radiosity.max_patch_size, 0.0f, inf, "render.radiosity.max_patch_size", status);
   check_open(render.radiosity.tolerance, 0.0f, inf, "render.radiosity.tolerance", status);
   check_int_at_least(render.radiosity.max_iterations, 1, "render.radiosity.max_iterations", status);

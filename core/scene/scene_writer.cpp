@@ -277,6 +277,17 @@ void emit_light(Emitter& e, const Light& light) {
   e.string(falloff_name(light.falloff));
   e.key("eye_space");
   e.boolean(light.eye_space);
+  if (light.area) {
+    e.key("area");
+    e.open('{');
+    e.key("shape");
+    e.string(light.area->shape == LightArea::Shape::rectangle ? "rectangle" : "disk");
+    e.key("u");
+    e.vec3(light.area->u);
+    e.key("v");
+    e.vec3(light.area->v);
+    e.close('}');
+  }
   e.close('}');
 }
 
@@ -335,6 +346,8 @@ void emit_render(Emitter& e, const RenderSettings& r) {
   e.integer(r.max_depth);
   e.key("threads");
   e.integer(r.threads);
+  e.key("area_samples");
+  e.integer(r.area_samples);
   e.key("normal_weighting");
   e.string(normal_weighting_name(r.normal_weighting));
   e.key("radiosity");

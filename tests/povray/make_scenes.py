@@ -269,6 +269,17 @@ def main():
         note="Fresnel glass: it reflects F and transmits (1 - F) tint (glass reflects more at grazing angles); "
              "past the critical angle everything is reflected. Its shadow passes (1 - F) tint per crossing."))
 
+    area = {"type": "point", "position": [1.0, -1.5, 3.5], "color": [0.9, 0.9, 0.9],
+            "area": {"shape": "rectangle", "u": [1.2, 0.0, 0.0], "v": [0.0, 0.8, 0.0]}}
+    area_scene = scene(
+        (0.1, 0.1, 0.1), [FLOOR, RED, BLUE, GOLD], [area],
+        [floor_object(), spheres[0], spheres[1],
+         {"name": "ring", "material": "gold", "mesh": torus(0.3, -1.3, 0.35, 0.5, 0.2)}],
+        {"method": "raytrace", "model": "phong", "max_depth": 3, "area_samples": 5},
+        note="A rectangular area light (1.2 x 0.8) sampled by 5 x 5 stratified shadow feelers: soft shadows; "
+             "POV-Ray's area_light with the same grid (no jitter).")
+    write("raytrace_area_light", area_scene)
+
     write("raytrace_opengl_spot", scene(
         (0.05, 0.05, 0.05), [FLOOR, RED, {**GOLD, "reflect": 0.3}],
         [{"type": "spot", "position": [0, -2.5, 4], "direction": [0, 0.5, -1], "cutoff": 32, "exponent": 5,

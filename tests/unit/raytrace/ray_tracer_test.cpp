@@ -575,6 +575,41 @@ TEST(RayTracer, FeelersThroughFresnelGlassCarryTheEyeRaysWeights) {
   }
 }
 
+// An area light (a 1 x 1 square at height 2 over the origin, 4 x 4 feelers)
+// shades from its centre, as POV-Ray's area_light does: unshadowed, the
+// floor's origin gets kd (n.l) = kd. Each feeler to a cell centre carries
+// 1/16 of that. An opaque half-plane at
+// z = 1 over x < 0 blocks exactly the feelers to the cells with x < 0: a
+// penumbra of exactly half, for the square and for the disk (whose
+// concentric map keeps each half of the grid on its own half of the disk).
+TEST(RayTracer, AreaLightFeelersSampleItsSurfaceOnAStratifiedGrid) {
+  const Rgb kd(0.9f, 0.6f, 0.3f);
+  for (LightArea::Shape shape : {LightArea::Shape::rectangle, LightArea::Shape::disk}) {
+    Scene s;
+    s.render.area_samples = 4;
+    add_object(s, facing_z(0.0f, -10.0f, 10.0f, true), add_material(s, matte(kd)));
+    Light l = point({0.0f, 0.0f, 2.0f});
+    l.area = LightArea{shape, {1.0f, 0.0f, 0.0f}, {0.0f, 1.0f, 0.0f}};
+    s.lights.push_back(l);
+    perspective_camera(s, {6, 0, 0.5f}, {0, 0, 0}, {0, 0, 1});
+    const Rgb open = rgb(render(s).at(4, 4));
+    expect_rgb_near(open, kd);
+    add_object(s, quad({-50, -50, 1}, {0, -50, 1}, {0, 50, 1}, {-50, 50, 1}), add_material(s, matte(Rgb(0.5f))));
+    const Image one = render(s, 1), three = render(s, 3);
+    expect_rgb_near(rgb(one.at(4, 4)), 0.5f * open, 1e-6f);
+    // A strip over x in (-0.3, -0.1) at z = 1 blocks the feelers whose line
+    // crosses z = 1 there, x_sample / 2 in (-0.3, -0.1): the rectangle's
+    // column at x = -0.375 (x / 2 = -0.1875), 4 of 16.
+    if (shape == LightArea::Shape::rectangle) {
+      s.objects.pop_back();
+      add_object(s, quad({-0.3f, -50, 1}, {-0.1f, -50, 1}, {-0.1f, 50, 1}, {-0.3f, 50, 1}),
+                 add_material(s, matte(Rgb(0.5f))));
+      expect_rgb_near(rgb(render(s).at(4, 4)), 0.75f * open, 1e-6f);
+    }
+    EXPECT_EQ(std::memcmp(one.pixels.data(), three.pixels.data(), one.pixels.size() * sizeof(glm::vec4)), 0);
+  }
+}
+
 TEST(RayTracer, AlphaIsCoverageAndBackgroundWhereNothingIsHit) {
   Scene s;
   s.background = Rgb(0.25f, 0.5f, 0.75f);
