@@ -73,7 +73,11 @@ void check_materials(const std::vector<Material>& materials, Status status) {
     check_closed(m.n, 0.0f, inf, child(path, "n"), status);
     if (m.ka) check_rgb(*m.ka, 0.0f, 1.0f, child(path, "ka"), status);
     check_rgb(m.emission, 0.0f, inf, child(path, "emission"), status);
-    check_rgb(m.reflect, 0.0f, 1.0f, child(path, "reflect"), status);
+    // A grey reflect is the number form: named without a channel.
+    if (m.reflect.r == m.reflect.g && m.reflect.g == m.reflect.b)
+      check_closed(m.reflect.r, 0.0f, 1.0f, child(path, "reflect"), status);
+    else
+      check_rgb(m.reflect, 0.0f, 1.0f, child(path, "reflect"), status);
     check_closed(m.transmit, 0.0f, 1.0f, child(path, "transmit"), status);
     check_closed(m.ior, 1.0f, inf, child(path, "ior"), status);
     check_rgb(m.tint, 0.0f, 1.0f, child(path, "tint"), status);
