@@ -46,7 +46,9 @@ endforeach()
 # not the code under test (core/image links only OpenEXR and libpng).
 target_link_libraries(image_io_test PRIVATE OpenImageIO::OpenImageIO)
 
-# Rules the compiler does not check (tools/check_sources.py): no raw
+# Rules the compiler does not check (tools/check_sources.py): core's include
+# graph follows the concept libraries of core/CMakeLists.txt (no cycle,
+# nothing includes a concept above it); no raw
 # GTEST_SKIP in the tests, no function in core/ over 80 lines. The functions
 # listed are being rewritten under other issues (radiosity's builder and
 # solve, the ray tracer's recursion) and leave the list as they are split.
@@ -63,7 +65,7 @@ set(illum_long_functions_in_progress
   core/radiosity/radiosity_renderer.cpp:RadiosityRenderer::solve
   core/radiosity/radiosity_renderer.cpp:RadiosityRenderer::render
   core/radiosity/radiosity_solver.cpp:solve_radiosity)
-foreach(check skips functions)
+foreach(check layers skips functions)
   add_test(NAME source.${check}
     COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check_sources.py ${PROJECT_SOURCE_DIR} --only ${check}
             --allow ${illum_long_functions_in_progress})

@@ -42,7 +42,7 @@
 #include "core/radiosity/radiosity_solver.h"
 #include "core/radiosity/vertex_brightness.h"
 #include "core/raytrace/ray_scene.h"
-#include "core/render/renderer.h"
+#include "core/base/renderer.h"
 
 namespace illum {
 

@@ -30,7 +30,7 @@
 #include "core/raster/light_factor_buffer.h"
 #include "core/raster/rasterizer.h"
 #include "core/raster/visibility_buffer.h"
-#include "core/render/renderer.h"
+#include "core/base/renderer.h"
 #include "core/shading/illumination.h"
 
 namespace illum {

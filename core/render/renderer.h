@@ -1,45 +1,5 @@
 #pragma once
-// One renderer per method (raster, raytrace, radiosity) behind one small
-// interface. A renderer may keep what it built from the geometry (BVH,
-// G-buffer, radiosity links) between calls; Session tells it what changed.
-#include "core/geometry/scene_geometry.h"
-#include "core/image/image.h"
-#include "core/scene/scene.h"
-#include "core/util/parallel.h"
-
-namespace illum {
-
-// What an edit invalidated, from least to most: a renderer keeps every cache
-// that does not depend on the changed part.
-enum class SceneChange {
-  none = 0,
-  materials = 1 << 0,  // material values (kd, ks, n, ...)
-  lights = 1 << 1,     // light values or count
-  camera = 1 << 2,     // camera pose or projection or resolution
-  settings = 1 << 3,   // render settings (samples, model, shading, ...)
-  geometry = 1 << 4,   // any mesh or transform: everything
-};
-inline SceneChange operator|(SceneChange a, SceneChange b) {
-  return static_cast<SceneChange>(static_cast<int>(a) | static_cast<int>(b));
-}
-inline bool has_change(SceneChange set, SceneChange bit) {
-  return (static_cast<int>(set) & static_cast<int>(bit)) != 0;
-}
-
-class Renderer {
- public:
-  virtual ~Renderer() = default;
-
-  // Renders scene (settings in scene.render; output size scene.camera.width x
-  // height) from its world-space geometry. Output alpha is 1 where a surface
-  // was hit and 0 on background (averaged over samples). Pixels are clamped
-  // to [0,1]. With scene.render.region set, only the pixels inside it must
-  // be set (each exactly as without a region); the Session crops to it.
-  // Throws Error (cancelled, out_of_memory, ...).
-  virtual Image render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) = 0;
-
-  // Drops whatever depended on `change`. The default keeps nothing.
-  virtual void invalidate(SceneChange change) { (void)change; }
-};
-
-}  // namespace illum
+// The Renderer interface and SceneChange live in core/base/renderer.h (below
+// the methods that implement them); this forwarding header goes once nothing
+// includes it.
+#include "core/base/renderer.h"

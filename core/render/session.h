@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "core/image/image.h"
-#include "core/render/renderer.h"
+#include "core/base/renderer.h"
 #include "core/scene/scene.h"
 #include "core/util/parallel.h"
 
