@@ -51,9 +51,11 @@ class Progress {
 int resolve_thread_count(int requested);
 
 // Runs task(i) once for every i in [0, count) on resolve_thread_count(threads)
-// workers. Indices are claimed in increasing order. The calling thread reports
-// progress and polls cancellation meanwhile; once cancelled no new task starts,
-// and Error(Status::cancelled) is thrown after the workers have finished.
+// workers: the calling thread and threads of one persistent pool (started on
+// first use, kept for the process). Indices are claimed in increasing order.
+// The calling thread reports progress between its own tasks (the callback
+// never runs elsewhere); once cancelled no new task starts, and
+// Error(Status::cancelled) is thrown after the workers have finished.
 // An exception thrown by a task stops the loop and is rethrown here.
 void parallel_for(std::size_t count, int threads, Progress& progress,
                   const std::function<void(std::size_t)>& task);

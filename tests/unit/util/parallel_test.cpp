@@ -1,5 +1,7 @@
 #include <atomic>
 #include <chrono>
+#include <mutex>
+#include <set>
 #include <thread>
 #include <vector>
 
@@ -56,6 +58,42 @@ TEST(ParallelFor, TaskExceptionIsRethrown) {
                               if (i == 3) throw Error(Status::internal, "task 3");
                             }),
                Error);
+}
+
+TEST(ParallelFor, CallerWorksAndPoolThreadsAreKeptBetweenCalls) {
+  std::mutex mutex;
+  std::set<std::thread::id> ids;
+  bool caller_worked = false;
+  const std::thread::id caller = std::this_thread::get_id();
+  for (int run = 0; run < 10; ++run) {
+    Progress progress;
+    parallel_for(32, 3, progress, [&](std::size_t) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      std::lock_guard lock(mutex);
+      ids.insert(std::this_thread::get_id());
+      caller_worked = caller_worked || std::this_thread::get_id() == caller;
+    });
+  }
+  EXPECT_TRUE(caller_worked) << "the calling thread runs tasks too";
+  // Threads started per call would give 1 + 10 * 2 distinct ids; the pool
+  // is at most as large as the largest request of this process (5 above).
+  EXPECT_LE(ids.size(), 5u);
+}
+
+TEST(ParallelFor, NestedAndConcurrentLoopsFinish) {
+  std::atomic<int> sum{0};
+  auto outer = [&] {
+    Progress progress;
+    parallel_for(8, 0, progress, [&](std::size_t) {
+      Progress inner;
+      parallel_for(16, 0, inner, [&](std::size_t) { sum++; });
+    });
+  };
+  std::thread a(outer), b(outer);
+  outer();
+  a.join();
+  b.join();
+  EXPECT_EQ(sum.load(), 3 * 8 * 16);
 }
 
 TEST(MakeTiles, CoversTheImageWithoutOverlap) {
