@@ -47,6 +47,9 @@ struct ImageWriteOptions {
   // about 3 significant digits).
   bool exr_half = false;
   ExrCompression exr_compression = ExrCompression::zip;
+  // PNG only: zlib's level, 0 (store) to 9 (smallest); the default is chosen
+  // by measurement (README, "Image files").
+  int png_zlib_level = 2;
   // EXR only: the image is the part of a larger full_width x full_height
   // image whose top-left pixel is (x, y) (a tile of a farm render): stored
   // as the file's data window inside its display window.

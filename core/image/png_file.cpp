@@ -40,7 +40,7 @@ void on_png_warning(png_structp, png_const_charp) {}
 
 // Only C objects live in this function, so libpng's longjmp on an error
 // skips no destructor. Returns false with `failure.message` set.
-bool encode_png(std::FILE* out, const Image& image, bool srgb, std::vector<png_bytep>& rows,
+bool encode_png(std::FILE* out, const Image& image, bool srgb, int level, std::vector<png_bytep>& rows,
                 std::vector<png_text>& text, PngFailure& failure) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &failure, on_png_error, on_png_warning);
   if (png == nullptr) return false;
@@ -50,7 +50,7 @@ bool encode_png(std::FILE* out, const Image& image, bool srgb, std::vector<png_b
     return false;
   }
   png_init_io(png, out);
-  png_set_compression_level(png, png_zlib_level);
+  png_set_compression_level(png, level);
   png_set_IHDR(png, info, static_cast<png_uint_32>(image.width), static_cast<png_uint_32>(image.height), 16,
                PNG_COLOR_TYPE_RGB_ALPHA, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   if (srgb)
@@ -87,6 +87,9 @@ std::vector<std::uint16_t> encode_samples16(const Image& image, PngEncoding enco
 void write_png_file(const std::filesystem::path& file, const std::string& subject, const Image& image,
                     const ImageWriteOptions& options) {
   const bool srgb = options.png_encoding == PngEncoding::srgb;
+  if (options.png_zlib_level < 0 || options.png_zlib_level > 9)
+    throw Error(Status::invalid_argument, subject,
+                "the PNG zlib level " + std::to_string(options.png_zlib_level) + " is not in 0..9");
   const std::size_t count = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
   check_memory(count, sizeof(std::uint16_t) * 4, subject, "the image's file buffer");
   std::vector<std::uint16_t> samples = encode_samples16(image, options.png_encoding);
@@ -110,7 +113,7 @@ void write_png_file(const std::filesystem::path& file, const std::string& subjec
   if (out == nullptr)
     throw Error(Status::io_error, subject, std::string("cannot write: ") + std::strerror(errno));
   PngFailure failure;
-  const bool encoded = encode_png(out, image, srgb, rows, text, failure);
+  const bool encoded = encode_png(out, image, srgb, options.png_zlib_level, rows, text, failure);
   const bool closed = std::fclose(out) == 0;
   if (!encoded) throw Error(Status::io_error, subject, std::string("cannot write: ") + failure.message);
   if (!closed) throw Error(Status::io_error, subject, "cannot write: the file could not be completed");

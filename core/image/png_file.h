@@ -24,8 +24,4 @@ void write_png_file(const std::filesystem::path& file, const std::string& subjec
 // [0,1], NaN as 0. Rows encoded in parallel (the sRGB curve is the cost).
 std::vector<std::uint16_t> encode_samples16(const Image& image, PngEncoding encoding);
 
-// The zlib level PNGs are written at (chosen by measurement: README,
-// "Image files").
-inline constexpr int png_zlib_level = 1;
-
 }  // namespace illum

@@ -2,6 +2,8 @@
 
 #include <charconv>
 #include <optional>
+#include <string_view>
+#include <utility>
 
 #include "core/scene/scene_io.h"
 #include "core/util/error.h"
@@ -19,6 +21,16 @@ E parse_name(const std::string& text, const std::string& flag, std::optional<E> 
 std::optional<PngEncoding> png_encoding_from_name(std::string_view name) {
   if (name == "srgb") return PngEncoding::srgb;
   if (name == "linear") return PngEncoding::linear;
+  return std::nullopt;
+}
+
+std::optional<ExrCompression> exr_compression_from_name(std::string_view name) {
+  static constexpr std::pair<std::string_view, ExrCompression> names[] = {
+      {"none", ExrCompression::none}, {"rle", ExrCompression::rle},   {"zips", ExrCompression::zips},
+      {"zip", ExrCompression::zip},   {"piz", ExrCompression::piz},   {"dwaa", ExrCompression::dwaa},
+      {"dwab", ExrCompression::dwab}};
+  for (const auto& [n, value] : names)
+    if (n == name) return value;
   return std::nullopt;
 }
 
@@ -47,6 +59,9 @@ Shading parse_shading(const std::string& text, const std::string& flag) {
 }
 PngEncoding parse_png_encoding(const std::string& text, const std::string& flag) {
   return parse_name<PngEncoding>(text, flag, png_encoding_from_name, "srgb, linear");
+}
+ExrCompression parse_exr_compression(const std::string& text, const std::string& flag) {
+  return parse_name<ExrCompression>(text, flag, exr_compression_from_name, "none, rle, zips, zip, piz, dwaa, dwab");
 }
 
 }  // namespace illum::cli

@@ -17,5 +17,7 @@ Method parse_method(const std::string& text, const std::string& flag);
 Model parse_model(const std::string& text, const std::string& flag);
 Shading parse_shading(const std::string& text, const std::string& flag);
 PngEncoding parse_png_encoding(const std::string& text, const std::string& flag);
+// none | rle | zips | zip | piz | dwaa | dwab
+ExrCompression parse_exr_compression(const std::string& text, const std::string& flag);
 
 }  // namespace illum::cli

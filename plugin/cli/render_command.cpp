@@ -26,6 +26,7 @@ struct RenderArgs {
   std::string output;
   std::string method, model, shading, samples, threads, width, height, memory_limit;
   std::string png_encoding = "srgb";
+  std::string exr_compression = "zip";
   std::string tile, region;
   bool quiet = false;
   bool transparent = false;
@@ -78,6 +79,7 @@ void run_render(const RenderArgs& a) {
   if (*a.height_opt) overrides.height = static_cast<int>(parse_integer(a.height, "--height", 1, 1 << 20));
   ImageWriteOptions write_options;
   write_options.png_encoding = parse_png_encoding(a.png_encoding, "--png-encoding");
+  write_options.exr_compression = parse_exr_compression(a.exr_compression, "--exr-compression");
   if (*a.memory_opt)
     set_memory_limit_bytes(static_cast<std::uint64_t>(parse_integer(a.memory_limit, "--memory-limit", 1, 1ll << 43))
                            << 20);
@@ -146,6 +148,8 @@ void add_render_command(CLI::App& app) {
   args->width_opt = cmd->add_option("--width", args->width, "Image width in pixels (default: the camera's)");
   args->height_opt = cmd->add_option("--height", args->height, "Image height in pixels (default: the camera's)");
   cmd->add_option("--png-encoding", args->png_encoding, "PNG values: srgb (default) | linear; recorded in the file");
+  cmd->add_option("--exr-compression", args->exr_compression,
+                  "EXR compression: zip (default) | zips | piz | rle | none (lossless), dwaa | dwab (lossy)");
   args->memory_opt = cmd->add_option("--memory-limit", args->memory_limit,
                                      "Memory cap in MiB for one render (default 8192, or ILLUM_MEMORY_LIMIT_MB)");
   args->tile_opt = cmd->add_option("--tile", args->tile,
