@@ -64,7 +64,7 @@ struct RadiosityOptions {
   // by more than variation_error * (reference brightness) / B_source: its
   // parts all take the link's average factor, so the variation is the error
   // of their row sums (Hanrahan, Salzman & Aupperle 1991).
-  double variation_error = 0.3;
+  double variation_error = 0.1;
   // Visibility rays per link; partly occluded links get `partial_rays`.
   int visibility_rays = 4;
   int partial_rays = 16;

@@ -1,6 +1,7 @@
 #include "core/radiosity/radiosity_renderer.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <chrono>
 #include <limits>
 #include <span>
@@ -306,6 +307,17 @@ Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometr
                                                     v.locations.capacity() * sizeof(VertexBrightness::Location);
   stats_.render_seconds = seconds_since(t0);
   return image;
+}
+
+std::string RadiosityRenderer::warning() const {
+  const SolveReport& r = stats_.solve;
+  if (!solved_ || r.converged) return {};
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "radiosity: the solve stopped after %d sweeps (render.radiosity.max_iterations) before its tolerance "
+                "%g: the error bound reached is %g (brightness units)",
+                r.iterations, static_cast<double>(solved_settings_.tolerance), r.error_bound);
+  return text;
 }
 
 namespace {

@@ -91,6 +91,11 @@ class RadiosityRenderer final : public Renderer {
   // True when a solution for the current geometry exists.
   bool has_solution() const { return solved_; }
 
+  // "radiosity: the solve stopped after N sweeps (render.radiosity.
+  // max_iterations) before its tolerance T: error bound B" when the last
+  // solve did not converge, else empty.
+  std::string warning() const override;
+
   const RadiosityStats& stats() const { return stats_; }
   const RadiosityOptions& options() const { return options_; }
   // New options take effect at the next remesh (set before the first render,

@@ -244,6 +244,7 @@ Image Session::render(const RenderOverrides& overrides, Progress& progress) {
   const SceneGeometry& g = geometry(&progress);
   progress.set_stage(0.05, 1.0);
   Image image = renderer.render(scene_, g, progress);
+  last_warning_ = renderer.warning();
   if (scene_.render.region) return crop_to_region(image, *scene_.render.region);
   return image;
 }
@@ -271,8 +272,11 @@ std::vector<Rgb> Session::vertex_radiosity(std::size_t object_index, Progress& p
   const SceneGeometry& g = geometry(&progress);
   progress.set_stage(0.05, 1.0);
   radiosity.solve(scene_, g, progress);
+  last_warning_ = radiosity.warning();
   return radiosity.vertex_radiosity(object_index);
 }
+
+std::string Session::last_warning() const { return last_warning_; }
 
 Image render_scene(const Scene& scene, const RenderOverrides& overrides, Progress& progress) {
   Session session(scene);

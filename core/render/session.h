@@ -113,6 +113,11 @@ class Session {
   // What the Blender add-on bakes into a colour attribute.
   std::vector<Rgb> vertex_radiosity(std::size_t object_index, Progress& progress);
 
+  // The warning of the last render or vertex_radiosity (Renderer::warning;
+  // a radiosity solve that stopped before its tolerance), empty when none.
+  // Not to be called while a render runs.
+  std::string last_warning() const;
+
   // The renderer the session keeps for `method`, nullptr before its first
   // render: for tests and benchmarks to read what the last render did (e.g.
   // RayTracer::last_render_reused_primary_hits). Not to be used while a
@@ -141,6 +146,7 @@ class Session {
   GeometryKey geometry_key_;
   bool objects_validated_ = false;  // the objects passed validate_scene and no object edit came since
   std::unique_ptr<Renderer> renderers_[3];
+  std::string last_warning_;
 };
 
 // Renders a scene once: Session(scene).render(overrides, progress).

@@ -26,7 +26,7 @@ struct RenderArgs {
   std::string output;
   std::string method, model, shading, samples, threads, width, height, memory_limit;
   std::string png_encoding = "srgb";
-  std::string exr_compression = "zip";
+  std::string exr_compression = "piz";
   std::string tile, region;
   bool quiet = false;
   bool transparent = false;
@@ -130,6 +130,10 @@ void run_render(const RenderArgs& a) {
     std::fprintf(stderr, "illum: wrote %s (%d x %d, %s, %.2f s)\n", a.output.c_str(), image.width, image.height,
                  method_name(method), seconds);
   }
+  // A radiosity solve that stopped before its tolerance: the image is
+  // written, the warning gives the bound reached, the exit status says so.
+  if (const std::string warning = session.last_warning(); !warning.empty())
+    throw CLI::Error("NotConverged", warning + " (the image was written)", kExitNotConverged);
 }
 
 }  // namespace
@@ -137,6 +141,9 @@ void run_render(const RenderArgs& a) {
 void add_render_command(CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();
   CLI::App* cmd = app.add_subcommand("render", "Render a scene file (or the built-in default scene) to an image");
+  cmd->footer("Exit status " + std::to_string(kExitNotConverged) +
+              ": the image was written, but the radiosity solve stopped at render.radiosity.max_iterations before "
+              "its tolerance (the warning gives the error bound reached)");
   cmd->add_option("scene", args->scene, "Scene file (format version 1); without it, the built-in default scene");
   cmd->add_option("-o,--output", args->output, "Output image: .png (16-bit) or .exr (linear float)")->required();
   args->method_opt = cmd->add_option("--method", args->method, "raster | raytrace | radiosity (default: the scene's)");
@@ -149,7 +156,7 @@ void add_render_command(CLI::App& app) {
   args->height_opt = cmd->add_option("--height", args->height, "Image height in pixels (default: the camera's)");
   cmd->add_option("--png-encoding", args->png_encoding, "PNG values: srgb (default) | linear; recorded in the file");
   cmd->add_option("--exr-compression", args->exr_compression,
-                  "EXR compression: zip (default) | zips | piz | rle | none (lossless), dwaa | dwab (lossy)");
+                  "EXR compression: piz (default) | zip | zips | rle | none (lossless), dwaa | dwab (lossy)");
   args->memory_opt = cmd->add_option("--memory-limit", args->memory_limit,
                                      "Memory cap in MiB for one render (default 8192, or ILLUM_MEMORY_LIMIT_MB)");
   args->tile_opt = cmd->add_option("--tile", args->tile,

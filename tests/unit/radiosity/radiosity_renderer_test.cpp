@@ -534,6 +534,39 @@ TEST(RadiosityRenderer, HitsOverAnEighthOfTheMemoryCapAreNotKept) {
   EXPECT_EQ(kept.stats().render_rays, 0u);
 }
 
+TEST(RadiosityRenderer, ASolveStoppedBeforeItsToleranceWarnsWithATrueBound) {
+  // The furnace cube (B = 1 / (1 - rho) = 10 everywhere) stopped after 3
+  // sweeps: the warning names the sweeps, the tolerance and the bound, and
+  // the bound holds against the exact answer. A converged solve warns of
+  // nothing.
+  Scene s = inside_cube();
+  for (Material& m : s.materials) {
+    m.kd = Rgb(0.9f);
+    m.emission = Rgb(1.0f);
+  }
+  s.render.radiosity.max_iterations = 3;
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  RadiosityRenderer r;
+  r.set_options(one_patch_per_face());
+  Progress progress;
+  r.solve(s, g, progress);
+  const SolveReport& report = r.stats().solve;
+  EXPECT_FALSE(report.converged);
+  const std::string w = r.warning();
+  EXPECT_NE(w.find("stopped after 3 sweeps"), std::string::npos) << w;
+  EXPECT_NE(w.find("render.radiosity.max_iterations"), std::string::npos) << w;
+  EXPECT_NE(w.find("error bound"), std::string::npos) << w;
+  double worst = 0.0;
+  for (std::size_t o = 0; o < 6; ++o)
+    for (const Rgb& v : r.vertex_radiosity(o)) worst = std::max(worst, std::abs(static_cast<double>(v.x) - 10.0));
+  EXPECT_GT(worst, 1.0);
+  EXPECT_LE(worst, report.error_bound * 1.0001);
+  s.render.radiosity.max_iterations = 1000;
+  r.solve(s, g, progress);
+  EXPECT_TRUE(r.stats().solve.converged);
+  EXPECT_EQ(r.warning(), "");
+}
+
 TEST(RadiosityRenderer, ImagesShowTheBrightnessClampedWithAlpha) {
   const Scene s = lamp_scene();
   const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
