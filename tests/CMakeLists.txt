@@ -58,7 +58,6 @@ set(illum_long_functions_in_progress
   core/raytrace/ray_tracer.cpp:WhittedIntegrator::trace
   core/raytrace/ray_tracer.cpp:RayTracer::render
   core/raster/raster_renderer.cpp:RasterRenderer::render
-  core/raster/rasterizer.cpp:Rasterizer::run
   core/radiosity/patch_mesh.cpp:build_patch_mesh
   core/radiosity/radiosity_mesh.cpp:refine
   core/radiosity/radiosity_mesh.cpp:assemble

@@ -336,6 +336,20 @@ void Rasterizer::rasterize_counting(const Camera& camera, int samples, const Sce
   run(camera, samples, geometry, threads, progress, out, &counts);
 }
 
+struct Rasterizer::Pass {
+  const SceneGeometry& geometry;
+  int threads;
+  Progress& progress;
+  VisibilityBuffer& out;
+  std::vector<std::uint32_t>* counts;
+  Viewport vp;
+  glm::mat4 clip_from_world;
+  std::size_t vertex_count = 0, triangle_count = 0;
+  int tile_w = 0, tile_h = 0;
+  std::size_t tiles = 0, chunk_size = 0, chunk_count = 0;
+  std::vector<std::uint32_t> clip_base;  // chunk c's clipped pieces start at clip_base[c]
+};
+
 void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geometry, int threads, Progress& progress,
                      VisibilityBuffer& out, std::vector<std::uint32_t>* counts) {
   if (camera.width < 1 || camera.height < 1)
@@ -350,14 +364,15 @@ void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geo
     throw Error(Status::invalid_argument, "render.samples",
                 "the supersampled image (" + std::to_string(sample_w) + " x " + std::to_string(sample_h) +
                     ") exceeds the rasterizer's limit of " + std::to_string(max_sample_extent) + " samples per side");
-  const std::size_t vertex_count = geometry.positions.size();
-  const std::size_t triangle_count = geometry.triangles.size();
-  if (triangle_count >= clipped_flag) throw Error(Status::invalid_argument, "geometry", "more than 2^31 triangles");
+  Pass pass{geometry, threads, progress, out, counts, {}, glm::mat4(1.0f)};
+  pass.vertex_count = geometry.positions.size();
+  pass.triangle_count = geometry.triangles.size();
+  if (pass.triangle_count >= clipped_flag) throw Error(Status::invalid_argument, "geometry", "more than 2^31 triangles");
 
   out.reset(camera.width, camera.height, samples);
   if (counts) counts->assign(out.size(), 0u);
 
-  Viewport vp;
+  Viewport& vp = pass.vp;
   vp.width = static_cast<int>(sample_w);
   vp.height = static_cast<int>(sample_h);
   vp.half_w = 0.5 * static_cast<double>(sample_w) * static_cast<double>(one);
@@ -368,42 +383,61 @@ void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geo
       static_cast<double>(2 * max_sample_extent) / static_cast<double>(std::max(sample_w, sample_h)) - 1.0);
 
   const CameraModel model(camera, camera.width, camera.height);
-  const glm::mat4 clip_from_world = model.clip_from_camera() * model.camera_from_world();
+  pass.clip_from_world = model.clip_from_camera() * model.camera_from_world();
+  pass.tile_w = out.tile_sample_width();
+  pass.tile_h = out.tile_sample_height();
+  pass.tiles = static_cast<std::size_t>(out.tile_count());
+  pass.chunk_size = std::max(min_triangle_chunk, (pass.triangle_count + max_chunks - 1) / max_chunks);
+  pass.chunk_count = (pass.triangle_count + pass.chunk_size - 1) / pass.chunk_size;
 
-  // Vertex stage.
   ProgressStages stages(progress);
   stages.enter(0.0, 0.1);
+  vertex_stage(pass);
+  stages.enter(0.1, 0.4);
+  bin_triangles(pass);
+  stages.enter(0.4, 0.5);
+  prefix_sums(pass);
+  stages.enter(0.5, 1.0);
+  scan_convert(pass);
+}
+
+// Vertex stage: clip-space outcodes of every vertex, screen positions of
+// those inside the guard band.
+void Rasterizer::vertex_stage(const Pass& pass) {
+  const std::size_t vertex_count = pass.vertex_count;
   check_memory(vertex_count, sizeof(ScreenVertex) + 1, "geometry.positions", "raster screen vertices");
   vertices_.resize(vertex_count);
   outcodes_.resize(vertex_count);
   const std::size_t vertex_chunks = (vertex_count + vertex_chunk - 1) / vertex_chunk;
-  parallel_for(vertex_chunks, threads, progress, [&](std::size_t c) {
+  parallel_for(vertex_chunks, pass.threads, pass.progress, [&](std::size_t c) {
     const std::size_t end = std::min(vertex_count, (c + 1) * vertex_chunk);
     for (std::size_t v = c * vertex_chunk; v < end; ++v) {
-      const glm::vec4 p = clip_position(clip_from_world, geometry.positions[v]);
-      const std::uint8_t code = outcode(p, vp.guard);
+      const glm::vec4 p = clip_position(pass.clip_from_world, pass.geometry.positions[v]);
+      const std::uint8_t code = outcode(p, pass.vp.guard);
       outcodes_[v] = code;
-      if ((code & (clip_bits | out_invalid)) == 0) vertices_[v] = project(p, vp);
+      if ((code & (clip_bits | out_invalid)) == 0) vertices_[v] = project(p, pass.vp);
     }
   });
+}
 
-  // Binning: triangles in chunks, each chunk listing its pieces per tile in
-  // triangle order; chunks are concatenated in order afterwards.
-  const int tile_w = out.tile_sample_width(), tile_h = out.tile_sample_height();
-  const std::size_t tiles = static_cast<std::size_t>(out.tile_count());
-  const std::size_t chunk_size = std::max(min_triangle_chunk, (triangle_count + max_chunks - 1) / max_chunks);
-  const std::size_t chunk_count = (triangle_count + chunk_size - 1) / chunk_size;
+// Binning: triangles in chunks, each chunk listing its pieces per tile in
+// triangle order; chunks are concatenated in order afterwards.
+void Rasterizer::bin_triangles(Pass& pass) {
+  const SceneGeometry& geometry = pass.geometry;
+  const std::size_t vertex_count = pass.vertex_count, triangle_count = pass.triangle_count;
+  const std::size_t tiles = pass.tiles, chunk_size = pass.chunk_size, chunk_count = pass.chunk_count;
+  Progress& progress = pass.progress;
   check_memory(chunk_count * tiles, sizeof(std::uint32_t), "camera.resolution", "raster tile bins");
   chunks_.resize(chunk_count);
   chunk_tile_offsets_.assign(chunk_count * tiles, 0u);
   std::atomic<std::uint64_t> total_refs{0};
-  stages.enter(0.1, 0.4);
   constexpr std::size_t memory_check_interval = std::size_t{1} << 20;
-  parallel_for(chunk_count, threads, progress, [&](std::size_t c) {
+  parallel_for(chunk_count, pass.threads, progress, [&](std::size_t c) {
     Chunk& chunk = chunks_[c];
     chunk.refs.clear();
     chunk.clipped.clear();
-    Binner binner{vp, tile_w, tile_h, out.tiles_x(), chunk_tile_offsets_.data() + c * tiles, chunk.refs};
+    Binner binner{pass.vp, pass.tile_w, pass.tile_h, pass.out.tiles_x(), chunk_tile_offsets_.data() + c * tiles,
+                  chunk.refs};
     std::size_t next_check = memory_check_interval;
     const std::size_t end = std::min(triangle_count, (c + 1) * chunk_size);
     for (std::size_t t = c * chunk_size; t < end; ++t) {
@@ -418,10 +452,10 @@ void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geo
       if ((any & out_invalid) || (c0 & c1 & c2 & frustum_bits)) continue;
       const std::uint32_t id = static_cast<std::uint32_t>(t);
       if (any & clip_bits) {
-        const glm::vec4 clip[3] = {clip_position(clip_from_world, geometry.positions[tri.x]),
-                                   clip_position(clip_from_world, geometry.positions[tri.y]),
-                                   clip_position(clip_from_world, geometry.positions[tri.z])};
-        clip_triangle(clip, any, id, vp, chunk.clipped, binner);
+        const glm::vec4 clip[3] = {clip_position(pass.clip_from_world, geometry.positions[tri.x]),
+                                   clip_position(pass.clip_from_world, geometry.positions[tri.y]),
+                                   clip_position(pass.clip_from_world, geometry.positions[tri.z])};
+        clip_triangle(clip, any, id, pass.vp, chunk.clipped, binner);
       } else {
         const ScreenVertex& v0 = vertices_[tri.x];
         const ScreenVertex& v1 = vertices_[tri.y];
@@ -437,9 +471,12 @@ void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geo
     }
     total_refs.fetch_add(chunk.refs.size(), std::memory_order_relaxed);
   });
+}
 
-  // Exclusive prefix sums, tile-major then chunk order: bins_ holds, tile by
-  // tile, every chunk's entries in chunk order, i.e. in triangle order.
+// Exclusive prefix sums, tile-major then chunk order: bins_ holds, tile by
+// tile, every chunk's entries in chunk order, i.e. in triangle order.
+void Rasterizer::prefix_sums(Pass& pass) {
+  const std::size_t tiles = pass.tiles, chunk_count = pass.chunk_count;
   tile_begin_.resize(tiles + 1);
   std::uint64_t running = 0;
   for (std::size_t t = 0; t < tiles; ++t) {
@@ -456,12 +493,12 @@ void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geo
   tile_begin_[tiles] = static_cast<std::uint32_t>(running);
   check_memory(running, sizeof(std::uint32_t), "geometry", "raster tile bins");
   bins_.resize(running);
-  std::vector<std::uint32_t> clip_base(chunk_count + 1, 0u);
+  std::vector<std::uint32_t>& clip_base = pass.clip_base;
+  clip_base.assign(chunk_count + 1, 0u);
   for (std::size_t c = 0; c < chunk_count; ++c)
     clip_base[c + 1] = clip_base[c] + static_cast<std::uint32_t>(chunks_[c].clipped.size());
   clipped_.resize(clip_base[chunk_count]);
-  stages.enter(0.4, 0.5);
-  parallel_for(chunk_count, threads, progress, [&](std::size_t c) {
+  parallel_for(chunk_count, pass.threads, pass.progress, [&](std::size_t c) {
     std::uint32_t* offsets = chunk_tile_offsets_.data() + c * tiles;
     const std::uint32_t base = clip_base[c];
     for (const BinRef& ref : chunks_[c].refs) {
@@ -470,17 +507,23 @@ void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geo
     }
     std::copy(chunks_[c].clipped.begin(), chunks_[c].clipped.end(), clipped_.begin() + base);
   });
+}
 
-  // Scan conversion, tile by tile; within a tile in triangle order.
-  stages.enter(0.5, 1.0);
+// Scan conversion, tile by tile; within a tile in triangle order.
+void Rasterizer::scan_convert(const Pass& pass) {
+  const SceneGeometry& geometry = pass.geometry;
+  Progress& progress = pass.progress;
+  VisibilityBuffer& out = pass.out;
+  std::vector<std::uint32_t>* counts = pass.counts;
+  const int tile_w = pass.tile_w, tile_h = pass.tile_h;
   const int tile_count = out.tile_count();
   const int tiles_x = out.tiles_x();
-  parallel_for(static_cast<std::size_t>(tile_count), threads, progress, [&](std::size_t t) {
+  parallel_for(static_cast<std::size_t>(tile_count), pass.threads, progress, [&](std::size_t t) {
     TileRect r;
     r.x0 = static_cast<int>(t % tiles_x) * tile_w;
     r.y0 = static_cast<int>(t / tiles_x) * tile_h;
-    r.x1 = std::min(r.x0 + tile_w, vp.width);
-    r.y1 = std::min(r.y0 + tile_h, vp.height);
+    r.x1 = std::min(r.x0 + tile_w, pass.vp.width);
+    r.y1 = std::min(r.y0 + tile_h, pass.vp.height);
     r.stride = tile_w;
     r.block = out.data() + t * out.tile_capacity();
     r.counts = counts ? counts->data() + t * out.tile_capacity() : nullptr;

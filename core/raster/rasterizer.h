@@ -75,6 +75,13 @@ class Rasterizer {
  private:
   void run(const Camera& camera, int samples, const SceneGeometry& geometry, int threads, Progress& progress,
            VisibilityBuffer& out, std::vector<std::uint32_t>* counts);
+  // One run's inputs and layout (defined in rasterizer.cpp), and its stages
+  // in order: each a parallel pass over the scratch below.
+  struct Pass;
+  void vertex_stage(const Pass& pass);
+  void bin_triangles(Pass& pass);
+  void prefix_sums(Pass& pass);
+  void scan_convert(const Pass& pass);
 
   // Scratch kept between calls so a re-render does not reallocate.
   ScratchArray<ScreenVertex> vertices_;
