@@ -7,8 +7,9 @@
 // the scene's own settings (render.samples raised to match the box filter)
 // is compared by relative RMS over 4 x 4-pixel blocks, the ceiling's
 // blocks on their own included (the target is 2 %; see the limits). Both images are clamped to [0, 1] per pixel
-// first, as Illum's are (only the lamp exceeds 1). The reference's own noise,
-// measured from its two seeds, is about 0.3 % over such blocks.
+// first, as Illum's are (only the lamp exceeds 1). The reference's own noise
+// over such blocks has not been measured yet (the two seeds' renders were
+// averaged; comparing them is the way to do it).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
