@@ -37,8 +37,10 @@ struct Image {
 enum class PngEncoding { srgb, linear };
 
 // OpenEXR's compression methods. none, rle, zips, zip and piz are lossless;
-// dwaa and dwab are lossy (DCT-based, for RGB colour). The default is chosen
-// by measurement (README, "Image files").
+// dwaa and dwab are lossy (DCT-based, for RGB colour). piz is the default,
+// by measurement on a 1080p float RGBA render (image_write_bench, all cores):
+// piz 9.9 MB / 393 ms CPU, zip 10.7 MB / 411 ms, zips 12.5 MB / 361 ms,
+// dwaa 0.33 MB / 152 ms but lossy. README, "Image files".
 enum class ExrCompression { none, rle, zips, zip, piz, dwaa, dwab };
 
 struct ImageWriteOptions {
@@ -46,9 +48,10 @@ struct ImageWriteOptions {
   // EXR only: store half floats instead of 32-bit floats (smaller files,
   // about 3 significant digits).
   bool exr_half = false;
-  ExrCompression exr_compression = ExrCompression::zip;
-  // PNG only: zlib's level, 0 (store) to 9 (smallest); the default is chosen
-  // by measurement (README, "Image files").
+  ExrCompression exr_compression = ExrCompression::piz;
+  // PNG only: zlib's level, 0 (store) to 9 (smallest). 2 by measurement
+  // (image_write_bench): 2.5 MB in 311 ms against libpng's default 6,
+  // 1.9 MB in 659 ms; level 1 was no faster (302 ms) and larger (2.6 MB).
   int png_zlib_level = 2;
   // EXR only: the image is the part of a larger full_width x full_height
   // image whose top-left pixel is (x, y) (a tile of a farm render): stored
