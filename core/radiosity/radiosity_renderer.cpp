@@ -1,6 +1,7 @@
 #include "core/radiosity/radiosity_renderer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <chrono>
 #include <limits>
@@ -312,11 +313,18 @@ Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometr
 std::string RadiosityRenderer::warning() const {
   const SolveReport& r = stats_.solve;
   if (!solved_ || r.converged) return {};
-  char text[256];
-  std::snprintf(text, sizeof text,
-                "radiosity: the solve stopped after %d sweeps (render.radiosity.max_iterations) before its tolerance "
-                "%g: the error bound reached is %g (brightness units)",
-                r.iterations, static_cast<double>(solved_settings_.tolerance), r.error_bound);
+  char text[320];
+  if (std::isfinite(r.error_bound))
+    std::snprintf(text, sizeof text,
+                  "radiosity: the solve stopped after %d sweeps (render.radiosity.max_iterations) before its "
+                  "tolerance %g: the error bound reached is %g (brightness units)",
+                  r.iterations, static_cast<double>(solved_settings_.tolerance), r.error_bound);
+  else
+    std::snprintf(text, sizeof text,
+                  "radiosity: the solve stopped after %d sweeps (render.radiosity.max_iterations) before its "
+                  "tolerance %g: the residual reached is %g (brightness units; no error bound: some row sums "
+                  "exceed 1/rho, ||M|| = %g)",
+                  r.iterations, static_cast<double>(solved_settings_.tolerance), r.residual, r.m_norm);
   return text;
 }
 

@@ -185,9 +185,12 @@ SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const
   // exceed 1.
   const double contraction = 1.0 - report.m_norm;
   // A residual this large already rules convergence out.
-  auto too_large = [&](float residual) {
-    return !(contraction > 0.0) || static_cast<double>(residual) / contraction >= settings.tolerance;
+  // Where ||M|| >= 1 there is no contraction bound: the residual itself
+  // decides (SolveReport::converged).
+  auto judged = [&](float residual) {
+    return contraction > 0.0 ? static_cast<double>(residual) / contraction : static_cast<double>(residual);
   };
+  auto too_large = [&](float residual) { return judged(residual) >= settings.tolerance; };
   // `complete`: the whole maximum, for the report the solve returns.
   // Otherwise the measure only decides whether to go on, and stops at the
   // first receiver tree whose residual rules convergence out (a sweep
@@ -219,7 +222,7 @@ SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const
     for (float w : chunk_worst) worst = std::max(worst, w);
     report.residual = worst;
     report.error_bound = contraction > 0.0 ? report.residual / contraction : std::numeric_limits<double>::infinity();
-    report.converged = report.error_bound < settings.tolerance;
+    report.converged = judged(report.residual) < settings.tolerance;
   };
   // Only a measure that finds the solve converged (which scans everything
   // anyway) or follows the last sweep allowed can end it; the others may

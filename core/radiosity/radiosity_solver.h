@@ -87,7 +87,11 @@ struct SolveReport {
   // brightness against the exact solution of the linked system, whatever
   // the row sums (a contraction's a-posteriori bound); +inf when m_norm >= 1.
   double error_bound = 0.0;
-  bool converged = false;    // error_bound < tolerance
+  // error_bound < tolerance. Where m_norm >= 1 (a few leaves whose row sums
+  // exceed 1 / rho) no such bound exists, and the solve is judged by its
+  // residual alone (residual < tolerance, the usual stopping rule), with
+  // error_bound left at +inf so that nobody reads it as a bound.
+  bool converged = false;
 };
 
 // Solves for the brightness B of every element (leaves: B = E + rho (H +

@@ -227,10 +227,14 @@ TEST_F(Cli, ProgressBarOnlyOnATerminal) {
 TEST_F(Cli, TerminationSignalCancelsTheRenderAndLeavesNoFile) {
   // SIGTERM (SIGINT is ignored by background jobs of a non-interactive shell)
   // reaches the same handler as Ctrl-C.
-  // The render takes many seconds; the signal comes once it is under way.
+  // The render takes many seconds (a ray-traced 4000 x 4000 image at 16
+  // samples: the raster one at 2 samples now ends within the 3 s, since
+  // start-up and the PNG write became fast); the signal comes once it is
+  // under way.
   // (The shell's own redirections apply to `wait`, so the render's stderr
   // goes to a file of its own, outside work/.)
-  const Outcome r = illum("render -o big.png --width 4000 --height 4000 --samples 2 --quiet 2>../render_err.txt & pid=$!; "
+  const Outcome r = illum("render -o big.png --method raytrace --width 4000 --height 4000 --samples 16 --quiet "
+                          "2>../render_err.txt & pid=$!; "
                           "sleep 3; kill -TERM $pid; wait $pid");
   const std::string err = slurp(dir_ / "render_err.txt");
   EXPECT_EQ(r.status, 5) << err;
