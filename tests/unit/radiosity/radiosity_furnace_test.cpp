@@ -62,12 +62,20 @@ Object object_with_materials(const std::string& name, int materials) {
   return o;
 }
 
+// A furnace scene named `name` of the given size, with `materials` equal
+// materials, not yet holding its one object.
+FurnaceScene furnace_scene(const std::string& name, int materials, float size) {
+  FurnaceScene f;
+  f.name = name;
+  f.scene = furnace_base(materials);
+  f.size = size;
+  return f;
+}
+
 // The unit cube seen from inside. With `split` each face's two triangles get
 // different (equal-valued) materials, so they stay two triangle patches.
 FurnaceScene cube(bool split) {
-  FurnaceScene f;
-  f.name = split ? "cube12" : "cube6";
-  f.scene = furnace_base(split ? 2 : 1);
+  FurnaceScene f = furnace_scene(split ? "cube12" : "cube6", split ? 2 : 1, 1.0f);
   Object o = object_with_materials("cube", split ? 2 : 1);
   const std::uint32_t b = split ? 1 : 0;
   add_quad(o, {0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, 0, b);
@@ -85,10 +93,7 @@ FurnaceScene cube(bool split) {
 // A UV sphere of radius 1 (16 segments, 8 rings) with its faces turned
 // inwards: quads between rings, triangles at the poles.
 FurnaceScene uv_sphere() {
-  FurnaceScene f;
-  f.name = "sphere";
-  f.scene = furnace_base(1);
-  f.size = 2.0f;
+  FurnaceScene f = furnace_scene("sphere", 1, 2.0f);
   Object o = object_with_materials("sphere", 1);
   const int segments = 16, rings = 8;
   auto at = [&](int ring, int seg) {
@@ -123,10 +128,7 @@ FurnaceScene uv_sphere() {
 // the floor plan, so the inner corner at (1, 1) hides parts of the room from
 // others.
 FurnaceScene l_room() {
-  FurnaceScene f;
-  f.name = "l_room";
-  f.scene = furnace_base(1);
-  f.size = 2.0f;
+  FurnaceScene f = furnace_scene("l_room", 1, 2.0f);
   Object o = object_with_materials("room", 1);
   const glm::vec2 squares[] = {{0, 0}, {1, 0}, {0, 1}};
   for (const glm::vec2 q : squares) {
