@@ -29,6 +29,29 @@ struct Camera {
   float far = 1e4f;
 };
 
+// An image that multiplies a material value at each point of a surface,
+// looked up by the surface's per-corner UV coordinates (extension, issue 14;
+// tests/scenes/README.md, "Textures"). (u, v) = (0, 0) is the image's
+// bottom-left corner and (1, 1) its top-right one, as in Blender and OpenGL.
+struct TextureRef {
+  // How the image's values become the material's: `srgb` (colour images)
+  // decodes the sRGB transfer function to linear before filtering; `raw`
+  // (non-colour data: shininess, masks) takes the stored values as they are.
+  enum class ColorSpace { srgb, raw };
+  // Outside [0, 1]: `repeat` tiles the image, `clamp` extends its edge
+  // texels, `mirror` tiles it mirrored (OpenGL's GL_REPEAT,
+  // GL_CLAMP_TO_EDGE, GL_MIRRORED_REPEAT; Blender's Repeat, Extend, Mirror).
+  enum class Wrap { repeat, clamp, mirror };
+  // The image file. The reader makes it absolute (the file's `uri` resolved
+  // against the scene file's folder); a scene built in code may give it
+  // relative to the working directory. The writer writes it relative to the
+  // folder of the file it writes.
+  std::string file;
+  ColorSpace color_space = ColorSpace::srgb;
+  Wrap wrap = Wrap::repeat;
+  bool operator==(const TextureRef&) const = default;
+};
+
 struct Material {
   std::string name;
   Rgb kd{0.8f};                 // diffuse reflectivity
@@ -41,7 +64,11 @@ struct Material {
   float ior = 1.0f;             // >= 1
   Rgb tint{1.0f};               // colour of transmitted light
   bool fresnel = false;
+  // Textures (extension): each multiplies its value per point. kd's also
+  // multiplies ka (the ambient reflectivity), n's takes the red channel.
+  std::optional<TextureRef> kd_texture, ks_texture, n_texture, emission_texture;
 
+  bool textured() const { return kd_texture || ks_texture || n_texture || emission_texture; }
   Rgb ambient_reflectivity() const { return ka.value_or(kd); }
 };
 
@@ -95,6 +122,9 @@ struct Mesh {
   std::vector<glm::uvec3> triangles;         // counter-clockwise seen from the front
   std::vector<glm::vec3> normals;            // per vertex, object space; empty = computed
   std::vector<std::uint32_t> material_indices;  // per triangle, into Object::materials; empty = all 0
+  // Per corner (extension): uvs[3 t + k] for corner k of triangles[t], so a
+  // seam needs no split vertices; empty = none (no textured material then).
+  std::vector<glm::vec2> uvs;
 };
 
 struct Object {
@@ -165,5 +195,7 @@ struct Scene {
 const char* method_name(Method m);
 const char* model_name(Model m);
 const char* shading_name(Shading s);
+const char* color_space_name(TextureRef::ColorSpace c);  // "srgb", "raw"
+const char* wrap_name(TextureRef::Wrap w);               // "repeat", "clamp", "mirror"
 
 }  // namespace illum

@@ -30,6 +30,11 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& base_
 // the same JSON paths a file would have.
 void validate_scene(const Scene& scene);
 
+// What validate_scene checks of objects[index] (its material indices into
+// `materials`, transform and mesh), with the same messages: an edit of one
+// object is checked without walking the others.
+void validate_object(const Object& object, std::size_t index, const std::vector<Material>& materials);
+
 // A copy of the scene without its objects: what an edit of anything but the
 // meshes needs validated, without copying or walking every triangle.
 Scene scene_without_objects(const Scene& scene);
@@ -45,7 +50,8 @@ struct SceneWriteOptions {
 void write_scene_file(const Scene& scene, const std::filesystem::path& path,
                       const SceneWriteOptions& options = {});
 
-// The JSON text of a scene with inline arrays.
+// The JSON text of a scene with inline arrays; texture files are written
+// relative to the working directory.
 std::string scene_to_json(const Scene& scene);
 
 struct SceneSummary {

@@ -36,6 +36,23 @@ const char* method_name(Method m) {
   return "unknown";
 }
 
+const char* color_space_name(TextureRef::ColorSpace c) {
+  switch (c) {
+    case TextureRef::ColorSpace::srgb: return "srgb";
+    case TextureRef::ColorSpace::raw: return "raw";
+  }
+  return "unknown";
+}
+
+const char* wrap_name(TextureRef::Wrap w) {
+  switch (w) {
+    case TextureRef::Wrap::repeat: return "repeat";
+    case TextureRef::Wrap::clamp: return "clamp";
+    case TextureRef::Wrap::mirror: return "mirror";
+  }
+  return "unknown";
+}
+
 const char* model_name(Model m) {
   switch (m) {
     case Model::phong: return "phong";

@@ -370,6 +370,7 @@ class SceneReader {
  private:
   Camera read_camera(const Json& j);
   Material read_material(const Json& j, const std::string& path);
+  TextureRef read_texture(const Json& j, const std::string& path);
   Light read_light(const Json& j, const std::string& path);
   Object read_object(const Json& j, const std::string& path);
   RenderSettings read_render(const Json& j);
@@ -481,7 +482,8 @@ Camera SceneReader::read_camera(const Json& j) {
 
 Material SceneReader::read_material(const Json& j, const std::string& path) {
   expect_object(j, path);
-  check_keys(j, path, {"name", "kd", "ks", "n", "ka", "emission", "reflect", "transmit", "ior", "tint", "fresnel"});
+  check_keys(j, path, {"name", "kd", "ks", "n", "ka", "emission", "reflect", "transmit", "ior", "tint", "fresnel",
+                       "kd_texture", "ks_texture", "n_texture", "emission_texture"});
   Material m;
   m.name = string(require(j, path, "name"), child(path, "name"));
   if (const Json* v = find(j, "kd")) m.kd = rgb(*v, child(path, "kd"));
@@ -496,7 +498,40 @@ Material SceneReader::read_material(const Json& j, const std::string& path) {
   if (const Json* v = find(j, "ior")) m.ior = number(*v, child(path, "ior"));
   if (const Json* v = find(j, "tint")) m.tint = rgb(*v, child(path, "tint"));
   if (const Json* v = find(j, "fresnel")) m.fresnel = boolean(*v, child(path, "fresnel"));
+  const std::pair<const char*, std::optional<TextureRef>*> textures[] = {
+      {"kd_texture", &m.kd_texture}, {"ks_texture", &m.ks_texture},
+      {"n_texture", &m.n_texture}, {"emission_texture", &m.emission_texture}};
+  for (const auto& [key, slot] : textures)
+    if (const Json* v = find(j, key)) *slot = read_texture(*v, child(path, key));
   return m;
+}
+
+TextureRef SceneReader::read_texture(const Json& j, const std::string& path) {
+  expect_object(j, path);
+  check_keys(j, path, {"uri", "color_space", "wrap"});
+  TextureRef t;
+  const std::string uri_path = child(path, "uri");
+  const std::string& uri = string(require(j, path, "uri"), uri_path);
+  if (uri.empty()) fail(uri_path, "is empty (give the image file's path relative to the scene file)");
+  if (uri.find('\0') != std::string::npos) fail(uri_path, "contains a NUL character (\\u0000)");
+  const fs::path relative(uri);
+  if (relative.is_absolute() || relative.has_root_path())
+    fail(uri_path, "\"" + uri + "\" is an absolute path (texture uris are relative to the scene file's folder)");
+  std::error_code ec;
+  const fs::path full = (fs::absolute(base_dir_, ec) / relative).lexically_normal();
+  // A missing image is reported here, with the material's path, rather than
+  // when a render first looks it up.
+  const fs::file_status status = fs::status(full, ec);
+  if (!fs::exists(status))
+    throw Error(Status::io_error, uri_path, "\"" + uri + "\" does not exist (looked for " + full.string() + ")");
+  if (!fs::is_regular_file(status))
+    throw Error(Status::io_error, uri_path, "\"" + uri + "\" is not a regular file");
+  t.file = full.string();
+  if (const Json* v = find(j, "color_space"))
+    t.color_space = static_cast<TextureRef::ColorSpace>(choice(*v, child(path, "color_space"), {"srgb", "raw"}));
+  if (const Json* v = find(j, "wrap"))
+    t.wrap = static_cast<TextureRef::Wrap>(choice(*v, child(path, "wrap"), {"repeat", "clamp", "mirror"}));
+  return t;
 }
 
 Light SceneReader::read_light(const Json& j, const std::string& path) {
@@ -593,7 +628,7 @@ Object SceneReader::read_object(const Json& j, const std::string& path) {
 
   const std::string mesh_path = child(path, "mesh");
   const Json& mesh = expect_object(require(j, path, "mesh"), mesh_path);
-  check_keys(mesh, mesh_path, {"positions", "triangles", "normals", "material_indices"});
+  check_keys(mesh, mesh_path, {"positions", "triangles", "normals", "material_indices", "uvs"});
   const std::string positions = child(mesh_path, "positions");
   read_array<float>(require(mesh, mesh_path, "positions"), positions, object.mesh.positions,
                     "each vertex has x, y, z");
@@ -601,6 +636,8 @@ Object SceneReader::read_object(const Json& j, const std::string& path) {
                             object.mesh.triangles, "each triangle has three vertex indices");
   if (const Json* n = find(mesh, "normals"))
     read_array<float>(*n, child(mesh_path, "normals"), object.mesh.normals, "each normal has x, y, z");
+  if (const Json* uv = find(mesh, "uvs"))
+    read_array<float>(*uv, child(mesh_path, "uvs"), object.mesh.uvs, "each corner has u, v");
   if (const Json* slots = find(mesh, "material_indices")) {
     const std::string slots_path = child(mesh_path, "material_indices");
     if (!materials) fail(slots_path, "needs the object's list of materials (" + child(path, "materials") + ")");
@@ -689,7 +726,7 @@ void SceneReader::read_array(const Json& j, const std::string& path, std::vector
                    type_phrase(j));
   const std::size_t count = j.size();
   if (count % group != 0)
-    fail(path, std::to_string(count) + " values is not a multiple of 3 (" + group_meaning + ")");
+    fail(path, std::to_string(count) + " values is not a multiple of " + std::to_string(group) + " (" + group_meaning + ")");
   reserve_geometry(count, sizeof(T), path);
   resize_for_bulk(out, count / group);
   T* values = reinterpret_cast<T*>(out.data());
@@ -703,7 +740,7 @@ void SceneReader::read_compact(const std::vector<double>& numbers, const std::st
   constexpr std::size_t group = sizeof(V) / sizeof(T);
   const std::size_t count = numbers.size();
   if (count % group != 0)
-    fail(path, std::to_string(count) + " values is not a multiple of 3 (" + group_meaning + ")");
+    fail(path, std::to_string(count) + " values is not a multiple of " + std::to_string(group) + " (" + group_meaning + ")");
   reserve_geometry(count, sizeof(T), path);
   resize_for_bulk(out, count / group);
   T* values = reinterpret_cast<T*>(out.data());
@@ -746,7 +783,7 @@ void SceneReader::read_buffer(const Json& j, const std::string& path, std::vecto
     if (offset < 0) fail(child(path, "byte_offset"), std::to_string(offset) + " is negative");
   }
   if (static_cast<std::uint64_t>(count) % group != 0)
-    fail(count_path, std::to_string(count) + " values is not a multiple of 3 (" + group_meaning + ")");
+    fail(count_path, std::to_string(count) + " values is not a multiple of " + std::to_string(group) + " (" + group_meaning + ")");
   // Declared sizes against the cap before the file is even opened.
   reserve_geometry(static_cast<std::uint64_t>(count), sizeof(T), path);
 

@@ -56,6 +56,15 @@ void check_camera(const Camera& camera, Status status) {
                 format_number(camera.far) + " is not greater than camera.near (" + format_number(camera.near) + ")");
 }
 
+void check_texture(const std::optional<TextureRef>& t, const std::string& path, Status status) {
+  if (!t) return;
+  if (t->file.empty()) throw Error(status, child(path, "uri"), "is empty (a texture needs an image file)");
+  if (std::string_view(color_space_name(t->color_space)) == "unknown")
+    throw Error(status, child(path, "color_space"), "is not one of \"srgb\", \"raw\"");
+  if (std::string_view(wrap_name(t->wrap)) == "unknown")
+    throw Error(status, child(path, "wrap"), "is not one of \"repeat\", \"clamp\", \"mirror\"");
+}
+
 void check_materials(const std::vector<Material>& materials, Status status) {
   std::unordered_map<std::string, std::size_t> seen;
   seen.reserve(materials.size());
@@ -81,6 +90,10 @@ void check_materials(const std::vector<Material>& materials, Status status) {
     check_closed(m.transmit, 0.0f, 1.0f, child(path, "transmit"), status);
     check_closed(m.ior, 1.0f, inf, child(path, "ior"), status);
     check_rgb(m.tint, 0.0f, 1.0f, child(path, "tint"), status);
+    check_texture(m.kd_texture, child(path, "kd_texture"), status);
+    check_texture(m.ks_texture, child(path, "ks_texture"), status);
+    check_texture(m.n_texture, child(path, "n_texture"), status);
+    check_texture(m.emission_texture, child(path, "emission_texture"), status);
   }
 }
 
@@ -143,7 +156,30 @@ void check_finite_values(const float* values, std::size_t count, const std::stri
   for (std::size_t i = 0; i < count; ++i) check_finite(values[i], element(path, i), status);
 }
 
-void check_mesh(const Object& object, const std::string& object_path, Status status) {
+// One (u, v) per corner when given; required when a material of the object
+// has a texture.
+void check_uvs(const Object& object, const std::string& mesh_path, const std::vector<Material>& materials,
+               Status status) {
+  const Mesh& mesh = object.mesh;
+  const std::string uvs = child(mesh_path, "uvs");
+  if (mesh.uvs.empty()) {
+    for (const std::uint32_t m : object.materials)
+      if (m < materials.size() && materials[m].textured() && !mesh.triangles.empty())
+        throw Error(status, uvs,
+                    "required but missing: material \"" + materials[m].name +
+                        "\" has a texture, which needs per-corner UV coordinates");
+    return;
+  }
+  if (mesh.uvs.size() != mesh.triangles.size() * 3)
+    throw Error(status, uvs,
+                std::to_string(mesh.uvs.size() * 2) + " values for " + std::to_string(mesh.triangles.size()) +
+                    " triangles (give u, v for each of a triangle's three corners: " +
+                    std::to_string(mesh.triangles.size() * 6) + " values, or none)");
+  check_finite_values(reinterpret_cast<const float*>(mesh.uvs.data()), mesh.uvs.size() * 2, uvs, status);
+}
+
+void check_mesh(const Object& object, const std::string& object_path, const std::vector<Material>& materials,
+                Status status) {
   const Mesh& mesh = object.mesh;
   const std::string path = child(object_path, "mesh");
   const std::string positions = child(path, "positions");
@@ -172,6 +208,7 @@ void check_mesh(const Object& object, const std::string& object_path, Status sta
     check_finite_values(reinterpret_cast<const float*>(mesh.normals.data()), mesh.normals.size() * 3, normals, status);
   }
 
+  check_uvs(object, path, materials, status);
   if (!mesh.material_indices.empty()) {
     const std::string slots = child(path, "material_indices");
     if (mesh.material_indices.size() != mesh.triangles.size())
@@ -190,28 +227,29 @@ void check_mesh(const Object& object, const std::string& object_path, Status sta
   }
 }
 
-void check_objects(const Scene& scene, Status status) {
-  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-    const Object& object = scene.objects[i];
-    const std::string path = element("objects", i);
-    if (object.materials.empty())
-      throw Error(status, child(path, "material"), "required but missing (every object needs a material)");
-    for (std::size_t k = 0; k < object.materials.size(); ++k) {
-      if (object.materials[k] >= scene.materials.size())
-        throw Error(status,
-                    object.materials.size() == 1 ? child(path, "material") : element(child(path, "materials"), k),
-                    "material index " + std::to_string(object.materials[k]) + " is out of range (the scene has " +
-                        std::to_string(scene.materials.size()) + " materials)");
-    }
-    const std::string transform = child(path, "transform");
-    check_affine(object.world_from_object, transform, status);
-    const glm::mat3 a(object.world_from_object);
-    const float scale = glm::length(a[0]) * glm::length(a[1]) * glm::length(a[2]);
-    // Normals go through the inverse transpose, which needs an inverse.
-    if (!(std::fabs(glm::determinant(a)) > 1e-9f * scale))
-      throw Error(status, transform, "is singular (its 3x3 part has no inverse, so normals cannot be transformed)");
-    check_mesh(object, path, status);
+void check_object(const Object& object, std::size_t index, const std::vector<Material>& materials, Status status) {
+  const std::string path = element("objects", index);
+  if (object.materials.empty())
+    throw Error(status, child(path, "material"), "required but missing (every object needs a material)");
+  for (std::size_t k = 0; k < object.materials.size(); ++k) {
+    if (object.materials[k] >= materials.size())
+      throw Error(status,
+                  object.materials.size() == 1 ? child(path, "material") : element(child(path, "materials"), k),
+                  "material index " + std::to_string(object.materials[k]) + " is out of range (the scene has " +
+                      std::to_string(materials.size()) + " materials)");
   }
+  const std::string transform = child(path, "transform");
+  check_affine(object.world_from_object, transform, status);
+  const glm::mat3 a(object.world_from_object);
+  const float scale = glm::length(a[0]) * glm::length(a[1]) * glm::length(a[2]);
+  // Normals go through the inverse transpose, which needs an inverse.
+  if (!(std::fabs(glm::determinant(a)) > 1e-9f * scale))
+    throw Error(status, transform, "is singular (its 3x3 part has no inverse, so normals cannot be transformed)");
+  check_mesh(object, path, materials, status);
+}
+
+void check_objects(const Scene& scene, Status status) {
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) check_object(scene.objects[i], i, scene.materials, status);
 }
 
 void check_render(const RenderSettings& render, Status status) {
@@ -279,6 +317,10 @@ void validate_scene(const Scene& scene, Status status) {
 }  // namespace scene_detail
 
 void validate_scene(const Scene& scene) { scene_detail::validate_scene(scene, Status::invalid_argument); }
+
+void validate_object(const Object& object, std::size_t index, const std::vector<Material>& materials) {
+  scene_detail::check_object(object, index, materials, Status::invalid_argument);
+}
 
 Scene scene_without_objects(const Scene& scene) {
   Scene copy;

@@ -207,7 +207,29 @@ void emit_camera(Emitter& e, const Camera& c) {
   e.close('}');
 }
 
-void emit_material(Emitter& e, const Material& m) {
+// The texture's file relative to `folder`, where the scene file goes (a
+// lexical path: "../textures/wood.png" stays what the user laid out).
+std::string texture_uri(const TextureRef& t, const fs::path& folder) {
+  std::error_code ec;
+  const fs::path file = fs::absolute(t.file, ec).lexically_normal();
+  const fs::path base = fs::absolute(folder.empty() ? fs::path(".") : folder, ec).lexically_normal();
+  const fs::path relative = file.lexically_relative(base);
+  return (relative.empty() ? file : relative).generic_string();
+}
+
+void emit_texture(Emitter& e, const char* key, const std::optional<TextureRef>& t, const fs::path& folder) {
+  if (!t) return;
+  e.key(key);
+  e.raw("{\"uri\": ");
+  e.string(texture_uri(*t, folder));
+  e.raw(", \"color_space\": ");
+  e.string(color_space_name(t->color_space));
+  e.raw(", \"wrap\": ");
+  e.string(wrap_name(t->wrap));
+  e.raw("}");
+}
+
+void emit_material(Emitter& e, const Material& m, const fs::path& folder) {
   e.open('{');
   e.key("name");
   e.string(m.name);
@@ -236,6 +258,10 @@ void emit_material(Emitter& e, const Material& m) {
   e.vec3(m.tint);
   e.key("fresnel");
   e.boolean(m.fresnel);
+  emit_texture(e, "kd_texture", m.kd_texture, folder);
+  emit_texture(e, "ks_texture", m.ks_texture, folder);
+  emit_texture(e, "n_texture", m.n_texture, folder);
+  emit_texture(e, "emission_texture", m.emission_texture, folder);
   e.close('}');
 }
 
@@ -324,6 +350,10 @@ void emit_object(Emitter& e, const Object& object, const Scene& scene, ArraySink
     e.key("material_indices");
     sink.write(e, mesh.material_indices.data(), mesh.material_indices.size());
   }
+  if (!mesh.uvs.empty()) {
+    e.key("uvs");
+    sink.write(e, reinterpret_cast<const float*>(mesh.uvs.data()), mesh.uvs.size() * 2);
+  }
   e.close('}');
   e.close('}');
 }
@@ -375,7 +405,7 @@ void emit_render(Emitter& e, const RenderSettings& r) {
   e.close('}');
 }
 
-std::string emit_scene(const Scene& scene, ArraySink& sink) {
+std::string emit_scene(const Scene& scene, ArraySink& sink, const fs::path& folder) {
   std::string out;
   Emitter e(out);
   e.open('{');
@@ -391,7 +421,7 @@ std::string emit_scene(const Scene& scene, ArraySink& sink) {
   e.open('[');
   for (const Material& m : scene.materials) {
     e.item();
-    emit_material(e, m);
+    emit_material(e, m, folder);
   }
   e.close(']');
   e.key("lights");
@@ -422,7 +452,7 @@ std::string scene_to_json(const Scene& scene) {
   // dangling material index.
   validate_scene(scene);
   ArraySink inline_arrays(nullptr, "");
-  return emit_scene(scene, inline_arrays);
+  return emit_scene(scene, inline_arrays, fs::path("."));
 }
 
 void write_scene_file(const Scene& scene, const std::filesystem::path& path, const SceneWriteOptions& options) {
@@ -431,7 +461,7 @@ void write_scene_file(const Scene& scene, const std::filesystem::path& path, con
     throw Error(Status::invalid_argument, path.string(), "names a folder, not a scene file");
   if (!options.binary_buffers) {
     ArraySink inline_arrays(nullptr, "");
-    const std::string text = emit_scene(scene, inline_arrays);
+    const std::string text = emit_scene(scene, inline_arrays, path.parent_path());
     AtomicFile json(path);
     json.write(text.data(), text.size());
     json.finish();
@@ -446,7 +476,7 @@ void write_scene_file(const Scene& scene, const std::filesystem::path& path, con
   // leaves the old pair as it was.
   AtomicFile bin(bin_path);
   ArraySink buffers(&bin, bin_path.filename().string());
-  const std::string text = emit_scene(scene, buffers);
+  const std::string text = emit_scene(scene, buffers, path.parent_path());
   AtomicFile json(path);
   json.write(text.data(), text.size());
   bin.finish();

@@ -151,6 +151,10 @@ inline void expect_same_scene(const Scene& a, const Scene& b) {
     EXPECT_TRUE(same_bits(x.ior, y.ior));
     EXPECT_TRUE(same_bits(x.tint, y.tint));
     EXPECT_EQ(x.fresnel, y.fresnel);
+    EXPECT_EQ(x.kd_texture, y.kd_texture);
+    EXPECT_EQ(x.ks_texture, y.ks_texture);
+    EXPECT_EQ(x.n_texture, y.n_texture);
+    EXPECT_EQ(x.emission_texture, y.emission_texture);
   }
   ASSERT_EQ(a.lights.size(), b.lights.size());
   for (std::size_t i = 0; i < a.lights.size(); ++i) {
@@ -187,6 +191,7 @@ inline void expect_same_scene(const Scene& a, const Scene& b) {
     EXPECT_TRUE(same_bits(x.mesh.triangles, y.mesh.triangles));
     EXPECT_TRUE(same_bits(x.mesh.normals, y.mesh.normals));
     EXPECT_EQ(x.mesh.material_indices, y.mesh.material_indices);
+    EXPECT_TRUE(same_bits(x.mesh.uvs, y.mesh.uvs));
   }
   const RenderSettings &ra = a.render, &rb = b.render;
   EXPECT_EQ(ra.method, rb.method);
