@@ -43,6 +43,7 @@ MODEL_DEFAULT, MODEL_PHONG, MODEL_OPENGL = -1, 0, 1
 SHADING_DEFAULT, SHADING_FLAT, SHADING_GOURAUD, SHADING_PHONG = -1, 0, 1, 2
 LIGHT_POINT, LIGHT_DIRECTIONAL, LIGHT_SPOT = 0, 1, 2
 FALLOFF_NONE, FALLOFF_LINEAR = 0, 1
+AREA_NONE, AREA_RECTANGLE, AREA_DISK = 0, 1, 2
 ROWS_TOP_DOWN, ROWS_BOTTOM_UP = 0, 1
 PNG_SRGB, PNG_LINEAR = 0, 1
 
@@ -117,6 +118,9 @@ class LightDesc(ctypes.Structure):
         ("cutoff", ctypes.c_float),
         ("exponent", ctypes.c_float),
         ("eye_space", ctypes.c_int32),
+        ("area_shape", ctypes.c_int32),
+        ("area_u", _f3),
+        ("area_v", _f3),
     ]
 
 
@@ -149,6 +153,7 @@ class RenderSettings(ctypes.Structure):
         ("threads", ctypes.c_uint32),
         ("radiosity_max_patch_size", ctypes.c_float),
         ("radiosity_tolerance", ctypes.c_float),
+        ("area_samples", ctypes.c_uint32),
     ]
 
 

@@ -53,6 +53,19 @@ std::optional<E> enum_from(int value, const char* argument, bool allow_default, 
   return static_cast<E>(value);
 }
 
+// The light's surface (validated with the scene: a directional or
+// eye-space light with one, or u and v that span nothing, are refused there).
+std::optional<LightArea> area_from(const IllumLightDesc& d) {
+  switch (d.area_shape) {
+    case ILLUM_AREA_NONE: return std::nullopt;
+    case ILLUM_AREA_RECTANGLE: return LightArea{LightArea::Shape::rectangle, vec3_from(d.area_u), vec3_from(d.area_v)};
+    case ILLUM_AREA_DISK: return LightArea{LightArea::Shape::disk, vec3_from(d.area_u), vec3_from(d.area_v)};
+    default:
+      throw Error(Status::invalid_argument, "desc.area_shape",
+                  std::to_string(d.area_shape) + " is not one of 0 (none), 1 (rectangle), 2 (disk)");
+  }
+}
+
 }  // namespace
 
 std::optional<Method> method_from(int value, const char* argument, bool allow_default) {
@@ -147,6 +160,7 @@ Light light_from_desc(const IllumLightDesc& d) {
                 std::to_string(d.falloff) + " is not one of 0 (none), 1 (linear)");
   l.falloff = d.falloff == ILLUM_FALLOFF_LINEAR ? Falloff::linear : Falloff::none;
   l.eye_space = flag_from(d.eye_space, "desc.eye_space");
+  l.area = area_from(d);
   return l;
 }
 
@@ -178,6 +192,11 @@ void desc_from_light(const Light& l, IllumLightDesc& d) {
   store_vec3(l.attenuation, d.attenuation);
   d.falloff = l.falloff == Falloff::linear ? ILLUM_FALLOFF_LINEAR : ILLUM_FALLOFF_NONE;
   d.eye_space = l.eye_space ? 1 : 0;
+  d.area_shape = !l.area ? ILLUM_AREA_NONE
+                 : l.area->shape == LightArea::Shape::rectangle ? ILLUM_AREA_RECTANGLE
+                                                                : ILLUM_AREA_DISK;
+  store_vec3(l.area ? l.area->u : glm::vec3(0.0f), d.area_u);
+  store_vec3(l.area ? l.area->v : glm::vec3(0.0f), d.area_v);
 }
 
 Object object_from_desc(const IllumMeshDesc& d, std::size_t scene_materials) {
@@ -257,6 +276,7 @@ RenderSettings settings_from_desc(const IllumRenderSettings& d, const RenderSett
   s.threads = checked_int(d.threads, "settings.threads");
   s.radiosity.max_patch_size = d.radiosity_max_patch_size;
   s.radiosity.tolerance = d.radiosity_tolerance;
+  s.area_samples = checked_int(d.area_samples, "settings.area_samples");
   return s;
 }
 
@@ -271,6 +291,7 @@ void desc_from_settings(const RenderSettings& s, IllumRenderSettings& d) {
   d.threads = static_cast<uint32_t>(s.threads);
   d.radiosity_max_patch_size = s.radiosity.max_patch_size;
   d.radiosity_tolerance = s.radiosity.tolerance;
+  d.area_samples = static_cast<uint32_t>(s.area_samples);
 }
 
 }  // namespace illum::abi

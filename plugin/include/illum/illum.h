@@ -90,6 +90,9 @@ typedef enum IllumLightType {
 
 typedef enum IllumFalloff { ILLUM_FALLOFF_NONE = 0, ILLUM_FALLOFF_LINEAR = 1 } IllumFalloff;
 
+/* The emitting surface of a point or spot light (soft shadows when ray traced). */
+typedef enum IllumAreaShape { ILLUM_AREA_NONE = 0, ILLUM_AREA_RECTANGLE = 1, ILLUM_AREA_DISK = 2 } IllumAreaShape;
+
 typedef enum IllumRowOrder {
   ILLUM_ROWS_TOP_DOWN = 0, /* row 0 is the top of the image (image files) */
   ILLUM_ROWS_BOTTOM_UP = 1 /* row 0 is the bottom (Blender's render results) */
@@ -183,6 +186,13 @@ typedef struct IllumLightDesc {
   float cutoff;              /* spot half-angle, degrees [0,90]. Default 45 */
   float exponent;            /* spot exponent >= 0. Default 0 */
   int32_t eye_space;         /* default 0 */
+  /* Appended (issue 14): the light's surface, centred on position; point and
+     spot lights in world space only. Ray tracing averages the shadow over
+     settings.area_samples^2 feelers; the raster methods and radiosity light
+     from the centre. */
+  int32_t area_shape;        /* IllumAreaShape. Default none (a point) */
+  float area_u[3];           /* world units: the rectangle's edge vectors or the disk's two diameters; */
+  float area_v[3];           /* they must span a surface. Default 0 */
 } IllumLightDesc;
 
 typedef struct IllumMeshDesc {
@@ -211,6 +221,7 @@ typedef struct IllumRenderSettings {
   uint32_t threads;       /* 0 = all cores (default) */
   float radiosity_max_patch_size; /* world units; 0 = derived from the scene (default) */
   float radiosity_tolerance;      /* residual bound. Default 1e-3 */
+  uint32_t area_samples;          /* appended (issue 14): shadow feelers per axis of an area light, [1, 64]. Default 4 */
 } IllumRenderSettings;
 
 typedef struct IllumSceneInfo {
