@@ -23,10 +23,12 @@ illum_concept_library(image DEPS illum_util illum_image_backends)
 add_subdirectory(image)
 illum_concept_library(geometry DEPS illum_scene)
 illum_concept_library(shading DEPS illum_geometry)
+# Material textures through the OpenImageIO module's TextureSystem.
+illum_concept_library(texture DEPS illum_geometry illum_image)
 # Interfaces only: what the methods implement and core/render drives.
 illum_concept_library(base DEPS illum_geometry illum_image)
-illum_concept_library(raster DEPS illum_shading illum_image illum_base)
-illum_concept_library(raytrace DEPS illum_shading illum_image illum_base embree)
+illum_concept_library(raster DEPS illum_shading illum_texture illum_image illum_base)
+illum_concept_library(raytrace DEPS illum_shading illum_texture illum_image illum_base embree)
 # The ray tracer for its Embree scenes and camera rays; nothing of raster.
 illum_concept_library(radiosity DEPS illum_raytrace)
 illum_concept_library(render DEPS illum_raster illum_raytrace illum_radiosity illum_image)

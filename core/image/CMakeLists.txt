@@ -9,7 +9,8 @@ find_package(PNG REQUIRED)
 add_library(illum_image_backends INTERFACE)
 target_link_libraries(illum_image_backends INTERFACE OpenEXR::OpenEXR PNG::PNG ${CMAKE_DL_LIBS})
 
-add_library(illum_image_oiio MODULE ${CMAKE_CURRENT_SOURCE_DIR}/oiio/oiio_codec.cpp)
+add_library(illum_image_oiio MODULE ${CMAKE_CURRENT_SOURCE_DIR}/oiio/oiio_codec.cpp
+                                    ${CMAKE_CURRENT_SOURCE_DIR}/oiio/oiio_texture.cpp)
 target_include_directories(illum_image_oiio PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(illum_image_oiio PRIVATE OpenImageIO::OpenImageIO glm::glm)
 set_target_properties(illum_image_oiio PROPERTIES

@@ -16,6 +16,7 @@ namespace fs = std::filesystem;
 
 struct Loaded {
   ImageCodec* codec = nullptr;
+  TextureBackend* textures = nullptr;  // null in a module without the entry
   std::string failure;  // every place tried and why, when codec is null
 };
 
@@ -57,6 +58,8 @@ Loaded load() {
     auto entry = handle ? reinterpret_cast<ImageCodecEntry>(dlsym(handle, ILLUM_IMAGE_CODEC_ENTRY)) : nullptr;
     if (entry != nullptr) {
       loaded.codec = entry();
+      if (auto textures = reinterpret_cast<TextureBackendEntry>(dlsym(handle, ILLUM_TEXTURE_BACKEND_ENTRY)))
+        loaded.textures = textures();
       return loaded;
     }
     loaded.failure += (loaded.failure.empty() ? "" : "; ") + path.string() + ": " +
@@ -65,9 +68,8 @@ Loaded load() {
   return loaded;
 }
 
-}  // namespace
-
-ImageCodec& oiio_codec(const std::string& subject, const std::string& purpose) {
+// The module, loaded once per process and never unloaded.
+const Loaded& module(const std::string& subject, const std::string& purpose) {
   static std::once_flag once;
   static Loaded loaded;
   std::call_once(once, [] { loaded = load(); });
@@ -75,7 +77,22 @@ ImageCodec& oiio_codec(const std::string& subject, const std::string& purpose) {
     throw Error(Status::io_error, subject,
                 "cannot " + purpose + ": the OpenImageIO module " + oiio_module_file +
                     " could not be loaded (" + loaded.failure + ")");
-  return *loaded.codec;
+  return loaded;
+}
+
+}  // namespace
+
+ImageCodec& oiio_codec(const std::string& subject, const std::string& purpose) {
+  return *module(subject, purpose).codec;
+}
+
+TextureBackend& oiio_textures(const std::string& subject, const std::string& purpose) {
+  const Loaded& loaded = module(subject, purpose);
+  if (loaded.textures == nullptr)
+    throw Error(Status::io_error, subject,
+                "cannot " + purpose + ": the OpenImageIO module " + oiio_module_file + " has no " +
+                    ILLUM_TEXTURE_BACKEND_ENTRY + " (an older build of it?)");
+  return *loaded.textures;
 }
 
 }  // namespace illum

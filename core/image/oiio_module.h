@@ -3,6 +3,7 @@
 #include <string>
 
 #include "core/image/image_codec.h"
+#include "core/image/texture_backend.h"
 
 namespace illum {
 
@@ -16,5 +17,9 @@ inline constexpr const char* oiio_module_file = "libillum_image_oiio.so";
 // Error(io_error, subject, ...) naming `purpose` and every place looked in
 // when it cannot be loaded.
 ImageCodec& oiio_codec(const std::string& subject, const std::string& purpose);
+
+// The module's texture lookups (OpenImageIO's TextureSystem), loaded the same
+// way on first use; the same errors.
+TextureBackend& oiio_textures(const std::string& subject, const std::string& purpose);
 
 }  // namespace illum

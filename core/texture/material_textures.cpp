@@ -1,0 +1,119 @@
+#include "core/texture/material_textures.h"
+
+#include <string>
+
+#include "core/image/oiio_module.h"
+#include "core/util/error.h"
+
+namespace illum {
+namespace {
+
+TextureQuery::Wrap query_wrap(TextureRef::Wrap w) {
+  switch (w) {
+    case TextureRef::Wrap::clamp: return TextureQuery::Wrap::clamp;
+    case TextureRef::Wrap::mirror: return TextureQuery::Wrap::mirror;
+    case TextureRef::Wrap::repeat: break;
+  }
+  return TextureQuery::Wrap::repeat;
+}
+
+}  // namespace
+
+MaterialTextures::MaterialTextures(const Scene& scene) : modulate_emission_(scene.render.model == Model::opengl) {
+  slots_.resize(scene.materials.size());
+  for (std::size_t i = 0; i < scene.materials.size(); ++i) {
+    const Material& m = scene.materials[i];
+    const std::pair<const std::optional<TextureRef>*, Slot*> refs[] = {{&m.kd_texture, &slots_[i].kd},
+                                                                       {&m.ks_texture, &slots_[i].ks},
+                                                                       {&m.n_texture, &slots_[i].n},
+                                                                       {&m.emission_texture, &slots_[i].emission}};
+    const char* keys[] = {"kd_texture", "ks_texture", "n_texture", "emission_texture"};
+    for (int k = 0; k < 4; ++k) {
+      const std::optional<TextureRef>& ref = *refs[k].first;
+      if (!ref) continue;
+      const std::string path = "materials[" + std::to_string(i) + "]." + keys[k];
+      const std::string what = "material \"" + m.name + "\": the texture \"" + ref->file + "\"";
+      if (backend_ == nullptr) backend_ = &oiio_textures(path, "read " + what);
+      std::string why;
+      Slot& slot = *refs[k].second;
+      slot.texture = backend_->open(ref->file, ref->color_space == TextureRef::ColorSpace::srgb, why);
+      if (slot.texture == nullptr) throw Error(Status::io_error, path, what + " cannot be used: " + why);
+      slot.wrap = query_wrap(ref->wrap);
+      float mean[3];
+      backend_->mean(slot.texture, mean);
+      slot.mean = Rgb(mean[0], mean[1], mean[2]);
+      slots_[i].any = any_ = true;
+    }
+  }
+}
+
+TriangleUvMap MaterialTextures::triangle_map(const Scene& scene, const SceneGeometry& g, std::uint32_t t) {
+  const glm::uvec3 tri = g.triangles[t];
+  const Mesh& mesh = scene.objects[g.triangle_object[t]].mesh;
+  glm::vec2 uv[3] = {glm::vec2(0.0f), glm::vec2(0.0f), glm::vec2(0.0f)};
+  const std::size_t first = static_cast<std::size_t>(g.triangle_source[t]) * 3;
+  if (first + 2 < mesh.uvs.size())
+    for (int k = 0; k < 3; ++k) uv[k] = mesh.uvs[first + k];
+  return TriangleUvMap(g.positions[tri.x], g.positions[tri.y], g.positions[tri.z], uv[0], uv[1], uv[2]);
+}
+
+Rgb MaterialTextures::lookup(const Slot& slot, const TextureFootprint& f) const {
+  // OpenImageIO's t runs down from the image's top; v runs up from its bottom.
+  TextureQuery q;
+  q.s = f.uv.x;
+  q.t = 1.0f - f.uv.y;
+  q.dsdx = f.duv_dx.x;
+  q.dtdx = -f.duv_dx.y;
+  q.dsdy = f.duv_dy.x;
+  q.dtdy = -f.duv_dy.y;
+  q.wrap = slot.wrap;
+  float rgb[3];
+  backend_->lookup(slot.texture, q, rgb);
+  return Rgb(rgb[0], rgb[1], rgb[2]);
+}
+
+const Material& MaterialTextures::at(const std::vector<Material>& materials, std::uint32_t material,
+                                     const TextureFootprint& f, TexturedMaterial& scratch) const {
+  const Material& base = materials[material];
+  if (!textured(material)) return base;
+  if (scratch.index != material) {
+    scratch.material = base;
+    scratch.index = material;
+  }
+  const Slots& s = slots_[material];
+  Material& out = scratch.material;
+  const Rgb kd = s.kd.texture ? lookup(s.kd, f) : Rgb(1.0f);
+  out.kd = base.kd * kd;
+  out.ka = base.ambient_reflectivity() * kd;
+  if (s.ks.texture) out.ks = base.ks * lookup(s.ks, f);
+  if (s.n.texture) out.n = base.n * lookup(s.n, f).r;
+  out.emission = base.emission * (s.emission.texture ? lookup(s.emission, f) : Rgb(1.0f));
+  if (modulate_emission_) out.emission *= kd;
+  return out;
+}
+
+const Material& MaterialTextures::at_means(const std::vector<Material>& materials, std::uint32_t material,
+                                           TexturedMaterial& scratch) const {
+  const Material& base = materials[material];
+  if (!textured(material)) return base;
+  const Slots& s = slots_[material];
+  scratch.material = base;
+  scratch.index = material;
+  Material& out = scratch.material;
+  if (s.ks.texture) out.ks = base.ks * s.ks.mean;
+  if (s.n.texture) out.n = base.n * s.n.mean.r;
+  if (s.emission.texture) out.emission = base.emission * s.emission.mean;
+  return out;
+}
+
+Rgb MaterialTextures::kd_factor(std::uint32_t material, const TextureFootprint& f) const {
+  if (!has_kd(material)) return Rgb(1.0f);
+  return lookup(slots_[material].kd, f);
+}
+
+Rgb MaterialTextures::mean_kd(const std::vector<Material>& materials, std::uint32_t material,
+                              const TextureFootprint& f) const {
+  return materials[material].kd * kd_factor(material, f);
+}
+
+}  // namespace illum
