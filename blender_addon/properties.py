@@ -105,6 +105,11 @@ class IllumSceneSettings(bpy.types.PropertyGroup):
         name="Max Depth", description="Ray tracing recursion depth", min=0, soft_max=16, max=64,
         default=5, update=tag_update,
     )
+    area_samples: IntProperty(
+        name="Area Samples", description="Ray tracing: shadow feelers per axis of an area light (its square "
+        "per light and shaded point), a regular grid without jitter", min=1, soft_max=16, max=64, default=4,
+        update=tag_update,
+    )
     threads: IntProperty(
         name="Threads", description="Render threads; 0 uses every core", min=0, max=1024, default=0,
         update=tag_update,
@@ -199,6 +204,11 @@ class IllumLightSettings(bpy.types.PropertyGroup):
     )
     eye_space: BoolProperty(
         name="Moves with Camera", description="Position and direction are in camera space", update=tag_update,
+    )
+    use_soft_shadows: BoolProperty(
+        name="Soft Shadows", description="Ray tracing: shadows from the light's surface (an area light's shape, "
+        "a point or spot light's Radius), sampled by Area Samples squared shadow feelers; off: from its centre",
+        default=True, update=tag_update,
     )
 
 

@@ -10,7 +10,7 @@ ENGINE = "ILLUM"
 EXCLUDED = {
     "RENDER_PT_freestyle", "RENDER_PT_gpencil", "RENDER_PT_simplify_greasepencil", "MATERIAL_PT_freestyle_line",
     "DATA_PT_lightprobe", "DATA_PT_lightprobe_display", "DATA_PT_lightprobe_parallax",
-    "DATA_PT_lightprobe_visibility", "DATA_PT_context_lightprobe", "DATA_PT_area",
+    "DATA_PT_lightprobe_visibility", "DATA_PT_context_lightprobe",
 }
 # Panels written for EEVEE that show what Illum reads (material slots, the
 # world colour, previews). The node tree is not shown: Illum reads a
@@ -65,6 +65,9 @@ class ILLUM_PT_render(IllumPanel, bpy.types.Panel):
         row = layout.row()
         row.active = s.method == "RAYTRACE"
         row.prop(s, "max_depth")
+        row = layout.row()
+        row.active = s.method == "RAYTRACE"
+        row.prop(s, "area_samples")
         layout.prop(s, "threads")
 
 
@@ -162,6 +165,13 @@ class ILLUM_PT_light(IllumPanel, bpy.types.Panel):
             sub.prop(p, "cutoff")
             sub.prop(p, "exponent")
         layout.prop(p, "eye_space")
+        if light.type != "SUN":
+            col = layout.column(heading="Shadows")
+            col.prop(p, "use_soft_shadows")
+            if light.type in ("POINT", "SPOT"):
+                sub = col.column()
+                sub.active = p.use_soft_shadows
+                sub.prop(light, "shadow_soft_size", text="Radius")
 
 
 class ILLUM_PT_world(IllumPanel, bpy.types.Panel):

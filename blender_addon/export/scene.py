@@ -47,6 +47,7 @@ def render_settings(scene_props, for_viewport):
     s.threads = scene_props.threads
     s.radiosity_max_patch_size = scene_props.radiosity_max_patch_size
     s.radiosity_tolerance = scene_props.radiosity_tolerance
+    s.area_samples = scene_props.area_samples
     return s
 
 
