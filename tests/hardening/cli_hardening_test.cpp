@@ -159,3 +159,24 @@ TEST_F(HardeningCli, ABufferLeavingTheSceneFolderIsRefusedWithItsPath) {
                         "triangles": [0, 1, 2]}}]})");
   expect_failure("render scenes/scene.json -o out.png", parse_error, {"objects[0].mesh.positions", "secret.bin"});
 }
+
+// `illum info` counts the triangles a render skips without building the
+// render's geometry (issue 17): the count must be the render's. Two of the
+// four are degenerate: a repeated vertex and three collinear ones.
+TEST_F(HardeningCli, InfoCountsTheDegenerateTrianglesTheRenderSkips) {
+  write("scene.json", R"({"illum": 1,
+    "camera": {"position": [0, 0, 3], "look_at": [0, 0, 0], "up": [0, 1, 0], "resolution": [16, 12]},
+    "materials": [{"name": "grey"}],
+    "objects": [{"name": "q", "material": "grey", "transform": [[2,0,0,0], [0,3,0,0], [0,0,1,0], [0,0,0,1]],
+                 "mesh": {"positions": [-1,-1,0, 1,-1,0, 1,1,0, -1,1,0, 0,0,0, 2,2,0],
+                          "triangles": [0,1,2, 0,2,3, 0,0,1, 0,4,5]}}]})");
+  const Outcome info = illum("info scene.json");
+  EXPECT_EQ(info.status, 0) << info.err;
+  EXPECT_NE(info.err.find("illum: warning: 2 degenerate (zero-area) triangles will be skipped when rendering"),
+            std::string::npos)
+      << info.err;
+  const Outcome render = illum("render scene.json -o out.png");
+  EXPECT_EQ(render.status, 0) << render.err;
+  EXPECT_NE(render.err.find("illum: warning: skipped 2 degenerate (zero-area) triangles"), std::string::npos)
+      << render.err;
+}
