@@ -97,89 +97,109 @@ RayScene::RayScene(const SceneGeometry& geometry, Progress* progress)
   }
 }
 
-void RayScene::build(const SceneGeometry& geometry, Progress* progress) {
-  const std::string where = "ray tracing scene";
-  if (progress) progress->check_cancelled();
-  if (geometry.positions.size() > 0xffffffffu || geometry.triangles.size() > 0xffffffffu)
-    throw Error(Status::unsupported, where, "more than 2^32 vertices or triangles");
-  // Embree's BVH with its triangle copies needs roughly 100 bytes per
-  // triangle on top of the 16-byte vertices and 12-byte indices copied below.
-  check_memory(geometry.triangles.size(), 128, where, "the Embree scene");
+namespace {
 
-  const glm::vec3 size = geometry.bounds_max - geometry.bounds_min;
-  extent_ = std::max({size.x, size.y, size.z, 0.0f});
-  if (!std::isfinite(extent_)) throw Error(Status::invalid_argument, where, "scene bounds are not finite");
+const char* const kWhere = "ray tracing scene";
 
-  Device& d = *device_;
+// Throws the first Embree error recorded on `d`, if any, saying which step
+// failed.
+void check_embree(RayScene::Device& d, const char* step) {
+  const RTCError code = rtcGetDeviceError(d.device);
+  std::lock_guard lock(d.mutex);
+  if (d.first_code == RTC_ERROR_NONE && code == RTC_ERROR_NONE) return;
+  const RTCError c = d.first_code != RTC_ERROR_NONE ? d.first_code : code;
+  const std::string what = std::string("Embree failed to ") + step + ": " +
+                           (d.first_error.empty() ? embree_error_name(c) : d.first_error);
+  if (c == RTC_ERROR_CANCELLED || d.cancelled) throw Error(Status::cancelled, kWhere, "cancelled by the caller");
+  if (c == RTC_ERROR_OUT_OF_MEMORY) throw Error(Status::out_of_memory, kWhere, what);
+  if (c == RTC_ERROR_UNSUPPORTED_CPU) throw Error(Status::unsupported, kWhere, what);
+  throw Error(Status::internal, kWhere, what);
+}
+
+// The device, reporting errors and allocations to `d`.
+void create_device(RayScene::Device& d) {
   d.device = rtcNewDevice(nullptr);
   if (!d.device) {
     const RTCError code = rtcGetDeviceError(nullptr);
-    throw Error(Status::internal, where, std::string("Embree device creation failed: ") + embree_error_name(code));
+    throw Error(Status::internal, kWhere, std::string("Embree device creation failed: ") + embree_error_name(code));
   }
   rtcSetDeviceErrorFunction(d.device, on_error, &d);
   rtcSetDeviceMemoryMonitorFunction(d.device, on_memory, &d);
+}
 
-  // Throws the first recorded Embree error, if any.
-  auto check = [&](const char* step) {
-    const RTCError code = rtcGetDeviceError(d.device);
-    std::lock_guard lock(d.mutex);
-    if (d.first_code == RTC_ERROR_NONE && code == RTC_ERROR_NONE) return;
-    const RTCError c = d.first_code != RTC_ERROR_NONE ? d.first_code : code;
-    const std::string what = std::string("Embree failed to ") + step + ": " +
-                             (d.first_error.empty() ? embree_error_name(c) : d.first_error);
-    if (c == RTC_ERROR_CANCELLED || d.cancelled) throw Error(Status::cancelled, where, "cancelled by the caller");
-    if (c == RTC_ERROR_OUT_OF_MEMORY) throw Error(Status::out_of_memory, where, what);
-    if (c == RTC_ERROR_UNSUPPORTED_CPU) throw Error(Status::unsupported, where, what);
-    throw Error(Status::internal, where, what);
-  };
+// Copies positions (padded to 16 bytes) and triangles into the mesh's
+// buffers, refusing triangles that refer past the vertices.
+void fill_mesh_buffers(const SceneGeometry& geometry, float* vertices, std::uint32_t* indices) {
+  for (std::size_t i = 0; i < geometry.positions.size(); ++i) {
+    const glm::vec3& p = geometry.positions[i];
+    vertices[4 * i + 0] = p.x;
+    vertices[4 * i + 1] = p.y;
+    vertices[4 * i + 2] = p.z;
+    vertices[4 * i + 3] = 0.0f;
+  }
+  const std::uint32_t vertex_count = static_cast<std::uint32_t>(geometry.positions.size());
+  for (std::size_t i = 0; i < geometry.triangles.size(); ++i) {
+    const glm::uvec3& t = geometry.triangles[i];
+    if (t.x >= vertex_count || t.y >= vertex_count || t.z >= vertex_count)
+      throw Error(Status::internal, kWhere, "triangle " + std::to_string(i) + " refers to a vertex past the end");
+    indices[3 * i + 0] = t.x;
+    indices[3 * i + 1] = t.y;
+    indices[3 * i + 2] = t.z;
+  }
+}
 
+// Every triangle as geometry id 0 of `scene` (the only geometry, so prim
+// ids are triangle indices).
+void attach_triangles(RayScene::Device& d, RTCScene scene, const SceneGeometry& geometry) {
+  RTCGeometry mesh = rtcNewGeometry(d.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  check_embree(d, "create the triangle mesh");
+  // Embree reads vertices with 16-byte loads: rtcSetNewGeometryBuffer pads
+  // the buffer's end, and a stride of 16 keeps each vertex aligned.
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+      mesh, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 4 * sizeof(float), geometry.positions.size()));
+  auto* indices = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
+      mesh, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), geometry.triangles.size()));
+  if (!vertices || !indices) {
+    rtcReleaseGeometry(mesh);
+    check_embree(d, "allocate the mesh buffers");
+    throw Error(Status::out_of_memory, kWhere, "Embree could not allocate the mesh buffers");
+  }
+  try {
+    fill_mesh_buffers(geometry, vertices, indices);
+  } catch (...) {
+    rtcReleaseGeometry(mesh);
+    throw;
+  }
+  rtcCommitGeometry(mesh);
+  rtcAttachGeometryByID(scene, mesh, 0);
+  rtcReleaseGeometry(mesh);
+  check_embree(d, "set up the triangle mesh");
+}
+
+}  // namespace
+
+void RayScene::build(const SceneGeometry& geometry, Progress* progress) {
+  if (progress) progress->check_cancelled();
+  if (geometry.positions.size() > 0xffffffffu || geometry.triangles.size() > 0xffffffffu)
+    throw Error(Status::unsupported, kWhere, "more than 2^32 vertices or triangles");
+  // Embree's BVH with its triangle copies needs roughly 100 bytes per
+  // triangle on top of the 16-byte vertices and 12-byte indices copied below.
+  check_memory(geometry.triangles.size(), 128, kWhere, "the Embree scene");
+
+  const glm::vec3 size = geometry.bounds_max - geometry.bounds_min;
+  extent_ = std::max({size.x, size.y, size.z, 0.0f});
+  if (!std::isfinite(extent_)) throw Error(Status::invalid_argument, kWhere, "scene bounds are not finite");
+
+  Device& d = *device_;
+  create_device(d);
   RTCScene scene = rtcNewScene(d.device);
   scene_ = scene;
-  check("create the scene");
+  check_embree(d, "create the scene");
   // Context filter functions let occluded(..., pass_through, ...) skip
   // triangles without a filter on every other query.
   rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
   rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
-
-  if (!geometry.triangles.empty()) {
-    RTCGeometry mesh = rtcNewGeometry(d.device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    check("create the triangle mesh");
-    // Embree reads vertices with 16-byte loads: rtcSetNewGeometryBuffer pads
-    // the buffer's end, and a stride of 16 keeps each vertex aligned.
-    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-        mesh, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 4 * sizeof(float), geometry.positions.size()));
-    auto* indices = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
-        mesh, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), geometry.triangles.size()));
-    if (!vertices || !indices) {
-      rtcReleaseGeometry(mesh);
-      check("allocate the mesh buffers");
-      throw Error(Status::out_of_memory, where, "Embree could not allocate the mesh buffers");
-    }
-    for (std::size_t i = 0; i < geometry.positions.size(); ++i) {
-      const glm::vec3& p = geometry.positions[i];
-      vertices[4 * i + 0] = p.x;
-      vertices[4 * i + 1] = p.y;
-      vertices[4 * i + 2] = p.z;
-      vertices[4 * i + 3] = 0.0f;
-    }
-    const std::uint32_t vertex_count = static_cast<std::uint32_t>(geometry.positions.size());
-    for (std::size_t i = 0; i < geometry.triangles.size(); ++i) {
-      const glm::uvec3& t = geometry.triangles[i];
-      if (t.x >= vertex_count || t.y >= vertex_count || t.z >= vertex_count) {
-        rtcReleaseGeometry(mesh);
-        throw Error(Status::internal, where,
-                    "triangle " + std::to_string(i) + " refers to a vertex past the end");
-      }
-      indices[3 * i + 0] = t.x;
-      indices[3 * i + 1] = t.y;
-      indices[3 * i + 2] = t.z;
-    }
-    rtcCommitGeometry(mesh);
-    // Geometry id 0: the only geometry, so prim ids are triangle indices.
-    rtcAttachGeometryByID(scene, mesh, 0);
-    rtcReleaseGeometry(mesh);
-    check("set up the triangle mesh");
-  }
+  if (!geometry.triangles.empty()) attach_triangles(d, scene, geometry);
 
   d.progress = progress;
   d.owner = std::this_thread::get_id();
@@ -187,7 +207,7 @@ void RayScene::build(const SceneGeometry& geometry, Progress* progress) {
   rtcCommitScene(scene);
   rtcSetSceneProgressMonitorFunction(scene, nullptr, nullptr);
   d.progress = nullptr;
-  check("build the BVH");
+  check_embree(d, "build the BVH");
   if (progress) progress->check_cancelled();
 }
 

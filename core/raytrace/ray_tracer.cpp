@@ -114,8 +114,8 @@ constexpr int kMaxFeelerCrossings = 4096;
 }  // namespace
 
 WhittedIntegrator::WhittedIntegrator(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays,
-                                     const Illumination& illumination, const RayTracerOptions& options)
-    : scene_(scene), geometry_(geometry), rays_(rays), illumination_(illumination), options_(options) {
+                                     const Illumination& illumination)
+    : scene_(scene), geometry_(geometry), rays_(rays), illumination_(illumination) {
   std::vector<std::uint8_t> by_material(scene.materials.size());
   for (std::size_t i = 0; i < scene.materials.size(); ++i) by_material[i] = scene.materials[i].transmit > 0.0f;
   for (std::uint32_t m : geometry.triangle_material)
@@ -228,160 +228,193 @@ void WhittedIntegrator::add_area_feelers(std::size_t i, const SurfacePoint& sp, 
 }
 
 
+// The geometry of a hit that shading and the secondary rays share.
+struct WhittedIntegrator::HitSurface {
+  const Material* material;
+  glm::vec3 position;  // on the triangle (hit_position)
+  glm::vec3 ng;        // geometric normal
+  glm::vec3 ns;        // shading normal
+  bool front;          // the ray arrives on the side ng points to (it enters)
+};
+
+// The buffers of one batch, reused from batch to batch.
+struct WhittedIntegrator::Batch {
+  std::vector<PathRay> paths;  // the batch's rays
+  std::vector<Ray> rays;
+  std::vector<RayScene::Hit> hits;
+  std::vector<RayScene::Segment> segments;  // its shadow feelers
+  std::vector<Feeler> feelers;
+  std::vector<std::uint8_t> blocked, crossed;
+  std::vector<PathRay> children;  // its secondary rays
+};
+
 Rgb WhittedIntegrator::trace(const Ray& ray, int depth, RayCounts& counts) const {
   Rgb radiance(0.0f);
   std::uint8_t hit = 0;
-  trace(std::span<const Ray>(&ray, 1), depth, std::span<Rgb>(&radiance, 1), std::span<std::uint8_t>(&hit, 1),
-        counts, false);
+  TraceRequest request;
+  request.rays = std::span<const Ray>(&ray, 1);
+  request.depth = depth;
+  trace(request, {std::span<Rgb>(&radiance, 1), std::span<std::uint8_t>(&hit, 1), counts});
   return radiance;
 }
 
-void WhittedIntegrator::trace(std::span<const Ray> input, int depth, std::span<Rgb> radiance,
-                              std::span<std::uint8_t> hit_flags, RayCounts& counts, bool coherent,
-                              const Progress* stop, std::span<RayScene::Hit> first_hits,
-                              bool first_hits_known) const {
-  if (radiance.size() < input.size() || hit_flags.size() < input.size())
+void WhittedIntegrator::trace(const TraceRequest& request, const TraceResult& result) const {
+  const std::size_t n = request.rays.size();
+  if (result.radiance.size() < n || result.hit.size() < n)
     throw Error(Status::internal, "WhittedIntegrator::trace", "fewer result slots than rays");
-  if (!first_hits.empty() && first_hits.size() != input.size())
-    throw Error(Status::internal, "WhittedIntegrator::trace", "first_hits differs in length from the rays");
-  std::fill_n(radiance.begin(), input.size(), Rgb(0.0f));
-  std::fill_n(hit_flags.begin(), input.size(), std::uint8_t{0});
-  if (input.empty()) return;
+  if (request.kept != KeptHits::none && request.kept_hits.size() != n)
+    throw Error(Status::internal, "WhittedIntegrator::trace", "kept_hits differs in length from the rays");
+  std::fill_n(result.radiance.begin(), n, Rgb(0.0f));
+  std::fill_n(result.hit.begin(), n, std::uint8_t{0});
+  if (n == 0) return;
 
-  // Child batches hold at most this many rays. A batch's children (at most
-  // two per ray) become at most two batches, one of which is taken next, so
-  // about one batch per depth level stays pending: with max_depth 1000 at
-  // most ~25 MB.
-  constexpr std::size_t kBatch = 512;
   std::vector<std::vector<PathRay>> pending(1);
-  pending[0].reserve(input.size());
-  for (std::size_t i = 0; i < input.size(); ++i)
-    pending[0].push_back({input[i], Rgb(1.0f), static_cast<std::uint32_t>(i), depth});
-
-  const std::vector<PreparedLight>& lights = illumination_.lights();
-  const int max_depth = scene_.render.max_depth;
-  std::vector<Ray> batch_rays;
-  std::vector<RayScene::Hit> hits;
-  std::vector<RayScene::Segment> segments;
-  std::vector<Feeler> feelers;
-  std::vector<std::uint8_t> blocked, crossed;
-  std::vector<PathRay> children;
-  bool first = true;  // the input batch: the only one whose hits set hit_flags
-
+  pending[0].reserve(n);
+  for (std::size_t i = 0; i < n; ++i)
+    pending[0].push_back({request.rays[i], Rgb(1.0f), static_cast<std::uint32_t>(i), request.depth});
+  Batch batch;
+  bool first = true;  // the input batch: the only one whose hits set result.hit
   while (!pending.empty()) {
     // Deep recursion can make one call slow: cancellation takes effect
     // between batches.
-    if (stop && stop->should_stop()) return;
-    const std::vector<PathRay> batch = std::move(pending.back());
+    if (request.stop && request.stop->should_stop()) return;
+    batch.paths = std::move(pending.back());
     pending.pop_back();
-    batch_rays.resize(batch.size());
-    for (std::size_t k = 0; k < batch.size(); ++k) batch_rays[k] = batch[k].ray;
-    hits.resize(batch.size());
-    // The first batch is the input in order, so its hits line up with
-    // first_hits.
-    if (first && first_hits_known) {
-      std::copy(first_hits.begin(), first_hits.end(), hits.begin());
-    } else {
-      rays_.intersect(batch_rays, hits, 0.0f, std::numeric_limits<float>::infinity(), coherent);
-      if (first && !first_hits.empty()) std::copy(hits.begin(), hits.end(), first_hits.begin());
-    }
-    segments.clear();
-    feelers.clear();
-    children.clear();
-
-    for (std::size_t k = 0; k < batch.size(); ++k) {
-      const PathRay& path = batch[k];
-      const RayScene::Hit& hit = hits[k];
-      Rgb& out = radiance[path.sample];
-      if (!hit.hit()) {  // the ray leaves the scene
-        out += path.factor * scene_.background;
-        continue;
-      }
-      if (first) hit_flags[path.sample] = 1;
-      const Ray& ray = path.ray;
-      const std::uint32_t tri = hit.triangle;
-      const Material& m = scene_.materials[geometry_.triangle_material[tri]];
-      const glm::vec3 p = hit_position(geometry_, hit);
-      const glm::vec3& ng = geometry_.face_normals[tri];
-      // Inside from outside by the geometric normal: a front face is entered.
-      const bool front = glm::dot(ray.direction, ng) < 0.0f;
-
-      const glm::vec3 ns = shading_normal(geometry_, hit);
-
-      // Local illumination: the unshadowed part now, each light's direct
-      // part once its feeler is traced.
-      const bool reverse = !front && illumination_.reverses_back_faces();
-      const SurfacePoint sp{p, reverse ? -ns : ns, -ray.direction};
-      out += path.factor * illumination_.unshadowed(sp, m);
-      for (std::size_t i = 0; i < lights.size(); ++i) {
-        if (!area_offsets_[i].empty()) {
-          add_area_feelers(i, sp, m, ng, path.factor, path.sample, segments, feelers);
-          continue;
-        }
-        const Rgb direct = illumination_.direct(i, sp, m);
-        if (direct == Rgb(0.0f)) continue;  // nothing a feeler could block
-        add_feeler(lights[i], p, ng, {path.factor * direct, path.sample}, segments, feelers);
-      }
-
-      // Secondary rays have depth + 1; past max_depth they contribute black.
-      if (path.depth >= max_depth) continue;
-      if (!(max_component(Rgb(m.reflect)) > 0.0f) && !(m.transmit > 0.0f)) continue;
-      const glm::vec3 n = facing_normal(ns, ng, front, ray.direction);
-      const float n1 = front ? 1.0f : m.ior;  // the side the ray comes from
-      const float n2 = front ? m.ior : 1.0f;
-      const std::optional<glm::vec3> refracted =
-          m.transmit > 0.0f ? refract_direction(ray.direction, n, n1 / n2) : std::nullopt;
-      const SecondaryWeights w = secondary_weights(m, -glm::dot(ray.direction, n), n1, n2, refracted.has_value());
-      const float kt = w.transmit;
-      if (max_component(w.reflect) > 0.0f) {
-        const Rgb factor = path.factor * w.reflect;
-        if (max_component(factor) >= options_.min_weight) {
-          const RayScene::Side side = front ? RayScene::Side::front : RayScene::Side::back;
-          const glm::vec3 dir = glm::normalize(reflect_direction(ray.direction, n));
-          children.push_back({{rays_.offset_ray_origin(p, ng, side), dir}, factor, path.sample, path.depth + 1});
-          ++counts.reflection;
-        }
-      }
-      if (kt > 0.0f && refracted) {
-        const Rgb factor = path.factor * kt * m.tint;
-        const float w = max_component(factor);
-        if (w > 0.0f && w >= options_.min_weight) {
-          const RayScene::Side side = front ? RayScene::Side::back : RayScene::Side::front;
-          const glm::vec3 dir = glm::normalize(*refracted);
-          children.push_back({{rays_.offset_ray_origin(p, ng, side), dir}, factor, path.sample, path.depth + 1});
-          ++counts.transmission;
-        }
-      }
-    }
-
-    // The batch's shadow feelers as one stream.
-    if (!segments.empty()) {
-      counts.shadow += segments.size();
-      blocked.resize(segments.size());
-      crossed.resize(segments.size());
-      rays_.occluded(segments, blocked, any_transmissive_ ? std::span<const std::uint8_t>(transmissive_)
-                                                          : std::span<const std::uint8_t>(),
-                     crossed, coherent);
-      for (std::size_t f = 0; f < segments.size(); ++f) {
-        if (blocked[f]) continue;
-        Rgb& out = radiance[feelers[f].sample];
-        if (any_transmissive_ && crossed[f]) {
-          const RayScene::Segment& seg = segments[f];
-          out += feelers[f].contribution * walk_transmissive(seg.origin, seg.direction, seg.t_max, counts);
-        } else {
-          out += feelers[f].contribution;
-        }
-      }
-    }
-
-    // Children in batches of at most kBatch, pushed so the first is taken next.
-    for (std::size_t end = children.size(); end > 0;) {
-      const std::size_t begin = end > kBatch ? end - kBatch : 0;
-      pending.emplace_back(children.begin() + static_cast<std::ptrdiff_t>(begin),
-                           children.begin() + static_cast<std::ptrdiff_t>(end));
-      end = begin;
-    }
+    nearest_hits(request, first, batch);
+    shade_batch(first, batch, result);
+    trace_feelers(request.coherence, batch, result);
+    push_children(batch.children, pending);
     first = false;
+  }
+}
+
+void WhittedIntegrator::nearest_hits(const TraceRequest& request, bool first, Batch& batch) const {
+  batch.hits.resize(batch.paths.size());
+  // The first batch is the input in order, so its hits line up with the
+  // kept ones.
+  if (first && request.kept == KeptHits::reuse) {
+    std::copy(request.kept_hits.begin(), request.kept_hits.end(), batch.hits.begin());
+    return;
+  }
+  batch.rays.resize(batch.paths.size());
+  for (std::size_t k = 0; k < batch.paths.size(); ++k) batch.rays[k] = batch.paths[k].ray;
+  rays_.intersect(batch.rays, batch.hits, 0.0f, std::numeric_limits<float>::infinity(),
+                  request.coherence == RayCoherence::coherent);
+  if (first && request.kept == KeptHits::store)
+    std::copy(batch.hits.begin(), batch.hits.end(), request.kept_hits.begin());
+}
+
+void WhittedIntegrator::shade_batch(bool first, Batch& batch, const TraceResult& result) const {
+  batch.segments.clear();
+  batch.feelers.clear();
+  batch.children.clear();
+  for (std::size_t k = 0; k < batch.paths.size(); ++k) {
+    const PathRay& path = batch.paths[k];
+    const RayScene::Hit& hit = batch.hits[k];
+    Rgb& out = result.radiance[path.sample];
+    if (!hit.hit()) {  // the ray leaves the scene
+      out += path.factor * scene_.background;
+      continue;
+    }
+    if (first) result.hit[path.sample] = 1;
+    const HitSurface surface = hit_surface(path.ray, hit);
+    add_local(path, surface, out, batch);
+    // Secondary rays have depth + 1; past max_depth they contribute black.
+    if (path.depth < scene_.render.max_depth) add_secondary(path, surface, batch.children, result.counts);
+  }
+}
+
+WhittedIntegrator::HitSurface WhittedIntegrator::hit_surface(const Ray& ray, const RayScene::Hit& hit) const {
+  const std::uint32_t tri = hit.triangle;
+  const glm::vec3& ng = geometry_.face_normals[tri];
+  // Inside from outside by the geometric normal: a front face is entered.
+  return {&scene_.materials[geometry_.triangle_material[tri]], hit_position(geometry_, hit), ng,
+          shading_normal(geometry_, hit), glm::dot(ray.direction, ng) < 0.0f};
+}
+
+void WhittedIntegrator::add_local(const PathRay& path, const HitSurface& s, Rgb& out, Batch& batch) const {
+  // The unshadowed part now, each light's direct part once its feeler is
+  // traced.
+  const Material& m = *s.material;
+  const bool reverse = !s.front && illumination_.reverses_back_faces();
+  const SurfacePoint sp{s.position, reverse ? -s.ns : s.ns, -path.ray.direction};
+  out += path.factor * illumination_.unshadowed(sp, m);
+  const std::vector<PreparedLight>& lights = illumination_.lights();
+  for (std::size_t i = 0; i < lights.size(); ++i) {
+    if (!area_offsets_[i].empty()) {
+      add_area_feelers(i, sp, m, s.ng, path.factor, path.sample, batch.segments, batch.feelers);
+      continue;
+    }
+    const Rgb direct = illumination_.direct(i, sp, m);
+    if (direct == Rgb(0.0f)) continue;  // nothing a feeler could block
+    add_feeler(lights[i], s.position, s.ng, {path.factor * direct, path.sample}, batch.segments, batch.feelers);
+  }
+}
+
+void WhittedIntegrator::add_secondary(const PathRay& path, const HitSurface& s, std::vector<PathRay>& children,
+                                      RayCounts& counts) const {
+  const Material& m = *s.material;
+  if (!(max_component(Rgb(m.reflect)) > 0.0f) && !(m.transmit > 0.0f)) return;
+  const Ray& ray = path.ray;
+  const glm::vec3 n = facing_normal(s.ns, s.ng, s.front, ray.direction);
+  const float n1 = s.front ? 1.0f : m.ior;  // the side the ray comes from
+  const float n2 = s.front ? m.ior : 1.0f;
+  const std::optional<glm::vec3> refracted =
+      m.transmit > 0.0f ? refract_direction(ray.direction, n, n1 / n2) : std::nullopt;
+  const SecondaryWeights w = secondary_weights(m, -glm::dot(ray.direction, n), n1, n2, refracted.has_value());
+  if (max_component(w.reflect) > 0.0f) {
+    const RayScene::Side side = s.front ? RayScene::Side::front : RayScene::Side::back;
+    const glm::vec3 dir = glm::normalize(reflect_direction(ray.direction, n));
+    children.push_back({{rays_.offset_ray_origin(s.position, s.ng, side), dir}, path.factor * w.reflect,
+                        path.sample, path.depth + 1});
+    ++counts.reflection;
+  }
+  if (w.transmit > 0.0f && refracted) {
+    const Rgb factor = path.factor * w.transmit * m.tint;
+    if (max_component(factor) > 0.0f) {
+      const RayScene::Side side = s.front ? RayScene::Side::back : RayScene::Side::front;
+      const glm::vec3 dir = glm::normalize(*refracted);
+      children.push_back({{rays_.offset_ray_origin(s.position, s.ng, side), dir}, factor, path.sample,
+                          path.depth + 1});
+      ++counts.transmission;
+    }
+  }
+}
+
+void WhittedIntegrator::trace_feelers(RayCoherence coherence, Batch& batch, const TraceResult& result) const {
+  // The batch's shadow feelers as one stream.
+  const std::size_t n = batch.segments.size();
+  if (n == 0) return;
+  result.counts.shadow += n;
+  batch.blocked.resize(n);
+  batch.crossed.resize(n);
+  rays_.occluded(batch.segments, batch.blocked,
+                 any_transmissive_ ? std::span<const std::uint8_t>(transmissive_) : std::span<const std::uint8_t>(),
+                 batch.crossed, coherence == RayCoherence::coherent);
+  for (std::size_t f = 0; f < n; ++f) {
+    if (batch.blocked[f]) continue;
+    Rgb& out = result.radiance[batch.feelers[f].sample];
+    if (any_transmissive_ && batch.crossed[f]) {
+      const RayScene::Segment& seg = batch.segments[f];
+      out += batch.feelers[f].contribution * walk_transmissive(seg.origin, seg.direction, seg.t_max, result.counts);
+    } else {
+      out += batch.feelers[f].contribution;
+    }
+  }
+}
+
+void WhittedIntegrator::push_children(const std::vector<PathRay>& children,
+                                      std::vector<std::vector<PathRay>>& pending) {
+  // Child batches hold at most this many rays. A batch's children (at most
+  // two per ray) become at most two batches, one of which is taken next, so
+  // about one batch per depth level stays pending: with max_depth 1000 at
+  // most ~25 MB. Pushed so that the first is taken next.
+  constexpr std::size_t kBatch = 512;
+  for (std::size_t end = children.size(); end > 0;) {
+    const std::size_t begin = end > kBatch ? end - kBatch : 0;
+    pending.emplace_back(children.begin() + static_cast<std::ptrdiff_t>(begin),
+                         children.begin() + static_cast<std::ptrdiff_t>(end));
+    end = begin;
   }
 }
 
@@ -426,7 +459,7 @@ RayTracer::PrimaryHits* RayTracer::primary_hits_for(const Scene& scene, const Sc
   // renderer, so a changed camera or sample count must miss by itself.
   for (std::size_t i = 0; i < primary_hits_.size(); ++i) {
     PrimaryHits& p = primary_hits_[i];
-    if (same_view(p.camera, scene.camera) && p.samples == samples && p.tile_size == options_.tile_size &&
+    if (same_view(p.camera, scene.camera) && p.samples == samples && p.tile_size == kTileSize &&
         p.geometry == &geometry && p.triangles == geometry.triangles.size()) {
       std::rotate(primary_hits_.begin(), primary_hits_.begin() + static_cast<std::ptrdiff_t>(i),
                   primary_hits_.begin() + static_cast<std::ptrdiff_t>(i) + 1);
@@ -440,7 +473,7 @@ RayTracer::PrimaryHits* RayTracer::primary_hits_for(const Scene& scene, const Sc
   PrimaryHits p;
   p.camera = scene.camera;
   p.samples = samples;
-  p.tile_size = options_.tile_size;
+  p.tile_size = kTileSize;
   p.geometry = &geometry;
   p.triangles = geometry.triangles.size();
   p.tile_offset.resize(tiles.size() + 1, 0);
@@ -454,8 +487,10 @@ RayTracer::PrimaryHits* RayTracer::primary_hits_for(const Scene& scene, const Sc
   return &primary_hits_.front();
 }
 
-Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
-  progress.check_cancelled();
+namespace {
+
+// What render() accepts; everything else is refused with the setting named.
+void check_render_input(const Scene& scene, const SceneGeometry& geometry) {
   const int width = scene.camera.width, height = scene.camera.height;
   if (width < 1 || height < 1)
     throw Error(Status::invalid_argument, "camera.resolution",
@@ -464,14 +499,10 @@ Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progr
     throw Error(Status::invalid_argument, "render.samples", "must be at least 1");
   if (scene.render.max_depth < 0)
     throw Error(Status::invalid_argument, "render.max_depth", "must be at least 0");
-  if (scene.render.max_depth > kMaxSupportedDepth)
+  if (scene.render.max_depth > RayTracer::kMaxSupportedDepth)
     throw Error(Status::unsupported, "render.max_depth",
                 "is " + std::to_string(scene.render.max_depth) + "; the ray tracer supports at most " +
-                    std::to_string(kMaxSupportedDepth) + " levels of recursion");
-  if (!(options_.min_weight >= 0.0f && options_.min_weight <= 1.0f))
-    throw Error(Status::invalid_argument, "RayTracerOptions::min_weight", "must be in [0, 1]");
-  if (options_.tile_size < 1)
-    throw Error(Status::invalid_argument, "RayTracerOptions::tile_size", "must be at least 1");
+                    std::to_string(RayTracer::kMaxSupportedDepth) + " levels of recursion");
   if (geometry.triangle_material.size() != geometry.triangles.size() ||
       geometry.face_normals.size() != geometry.triangles.size())
     throw Error(Status::internal, "scene geometry", "per-triangle arrays differ in length from the triangles");
@@ -481,64 +512,95 @@ Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progr
                   "triangle " + std::to_string(i) + " has material " +
                       std::to_string(geometry.triangle_material[i]) + " of " +
                       std::to_string(scene.materials.size()));
-
   // Per worker: a tile's primary rays with their radiance and hit flags, and
   // the batch buffers (about 128 bytes per primary ray in all).
-  const std::uint64_t tile_rays =
-      static_cast<std::uint64_t>(options_.tile_size) * options_.tile_size * static_cast<std::uint64_t>(scene.render.samples);
+  const std::uint64_t tile_rays = static_cast<std::uint64_t>(RayTracer::kTileSize) * RayTracer::kTileSize *
+                                  static_cast<std::uint64_t>(scene.render.samples);
   check_memory(tile_rays * static_cast<std::uint64_t>(resolve_thread_count(scene.render.threads)), 128,
                "render.samples", "the ray tracer's per-tile buffers");
+}
 
+// The box filter of a tile: each pixel the mean of its samples' clamped
+// radiance (radiance and hit hold `samples` entries per pixel, row by row),
+// alpha the share of samples that hit a surface.
+void resolve_tile(const Tile& tile, int samples, std::span<const Rgb> radiance, std::span<const std::uint8_t> hit,
+                  Image& image) {
+  const float inv = 1.0f / static_cast<float>(samples);
+  std::size_t k = 0;
+  for (int y = tile.y0; y < tile.y1; ++y)
+    for (int x = tile.x0; x < tile.x1; ++x) {
+      Rgb sum(0.0f);
+      int covered = 0;
+      for (int s = 0; s < samples; ++s, ++k) {
+        sum += glm::clamp(radiance[k], Rgb(0.0f), Rgb(1.0f));
+        covered += hit[k];
+      }
+      image.at(x, y) = glm::vec4(sum * inv, static_cast<float>(covered) * inv);
+    }
+}
+
+}  // namespace
+
+// What the tiles of one render share.
+struct RayTracer::Frame {
+  const CameraModel& camera;
+  const SampleGrid& grid;
+  const WhittedIntegrator& integrator;
+  const std::vector<Tile>& tiles;
+  PrimaryHits* kept;
+  Progress& progress;
+  Image& image;
+  std::vector<RayCounts> tile_counts;
+  std::vector<std::uint8_t> tile_reused;
+};
+
+void RayTracer::render_tile(Frame& frame, std::size_t index) const {
+  const Tile& tile = frame.tiles[index];
+  RayCounts& counts = frame.tile_counts[index];
+  PrimaryHits* kept = frame.kept;
+  // The tile's primary rays, traced as one coherent batch.
+  const std::vector<Ray> primary = tile_primary_rays(frame.camera, tile, frame.grid);
+  TraceRequest request;
+  request.rays = primary;
+  request.coherence = RayCoherence::coherent;
+  request.stop = &frame.progress;
+  if (kept) {
+    request.kept_hits = std::span<RayScene::Hit>(kept->hits).subspan(
+        kept->tile_offset[index], kept->tile_offset[index + 1] - kept->tile_offset[index]);
+    request.kept = kept->tile_done[index] ? KeptHits::reuse : KeptHits::store;
+  }
+  if (request.kept != KeptHits::reuse) counts.primary += primary.size();
+  std::vector<Rgb> radiance(primary.size());
+  std::vector<std::uint8_t> hit(primary.size());
+  frame.integrator.trace(request, {radiance, hit, counts});
+  if (frame.progress.should_stop()) return;  // parallel_for throws Status::cancelled
+  if (kept) kept->tile_done[index] = 1;
+  frame.tile_reused[index] = request.kept == KeptHits::reuse;
+  resolve_tile(tile, frame.grid.count(), radiance, hit, frame.image);
+}
+
+Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
+  progress.check_cancelled();
+  check_render_input(scene, geometry);
+  const int width = scene.camera.width, height = scene.camera.height;
   const std::shared_ptr<const RayScene> rays = ray_scene(geometry, &progress);
   const CameraModel camera(scene.camera, width, height);
   const Illumination illumination(scene);
-  const WhittedIntegrator integrator(scene, geometry, *rays, illumination, options_);
+  const WhittedIntegrator integrator(scene, geometry, *rays, illumination);
   const SampleGrid grid(scene.render.samples);
-  const int samples = grid.count();
 
   Image image(width, height, Image::Uninitialized{});  // the tiles cover every pixel
-  const std::vector<Tile> tiles = make_tiles(width, height, options_.tile_size);
-  std::vector<RayCounts> tile_counts(tiles.size());
-  PrimaryHits* kept = primary_hits_for(scene, geometry, tiles, samples);
-  std::vector<std::uint8_t> tile_reused(tiles.size(), 0);
+  const std::vector<Tile> tiles = make_tiles(width, height, kTileSize);
+  Frame frame{camera, grid, integrator, tiles, primary_hits_for(scene, geometry, tiles, grid.count()), progress,
+              image, std::vector<RayCounts>(tiles.size()), std::vector<std::uint8_t>(tiles.size(), 0)};
   const std::vector<std::size_t> needed = tiles_to_render(tiles, scene);  // the render region's
-  parallel_for(needed.size(), scene.render.threads, progress, [&](std::size_t n) {
-    const std::size_t index = needed[n];
-    const Tile& tile = tiles[index];
-    RayCounts& counts = tile_counts[index];
-    std::span<RayScene::Hit> tile_hits;
-    if (kept)
-      tile_hits = std::span<RayScene::Hit>(kept->hits).subspan(kept->tile_offset[index],
-                                                               kept->tile_offset[index + 1] - kept->tile_offset[index]);
-    const bool known = kept && kept->tile_done[index];
-    // The tile's primary rays, traced as one coherent stream.
-    const std::vector<Ray> primary = tile_primary_rays(camera, tile, grid);
-    if (!known) counts.primary += primary.size();
-    std::vector<Rgb> radiance(primary.size());
-    std::vector<std::uint8_t> hit(primary.size());
-    integrator.trace(primary, 0, radiance, hit, counts, true, &progress, tile_hits, known);
-    if (progress.should_stop()) return;  // parallel_for throws Status::cancelled
-    if (kept) kept->tile_done[index] = 1;
-    tile_reused[index] = known;
-
-    std::size_t k = 0;
-    for (int y = tile.y0; y < tile.y1; ++y)
-      for (int x = tile.x0; x < tile.x1; ++x) {
-        Rgb sum(0.0f);
-        int covered = 0;
-        for (int s = 0; s < samples; ++s, ++k) {
-          sum += glm::clamp(radiance[k], Rgb(0.0f), Rgb(1.0f));
-          covered += hit[k];
-        }
-        const float inv = 1.0f / static_cast<float>(samples);
-        image.at(x, y) = glm::vec4(sum * inv, static_cast<float>(covered) * inv);
-      }
-  });
+  parallel_for(needed.size(), scene.render.threads, progress,
+               [&](std::size_t n) { render_tile(frame, needed[n]); });
 
   RayCounts total;
-  for (const RayCounts& c : tile_counts) total += c;
+  for (const RayCounts& c : frame.tile_counts) total += c;
   last_counts_ = total;
-  last_reused_hits_ = !tiles.empty() && std::all_of(tile_reused.begin(), tile_reused.end(),
+  last_reused_hits_ = !tiles.empty() && std::all_of(frame.tile_reused.begin(), frame.tile_reused.end(),
                                                     [](std::uint8_t r) { return r != 0; });
   return image;
 }

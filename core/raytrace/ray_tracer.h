@@ -63,17 +63,13 @@
 
 namespace illum {
 
-// Options that are not (yet) part of the scene format.
-struct RayTracerOptions {
-  // Contribution cut-off, like POV-Ray's adc_bailout: a secondary ray whose
-  // weight (the largest channel of the product of the rho_rg / rho_tg tint
-  // factors along its path) falls below min_weight is not traced and
-  // contributes black. 0 (the default) traces every ray up to max_depth, so
-  // results are exact. Range [0, 1].
-  float min_weight = 0.0f;
-  // Side of the square tiles handed to the workers, pixels, >= 1.
-  int tile_size = 32;
-};
+// No contribution cut-off (POV-Ray's adc_bailout): every ray is traced to
+// render.max_depth, which is the one bound on the work. The references are
+// rendered with adc_bailout 0 (povray_compare), so a cut-off would be one
+// more setting both sides must agree on, and max_depth already bounds the
+// cost. Rays whose path weight is exactly 0 are not traced (they add
+// nothing). The self-intersection offset is RayScene::kOffsetScale, a
+// constant for the reasons given there.
 
 // Rays traced by one render, by kind.
 struct RayCounts {
@@ -92,6 +88,39 @@ struct RayCounts {
   }
 };
 
+// Whether the rays of a trace travel alike (a tile's primary rays): their
+// secondary rays and feelers, being neighbours' too, are then traced as
+// coherent streams as well.
+enum class RayCoherence { incoherent, coherent };
+
+// What a trace does with the nearest hits of its input rays.
+enum class KeptHits {
+  none,   // nothing is kept
+  store,  // the rays' nearest hits are written to TraceRequest::kept_hits
+  reuse,  // kept_hits holds them from an earlier trace of exactly these rays,
+          // which are then not intersected again (what lets a material or
+          // light edit skip the primary rays)
+};
+
+// The rays a WhittedIntegrator traces, and how.
+struct TraceRequest {
+  std::span<const Ray> rays;  // unit directions
+  int depth = 0;              // their recursion depth (0 for primary rays)
+  RayCoherence coherence = RayCoherence::incoherent;
+  const Progress* stop = nullptr;  // polled between batches when given
+  KeptHits kept = KeptHits::none;
+  std::span<RayScene::Hit> kept_hits;  // one slot per ray unless kept is none
+};
+
+// Where a trace puts its results: one radiance and one hit flag per ray (at
+// least as many slots as rays); secondary rays and feelers are added to
+// `counts`.
+struct TraceResult {
+  std::span<Rgb> radiance;
+  std::span<std::uint8_t> hit;
+  RayCounts& counts;
+};
+
 // One Whitted evaluation of a scene: the recursion above, evaluated breadth
 // first. I = I_local + rho_rg I_reflect + rho_tg tint I_xmit unrolls into a
 // sum over ray paths of (product of the factors along the path) x I_local at
@@ -106,25 +135,15 @@ struct RayCounts {
 class WhittedIntegrator {
  public:
   WhittedIntegrator(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays,
-                    const Illumination& illumination, const RayTracerOptions& options);
+                    const Illumination& illumination);
 
-  // radiance[i] = the radiance arriving along rays[i] (unit direction) from
-  // its first hit at t > 0, for rays of recursion depth `depth` (0 for
-  // primary rays); not clamped. hit[i] = 1 where rays[i] hit a surface.
-  // `coherent`: the rays travel alike (a tile's primary rays); their
-  // secondary rays and feelers, being neighbours' too, are then traced as
-  // coherent streams as well. The rays
-  // themselves are not counted in `counts`; secondary rays and feelers are.
-  // Once `stop` (if given) says should_stop(), returns between batches with
-  // the radiance incomplete (the caller then throws Status::cancelled).
-  // `first_hits`, when not empty, holds one slot per ray: with
-  // `first_hits_known` they are the rays' nearest hits from an earlier trace
-  // of exactly these rays (the rays are then not intersected again, which is
-  // what lets a material or light edit skip the primary rays); otherwise the
-  // rays' nearest hits are stored there.
-  void trace(std::span<const Ray> rays, int depth, std::span<Rgb> radiance, std::span<std::uint8_t> hit,
-             RayCounts& counts, bool coherent, const Progress* stop = nullptr,
-             std::span<RayScene::Hit> first_hits = {}, bool first_hits_known = false) const;
+  // radiance[i] = the radiance arriving along request.rays[i] (unit
+  // direction) from its first hit at t > 0; not clamped. hit[i] = 1 where
+  // rays[i] hit a surface. The rays themselves are not counted in `counts`;
+  // secondary rays and feelers are. Once request.stop says should_stop(),
+  // returns between batches with the radiance incomplete (the caller then
+  // throws Status::cancelled).
+  void trace(const TraceRequest& request, const TraceResult& result) const;
   // The same for one ray.
   Rgb trace(const Ray& ray, int depth, RayCounts& counts) const;
 
@@ -137,6 +156,19 @@ class WhittedIntegrator {
  private:
   struct PathRay;
   struct Feeler;
+  struct HitSurface;
+  struct Batch;
+  // The stages of trace, once per batch: the batch's nearest hits (traced,
+  // or the kept ones), each hit's local term, feelers and secondary rays,
+  // the feelers traced, the secondary rays queued as new batches.
+  void nearest_hits(const TraceRequest& request, bool first, Batch& batch) const;
+  void shade_batch(bool first, Batch& batch, const TraceResult& result) const;
+  HitSurface hit_surface(const Ray& ray, const RayScene::Hit& hit) const;
+  void add_local(const PathRay& path, const HitSurface& surface, Rgb& out, Batch& batch) const;
+  void add_secondary(const PathRay& path, const HitSurface& surface, std::vector<PathRay>& children,
+                     RayCounts& counts) const;
+  void trace_feelers(RayCoherence coherence, Batch& batch, const TraceResult& result) const;
+  static void push_children(const std::vector<PathRay>& children, std::vector<std::vector<PathRay>>& pending);
   // The walk through transmissive surfaces once a feeler is known to cross
   // at least one and to meet no opaque triangle.
   Rgb walk_transmissive(glm::vec3 origin, const glm::vec3& direction, float distance, RayCounts& counts) const;
@@ -156,7 +188,6 @@ class WhittedIntegrator {
   const SceneGeometry& geometry_;
   const RayScene& rays_;
   const Illumination& illumination_;
-  RayTracerOptions options_;
   bool any_transmissive_ = false;  // some triangle's material has transmit > 0
   std::vector<std::uint8_t> transmissive_;  // per triangle: its material has transmit > 0
   std::vector<std::vector<glm::vec3>> area_offsets_;  // per light: its area's sample points, empty for a point
@@ -169,8 +200,12 @@ class RayTracer final : public Renderer {
   // stops at 256).
   static constexpr int kMaxSupportedDepth = 1000;
 
+  // Side of the square tiles handed to the workers, pixels: small enough to
+  // balance the load and to poll for cancellation often, large enough that
+  // a tile's rays make long coherent streams. No pixel depends on it.
+  static constexpr int kTileSize = 32;
+
   RayTracer() = default;
-  explicit RayTracer(const RayTracerOptions& options) : options_(options) {}
 
   Image render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) override;
   // Drops the RayScene on SceneChange::geometry only: materials, lights,
@@ -185,8 +220,6 @@ class RayTracer final : public Renderer {
   // same object.
   std::shared_ptr<const RayScene> ray_scene(const SceneGeometry& geometry, Progress* progress = nullptr);
 
-  const RayTracerOptions& options() const { return options_; }
-  void set_options(const RayTracerOptions& options) { options_ = options; }
   // Rays traced by the last completed render (primary rays whose kept hits
   // were reused are not counted: they were not traced).
   const RayCounts& last_counts() const { return last_counts_; }
@@ -220,10 +253,12 @@ class RayTracer final : public Renderer {
   // cap (the render then traces its primary rays as usual).
   PrimaryHits* primary_hits_for(const Scene& scene, const SceneGeometry& geometry, const std::vector<Tile>& tiles,
                                 int samples);
+  // One tile of a render: its primary rays traced, its pixels resolved.
+  struct Frame;
+  void render_tile(Frame& frame, std::size_t index) const;
 
   std::vector<PrimaryHits> primary_hits_;  // at most kKeptViews, most recent first
   bool last_reused_hits_ = false;
-  RayTracerOptions options_;
   std::shared_ptr<const RayScene> ray_scene_;
   const SceneGeometry* ray_scene_source_ = nullptr;  // the geometry ray_scene_ was taken for
   std::size_t ray_scene_triangles_ = 0;

@@ -110,7 +110,12 @@ Fixture& fixture() {
 }
 
 // One render with the Embree scene already built (the interactive case).
-void BM_RaytraceRender(benchmark::State& state) {
+// Every iteration traces every ray: the kept primary hits are dropped first
+// (SceneChange::camera), or iterations after the first would skip the
+// primary rays. Run with --benchmark_enable_random_interleaving=true
+// --benchmark_repetitions=N to interleave the two paths below on a noisy
+// machine; compare their medians.
+void render_bench(benchmark::State& state) {
   Fixture& f = fixture();
   RayTracer tracer;
   Progress progress;
@@ -119,6 +124,7 @@ void BM_RaytraceRender(benchmark::State& state) {
   RayCounts last;
   double cpu = 0.0;
   for (auto _ : state) {
+    tracer.invalidate(SceneChange::camera);
     const double c0 = process_cpu_seconds();
     Image image = tracer.render(f.scene, f.geometry, progress);
     cpu += process_cpu_seconds() - c0;
@@ -135,6 +141,8 @@ void BM_RaytraceRender(benchmark::State& state) {
   state.counters["transmission"] = static_cast<double>(last.transmission);
   state.counters["triangles"] = static_cast<double>(f.geometry.triangles.size());
 }
+
+void BM_RaytraceRender(benchmark::State& state) { render_bench(state); }
 BENCHMARK(BM_RaytraceRender)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 // Building the Embree scene of the 1 M triangles.

@@ -136,7 +136,6 @@ struct SingleRay {
   SceneGeometry geometry;
   std::unique_ptr<RayScene> rays;
   std::unique_ptr<Illumination> illumination;
-  RayTracerOptions options;
 
   explicit SingleRay(Scene s) : scene(std::move(s)) {
     geometry = build_scene_geometry(scene, NormalWeighting::equal);
@@ -145,7 +144,7 @@ struct SingleRay {
   }
   Rgb trace(glm::vec3 origin, glm::vec3 direction, RayCounts* counts = nullptr) {
     RayCounts local;
-    const WhittedIntegrator integrator(scene, geometry, *rays, *illumination, options);
+    const WhittedIntegrator integrator(scene, geometry, *rays, *illumination);
     return integrator.trace({origin, glm::normalize(direction)}, 0, counts ? *counts : local);
   }
 };
@@ -382,28 +381,6 @@ TEST(RayTracer, ColouredReflectionWeighsEachChannel) {
   add_object(s, facing_z(2.0f, -100.0f, 100.0f, false), add_material(s, b));
   ortho_camera(s, {0, 0, 1}, {0, 0, 0}, {0, 1, 0});
   expect_rgb_near(rgb(render(s).at(4, 4)), gold * s.ambient * b.kd);
-}
-
-// The contribution cut-off (off by default) drops rays whose path weight
-// falls below it: with rA = 0.5, rB = 0.25 and min_weight 0.3 the ray back
-// from B (weight 0.125) is not traced.
-TEST(RayTracer, ContributionCutOffDropsLightRays) {
-  Scene s;
-  s.ambient = Rgb(0.5f);
-  Material a = black_with(0.5f, 0.0f), b = black_with(0.25f, 0.0f);
-  a.kd = Rgb(0.4f, 0.2f, 0.6f);
-  b.kd = Rgb(0.8f, 0.6f, 0.2f);
-  add_object(s, facing_z(0.0f, -100.0f, 100.0f, true), add_material(s, a));
-  add_object(s, facing_z(2.0f, -100.0f, 100.0f, false), add_material(s, b));
-  ortho_camera(s, {0, 0, 1}, {0, 0, 0}, {0, 1, 0});
-  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
-  RayTracerOptions options;
-  options.min_weight = 0.3f;
-  RayTracer tracer(options);
-  Progress progress;
-  const Image img = tracer.render(s, g, progress);
-  expect_rgb_near(rgb(img.at(4, 4)), s.ambient * a.kd + 0.5f * s.ambient * b.kd);
-  EXPECT_EQ(tracer.last_counts().reflection, 81u);  // one per pixel
 }
 
 // Two perfect mirrors facing each other at the deepest supported recursion:
