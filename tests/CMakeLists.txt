@@ -54,7 +54,6 @@ target_link_libraries(image_io_test PRIVATE OpenImageIO::OpenImageIO)
 # solve, the ray tracer's recursion) and leave the list as they are split.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(illum_long_functions_in_progress
-  core/raster/raster_renderer.cpp:RasterRenderer::render
   core/radiosity/patch_mesh.cpp:build_patch_mesh
   core/radiosity/radiosity_mesh.cpp:refine
   core/radiosity/radiosity_mesh.cpp:assemble

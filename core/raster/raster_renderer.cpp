@@ -9,11 +9,38 @@
 #include "core/geometry/camera_model.h"
 #include "core/util/progress_stages.h"
 #include "core/shading/illumination.h"
+#include "core/texture/material_textures.h"
 #include "core/util/error.h"
 #include "core/util/memory_limit.h"
 
 namespace illum {
+
+// Textured materials under flat and Gouraud shading, per material (unused
+// entries for untextured ones): `modulated` is the material with its ks, n
+// and emission textures at their means and no specular colour, the part
+// the kd texture multiplies (GL_MODULATE); `added` is its specular part
+// alone, added after (GL_SEPARATE_SPECULAR_COLOR).
+struct TextureSplit {
+  std::vector<Material> modulated, added;
+};
+
 namespace {
+
+TextureSplit split_textured_materials(const Scene& scene, const MaterialTextures& textures) {
+  TextureSplit split;
+  if (!textures.any()) return split;
+  TexturedMaterial scratch;
+  for (std::uint32_t i = 0; i < scene.materials.size(); ++i) {
+    Material m = textures.at_means(scene.materials, i, scratch);
+    split.added.push_back(m);
+    m.ks = Rgb(0.0f);
+    split.modulated.push_back(std::move(m));
+    Material& added = split.added.back();
+    added.kd = added.emission = Rgb(0.0f);
+    added.ka = Rgb(0.0f);
+  }
+  return split;
+}
 
 constexpr std::size_t vertex_chunk = std::size_t{1} << 15;
 constexpr std::size_t triangle_chunk = std::size_t{1} << 16;
@@ -40,6 +67,7 @@ inline bool front_facing(const CameraModel& camera, const glm::vec3& face_normal
 }
 
 struct ShadeContext {
+  const Scene& scene;
   const SceneGeometry& geometry;
   const std::vector<Material>& materials;
   const std::vector<PreparedLight>& lights;
@@ -52,7 +80,25 @@ struct ShadeContext {
   const glm::vec3* vertex_back;
   LightFactorBuffer& factors;
   Image& image;
+  const MaterialTextures& textures;
+  // Flat and Gouraud shading of textured materials (GL_MODULATE with
+  // GL_SEPARATE_SPECULAR_COLOR): the parts of each material the kd texture
+  // multiplies and the part added after, and the vertices' added colours.
+  const TextureSplit& split;
+  const glm::vec3* vertex_front_added;
+  const glm::vec3* vertex_back_added;
 };
+
+// The (u, v) footprint of a sample at image position (px, py) on triangle
+// `map`: ray differentials to the next sample to the right and below.
+TextureFootprint sample_footprint(const ShadeContext& ctx, const TriangleUvMap& map, const VisibilitySample& s,
+                                  float px, float py) {
+  const SampleGrid& grid = ctx.visibility.grid();
+  const float step_x = 1.0f / static_cast<float>(grid.nx), step_y = 1.0f / static_cast<float>(grid.ny);
+  return differential_footprint(map, s.b1, s.b2, ctx.camera.primary_ray(px, py),
+                                ctx.camera.primary_ray(px + step_x, py), ctx.camera.primary_ray(px, py + step_y),
+                                RayCone::primary(ctx.camera, grid.nx));
+}
 
 // Per-sample colour for one shading method. Flat keeps the colour of the
 // last triangle it shaded and Gouraud its three corner colours: samples come
@@ -65,31 +111,71 @@ struct SampleShader {
   std::uint32_t cached_triangle = no_triangle;
   Rgb cached_colour{0.0f};
   Rgb cached_corners[3];
+  // Textured materials: the last triangle's (u, v) map, whether its
+  // material is textured, the colours added after the kd texture, and the
+  // material with its textures applied.
+  bool cached_textured = false;
+  Rgb cached_added{0.0f};
+  Rgb cached_added_corners[3];
+  std::uint32_t map_triangle = no_triangle;
+  TriangleUvMap map;
+  TexturedMaterial scratch;
 
-  Rgb corner_colour(std::uint32_t v, bool back, std::uint32_t material) const {
-    if (ctx.vertex_material[v] == material) return back ? ctx.vertex_back[v] : ctx.vertex_front[v];
+  // The clamped colour of `m` at a point (flat, Gouraud: the fixed
+  // pipeline clamps vertex colours, OpenGL 2.1 section 2.14.8).
+  Rgb lit(const glm::vec3& p, const glm::vec3& n, const Material& m) const {
+    return clamp01(shade_point(model, ctx.lights, {p, n, ctx.camera.to_eye(p)}, m));
+  }
+
+  Rgb corner_colour(std::uint32_t v, bool back, std::uint32_t material, Rgb& added) const {
+    if (ctx.vertex_material[v] == material) {
+      if (cached_textured) added = back ? ctx.vertex_back_added[v] : ctx.vertex_front_added[v];
+      return back ? ctx.vertex_back[v] : ctx.vertex_front[v];
+    }
     // A vertex on a material boundary: its cached colours are for another
     // material, so light this corner here.
     const glm::vec3& p = ctx.geometry.positions[v];
     const glm::vec3 n = back ? -ctx.geometry.normals[v] : ctx.geometry.normals[v];
-    return clamp01(shade_point(model, ctx.lights, {p, n, ctx.camera.to_eye(p)}, ctx.materials[material]));
+    if (!cached_textured) return lit(p, n, ctx.materials[material]);
+    added = lit(p, n, ctx.split.added[material]);
+    return lit(p, n, ctx.split.modulated[material]);
   }
 
-  Rgb operator()(const VisibilitySample& s, std::size_t index) {
+  const TriangleUvMap& uv_map(std::uint32_t id) {
+    if (map_triangle != id) {
+      map = MaterialTextures::triangle_map(ctx.scene, ctx.geometry, id);
+      map_triangle = id;
+    }
+    return map;
+  }
+
+  // GL_MODULATE then the separate specular colour: the kd texture times the
+  // interpolated primary colour, plus the secondary one.
+  Rgb modulate(const VisibilitySample& s, float px, float py, const Rgb& primary, const Rgb& added) {
+    const std::uint32_t id = s.triangle;
+    const Rgb t = ctx.textures.kd_factor(ctx.geometry.triangle_material[id], sample_footprint(ctx, uv_map(id), s, px, py));
+    return clamp01(t * primary + added);
+  }
+
+  Rgb operator()(const VisibilitySample& s, std::size_t index, float px, float py) {
     const SceneGeometry& g = ctx.geometry;
     const std::uint32_t id = s.triangle;
     if constexpr (S == Shading::flat) {
-      if (id == cached_triangle) return cached_colour;
+      if (id == cached_triangle) return cached_textured ? modulate(s, px, py, cached_colour, cached_added) : cached_colour;
     } else if constexpr (S == Shading::gouraud) {
       if (id != cached_triangle) {
         const glm::uvec3 tri = g.triangles[id];
         const std::uint32_t material = g.triangle_material[id];
         const bool back = !front_facing(ctx.camera, g.face_normals[id], g.positions[tri.x]) && ctx.reverses_back_faces;
-        for (int k = 0; k < 3; ++k) cached_corners[k] = corner_colour(tri[k], back, material);
+        cached_textured = ctx.textures.textured(material);
+        for (int k = 0; k < 3; ++k) cached_corners[k] = corner_colour(tri[k], back, material, cached_added_corners[k]);
         cached_triangle = id;
       }
       const float b0 = 1.0f - s.b1 - s.b2;
-      return clamp01(b0 * cached_corners[0] + s.b1 * cached_corners[1] + s.b2 * cached_corners[2]);
+      const Rgb primary = b0 * cached_corners[0] + s.b1 * cached_corners[1] + s.b2 * cached_corners[2];
+      if (!cached_textured) return clamp01(primary);
+      const Rgb added = b0 * cached_added_corners[0] + s.b1 * cached_added_corners[1] + s.b2 * cached_added_corners[2];
+      return modulate(s, px, py, primary, added);
     }
     const glm::uvec3 tri = g.triangles[id];
     const std::uint32_t material = g.triangle_material[id];
@@ -101,9 +187,11 @@ struct SampleShader {
       const glm::vec3 centroid = (p0 + g.positions[tri.y] + g.positions[tri.z]) * (1.0f / 3.0f);
       const glm::vec3 n = back ? -face_normal : face_normal;
       cached_triangle = id;
-      cached_colour =
-          clamp01(shade_point(model, ctx.lights, {centroid, n, ctx.camera.to_eye(centroid)}, ctx.materials[material]));
-      return cached_colour;
+      cached_textured = ctx.textures.textured(material);
+      if (!cached_textured) return cached_colour = lit(centroid, n, ctx.materials[material]);
+      cached_colour = lit(centroid, n, ctx.split.modulated[material]);
+      cached_added = lit(centroid, n, ctx.split.added[material]);
+      return modulate(s, px, py, cached_colour, cached_added);
     } else {
       const glm::vec3 p = b0 * p0 + s.b1 * g.positions[tri.y] + s.b2 * g.positions[tri.z];
       const glm::vec3 ni = b0 * g.normals[tri.x] + s.b1 * g.normals[tri.y] + s.b2 * g.normals[tri.z];
@@ -111,7 +199,10 @@ struct SampleShader {
       glm::vec3 n = len > 0.0f ? ni / len : face_normal;
       if (back) n = -n;
       const SurfacePoint point{p, n, ctx.camera.to_eye(p)};
-      const Material& m = ctx.materials[material];
+      const Material& m =
+          ctx.textures.textured(material)
+              ? ctx.textures.at(ctx.materials, material, sample_footprint(ctx, uv_map(id), s, px, py), scratch)
+              : ctx.materials[material];
       if (!keep_factors) return clamp01(shade_point(model, ctx.lights, point, m));
       // shade_point taken apart, keeping the material-independent parts for
       // the next re-shade: the same operations in the same order, so the
@@ -158,9 +249,10 @@ template <class M>
   return clamp01(sum);
 }
 
-// Box-filters tile t into the image: `sample_colour(i, colour)` lights
-// sample i of the visibility buffer's order and says whether a triangle
-// covers it (else the background is taken).
+// Box-filters tile t into the image: `sample_colour(i, px, py, colour)`
+// lights sample i of the visibility buffer's order, at image position
+// (px, py), and says whether a triangle covers it (else the background is
+// taken).
 template <class SampleColour>
 [[gnu::always_inline]] inline void resolve_tile(const ShadeContext& ctx, int t, SampleColour&& sample_colour) {
   const VisibilityBuffer& vis = ctx.visibility;
@@ -168,6 +260,7 @@ template <class SampleColour>
   const std::size_t block = static_cast<std::size_t>(t) * vis.tile_capacity();
   const int nx = vis.grid().nx, ny = vis.grid().ny, stride = vis.tile_sample_width();
   const float inv_count = 1.0f / static_cast<float>(nx * ny);
+  const SampleGrid& grid = vis.grid();
   for (int y = tile.y0; y < tile.y1; ++y) {
     for (int x = tile.x0; x < tile.x1; ++x) {
       const std::size_t first =
@@ -177,7 +270,8 @@ template <class SampleColour>
       for (int j = 0; j < ny; ++j) {
         for (int i = 0; i < nx; ++i) {
           Rgb colour;
-          if (sample_colour(first + static_cast<std::size_t>(j) * stride + i, colour)) {
+          const float px = static_cast<float>(x) + grid.offset_x(i), py = static_cast<float>(y) + grid.offset_y(j);
+          if (sample_colour(first + static_cast<std::size_t>(j) * stride + i, px, py, colour)) {
             sum += colour;
             ++covered;
           } else {
@@ -194,13 +288,13 @@ template <class M, Shading S>
 void shade_tile(const ShadeContext& ctx, const M& model, int t, bool keep_factors) {
   const VisibilitySample* samples = ctx.visibility.data();
   SampleShader<M, S> shader{ctx, model, keep_factors};
-  resolve_tile(ctx, t, [&](std::size_t i, Rgb& colour) {
+  resolve_tile(ctx, t, [&](std::size_t i, float px, float py, Rgb& colour) {
     const VisibilitySample& s = samples[i];
     if (s.triangle == no_triangle) {
       if (keep_factors) ctx.factors.materials()[i] = LightFactorBuffer::no_material;
       return false;
     }
-    colour = shader(s, i);
+    colour = shader(s, i, px, py);
     return true;
   });
 }
@@ -208,7 +302,7 @@ void shade_tile(const ShadeContext& ctx, const M& model, int t, bool keep_factor
 template <class M>
 void shade_tile_from_factors(const ShadeContext& ctx, const M& model, int t) {
   const std::uint32_t* materials = ctx.factors.materials();
-  resolve_tile(ctx, t, [&](std::size_t i, Rgb& colour) {
+  resolve_tile(ctx, t, [&](std::size_t i, float, float, Rgb& colour) {
     const std::uint32_t material = materials[i];
     if (material == LightFactorBuffer::no_material) return false;
     colour = shade_from_factors(model, ctx.lights, ctx.factors, i, ctx.materials[material]);
@@ -276,40 +370,45 @@ void RasterRenderer::find_needed_vertices(const SceneGeometry& g, const CameraMo
   });
 }
 
+void RasterRenderer::find_vertex_materials(const SceneGeometry& g, int threads, Progress& progress) {
+  const std::size_t nv = g.positions.size(), nt = g.triangles.size();
+  // The lowest-index triangle using each vertex (an atomic minimum, so the
+  // result does not depend on the thread count), then its material.
+  check_memory(nv, sizeof(std::uint32_t), "geometry.positions", "Gouraud vertex materials");
+  vertex_material_.assign(nv, no_material);
+  const std::size_t chunks = (nt + triangle_chunk - 1) / triangle_chunk;
+  parallel_for(chunks, threads, progress, [&](std::size_t c) {
+    const std::size_t end = std::min(nt, (c + 1) * triangle_chunk);
+    for (std::size_t t = c * triangle_chunk; t < end; ++t) {
+      const glm::uvec3 tri = g.triangles[t];
+      for (int k = 0; k < 3; ++k) {
+        std::atomic_ref<std::uint32_t> slot(vertex_material_[tri[k]]);
+        std::uint32_t current = slot.load(std::memory_order_relaxed);
+        const std::uint32_t id = static_cast<std::uint32_t>(t);
+        while (id < current && !slot.compare_exchange_weak(current, id, std::memory_order_relaxed)) {
+        }
+      }
+    }
+  });
+  for (std::uint32_t& m : vertex_material_)
+    if (m != no_material) m = g.triangle_material[m];
+  vertex_material_valid_ = true;
+  material_geometry_ = &g;
+  material_triangles_ = nt;
+  needed_generation_ = 0;
+}
+
 void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeometry& g,
                                             const Illumination& illumination, const CameraModel& camera,
+                                            const MaterialTextures& textures, const TextureSplit& split,
                                             Progress& progress) {
   const std::size_t nv = g.positions.size(), nt = g.triangles.size();
   const int threads = scene.render.threads;
   ProgressStages stages(progress);
   stages.enter(0.0, 0.3);
   if (!vertex_material_valid_ || material_geometry_ != &g || material_triangles_ != nt ||
-      vertex_material_.size() != nv) {
-    // The lowest-index triangle using each vertex (an atomic minimum, so the
-    // result does not depend on the thread count), then its material.
-    check_memory(nv, sizeof(std::uint32_t), "geometry.positions", "Gouraud vertex materials");
-    vertex_material_.assign(nv, no_material);
-    const std::size_t chunks = (nt + triangle_chunk - 1) / triangle_chunk;
-    parallel_for(chunks, threads, progress, [&](std::size_t c) {
-      const std::size_t end = std::min(nt, (c + 1) * triangle_chunk);
-      for (std::size_t t = c * triangle_chunk; t < end; ++t) {
-        const glm::uvec3 tri = g.triangles[t];
-        for (int k = 0; k < 3; ++k) {
-          std::atomic_ref<std::uint32_t> slot(vertex_material_[tri[k]]);
-          std::uint32_t current = slot.load(std::memory_order_relaxed);
-          const std::uint32_t id = static_cast<std::uint32_t>(t);
-          while (id < current && !slot.compare_exchange_weak(current, id, std::memory_order_relaxed)) {
-          }
-        }
-      }
-    });
-    for (std::uint32_t& m : vertex_material_)
-      if (m != no_material) m = g.triangle_material[m];
-    vertex_material_valid_ = true;
-    material_geometry_ = &g;
-    material_triangles_ = nt;
-    needed_generation_ = 0;
-  }
+      vertex_material_.size() != nv)
+    find_vertex_materials(g, threads, progress);
 
   // Which sides of which vertices the visible samples need: kept while the
   // visibility buffer is (a material or light edit needs the same ones).
@@ -317,6 +416,11 @@ void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeome
   check_memory(nv, sizeof(std::uint8_t) + 2 * sizeof(glm::vec3), "geometry.positions", "Gouraud vertex colours");
   vertex_front_.resize(nv);
   vertex_back_.resize(nv);
+  if (textures.any()) {
+    check_memory(nv, 2 * sizeof(glm::vec3), "geometry.positions", "Gouraud vertex specular colours");
+    vertex_front_added_.resize(nv);
+    vertex_back_added_.resize(nv);
+  }
   const bool reverses = illumination.reverses_back_faces();
   if (needed_generation_ != visibility_generation_ || needed_reverses_ != reverses || vertex_needed_.size() != nv) {
     needed_generation_ = 0;  // until the pass ran to the end
@@ -338,73 +442,69 @@ void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeome
             if (need == 0) continue;
             const glm::vec3& p = g.positions[v];
             const glm::vec3& n = g.normals[v];
-            const Material& m = scene.materials[vertex_material_[v]];
+            const std::uint32_t material = vertex_material_[v];
+            const bool textured = textures.textured(material);
+            const Material& m = textured ? split.modulated[material] : scene.materials[material];
             const glm::vec3 to_eye = camera.to_eye(p);
-            if (need & need_front)
-              vertex_front_[v] = clamp01(shade_point(model, illumination.lights(), {p, n, to_eye}, m));
-            if (need & need_back)
-              vertex_back_[v] = clamp01(shade_point(model, illumination.lights(), {p, -n, to_eye}, m));
+            const auto lit = [&](const glm::vec3& normal, const Material& lit_material) {
+              return clamp01(shade_point(model, illumination.lights(), {p, normal, to_eye}, lit_material));
+            };
+            if (need & need_front) vertex_front_[v] = lit(n, m);
+            if (need & need_back) vertex_back_[v] = lit(-n, m);
+            if (!textured) continue;
+            if (need & need_front) vertex_front_added_[v] = lit(n, split.added[material]);
+            if (need & need_back) vertex_back_added_[v] = lit(-n, split.added[material]);
           }
         },
         illumination.model());
   });
 }
 
-Image RasterRenderer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
-  check_geometry(scene, geometry);
-  const Camera& cam = scene.camera;
+void RasterRenderer::rasterize_if_needed(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
   last_reshaded_ = visibility_matches(scene, geometry);
-  last_used_kept_factors_ = false;
-  ProgressStages stages(progress);
-  if (!last_reshaded_) {
-    visibility_valid_ = false;
-    factors_.release();  // made for the old visibility; a fresh render needs none
-    stages.enter(0.0, 0.5);
-    rasterizer_.rasterize(cam, scene.render.samples, geometry, scene.render.threads, progress, visibility_);
-    ++visibility_generation_;
-    camera_ = cam;
-    samples_ = scene.render.samples;
-    geometry_ = &geometry;
-    triangle_count_ = geometry.triangles.size();
-    vertex_count_ = geometry.positions.size();
-    visibility_valid_ = true;
-  }
+  if (last_reshaded_) return;
+  visibility_valid_ = false;
+  factors_.release();  // made for the old visibility; a fresh render needs none
+  rasterizer_.rasterize(scene.camera, scene.render.samples, geometry, scene.render.threads, progress, visibility_);
+  ++visibility_generation_;
+  camera_ = scene.camera;
+  samples_ = scene.render.samples;
+  geometry_ = &geometry;
+  triangle_count_ = geometry.triangles.size();
+  vertex_count_ = geometry.positions.size();
+  visibility_valid_ = true;
+}
 
-  const Illumination illumination(scene);
-  const CameraModel camera(cam, cam.width, cam.height);
+RasterRenderer::KeptFactors RasterRenderer::prepare_kept_factors(const Scene& scene,
+                                                                 const Illumination& illumination,
+                                                                 const MaterialTextures& textures) {
+  KeptFactors kept;
+  // Textured materials vary per sample, which kept factors do not hold.
+  if (scene.render.shading != Shading::phong || !last_reshaded_ || textures.any()) return kept;
+  kept.key = {visibility_generation_, illumination.lights(), scene.render.model, scene.render.local_viewer,
+              illumination.reverses_back_faces()};
+  kept.use = factors_.valid_for(kept.key);
+  if (kept.use) return kept;
+  const bool has_ambient = std::visit(
+      [&](const auto& model) { return model.has_light_ambient(illumination.lights()); }, illumination.model());
+  const std::uint64_t bytes = LightFactorBuffer::bytes_for(visibility_.size(), illumination.lights().size(), has_ambient);
+  kept.keep = bytes <= max_factor_bytes && bytes <= memory_limit_bytes() / 4;
+  if (kept.keep) {
+    factors_.reset(visibility_.size(), illumination.lights().size(), has_ambient);
+  } else {
+    factors_.release();
+  }
+  return kept;
+}
+
+Image RasterRenderer::shade_image(const Scene& scene, const SceneGeometry& geometry, const Illumination& illumination,
+                                  const CameraModel& camera, const MaterialTextures& textures,
+                                  const TextureSplit& split, const KeptFactors& kept, Progress& progress) {
+  const Camera& cam = scene.camera;
   const Shading shading = scene.render.shading;
-  const double shade_from = last_reshaded_ ? 0.0 : 0.5;
-  if (shading == Shading::gouraud) {
-    stages.enter(shade_from, shade_from + 0.1 * (1.0 - shade_from));
-    shade_gouraud_vertices(scene, geometry, illumination, camera, progress);
-  }
-
-  // Phong re-shades keep each sample's LightFactors (see light_factor_buffer.h):
-  // built on the first re-shade of a visibility buffer, so a one-shot render
-  // never pays for them, and used while only materials change.
-  bool keep_factors = false, use_factors = false;
-  LightFactorBuffer::Key key;
-  if (shading == Shading::phong && last_reshaded_) {
-    key = {visibility_generation_, illumination.lights(), scene.render.model, scene.render.local_viewer,
-           illumination.reverses_back_faces()};
-    use_factors = factors_.valid_for(key);
-    if (!use_factors) {
-      const bool has_ambient = std::visit(
-          [&](const auto& model) { return model.has_light_ambient(illumination.lights()); }, illumination.model());
-      const std::uint64_t bytes =
-          LightFactorBuffer::bytes_for(visibility_.size(), illumination.lights().size(), has_ambient);
-      keep_factors = bytes <= max_factor_bytes && bytes <= memory_limit_bytes() / 4;
-      if (keep_factors) {
-        factors_.reset(visibility_.size(), illumination.lights().size(), has_ambient);
-      } else {
-        factors_.release();
-      }
-    }
-  }
-
-  stages.enter(shading == Shading::gouraud ? shade_from + 0.1 * (1.0 - shade_from) : shade_from, 1.0);
   Image image(cam.width, cam.height, Image::Uninitialized{});  // every tile writes all its pixels
-  const ShadeContext ctx{geometry,
+  const ShadeContext ctx{scene,
+                         geometry,
                          scene.materials,
                          illumination.lights(),
                          camera,
@@ -415,14 +515,18 @@ Image RasterRenderer::render(const Scene& scene, const SceneGeometry& geometry, 
                          vertex_front_.data(),
                          vertex_back_.data(),
                          factors_,
-                         image};
+                         image,
+                         textures,
+                         split,
+                         vertex_front_added_.data(),
+                         vertex_back_added_.data()};
   parallel_for(static_cast<std::size_t>(visibility_.tile_count()), scene.render.threads, progress, [&](std::size_t t) {
     // The model variant is resolved once per tile, not per sample.
     std::visit(
         [&](const auto& model) {
           using M = std::decay_t<decltype(model)>;
           const int tile = static_cast<int>(t);
-          if (use_factors) return shade_tile_from_factors<M>(ctx, model, tile);
+          if (kept.use) return shade_tile_from_factors<M>(ctx, model, tile);
           switch (shading) {
             case Shading::flat:
               shade_tile<M, Shading::flat>(ctx, model, tile, false);
@@ -431,16 +535,47 @@ Image RasterRenderer::render(const Scene& scene, const SceneGeometry& geometry, 
               shade_tile<M, Shading::gouraud>(ctx, model, tile, false);
               break;
             case Shading::phong:
-              shade_tile<M, Shading::phong>(ctx, model, tile, keep_factors);
+              shade_tile<M, Shading::phong>(ctx, model, tile, kept.keep);
               break;
           }
         },
         illumination.model());
   });
+  return image;
+}
+
+Image RasterRenderer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
+  check_geometry(scene, geometry);
+  last_used_kept_factors_ = false;
+  ProgressStages stages(progress);
+  // The visibility buffer, unless the kept one is for this view.
+  if (!visibility_matches(scene, geometry)) stages.enter(0.0, 0.5);
+  rasterize_if_needed(scene, geometry, progress);
+
+  const Camera& cam = scene.camera;
+  const Illumination illumination(scene);
+  const MaterialTextures textures(scene);  // loads nothing without textures
+  const TextureSplit split = split_textured_materials(scene, textures);
+  const CameraModel camera(cam, cam.width, cam.height);
+  const Shading shading = scene.render.shading;
+  const double shade_from = last_reshaded_ ? 0.0 : 0.5;
+  const double gouraud_end = shade_from + 0.1 * (1.0 - shade_from);
+  if (shading == Shading::gouraud) {
+    stages.enter(shade_from, gouraud_end);
+    shade_gouraud_vertices(scene, geometry, illumination, camera, textures, split, progress);
+  }
+
+  // Phong re-shades keep each sample's LightFactors (see light_factor_buffer.h):
+  // built on the first re-shade of a visibility buffer, so a one-shot render
+  // never pays for them, and used while only materials change.
+  KeptFactors kept = prepare_kept_factors(scene, illumination, textures);
+
+  stages.enter(shading == Shading::gouraud ? gouraud_end : shade_from, 1.0);
+  Image image = shade_image(scene, geometry, illumination, camera, textures, split, kept, progress);
   // Only a pass that ran to the end leaves factors to keep (parallel_for
   // throws on cancel, skipping this).
-  if (keep_factors) factors_.set_valid(std::move(key));
-  last_used_kept_factors_ = use_factors;
+  if (kept.keep) factors_.set_valid(std::move(kept.key));
+  last_used_kept_factors_ = kept.use;
   return image;
 }
 

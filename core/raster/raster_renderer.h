@@ -32,8 +32,11 @@
 #include "core/raster/visibility_buffer.h"
 #include "core/base/renderer.h"
 #include "core/shading/illumination.h"
+#include "core/texture/material_textures.h"
 
 namespace illum {
+
+struct TextureSplit;  // raster_renderer.cpp
 
 class RasterRenderer final : public Renderer {
  public:
@@ -49,10 +52,30 @@ class RasterRenderer final : public Renderer {
   bool last_render_used_kept_factors() const { return last_used_kept_factors_; }
 
  private:
+  // Whether the Phong re-shade keeps or uses per-sample LightFactors, and
+  // for what.
+  struct KeptFactors {
+    bool keep = false, use = false;
+    LightFactorBuffer::Key key;
+  };
+
   bool visibility_matches(const Scene& scene, const SceneGeometry& geometry) const;
-  // Lights the vertices the visible samples need (front and/or back side).
+  // The render's stages: the visibility buffer (unless the kept one is for
+  // this view; sets last_reshaded_), the kept factors' plan, the shading of
+  // every tile.
+  void rasterize_if_needed(const Scene& scene, const SceneGeometry& geometry, Progress& progress);
+  KeptFactors prepare_kept_factors(const Scene& scene, const Illumination& illumination,
+                                   const MaterialTextures& textures);
+  Image shade_image(const Scene& scene, const SceneGeometry& geometry, const Illumination& illumination,
+                    const CameraModel& camera, const MaterialTextures& textures, const TextureSplit& split,
+                    const KeptFactors& kept, Progress& progress);
+  // Lights the vertices the visible samples need (front and/or back side);
+  // textured materials' vertices get their modulated and added colours.
   void shade_gouraud_vertices(const Scene& scene, const SceneGeometry& geometry, const Illumination& illumination,
-                              const CameraModel& camera, Progress& progress);
+                              const CameraModel& camera, const MaterialTextures& textures,
+                              const TextureSplit& split, Progress& progress);
+  // Sets vertex_material_: each vertex's lowest-index triangle's material.
+  void find_vertex_materials(const SceneGeometry& geometry, int threads, Progress& progress);
   // Sets vertex_needed_ from the visibility buffer.
   void find_needed_vertices(const SceneGeometry& geometry, const CameraModel& camera, bool reverses, int threads,
                             Progress& progress);
@@ -80,6 +103,7 @@ class RasterRenderer final : public Renderer {
   std::uint64_t needed_generation_ = 0;  // the visibility buffer vertex_needed_ is for (0: none)
   bool needed_reverses_ = false;
   std::vector<glm::vec3> vertex_front_, vertex_back_;
+  std::vector<glm::vec3> vertex_front_added_, vertex_back_added_;  // textured materials' specular colours
 
   // Phong: each sample's LightFactors, for material-only re-shades.
   LightFactorBuffer factors_;

@@ -51,12 +51,12 @@ bool plane_offset(const TriangleUvMap& map, const Ray& ray, const glm::vec3& hit
 
 }  // namespace
 
-TextureFootprint differential_footprint(const TriangleUvMap& map, float b1, float b2, const Ray& ray_dx,
-                                        const Ray& ray_dy, const glm::vec3& direction, float fallback_width) {
+TextureFootprint differential_footprint(const TriangleUvMap& map, float b1, float b2, const Ray& ray,
+                                        const Ray& ray_dx, const Ray& ray_dy, const RayCone& cone) {
   const glm::vec3 hit = map.point_at(b1, b2);
   glm::vec3 dx, dy;
   if (!plane_offset(map, ray_dx, hit, dx) || !plane_offset(map, ray_dy, hit, dy))
-    return cone_footprint(map, b1, b2, direction, fallback_width);
+    return cone_footprint(map, b1, b2, ray.direction, cone.width_at(glm::length(hit - ray.origin)));
   return {map.uv_at(b1, b2), map.uv_delta(dx), map.uv_delta(dy)};
 }
 

@@ -30,6 +30,7 @@ struct TextureFootprint {
 // world positions and UVs.
 class TriangleUvMap {
  public:
+  TriangleUvMap() = default;  // every (u, v) 0
   TriangleUvMap(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2, const glm::vec2& uv0,
                 const glm::vec2& uv1, const glm::vec2& uv2);
 
@@ -43,8 +44,8 @@ class TriangleUvMap {
   const glm::vec3& origin() const { return p0_; }
 
  private:
-  glm::vec3 p0_, e1_, e2_, normal_;
-  glm::vec2 uv0_, du1_, du2_;
+  glm::vec3 p0_{0.0f}, e1_{0.0f}, e2_{0.0f}, normal_{0.0f};
+  glm::vec2 uv0_{0.0f}, du1_{0.0f}, du2_{0.0f};
   float g11_ = 0.0f, g12_ = 0.0f, g22_ = 0.0f;  // the inverse Gram matrix of e1, e2
 };
 
@@ -67,12 +68,12 @@ struct RayCone {
   static RayCone primary(const CameraModel& camera, int samples_per_axis = 1);
 };
 
-// Ray differentials for a ray from the camera that hit the triangle at
-// barycentrics b1, b2: `ray_dx` and `ray_dy` go through the image positions
-// one sample step to the right and down. A neighbour ray parallel to the
-// plane gives the cone's footprint for `fallback_width` instead.
-TextureFootprint differential_footprint(const TriangleUvMap& map, float b1, float b2, const Ray& ray_dx,
-                                        const Ray& ray_dy, const glm::vec3& direction, float fallback_width);
+// Ray differentials for `ray`, a ray from the camera that hit the triangle
+// at barycentrics b1, b2: `ray_dx` and `ray_dy` go through the image
+// positions one sample step to the right and down. A neighbour ray parallel
+// to the plane gives `cone`'s footprint instead.
+TextureFootprint differential_footprint(const TriangleUvMap& map, float b1, float b2, const Ray& ray,
+                                        const Ray& ray_dx, const Ray& ray_dy, const RayCone& cone);
 
 // The footprint of a cone of `width` arriving along unit `direction` at
 // barycentrics b1, b2: a circle of that diameter across the ray, stretched

@@ -41,6 +41,8 @@ namespace {
 namespace fs = std::filesystem;
 using OpenTexture = TextureBackend::Texture;
 
+constexpr float kFootprintWidth = 0.7f;
+
 float srgb_to_linear(float c) {
   return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
 }
@@ -134,6 +136,13 @@ class OiioTextures final : public TextureBackend {
     // Bilinear within a level, as GL_LINEAR_MIPMAP_LINEAR; the footprint's
     // anisotropy is OpenImageIO's (its default MIP mode).
     opt.interpmode = OIIO::TextureOpt::InterpBilinear;
+    // The footprint is one pixel (or sample) step, but OpenImageIO's filter
+    // over it is wider than that pixel's box: each of its taps is a bilinear
+    // tent between two blended MIP levels. Narrowed to 0.7, it matches a
+    // box-filtered supersampled render best (texture_filtering_test, mean
+    // difference 2.96/255 at width 1, 0.88 at 0.7, 2.06 at 0.5) and still
+    // shows no moire at the horizon.
+    opt.swidth = opt.twidth = kFootprintWidth;
     if (!system_->texture(texture->handle, system_->get_perthread_info(), opt,
                           q.s, q.t, q.dsdx, q.dtdx, q.dsdy, q.dtdy, 3, rgb)) {
       rgb[0] = rgb[1] = rgb[2] = 0.0f;

@@ -179,8 +179,8 @@ TEST(TextureFootprint, DifferentialsOfAFloorSeenFromAboveAreOnePixel) {
   const float t = -r.origin.z / r.direction.z;
   const glm::vec3 p = r.origin + t * r.direction;
   const float b1 = (p.x + 50.0f) / 100.0f, b2 = (p.y + 50.0f) / 100.0f;
-  const TextureFootprint f = differential_footprint(map, b1, b2, camera.primary_ray(51.5f, 50.5f),
-                                                    camera.primary_ray(50.5f, 51.5f), r.direction, 0.0f);
+  const TextureFootprint f = differential_footprint(map, b1, b2, r, camera.primary_ray(51.5f, 50.5f),
+                                                    camera.primary_ray(50.5f, 51.5f), RayCone::primary(camera));
   EXPECT_NEAR(glm::length(f.duv_dx), 0.1f, 1e-4f);
   EXPECT_NEAR(glm::length(f.duv_dy), 0.1f, 1e-4f);
   // The cone from the same camera gives the same width head-on.
