@@ -27,14 +27,25 @@ double polygon_area(std::span<const glm::dvec3> polygon) {
   return 0.5 * glm::length(sum);
 }
 
+namespace {
+constexpr std::size_t kMaxIn = 8;
+
+void check_polygon(std::span<const glm::dvec3> polygon) {
+  if (polygon.size() < 3 || polygon.size() > kMaxIn)
+    throw Error(Status::invalid_argument, "point_polygon_form_factor", "a polygon needs 3 to 8 vertices");
+}
+}  // namespace
+
 double point_polygon_form_factor(const glm::dvec3& p, const glm::dvec3& n,
                                  std::span<const glm::dvec3> polygon) {
-  constexpr std::size_t kMaxIn = 8;
-  if (polygon.size() < 3 || polygon.size() > kMaxIn)
-    throw Error(Status::invalid_argument, "point_polygon_form_factor",
-                "a polygon needs 3 to 8 vertices");
+  check_polygon(polygon);
+  return point_polygon_form_factor(p, n, polygon, polygon_normal(polygon));
+}
+
+double point_polygon_form_factor(const glm::dvec3& p, const glm::dvec3& n, std::span<const glm::dvec3> polygon,
+                                 const glm::dvec3& source_normal) {
+  check_polygon(polygon);
   // One-sided source: p must be in front of the polygon's plane.
-  const glm::dvec3 source_normal = polygon_normal(polygon);
   if (glm::dot(p - polygon[0], source_normal) <= 0.0) return 0.0;
 
   // Vertices relative to p, clipped to the receiver's tangent half-space
@@ -75,9 +86,10 @@ FactorSpread polygon_form_factor_spread(std::span<const glm::dvec3> receiver, st
                                         int order) {
   const glm::dvec3 n = polygon_normal(receiver);
   double integral = 0.0, area = 0.0;
+  const glm::dvec3 source_normal = polygon_normal(source);
   FactorSpread out{0.0, std::numeric_limits<double>::max(), 0.0};
   for_each_quadrature_point(receiver, order, [&](const glm::dvec3& x, double w) {
-    const double f = point_polygon_form_factor(x, n, source);
+    const double f = point_polygon_form_factor(x, n, source, source_normal);
     integral += w * f;
     area += w;
     out.min = std::min(out.min, f);

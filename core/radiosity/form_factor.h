@@ -33,6 +33,10 @@ double polygon_area(std::span<const glm::dvec3> polygon);
 // vertices are accepted.
 double point_polygon_form_factor(const glm::dvec3& p, const glm::dvec3& n,
                                  std::span<const glm::dvec3> polygon);
+// The same with the polygon's unit normal (polygon_normal) given, for callers
+// that evaluate many points against one polygon.
+double point_polygon_form_factor(const glm::dvec3& p, const glm::dvec3& n, std::span<const glm::dvec3> polygon,
+                                 const glm::dvec3& polygon_unit_normal);
 
 // Calls visit(point, weight) for the points of an order x order Gauss–Legendre
 // product rule over a triangle (collapsed square, Duffy's map) or planar quad

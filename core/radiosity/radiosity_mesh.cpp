@@ -56,6 +56,10 @@ struct LocalLink {
   std::uint32_t node;
   Source source;
   float factor;
+  // How much the point-to-source kernel varies over the receiver (max - min
+  // at its sample points), times the visibility: a bound on how far a part
+  // of the receiver's own factor can be from `factor` (push_scale).
+  float spread;
 };
 
 // What one base patch's refinement produced: its own subtree and its links.
@@ -427,110 +431,140 @@ class Builder {
   // Refines receiver r's link with s: links them, or recurses on the
   // children of one side.
   void refine(Task& t, Receiver& rs, const Source& s, std::uint32_t base) {
-    const Cell rc = rs.cell;
-    const std::uint32_t node = rs.node;
-    const PatchRoot& rroot = mesh_.patches.roots[rc.root];
-    const glm::dvec3 nr(rroot.normal);
-    const CellInfo& r = rs.info;
-    const bool can_r = rs.can_split;
-    auto split_receiver = [&] {
-      split(t, node);
-      const std::uint32_t first = t.tree.nodes[node].first_child;
-      for (std::uint32_t k = 0; k < 4; ++k) {
-        Receiver child = receiver(t, first + k);
-        refine(t, child, s, base);
-      }
-    };
+    if (s.cluster != kNoIndex) refine_cluster_link(t, rs, s, base);
+    else refine_patch_link(t, rs, s, base);
+  }
 
-    if (s.cluster != kNoIndex) {
-      const ClusterNode& c = mesh_.clusters[s.cluster];
-      // Entirely behind the receiver's plane: nothing to exchange.
-      double front = -std::numeric_limits<double>::max();
-      for (int k = 0; k < 8; ++k) {
-        const glm::dvec3 corner(k & 1 ? c.hi.x : c.lo.x, k & 2 ? c.hi.y : c.lo.y, k & 4 ? c.hi.z : c.lo.z);
-        front = std::max(front, glm::dot(corner - r.centre, nr));
-      }
-      if (front <= 0.0) return;
-      const glm::dvec3 centre = 0.5 * (glm::dvec3(c.lo) + glm::dvec3(c.hi));
-      const double radius = 0.5 * glm::length(glm::dvec3(c.hi - c.lo));
-      const double rr = std::sqrt(r.area);
-      const glm::dvec3 d = centre - r.centre;
-      const double dist = glm::length(d);
-      const std::uint32_t at = bvh_position_[base];
-      const bool contains = at >= c.first && at < c.first + c.count;
-      const double cos_r = dist > 0.0 ? glm::dot(d, nr) / dist : 0.0;
-      bool open = contains || dist < options_.cluster_distance * radius + rr || cos_r <= 0.0;
-      double f = 0.0;
-      if (!open) {
-        f = cluster_kernel(r, nr, c);
-        open = c.brightness_estimate * f * r.area > threshold_ && (c.area >= r.area || !can_r);
-        if (!open && c.brightness_estimate * f * r.area > threshold_) {
-          split_receiver();
-          return;
-        }
-      }
-      if (open) {
-        for (std::uint32_t ch : c.child) {
-          Source cs;
-          if (ch & kBaseFlag) cs.cell = mesh_.patches.base_patches[ch & ~kBaseFlag];
-          else cs.cluster = ch;
-          refine(t, rs, cs, base);
-        }
-        return;
-      }
-      const double v = visibility(t, rs, s, depth_for(options_.visibility_rays));
-      if (v > 0.0) t.tree.links.push_back({node, s, static_cast<float>(std::min(1.0, f * v))});
+  void split_receiver(Task& t, Receiver& rs, const Source& s, std::uint32_t base) {
+    split(t, rs.node);
+    const std::uint32_t first = t.tree.nodes[rs.node].first_child;
+    for (std::uint32_t k = 0; k < 4; ++k) {
+      Receiver child = receiver(t, first + k);
+      refine(t, child, s, base);
+    }
+  }
+
+  // Refines the larger side of a patch pair (the receiver when it can be split).
+  void descend_pair(Task& t, Receiver& rs, const Source& s, std::uint32_t base, double source_area, bool can_s) {
+    if (rs.can_split && (!can_s || rs.info.area >= source_area)) {
+      split_receiver(t, rs, s, base);
       return;
     }
+    const bool tri = !mesh_.patches.roots[s.cell.root].is_quad();
+    for (const Cell& ch : cell_children(s.cell, tri)) refine(t, rs, Source{kNoIndex, ch}, base);
+  }
 
-    // Patch to patch.
-    if (s.cell.root == rc.root) return;  // coplanar parts of one root
-    const PatchRoot& sroot = mesh_.patches.roots[s.cell.root];
-    const CellInfo si = cell_info(s.cell);
-    const glm::dvec3 ns(sroot.normal);
-    // Culling: the source wholly behind the receiver's plane, or the
-    // receiver wholly behind the source's (patches are one-sided).
+  // Whether a cluster must be opened for this receiver: it holds the
+  // receiver's own base patch, is too near, or lies beside or behind it.
+  bool cluster_too_near(const Receiver& rs, const ClusterNode& c, const glm::dvec3& nr, std::uint32_t base) const {
+    const glm::dvec3 centre = 0.5 * (glm::dvec3(c.lo) + glm::dvec3(c.hi));
+    const double radius = 0.5 * glm::length(glm::dvec3(c.hi - c.lo));
+    const glm::dvec3 d = centre - rs.info.centre;
+    const double dist = glm::length(d);
+    const std::uint32_t at = bvh_position_[base];
+    const bool contains = at >= c.first && at < c.first + c.count;
+    const double cos_r = dist > 0.0 ? glm::dot(d, nr) / dist : 0.0;
+    return contains || dist < options_.cluster_distance * radius + std::sqrt(rs.info.area) || cos_r <= 0.0;
+  }
+
+  void refine_cluster_link(Task& t, Receiver& rs, const Source& s, std::uint32_t base) {
+    const ClusterNode& c = mesh_.clusters[s.cluster];
+    const CellInfo& r = rs.info;
+    const glm::dvec3 nr(mesh_.patches.roots[rs.cell.root].normal);
+    // Entirely behind the receiver's plane: nothing to exchange.
+    double front = -std::numeric_limits<double>::max();
+    for (int k = 0; k < 8; ++k) {
+      const glm::dvec3 corner(k & 1 ? c.hi.x : c.lo.x, k & 2 ? c.hi.y : c.lo.y, k & 4 ? c.hi.z : c.lo.z);
+      front = std::max(front, glm::dot(corner - r.centre, nr));
+    }
+    if (front <= 0.0) return;
+    bool open = cluster_too_near(rs, c, nr, base);
+    double f = 0.0;
+    if (!open) {
+      f = cluster_kernel(r.centre, nr, c);
+      const bool too_much = c.brightness_estimate * f * r.area > threshold_;
+      open = too_much && (c.area >= r.area || !rs.can_split);
+      if (!open && too_much) {
+        split_receiver(t, rs, s, base);
+        return;
+      }
+    }
+    if (open) {
+      for (std::uint32_t ch : c.child) {
+        Source cs;
+        if (ch & kBaseFlag) cs.cell = mesh_.patches.base_patches[ch & ~kBaseFlag];
+        else cs.cluster = ch;
+        refine(t, rs, cs, base);
+      }
+      return;
+    }
+    const double v = visibility(t, rs, s, depth_for(options_.visibility_rays));
+    if (v > 0.0)
+      t.tree.links.push_back({rs.node, s, static_cast<float>(std::min(1.0, f * v)),
+                              static_cast<float>(v * cluster_kernel_spread(r, nr, c))});
+  }
+
+  // Whether the pair fails culling: the source wholly behind the receiver's
+  // plane, or the receiver wholly behind the source's (patches are
+  // one-sided), or both parts of one root.
+  bool pair_culled(const CellInfo& r, const glm::dvec3& nr, const Cell& rc, const CellInfo& si, const Cell& sc) const {
+    if (sc.root == rc.root) return true;
+    const glm::dvec3 ns(mesh_.patches.roots[sc.root].normal);
     bool any_front = false, any_facing = false;
     for (int k = 0; k < si.sides; ++k) any_front |= glm::dot(si.poly[k] - r.centre, nr) > 0.0;
     for (int k = 0; k < r.sides; ++k) any_facing |= glm::dot(r.poly[k] - si.poly[0], ns) > 0.0;
-    if (!any_front || !any_facing) return;
-    const std::span<const glm::dvec3> rpoly(r.poly.data(), r.sides), spoly(si.poly.data(), si.sides);
-    const int order =
-        adaptive_quadrature_order(rpoly, spoly, options_.quadrature_order, options_.max_quadrature_order);
-    const FactorSpread spread = polygon_form_factor_spread(rpoly, spoly, order);
-    const double f = spread.mean;
-    if (f <= 0.0) return;
-    const double bfa = root_estimate_[s.cell.root] * f * r.area;
-    const bool can_s = splittable(s.cell, si.area);
-    auto descend = [&] {
-      if (can_r && (!can_s || r.area >= si.area)) {
-        split_receiver();
-      } else {
-        for (const Cell& ch : cell_children(s.cell, !sroot.is_quad())) refine(t, rs, Source{kNoIndex, ch}, base);
-      }
-    };
+    return !any_front || !any_facing;
+  }
+
+  // What a pair's factor and its spread over the receiver ask for.
+  enum class PairStep { link, descend, split_receiver };
+  PairStep pair_step(const FactorSpread& spread, double brightness, double area, bool can_r, bool can_s,
+                     double margin) const {
     // Hanrahan et al.'s two tests: the transfer, and the factor itself (a
     // large factor is too coarse an average for the receiver's leaves,
     // however dim the source).
-    if ((bfa > threshold_ || f > options_.max_link_factor) && (can_r || can_s)) {
-      descend();
-      return;
-    }
+    if ((brightness * spread.mean * area > margin * threshold_ || spread.mean > margin * options_.max_link_factor) &&
+        (can_r || can_s))
+      return PairStep::descend;
     // The receiver's parts would all take the average factor: split it
     // while the kernel varies across it by more than its share of the error.
-    if (can_r && root_estimate_[s.cell.root] * (spread.max - spread.min) > variation_threshold_) {
-      split_receiver();
-      return;
+    if (can_r && brightness * (spread.max - spread.min) > variation_threshold_) return PairStep::split_receiver;
+    return PairStep::link;
+  }
+
+  void refine_patch_link(Task& t, Receiver& rs, const Source& s, std::uint32_t base) {
+    const CellInfo& r = rs.info;
+    const glm::dvec3 nr(mesh_.patches.roots[rs.cell.root].normal);
+    const CellInfo si = cell_info(s.cell);
+    if (pair_culled(r, nr, rs.cell, si, s.cell)) return;
+    const std::span<const glm::dvec3> rpoly(r.poly.data(), r.sides), spoly(si.poly.data(), si.sides);
+    const bool can_r = rs.can_split, can_s = splittable(s.cell, si.area);
+    const double brightness = root_estimate_[s.cell.root];
+    const int order =
+        adaptive_quadrature_order(rpoly, spoly, options_.quadrature_order, options_.max_quadrature_order);
+    // Most pairs near the top of the hierarchy are refined anyway: a 2 x 2
+    // estimate over the limits by twice, or whose kernel already varies too
+    // much at its four points (which can only understate the variation),
+    // decides that without the full adaptive rule.
+    PairStep step = PairStep::link;
+    if (order > 3) step = pair_step(polygon_form_factor_spread(rpoly, spoly, 3), brightness, r.area, can_r, can_s, 1.5);
+    FactorSpread spread;
+    if (step == PairStep::link) {
+      spread = polygon_form_factor_spread(rpoly, spoly, order);
+      if (spread.mean <= 0.0) return;
+      step = pair_step(spread, brightness, r.area, can_r, can_s, 1.0);
     }
+    if (step == PairStep::descend) return descend_pair(t, rs, s, base, si.area, can_s);
+    if (step == PairStep::split_receiver) return split_receiver(t, rs, s, base);
+    const double bfa = brightness * spread.mean * r.area;
     double v = visibility(t, rs, s, depth_for(options_.visibility_rays));
     if (v > 0.0 && v < 1.0) {
-      if (bfa * v > 0.25 * threshold_ && (can_r || can_s)) {
-        descend();
-        return;
-      }
+      if (bfa * v > 0.25 * threshold_ && (can_r || can_s)) return descend_pair(t, rs, s, base, si.area, can_s);
       v = visibility(t, rs, s, depth_for(options_.partial_rays));
     }
-    if (v > 0.0) t.tree.links.push_back({node, s, static_cast<float>(f * v)});
+    if (v > 0.0)
+      t.tree.links.push_back({rs.node, s, static_cast<float>(spread.mean * v),
+                              static_cast<float>(v * (spread.max - spread.min))});
   }
 
   // --- Assembly of the global hierarchy ---
@@ -640,6 +674,7 @@ class Builder {
     h.link_begin = count;
     h.link_source.resize(link_total);
     h.link_factor.resize(link_total);
+    link_spread_.resize(link_total);
     std::vector<std::uint32_t> fill(count.begin(), count.end() - 1);
     for (std::uint32_t i = 0; i < nb; ++i) {
       for (const LocalLink& l : trees[i].links) {
@@ -648,6 +683,7 @@ class Builder {
         const std::uint32_t at = fill[r]++;
         h.link_source[at] = s;
         h.link_factor[at] = l.factor;
+        link_spread_[at] = l.spread;
       }
       trees[i] = ReceiverTree{};
     }
@@ -693,36 +729,25 @@ class Builder {
 
   // --- Leaves' share of their ancestors' links ---
 
-  // The unoccluded factor from the cell `r` to element `source` (a cell or,
-  // when element_cluster_ says so, a cluster): what refinement computes for
-  // a link, without its visibility.
-  double link_kernel(const CellInfo& r, const glm::dvec3& nr, std::uint32_t source, int max_order) const {
-    const std::uint32_t cluster = source < element_cluster_.size() ? element_cluster_[source] : kNoIndex;
-    if (cluster != kNoIndex) return cluster_kernel(r, nr, mesh_.clusters[cluster]);
-    const CellInfo si = cell_info(mesh_.element_cell[source]);
-    const std::span<const glm::dvec3> rpoly(r.poly.data(), r.sides), spoly(si.poly.data(), si.sides);
-    return polygon_form_factor(rpoly, spoly, adaptive_quadrature_order(rpoly, spoly, options_.quadrature_order, max_order));
-  }
-
   // The point-source factor from a receiver to a cluster at its centre,
   // bounded like a disk's of the same area seen face on, A / (pi d^2 + A),
   // so it never exceeds 1 near the cluster.
   // Within kKernelDistance radii the sum over the cluster's children is
   // taken instead (base patches exactly, point to polygon), so the kernel
   // stays accurate where the point-source approximation is not.
-  double cluster_kernel(const CellInfo& r, const glm::dvec3& nr, const ClusterNode& c) const {
+  double cluster_kernel(const glm::dvec3& p, const glm::dvec3& nr, const ClusterNode& c) const {
     constexpr double kKernelDistance = 6.0;
-    const glm::dvec3 d = 0.5 * (glm::dvec3(c.lo) + glm::dvec3(c.hi)) - r.centre;
+    const glm::dvec3 d = 0.5 * (glm::dvec3(c.lo) + glm::dvec3(c.hi)) - p;
     const double dist = glm::length(d);
     if (dist < kKernelDistance * 0.5 * glm::length(glm::dvec3(c.hi - c.lo))) {
       double sum = 0.0;
       for (std::uint32_t ch : c.child) {
         if (!(ch & kBaseFlag)) {
-          sum += cluster_kernel(r, nr, mesh_.clusters[ch]);
+          sum += cluster_kernel(p, nr, mesh_.clusters[ch]);
           continue;
         }
         const CellInfo si = cell_info(mesh_.patches.base_patches[ch & ~kBaseFlag]);
-        sum += point_polygon_form_factor(r.centre, nr, std::span<const glm::dvec3>(si.poly.data(), si.sides));
+        sum += point_polygon_form_factor(p, nr, std::span<const glm::dvec3>(si.poly.data(), si.sides));
       }
       return sum;
     }
@@ -732,36 +757,86 @@ class Builder {
     return cos_r * projected / (kPi * dist * dist + projected);
   }
 
-  // The scale is a ratio of two factors computed alike, so their common
-  // quadrature error mostly cancels: a lower order than the links' serves.
+  // The cluster kernel's variation over a receiver: max - min over its
+  // corners and centre.
+  double cluster_kernel_spread(const CellInfo& r, const glm::dvec3& nr, const ClusterNode& c) const {
+    double lo = cluster_kernel(r.centre, nr, c), hi = lo;
+    for (int k = 0; k < r.sides; ++k) {
+      const double f = cluster_kernel(r.poly[k], nr, c);
+      lo = std::min(lo, f);
+      hi = std::max(hi, f);
+    }
+    return hi - lo;
+  }
+
+  // --- push_scale: how a leaf shares its ancestors' links ---
+  //
+  // A leaf scales each ancestor link (R, S) by k_L / k_R, its own kernel
+  // towards S over R's, both the point-to-polygon factor integrated by an
+  // adaptive rule of at most kScaleOrder points a side (lower than the
+  // links': their common quadrature error mostly cancels in the ratio), or
+  // for cluster sources the cluster kernel at the centres. Links whose kernel varies over R so little that the ratio
+  // cannot move the leaf's row sum by more than kScaleBudget in all are
+  // taken unscaled: the ratio is within spread / factor of 1 (LocalLink::
+  // spread), so the row sums stay within the budget of the fully scaled
+  // ones, and the kernels are computed only where they matter.
   static constexpr int kScaleOrder = 4;
+  static constexpr double kScaleBudget = 3e-3;
 
   struct Pushed {
+    std::uint32_t receiver;  // the element the link belongs to
     std::uint32_t source;
-    float factor;   // with visibility, as linked
-    double kernel;  // the unoccluded factor from the link's receiver
+    float factor;            // with visibility, as linked
+    float spread;            // LocalLink::spread
+    double kernel = -1.0;    // k_R, once computed
   };
 
-  // Sets push_scale for the leaves below element e, `above` holding the
-  // links of e's ancestors.
-  void scale_subtree(std::uint32_t e, std::vector<Pushed>& above) {
-    RadiosityHierarchy& h = mesh_.hierarchy;
+  double scale_kernel(const CellInfo& r, const glm::dvec3& nr, std::uint32_t source) const {
+    const std::uint32_t cluster = source < element_cluster_.size() ? element_cluster_[source] : kNoIndex;
+    if (cluster != kNoIndex) return cluster_kernel(r.centre, nr, mesh_.clusters[cluster]);
+    const CellInfo si = cell_info(mesh_.element_cell[source]);
+    const std::span<const glm::dvec3> rpoly(r.poly.data(), r.sides), spoly(si.poly.data(), si.sides);
+    return polygon_form_factor(rpoly, spoly,
+                               adaptive_quadrature_order(rpoly, spoly, options_.quadrature_order, kScaleOrder));
+  }
+
+  double own_ratio(const CellInfo& leaf, const glm::dvec3& nr, Pushed& p) const {
+    if (p.kernel < 0.0) p.kernel = scale_kernel(cell_info(mesh_.element_cell[p.receiver]), nr, p.source);
+    return p.kernel > 0.0 ? scale_kernel(leaf, nr, p.source) / p.kernel : 1.0;
+  }
+
+  float leaf_scale(std::uint32_t e, std::vector<Pushed>& above, std::vector<std::uint32_t>& order) const {
     const Cell& cell = mesh_.element_cell[e];
     const CellInfo info = cell_info(cell);
     const glm::dvec3 nr(mesh_.patches.roots[cell.root].normal);
+    order.resize(above.size());
+    for (std::uint32_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return above[a].spread < above[b].spread || (above[a].spread == above[b].spread && a < b);
+    });
+    double pushed = 0.0, own = 0.0, skipped = 0.0;
+    for (std::uint32_t k : order) {
+      Pushed& p = above[k];
+      pushed += p.factor;
+      skipped += p.spread;
+      own += skipped <= kScaleBudget ? p.factor : p.factor * own_ratio(info, nr, p);
+    }
+    return pushed > 0.0 ? static_cast<float>(own / pushed) : 1.0f;
+  }
+
+  // Sets push_scale for the leaves below element e, `above` holding the
+  // links of e's ancestors.
+  void scale_subtree(std::uint32_t e, std::vector<Pushed>& above, std::vector<std::uint32_t>& order) {
+    RadiosityHierarchy& h = mesh_.hierarchy;
     if (h.child_count[e] == 0) {
-      double pushed = 0.0, own = 0.0;
-      for (const Pushed& p : above) {
-        pushed += p.factor;
-        own += p.kernel > 0.0 ? p.factor * link_kernel(info, nr, p.source, kScaleOrder) / p.kernel : p.factor;
-      }
-      h.push_scale[e] = pushed > 0.0 ? static_cast<float>(own / pushed) : 1.0f;
+      h.push_scale[e] = leaf_scale(e, above, order);
       return;
     }
     const std::size_t mark = above.size();
     for (std::uint32_t k = h.link_begin[e]; k < h.link_begin[e + 1]; ++k)
-      above.push_back({h.link_source[k], h.link_factor[k], link_kernel(info, nr, h.link_source[k], kScaleOrder)});
-    for (std::uint32_t c = h.first_child[e]; c < h.first_child[e] + h.child_count[e]; ++c) scale_subtree(c, above);
+      above.push_back({e, h.link_source[k], h.link_factor[k], link_spread_[k]});
+    for (std::uint32_t c = h.first_child[e]; c < h.first_child[e] + h.child_count[e]; ++c)
+      scale_subtree(c, above, order);
     above.resize(mark);
   }
 
@@ -770,7 +845,8 @@ class Builder {
     h.push_scale.assign(h.element_count(), 1.0f);
     parallel_for(h.receivers.size(), scene_.render.threads, progress, [&](std::size_t i) {
       std::vector<Pushed> above;
-      scale_subtree(h.receivers[i], above);
+      std::vector<std::uint32_t> order;
+      scale_subtree(h.receivers[i], above, order);
     });
   }
 
@@ -786,6 +862,7 @@ class Builder {
   std::vector<float> root_estimate_;
   std::vector<std::uint32_t> bvh_position_;  // inverse of bvh_order
   std::vector<std::uint32_t> element_cluster_;  // per element id: its cluster, kNoIndex for cells
+  std::vector<float> link_spread_;              // per link of the hierarchy: LocalLink::spread
   Progress* progress_ = nullptr;
   double min_area_ = 0.0, ambient_ = 0.0, reference_ = 1.0, threshold_ = 0.0, lamp_threshold_ = 0.0;
   double variation_threshold_ = 0.0;

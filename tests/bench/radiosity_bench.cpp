@@ -1,12 +1,18 @@
-// Radiosity (issue 5): the Cornell box end to end (target <= 0.3 s), a
-// re-solve after a kd change (target <= 5 ms, no rays), a 100,000-triangle
-// scene (target <= 30 s) and a 1,000,000-triangle one (completes; time and
-// memory reported). Every case reports elements, links, rays and memory.
+// Radiosity (issues 5 and 13): the Cornell box end to end (target <= 0.3 s),
+// a re-solve after a kd change (target <= 5 ms, no rays), a bunny-sized
+// object (69,192 triangles) in a room lit by a point lamp and a spotlight
+// (target <= 20 s), a 100,000-triangle scene and a 1,000,000-triangle one
+// (target <= 10 min; memory reported). Every case reports elements, links,
+// rays and memory. ILLUM_BENCH_IMAGES=<folder> writes each case's image
+// there as PNG, to look at.
 //
 //   radiosity_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 //   radiosity_bench --benchmark_filter=Million   (one run, slow)
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <string>
 
@@ -15,6 +21,7 @@
 #include "core/scene/look_at.h"
 #include "core/scene/primitives.h"
 #include "core/scene/scene_io.h"
+#include "core/image/image.h"
 
 namespace illum {
 namespace {
@@ -31,6 +38,10 @@ void report(benchmark::State& state, const RadiosityStats& st) {
   state.counters["error_bound"] = st.solve.error_bound;
 }
 
+void save(const char* name, const Image& image) {
+  if (const char* dir = std::getenv("ILLUM_BENCH_IMAGES")) write_image(std::string(dir) + "/" + name + ".png", image);
+}
+
 // Scene file to image: geometry, meshing, links, solve and a 256 x 256 render.
 void BM_CornellBoxEndToEnd(benchmark::State& state) {
   const Scene scene = cornell_box();
@@ -42,6 +53,7 @@ void BM_CornellBoxEndToEnd(benchmark::State& state) {
     Image image = renderer.render(scene, geometry, progress);
     benchmark::DoNotOptimize(image.pixels.data());
     last = renderer.stats();
+    save("cornell_box", image);
   }
   report(state, last);
 }
@@ -86,6 +98,81 @@ Scene spheres_in_the_box(int segments, int rings) {
     }
   return s;
 }
+
+// A bunny-sized stand-in for the Stanford bunny (which is not shipped): a
+// lumpy closed surface of 186 x 187 UV cells, 69,192 triangles as the
+// bunny's 69,451, about 0.6 m tall, on the floor of a 4 x 3 x 4 m room
+// with a point lamp under the ceiling and a spotlight on the object.
+Scene bunny_room() {
+  Scene s;
+  s.camera.world_from_camera = look_at_matrix({2.0f, 1.5f, 3.8f}, {2.0f, 0.5f, 1.6f}, {0, 1, 0});
+  s.camera.fov_y = 50.0f;
+  s.camera.width = 512;
+  s.camera.height = 384;
+  s.render.method = Method::radiosity;
+  Material wall, floor, bunny;
+  wall.kd = Rgb(0.7f);
+  floor.kd = Rgb(0.55f, 0.5f, 0.45f);
+  bunny.kd = Rgb(0.8f, 0.75f, 0.6f);
+  s.materials = {wall, floor, bunny};
+  Light lamp{PointLight{{2.0f, 2.8f, 2.0f}}};
+  lamp.color = Rgb(0.6f);
+  Light spot{SpotLight{{0.6f, 2.6f, 3.0f}, glm::normalize(glm::vec3(1.4f, -2.4f, -1.4f)), 25.0f, 2.0f}};
+  spot.color = Rgb(0.9f);
+  s.lights = {lamp, spot};
+  // The room: six inward-facing quads.
+  const glm::vec3 hi(4.0f, 3.0f, 4.0f);
+  const auto quad = [&](const char* name, std::uint32_t material, glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {
+    Object o;
+    o.name = name;
+    o.materials = {material};
+    o.mesh.positions = {a, b, c, d};
+    o.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+    s.objects.push_back(std::move(o));
+  };
+  quad("floor", 1, {0, 0, 0}, {0, 0, hi.z}, {hi.x, 0, hi.z}, {hi.x, 0, 0});
+  quad("ceiling", 0, {0, hi.y, 0}, {hi.x, hi.y, 0}, {hi.x, hi.y, hi.z}, {0, hi.y, hi.z});
+  quad("back", 0, {0, 0, 0}, {hi.x, 0, 0}, {hi.x, hi.y, 0}, {0, hi.y, 0});
+  quad("front", 0, {0, 0, hi.z}, {0, hi.y, hi.z}, {hi.x, hi.y, hi.z}, {hi.x, 0, hi.z});
+  quad("left", 0, {0, 0, 0}, {0, hi.y, 0}, {0, hi.y, hi.z}, {0, 0, hi.z});
+  quad("right", 0, {hi.x, 0, 0}, {hi.x, 0, hi.z}, {hi.x, hi.y, hi.z}, {hi.x, hi.y, 0});
+  Object b;
+  b.name = "bunny";
+  b.materials = {2};
+  b.mesh = make_uv_sphere(186, 187, 1.0f);
+  for (glm::vec3& p : b.mesh.positions) {
+    const float theta = std::acos(std::clamp(p.z, -1.0f, 1.0f)), phi = std::atan2(p.y, p.x);
+    const float r = 0.3f * (1.0f + 0.25f * std::sin(3.0f * theta) * std::cos(2.0f * phi) +
+                            0.08f * std::sin(7.0f * phi) * std::sin(5.0f * theta));
+    p = glm::vec3(r * p.x, r * p.z, -r * p.y);  // a rotation taking z up to y up: the winding stays outward
+  }
+  b.mesh.normals.clear();
+  b.world_from_object = glm::mat4(1.0f);
+  b.world_from_object[3] = glm::vec4(2.0f, 0.3f, 1.6f, 1.0f);
+  s.objects.push_back(std::move(b));
+  return s;
+}
+
+void BM_BunnyRoomEndToEnd(benchmark::State& state) {
+  const Scene scene = bunny_room();
+  RadiosityStats last;
+  std::size_t triangles = 0;
+  for (auto _ : state) {
+    const SceneGeometry geometry = build_scene_geometry(scene, NormalWeighting::equal);
+    triangles = geometry.triangles.size();
+    RadiosityRenderer renderer;
+    Progress progress;
+    Image image = renderer.render(scene, geometry, progress);
+    benchmark::DoNotOptimize(image.pixels.data());
+    last = renderer.stats();
+    save("bunny_room", image);
+  }
+  report(state, last);
+  state.counters["triangles"] = static_cast<double>(triangles);
+  state.counters["mesh_s"] = last.mesh_seconds;
+  state.counters["solve_s"] = last.solve_seconds;
+}
+BENCHMARK(BM_BunnyRoomEndToEnd)->Unit(benchmark::kSecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(1);
 
 void run_big(benchmark::State& state, int segments, int rings) {
   const Scene scene = spheres_in_the_box(segments, rings);
