@@ -55,7 +55,6 @@ target_link_libraries(image_io_test PRIVATE OpenImageIO::OpenImageIO)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(illum_long_functions_in_progress
   core/radiosity/patch_mesh.cpp:build_patch_mesh
-  core/radiosity/radiosity_mesh.cpp:refine
   core/radiosity/radiosity_mesh.cpp:assemble
   core/radiosity/radiosity_renderer.cpp:RadiosityRenderer::solve
   core/radiosity/radiosity_renderer.cpp:RadiosityRenderer::render
