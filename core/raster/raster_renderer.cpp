@@ -310,6 +310,18 @@ void shade_tile_from_factors(const ShadeContext& ctx, const M& model, int t) {
   });
 }
 
+// The raster methods have no shadows, so an area light is its centre.
+std::string area_light_warning(const Scene& scene) {
+  std::size_t first = 0, count = 0;
+  for (std::size_t i = 0; i < scene.lights.size(); ++i)
+    if (scene.lights[i].area && count++ == 0) first = i;
+  if (count == 0) return {};
+  std::string text = "lights[" + std::to_string(first) +
+                     "].area: the raster methods light from the light's centre (no soft shadows; ray trace for those)";
+  if (count > 1) text += " (+" + std::to_string(count - 1) + " more)";
+  return text;
+}
+
 void check_geometry(const Scene& scene, const SceneGeometry& g) {
   const std::size_t nv = g.positions.size(), nt = g.triangles.size();
   if (g.normals.size() != nv)
@@ -547,6 +559,7 @@ Image RasterRenderer::shade_image(const Scene& scene, const SceneGeometry& geome
 Image RasterRenderer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
   check_geometry(scene, geometry);
   last_used_kept_factors_ = false;
+  warning_ = area_light_warning(scene);
   ProgressStages stages(progress);
   // The visibility buffer, unless the kept one is for this view.
   if (!visibility_matches(scene, geometry)) stages.enter(0.0, 0.5);

@@ -24,6 +24,7 @@
 // from what it was made from, so only an in-place geometry edit relies on
 // invalidate(SceneChange::geometry).
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/geometry/camera_model.h"
@@ -44,6 +45,9 @@ class RasterRenderer final : public Renderer {
 
   Image render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) override;
   void invalidate(SceneChange change) override;
+  // Lights with an area (soft shadows) are lit from their centre here:
+  // "lights[i].area: the raster methods light from the light's centre (...)".
+  std::string warning() const override { return warning_; }
 
   // Whether the last render re-used the visibility buffer (re-shade only).
   bool last_render_reshaded_only() const { return last_reshaded_; }
@@ -85,6 +89,7 @@ class RasterRenderer final : public Renderer {
   bool visibility_valid_ = false;
   bool last_reshaded_ = false;
   bool last_used_kept_factors_ = false;
+  std::string warning_;
   std::uint64_t visibility_generation_ = 0;  // counts rasterizations
   // What the visibility buffer was made from.
   Camera camera_;

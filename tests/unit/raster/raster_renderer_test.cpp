@@ -625,3 +625,27 @@ TEST(RasterRenderer, RejectsAMissingMaterial) {
 
 }  // namespace
 }  // namespace illum
+
+namespace illum {
+namespace {
+
+TEST(RasterRenderer, AreaLightsAreLitFromTheirCentreAndTheWarningSaysSo) {
+  Highlight h;
+  Scene s = h.scene;
+  const SceneGeometry g = build_scene_geometry(s, s.render.normal_weighting);
+  RasterRenderer renderer;
+  Progress progress;
+  const Image point = renderer.render(s, g, progress);
+  EXPECT_EQ(renderer.warning(), "");
+  s.lights.push_back(point_light({0.0f, 0.0f, 5.0f}, Rgb(0.0f)));
+  s.lights[0].area = LightArea{};
+  s.lights[1].area = LightArea{};
+  const Image area = renderer.render(s, g, progress);
+  EXPECT_EQ(renderer.warning(),
+            "lights[0].area: the raster methods light from the light's centre (no soft shadows; ray trace for those) "
+            "(+1 more)");
+  EXPECT_EQ(std::memcmp(point.pixels.data(), area.pixels.data(), point.pixels.size() * sizeof(glm::vec4)), 0);
+}
+
+}  // namespace
+}  // namespace illum
