@@ -171,5 +171,140 @@ class MustShowScene(unittest.TestCase):
         self.assertEqual(m["over_5_255"], 0, summary)
 
 
+# The glass test's known background: a wall 4 m behind the ball, red for
+# x < 0 and blue for x > 0, lit by the world's ambient colour alone (no
+# lamps, so no highlights), the same colour as the background.
+AMBIENT = 0.5
+WALL_Y = 4.0
+RED, BLUE = (0.8, 0.1, 0.1), (0.1, 0.1, 0.8)
+IOR = 1.45
+MAX_DEPTH = 5  # the render setting's default
+
+
+def fresnel(cos_i, n1, n2):
+    """Unpolarised Fresnel reflectance (Born & Wolf 1.5.2); 1 past the critical angle."""
+    sin_t = n1 / n2 * math.sqrt(max(0.0, 1.0 - cos_i * cos_i))
+    if sin_t >= 1.0:
+        return 1.0
+    cos_t = math.sqrt(1.0 - sin_t * sin_t)
+    rs = (n1 * cos_i - n2 * cos_t) / (n1 * cos_i + n2 * cos_t)
+    rp = (n1 * cos_t - n2 * cos_i) / (n1 * cos_t + n2 * cos_i)
+    return 0.5 * (rs * rs + rp * rp)
+
+
+def analytic_radiance(o, d, use_fresnel=True, depth=0):
+    """Whitted's recursion on the ideal scene (a unit sphere of glass at the
+    origin, the wall, the background): closed-form intersections and Snell's
+    law, F reflected and 1 - F transmitted at each surface (use_fresnel
+    False: F = 0, all transmitted). Written here from the optics, not from
+    the ray tracer."""
+    o, d = np.asarray(o, float), np.asarray(d, float) / np.linalg.norm(d)
+    b = np.dot(o, d)
+    disc = b * b - (np.dot(o, o) - 1.0)
+    t = None
+    if disc > 0:
+        for root in (-b - math.sqrt(disc), -b + math.sqrt(disc)):
+            if root > 1e-6:
+                t = root
+                break
+    if t is None:
+        if d[1] > 0:
+            x = o[0] + d[0] * (WALL_Y - o[1]) / d[1]
+            return np.array(RED if x < 0 else BLUE) * AMBIENT
+        return np.full(3, AMBIENT)
+    p = o + t * d
+    n = p / np.linalg.norm(p)
+    entering = np.dot(d, n) < 0
+    nf = n if entering else -n
+    n1, n2 = (1.0, IOR) if entering else (IOR, 1.0)
+    cos_i = -np.dot(d, nf)
+    k = 1.0 - (n1 / n2) ** 2 * (1.0 - cos_i * cos_i)
+    f = fresnel(cos_i, n1, n2) if use_fresnel or k < 0 else 0.0
+    if depth >= MAX_DEPTH:
+        return np.zeros(3)
+    out = np.zeros(3)
+    if f > 0:
+        out += f * analytic_radiance(p + 1e-6 * nf, d + 2 * cos_i * nf, use_fresnel, depth + 1)
+    if k >= 0 and f < 1:
+        refr = (n1 / n2) * d + ((n1 / n2) * cos_i - math.sqrt(k)) * nf
+        out += (1 - f) * analytic_radiance(p - 1e-6 * nf, refr, use_fresnel, depth + 1)
+    return out
+
+
+def build_glass_scene():
+    scene = T.clear_scene()
+    scene.render.resolution_x = scene.render.resolution_y = 128
+    # Each half 30 m wide: the rays the test follows (reflected at grazing
+    # incidence too) all reach it, as they reach the ideal wall.
+    for name, colour, x in (("Red", RED, -15.0), ("Blue", BLUE, 15.0)):
+        bpy.ops.mesh.primitive_plane_add(size=1.0, location=(x, WALL_Y, 0.0), rotation=(math.pi / 2, 0.0, 0.0))
+        wall = bpy.context.active_object
+        wall.scale = (30.0, 30.0, 1.0)
+        wall.data.materials.append(principled(name, colour, roughness=1.0))
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=1.0, segments=128, ring_count=64)
+    ball = bpy.context.active_object
+    ball.data.materials.append(principled("Glass", (1.0, 1.0, 1.0), roughness=0.0, transmission=1.0, ior=IOR))
+    for poly in ball.data.polygons:
+        poly.use_smooth = True
+    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    cam.data.type, cam.data.ortho_scale = "ORTHO", 3.0
+    cam.location, cam.rotation_euler = (0.0, -10.0, 0.0), (math.pi / 2, 0.0, 0.0)
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    scene.world = scene.world or bpy.data.worlds.new("World")
+    scene.world.use_nodes = False
+    scene.world.color = (AMBIENT,) * 3
+    scene.illum.method = "RAYTRACE"
+    return scene
+
+
+class GlassBall(unittest.TestCase):
+    """A Principled glass ball (Transmission 1, Roughness 0, IOR 1.45) in
+    front of the red | blue wall, ray traced by F12 at the defaults, against
+    the closed-form optics of a glass sphere (analytic_radiance)."""
+
+    @classmethod
+    def setUpClass(cls):
+        build_glass_scene()
+        cls.img = T.render_f12(os.path.join(OUT, "glass_ball.exr"))
+
+    def pixel(self, x):
+        """The rendered colour and the ray of the pixel nearest world x on the row through the centre."""
+        n, scale = 128, 3.0
+        col, row = int(round((x + scale / 2) / scale * n - 0.5)), n // 2
+        wx, wz = -scale / 2 + (col + 0.5) * scale / n, -scale / 2 + (row + 0.5) * scale / n
+        return self.img[row, col, :3].astype(float), (wx, -10.0, wz), (0.0, 1.0, 0.0)
+
+    def test_the_wall_beside_the_ball_is_the_known_background(self):
+        for x, colour in ((-1.35, RED), (1.35, BLUE)):
+            got, _o, _d = self.pixel(x)
+            self.assertTrue(np.allclose(got, np.array(colour) * AMBIENT, atol=2e-3), "%s at x=%g" % (got, x))
+
+    def test_shows_what_is_behind_it_refracted(self):
+        # A ball lens of n = 1.45 focuses 1.6 m from its centre; the wall is
+        # 4 m behind: the image through the ball is inverted, so left of the
+        # centre the ball shows the blue right half of the wall, and right
+        # of it the red left half.
+        for x, side in ((-0.3, 2), (0.3, 0)):
+            got, o, d = self.pixel(x)
+            expected = analytic_radiance(o, d)
+            self.assertEqual(int(np.argmax(got)), side, "x=%g shows %s, not the far side's colour" % (x, got))
+            self.assertTrue(np.allclose(got, expected, atol=0.01), "x=%g: %s, optics give %s" % (x, got, expected))
+
+    def test_fresnel_reflection_rises_at_grazing_angles(self):
+        # At 64 degrees' incidence (x = 0.9) F is 0.105, three times its 0.034
+        # at normal incidence; the reflected ray reaches the wall's blue half.
+        self.assertAlmostEqual(fresnel(1.0, 1.0, IOR), ((IOR - 1) / (IOR + 1)) ** 2, places=9)
+        for x in (-0.9, 0.9, 0.0, 0.6):
+            got, o, d = self.pixel(x)
+            with_f = analytic_radiance(o, d)
+            self.assertTrue(np.allclose(got, with_f, atol=0.01), "x=%g: %s, optics give %s" % (x, got, with_f))
+        got, o, d = self.pixel(0.9)
+        without_f = analytic_radiance(o, d, use_fresnel=False)
+        self.assertGreater(float(np.abs(analytic_radiance(o, d) - without_f).max()), 0.03)
+        self.assertGreater(float(np.abs(got - without_f).max()), 0.03,
+                           "at grazing incidence the render shows no more reflection than without Fresnel")
+
+
 if __name__ == "__main__":
-    T.run([MustShowScene])
+    T.run([MustShowScene, GlassBall])
