@@ -143,6 +143,10 @@ class OiioTextures final : public TextureBackend {
     // difference 2.96/255 at width 1, 0.88 at 0.7, 2.06 at 0.5) and still
     // shows no moire at the horizon.
     opt.swidth = opt.twidth = kFootprintWidth;
+    // The cost (texture_bench BM_Lookup, one thread, a 1 x 32 sliver): about
+    // 2.4 us with OpenImageIO's default 32 anisotropic taps, 1.0 us with 8
+    // (texture_filtering_test 1.66/255: blurrier), 0.24 us trilinear
+    // (2.9/255). Quality first: the default.
     if (!system_->texture(texture->handle, system_->get_perthread_info(), opt,
                           q.s, q.t, q.dsdx, q.dtdx, q.dsdy, q.dtdy, 3, rgb)) {
       rgb[0] = rgb[1] = rgb[2] = 0.0f;

@@ -1,0 +1,128 @@
+// Issue 14, Must show: texture lookups cost at most 25 % of the render time
+// of the checkerboard floor (tests/support/checker_floor_scene.h) at 1080p.
+//
+// Each method renders the scene twice per round: textured, and with the
+// texture taken away and kd set to its mean (the same geometry, lights and
+// pixels; no lookups). The lookups' share is (textured - plain) / textured,
+// from the medians of the rounds, which alternate the two so that the
+// machine's load falls on both alike. The share is printed with the medians
+// and reported as a counter of the Textured runs.
+//
+//   texture_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//
+// It also prints a summary line per method, "texture share", after its runs.
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "core/geometry/scene_geometry.h"
+#include "core/raster/raster_renderer.h"
+#include "core/raytrace/ray_tracer.h"
+#include "core/texture/material_textures.h"
+#include "tests/support/checker_floor_scene.h"
+
+namespace illum {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Scenes {
+  Scene textured, plain;
+  SceneGeometry geometry;
+};
+
+const Scenes& scenes(Method method, Shading shading) {
+  static std::vector<std::unique_ptr<Scenes>> made;
+  static std::vector<std::pair<Method, Shading>> keys;
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    if (keys[i] == std::make_pair(method, shading)) return *made[i];
+  static const fs::path texture = fs::temp_directory_path() / ("illum_bench_checker_" + std::to_string(::getpid()) + ".png");
+  auto s = std::make_unique<Scenes>();
+  s->textured = checker_floor_scene(texture, 1920, 1080, shading);
+  s->textured.render.method = method;
+  s->plain = s->textured;
+  // The texture's linear mean: (0.8 + 0.05) / 2.
+  s->plain.materials[0].kd_texture.reset();
+  s->plain.materials[0].kd = Rgb(0.425f);
+  s->geometry = build_scene_geometry(s->textured, s->textured.render.normal_weighting);
+  keys.emplace_back(method, shading);
+  made.push_back(std::move(s));
+  return *made.back();
+}
+
+double render_seconds(const Scene& scene, const SceneGeometry& geometry) {
+  std::unique_ptr<Renderer> renderer;
+  if (scene.render.method == Method::raytrace)
+    renderer = std::make_unique<RayTracer>();
+  else
+    renderer = std::make_unique<RasterRenderer>();
+  Progress progress;
+  const auto start = std::chrono::steady_clock::now();
+  Image image = renderer->render(scene, geometry, progress);
+  benchmark::DoNotOptimize(image.pixels.data());
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// One benchmark per method: each iteration renders both scenes (a fresh
+// renderer each time: no kept buffers), alternating which goes first.
+void BM_TextureShare(benchmark::State& state, Method method, Shading shading) {
+  const Scenes& s = scenes(method, shading);
+  render_seconds(s.textured, s.geometry);  // opens and MIP-maps the texture once, outside the timing
+  std::vector<double> textured, plain;
+  for (auto _ : state) {
+    const bool textured_first = textured.size() % 2 == 0;
+    if (textured_first) textured.push_back(render_seconds(s.textured, s.geometry));
+    plain.push_back(render_seconds(s.plain, s.geometry));
+    if (!textured_first) textured.push_back(render_seconds(s.textured, s.geometry));
+    state.SetIterationTime(textured.back());
+  }
+  const double t = median(textured), p = median(plain);
+  state.counters["textured_ms"] = t * 1e3;
+  state.counters["plain_ms"] = p * 1e3;
+  state.counters["texture_share_pct"] = 100.0 * (t - p) / t;
+  std::printf("%s %s 1920x1080: textured %.1f ms, plain %.1f ms (medians of %zu): texture share %.1f %% (target <= 25 %%)\n",
+              method_name(method), shading_name(shading), t * 1e3, p * 1e3, textured.size(), 100.0 * (t - p) / t);
+}
+
+// One thread's lookups of the floor's texture along a row of footprints
+// from near (2 texels) to far (a 1 x 64 texel sliver): the cost of one
+// filtered lookup, for the figures above.
+void BM_Lookup(benchmark::State& state) {
+  const Scenes& s = scenes(Method::raster, Shading::gouraud);
+  const MaterialTextures textures(s.textured);
+  const float texel = 1.0f / 256.0f;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const float k = static_cast<float>(i % 1024) / 1024.0f;
+    const TextureFootprint f{{0.37f + 3.1f * k, 0.21f + 7.3f * k}, {2.0f * texel, 0.0f}, {0.0f, (2.0f + 62.0f * k) * texel}};
+    benchmark::DoNotOptimize(textures.kd_factor(0, f));
+    ++i;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(i));
+}
+BENCHMARK(BM_Lookup);
+
+BENCHMARK_CAPTURE(BM_TextureShare, raster_gouraud, Method::raster, Shading::gouraud)
+    ->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(7);
+BENCHMARK_CAPTURE(BM_TextureShare, raster_phong, Method::raster, Shading::phong)
+    ->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(7);
+BENCHMARK_CAPTURE(BM_TextureShare, raytrace, Method::raytrace, Shading::gouraud)
+    ->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(5);
+
+}  // namespace
+}  // namespace illum
+
+BENCHMARK_MAIN();
