@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -42,13 +43,16 @@ class Context {
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
 
-  // The buffer as an Image, rows flipped so row 0 is the top.
+  // The buffer as an Image, rows flipped so row 0 is the top, clamped to
+  // [0, 1] as a fixed-point framebuffer holds the colour sum (OpenGL 2.1
+  // section 3.9; a float buffer keeps a textured colour plus its separate
+  // specular colour unclamped).
   Image image() const {
     Image out(width_, height_);
     for (int y = 0; y < height_; ++y)
       for (int x = 0; x < width_; ++x) {
         const float* p = &buffer_[(std::size_t(height_ - 1 - y) * width_ + x) * 4];
-        out.at(x, y) = glm::vec4(p[0], p[1], p[2], p[3]);
+        out.at(x, y) = glm::clamp(glm::vec4(p[0], p[1], p[2], p[3]), glm::vec4(0.0f), glm::vec4(1.0f));
       }
     return out;
   }
@@ -137,6 +141,7 @@ void set_material(const Material& m) {
 // shading can give each triangle its own normal and colour.
 struct Corners {
   std::vector<glm::vec3> positions, normals;
+  std::vector<glm::vec2> uvs;  // empty when the mesh has none
   std::vector<glm::vec4> colors;
   std::vector<std::uint32_t> material_slots;  // per triangle
 };
@@ -156,6 +161,7 @@ Corners expand(const Mesh& mesh, ShadeModel shade_model, std::int32_t first_id) 
     const glm::vec4 color(float(id & 255u) / 255.0f, float((id >> 8) & 255u) / 255.0f,
                           float((id >> 16) & 255u) / 255.0f, 1.0f);
     for (int k = 0; k < 3; ++k) {
+      if (!mesh.uvs.empty()) c.uvs.push_back(mesh.uvs[t * 3 + k]);
       c.positions.push_back(mesh.positions[tri[k]]);
       c.normals.push_back(shade_model == ShadeModel::flat && len > 0.0f ? face / len : vertex_normals[tri[k]]);
       c.colors.push_back(color);
@@ -165,22 +171,87 @@ Corners expand(const Mesh& mesh, ShadeModel shade_model, std::int32_t first_id) 
   return c;
 }
 
-void draw_object(const Scene& scene, const Object& object, const Corners& c, bool lit) {
+// A material's kd texture as the fixed pipeline takes it: the same linear
+// values our texture lookups filter (the file decoded from sRGB when its
+// color_space says so, as a GL_SRGB8 texture would be), as float texels with
+// their first row at t = 0 (the image's bottom row: v = 0 is the bottom),
+// MIP-mapped by GL_GENERATE_MIPMAP and filtered GL_LINEAR_MIPMAP_LINEAR.
+GLuint upload_texture(const TextureRef& t) {
+  ImageReadOptions options;
+  options.decode_srgb = t.color_space == TextureRef::ColorSpace::srgb;
+  const Image image = read_image(t.file, options);
+  std::vector<float> texels(std::size_t(image.width) * image.height * 4);
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      const glm::vec4& p = image.at(x, image.height - 1 - y);
+      std::copy(&p.x, &p.x + 4, &texels[(std::size_t(y) * image.width + x) * 4]);
+    }
+  GLuint id = 0;
+  glGenTextures(1, &id);
+  glBindTexture(GL_TEXTURE_2D, id);
+  const GLint wrap = t.wrap == TextureRef::Wrap::clamp    ? GL_CLAMP_TO_EDGE
+                     : t.wrap == TextureRef::Wrap::mirror ? GL_MIRRORED_REPEAT
+                                                          : GL_REPEAT;
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, wrap);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, wrap);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_GENERATE_MIPMAP, GL_TRUE);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F_ARB, image.width, image.height, 0, GL_RGBA, GL_FLOAT, texels.data());
+  check_gl("glTexImage2D");
+  return id;
+}
+
+// The textures uploaded into the current context, by file.
+using Uploaded = std::map<std::string, GLuint>;
+
+// Binds the material's kd texture (uploaded once per file) with
+// GL_MODULATE, the specular colour added after the texture
+// (GL_SEPARATE_SPECULAR_COLOR, OpenGL 2.1 section 3.9), or turns texturing
+// off with the single colour (as our untextured materials are lit).
+void bind_texture(const Material& m, Uploaded& uploaded) {
+  glLightModeli(GL_LIGHT_MODEL_COLOR_CONTROL, m.kd_texture ? GL_SEPARATE_SPECULAR_COLOR : GL_SINGLE_COLOR);
+  if (!m.kd_texture) {
+    glDisable(GL_TEXTURE_2D);
+    return;
+  }
+  if (m.ks_texture || m.n_texture || m.emission_texture)
+    throw std::runtime_error("material \"" + m.name + "\": the fixed pipeline here textures kd only");
+  auto it = uploaded.find(m.kd_texture->file);
+  if (it == uploaded.end()) it = uploaded.emplace(m.kd_texture->file, upload_texture(*m.kd_texture)).first;
+  glBindTexture(GL_TEXTURE_2D, it->second);
+  glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_MODULATE);
+  glEnable(GL_TEXTURE_2D);
+}
+
+// `uploaded` is null for the unlit triangle-id pass.
+void draw_object(const Scene& scene, const Object& object, const Corners& c, Uploaded* uploaded) {
+  const bool lit = uploaded != nullptr;
   glEnableClientState(GL_VERTEX_ARRAY);
   glEnableClientState(GL_NORMAL_ARRAY);
   glEnableClientState(GL_COLOR_ARRAY);
   glVertexPointer(3, GL_FLOAT, 0, c.positions.data());
   glNormalPointer(GL_FLOAT, 0, c.normals.data());
   glColorPointer(4, GL_FLOAT, 0, c.colors.data());
+  if (lit && !c.uvs.empty()) {
+    glEnableClientState(GL_TEXTURE_COORD_ARRAY);
+    glTexCoordPointer(2, GL_FLOAT, 0, c.uvs.data());
+  }
   // Runs of triangles with the same material, one glDrawArrays each.
   std::size_t begin = 0;
   while (begin < c.material_slots.size()) {
     std::size_t end = begin + 1;
     while (end < c.material_slots.size() && c.material_slots[end] == c.material_slots[begin]) ++end;
-    if (lit) set_material(scene.materials.at(object.materials.at(c.material_slots[begin])));
+    if (lit) {
+      const Material& m = scene.materials.at(object.materials.at(c.material_slots[begin]));
+      set_material(m);
+      bind_texture(m, *uploaded);
+    }
     glDrawArrays(GL_TRIANGLES, GLint(begin * 3), GLsizei((end - begin) * 3));
     begin = end;
   }
+  glDisable(GL_TEXTURE_2D);
+  glDisableClientState(GL_TEXTURE_COORD_ARRAY);
   glDisableClientState(GL_COLOR_ARRAY);
   glDisableClientState(GL_NORMAL_ARRAY);
   glDisableClientState(GL_VERTEX_ARRAY);
@@ -201,6 +272,7 @@ void common_state(const Scene& scene, const Camera& camera, bool id_pass) {
 }
 
 void draw_scene(const Scene& scene, ShadeModel shade_model, bool id_pass) {
+  Uploaded uploaded;
   const glm::mat4 camera_from_world = glm::inverse(scene.camera.world_from_camera);
   std::int32_t first_id = 0;
   for (const Object& object : scene.objects) {
@@ -211,7 +283,7 @@ void draw_scene(const Scene& scene, ShadeModel shade_model, bool id_pass) {
     // screen; the application keeps their front faces front (as our scene
     // geometry does) by flipping glFrontFace, which two-sided lighting reads.
     glFrontFace(glm::determinant(glm::mat3(object.world_from_object)) < 0.0f ? GL_CW : GL_CCW);
-    draw_object(scene, object, c, !id_pass);
+    draw_object(scene, object, c, id_pass ? nullptr : &uploaded);
   }
   glFinish();
 }
@@ -230,7 +302,8 @@ Image render(const Scene& scene, ShadeModel shade_model) {
   glLightModelfv(GL_LIGHT_MODEL_AMBIENT, glm::value_ptr(rgba(scene.ambient)));
   glLightModeli(GL_LIGHT_MODEL_LOCAL_VIEWER, scene.render.local_viewer ? GL_TRUE : GL_FALSE);
   glLightModeli(GL_LIGHT_MODEL_TWO_SIDE, scene.render.two_sided ? GL_TRUE : GL_FALSE);
-  glLightModeli(GL_LIGHT_MODEL_COLOR_CONTROL, GL_SINGLE_COLOR);
+  glLightModeli(GL_LIGHT_MODEL_COLOR_CONTROL, GL_SINGLE_COLOR);  // bind_texture switches it per material
+
   set_lights(scene, glm::inverse(scene.camera.world_from_camera));
   check_gl("light model");
   draw_scene(scene, shade_model, false);

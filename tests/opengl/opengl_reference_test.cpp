@@ -232,6 +232,60 @@ std::size_t expect_matches_opengl(const std::string& name, const Scene& scene) {
   return c.compared;
 }
 
+// --- textures (issue 14) ------------------------------------------------------
+
+// An 8 x 8 image of colours that vary from texel to texel, written as an
+// sRGB-encoded PNG (a colour texture) into the suite's output folder.
+std::string write_colour_texture() {
+  Image image(8, 8);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x)
+      image.at(x, y) = glm::vec4(0.15f + 0.1f * float(x), 0.85f - 0.1f * float(y), 0.3f + 0.5f * float((x + y) % 2),
+                                 1.0f);
+  std::filesystem::create_directories(output_dir());
+  const std::filesystem::path file = output_dir() / "colour_texture.png";
+  write_image(file, image);
+  return file.string();
+}
+
+// base_scene's ground with a third material whose kd is the colour texture
+// (kd white, so the texel is the colour), once over the 8 x 8 ground: each
+// texel covers dozens of pixels (magnified everywhere, where OpenGL's
+// GL_LINEAR and our bilinear lookup are the same filter).
+Scene textured_ground_scene() {
+  Scene s = base_scene();
+  Material floor;
+  floor.name = "textured";
+  floor.kd = Rgb(1.0f);
+  floor.ks = Rgb(0.5f);
+  floor.n = 30.0f;
+  floor.emission = {0.03f, 0.02f, 0.0f};  // GL_MODULATE multiplies it by the texture too
+  floor.kd_texture = TextureRef{write_colour_texture(), TextureRef::ColorSpace::srgb, TextureRef::Wrap::repeat};
+  s.materials.push_back(floor);
+  Object g = ground(12);
+  g.materials = {2};
+  for (const glm::uvec3& tri : g.mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const glm::vec3& p = g.mesh.positions[tri[k]];
+      g.mesh.uvs.push_back({(p.x + 4.0f) / 8.0f, (p.y + 4.0f) / 8.0f});
+    }
+  s.objects = {sphere(32), g};
+  return s;
+}
+
+TEST(OpenGLReference, TexturedGroundGouraudModulateWithSeparateSpecular) {
+  Scene s = textured_ground_scene();
+  s.lights = {spot_light(), point_light({-1.2f, -2.0f, 2.5f}, {0.3f, 0.25f, 0.08f})};
+  expect_matches_opengl("textured_gouraud", s);
+}
+
+TEST(OpenGLReference, TexturedGroundFlatDirectionalLight) {
+  Scene s = textured_ground_scene();
+  s.render.shading = Shading::flat;
+  s.lights = {directional_light({0.4f, 0.6f, -1.0f})};
+  expect_matches_opengl("textured_flat", s);
+}
+
 TEST(OpenGLReference, ContextIsMesaCompatibilityProfile) {
   const std::string description = gl_reference::renderer_description();
   std::printf("OpenGL reference: %s\n", description.c_str());
