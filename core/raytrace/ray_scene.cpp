@@ -6,6 +6,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -192,6 +193,10 @@ void RayScene::build(const SceneGeometry& geometry, Progress* progress) {
 
   Device& d = *device_;
   create_device(d);
+  packet_width_ = rtcGetDeviceProperty(d.device, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED)  ? 16
+                  : rtcGetDeviceProperty(d.device, RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED) ? 8
+                  : rtcGetDeviceProperty(d.device, RTC_DEVICE_PROPERTY_NATIVE_RAY4_SUPPORTED) ? 4
+                                                                                              : 1;
   RTCScene scene = rtcNewScene(d.device);
   scene_ = scene;
   check_embree(d, "create the scene");
@@ -219,7 +224,8 @@ RayScene::RayScene(RayScene&& other) noexcept
     : device_(std::move(other.device_)),
       scene_(std::exchange(other.scene_, nullptr)),
       triangle_count_(other.triangle_count_),
-      extent_(other.extent_) {}
+      extent_(other.extent_),
+      packet_width_(other.packet_width_) {}
 
 RayScene& RayScene::operator=(RayScene&& other) noexcept {
   if (this != &other) {
@@ -228,6 +234,7 @@ RayScene& RayScene::operator=(RayScene&& other) noexcept {
     device_ = std::move(other.device_);
     triangle_count_ = other.triangle_count_;
     extent_ = other.extent_;
+    packet_width_ = other.packet_width_;
   }
   return *this;
 }
@@ -398,6 +405,181 @@ void RayScene::intersect(std::span<const Ray> rays, std::span<Hit> hits, float t
                    sizeof(RTCRayHit));
     for (std::size_t i = 0; i < n; ++i) hits[begin + i] = to_hit(staging[i]);
   }
+}
+
+namespace {
+
+// Embree's packet types and calls of width K.
+template <int K>
+struct Packet;
+template <>
+struct Packet<16> {
+  using RayHit = RTCRayHit16;
+  using Ray = RTCRay16;
+  static void intersect(const int* v, RTCScene s, RTCIntersectContext* c, RayHit* r) { rtcIntersect16(v, s, c, r); }
+  static void occluded(const int* v, RTCScene s, RTCIntersectContext* c, Ray* r) { rtcOccluded16(v, s, c, r); }
+};
+template <>
+struct Packet<8> {
+  using RayHit = RTCRayHit8;
+  using Ray = RTCRay8;
+  static void intersect(const int* v, RTCScene s, RTCIntersectContext* c, RayHit* r) { rtcIntersect8(v, s, c, r); }
+  static void occluded(const int* v, RTCScene s, RTCIntersectContext* c, Ray* r) { rtcOccluded8(v, s, c, r); }
+};
+template <>
+struct Packet<4> {
+  using RayHit = RTCRayHit4;
+  using Ray = RTCRay4;
+  static void intersect(const int* v, RTCScene s, RTCIntersectContext* c, RayHit* r) { rtcIntersect4(v, s, c, r); }
+  static void occluded(const int* v, RTCScene s, RTCIntersectContext* c, Ray* r) { rtcOccluded4(v, s, c, r); }
+};
+
+// Lane k of a packet: what set_ray does for one RTCRay.
+template <class R>
+inline void set_lane(R& r, int k, const glm::vec3& o, const glm::vec3& d, float t_max, unsigned id) {
+  r.org_x[k] = o.x;
+  r.org_y[k] = o.y;
+  r.org_z[k] = o.z;
+  r.tnear[k] = 0.0f;
+  r.dir_x[k] = d.x;
+  r.dir_y[k] = d.y;
+  r.dir_z[k] = d.z;
+  r.time[k] = 0.0f;
+  r.tfar[k] = t_max;
+  r.mask[k] = 0xffffffffu;
+  r.id[k] = id;
+  r.flags[k] = 0;
+}
+
+// The packets of `order`, K rays each (the last one padded with invalid
+// lanes): fill(i, packet, lane) sets ray i into a lane, query traces the
+// packet with its valid mask, read(i, packet, lane) takes ray i's answer.
+template <int K, class P, class Fill, class Query, class Read>
+void for_each_packet(std::span<const std::uint32_t> order, Fill fill, Query query, Read read) {
+  alignas(64) P packet{};
+  alignas(64) int valid[K];
+  for (std::size_t begin = 0; begin < order.size(); begin += K) {
+    const int n = static_cast<int>(std::min<std::size_t>(K, order.size() - begin));
+    for (int k = 0; k < K; ++k) valid[k] = k < n ? -1 : 0;
+    for (int k = 0; k < n; ++k) fill(order[begin + k], packet, k);
+    query(valid, packet);
+    for (int k = 0; k < n; ++k) read(order[begin + k], packet, k);
+  }
+}
+
+template <int K, class RayAt>
+void intersect_k(RTCScene scene, RTCIntersectContext* context, std::span<const std::uint32_t> order, RayAt ray_at,
+                 std::span<RayScene::Hit> hits) {
+  using P = typename Packet<K>::RayHit;
+  for_each_packet<K, P>(
+      order,
+      [&](std::uint32_t i, P& p, int k) {
+        const RayScene::Segment s = ray_at(i);
+        set_lane(p.ray, k, s.origin, s.direction, s.t_max, i);
+        p.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        p.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+        p.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+      },
+      [&](const int* valid, P& p) { Packet<K>::intersect(valid, scene, context, &p); },
+      [&](std::uint32_t i, const P& p, int k) {
+        RayScene::Hit h;
+        if (p.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID) {
+          h.t = p.ray.tfar[k];
+          h.triangle = p.hit.primID[k];
+          h.u = p.hit.u[k];
+          h.v = p.hit.v[k];
+        }
+        hits[i] = h;
+      });
+}
+
+template <int K>
+void occluded_k(RTCScene scene, RTCIntersectContext* context, std::span<const std::uint32_t> order,
+                std::span<const RayScene::Segment> segments, std::span<std::uint8_t> blocked) {
+  using P = typename Packet<K>::Ray;
+  for_each_packet<K, P>(
+      order,
+      [&](std::uint32_t i, P& p, int k) {
+        set_lane(p, k, segments[i].origin, segments[i].direction, segments[i].t_max, i);
+      },
+      [&](const int* valid, P& p) { Packet<K>::occluded(valid, scene, context, &p); },
+      // Embree marks an occluded lane by setting its tfar to -infinity.
+      [&](std::uint32_t i, const P& p, int k) { blocked[i] = p.tfar[k] < 0.0f ? 1 : 0; });
+}
+
+// The packet width's instance of a query (width 1: one ray at a time).
+template <class Query>
+void at_width(int width, Query query) {
+  switch (width) {
+    case 16: query(std::integral_constant<int, 16>{}); return;
+    case 8: query(std::integral_constant<int, 8>{}); return;
+    default: query(std::integral_constant<int, 4>{}); return;
+  }
+}
+
+}  // namespace
+
+void RayScene::intersect_packets(std::span<const Ray> rays, std::span<const std::uint32_t> order,
+                                 std::span<Hit> hits, bool coherent) const {
+  if (hits.size() < rays.size() || order.size() != rays.size())
+    throw Error(Status::internal, "RayScene::intersect_packets", "order or hits differ in length from the rays");
+  if (!scene_ || packet_width_ == 1) {
+    for (std::size_t i = 0; i < rays.size(); ++i) hits[i] = intersect(rays[i]);
+    return;
+  }
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  const auto ray_at = [&](std::uint32_t i) {
+    return Segment{rays[i].origin, rays[i].direction, std::numeric_limits<float>::infinity()};
+  };
+  at_width(packet_width_, [&](auto k) {
+    intersect_k<decltype(k)::value>(static_cast<RTCScene>(scene_), &context, order, ray_at, hits);
+  });
+}
+
+void RayScene::intersect_packets(std::span<const Segment> segments, std::span<const std::uint32_t> order,
+                                 std::span<Hit> hits, bool coherent) const {
+  if (hits.size() < segments.size() || order.size() != segments.size())
+    throw Error(Status::internal, "RayScene::intersect_packets", "order or hits differ in length from the segments");
+  if (!scene_ || packet_width_ == 1) {
+    for (std::size_t i = 0; i < segments.size(); ++i)
+      hits[i] = intersect({segments[i].origin, segments[i].direction}, 0.0f, segments[i].t_max);
+    return;
+  }
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  const auto ray_at = [&](std::uint32_t i) { return segments[i]; };
+  at_width(packet_width_, [&](auto k) {
+    intersect_k<decltype(k)::value>(static_cast<RTCScene>(scene_), &context, order, ray_at, hits);
+  });
+}
+
+void RayScene::occluded_packets(std::span<const Segment> segments, std::span<const std::uint32_t> order,
+                                std::span<std::uint8_t> blocked, std::span<const std::uint8_t> pass_through,
+                                std::span<std::uint8_t> crossed, bool coherent) const {
+  const bool filtered = !pass_through.empty();
+  if (blocked.size() < segments.size() || (filtered && crossed.size() < segments.size()) ||
+      order.size() != segments.size())
+    throw Error(Status::internal, "RayScene::occluded_packets", "fewer result slots than segments");
+  if (!scene_ || packet_width_ == 1) {
+    occluded(segments, blocked, pass_through, crossed, coherent);
+    return;
+  }
+  PassThroughContext context;
+  rtcInitIntersectContext(&context.base);
+  context.base.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  if (filtered) context.base.filter = pass_through_filter;
+  context.pass_through = pass_through.data();
+  context.count = pass_through.size();
+  context.crossed = false;
+  // The filter flags crossings by ray id, which is the segment's index.
+  context.crossed_by_id = filtered ? crossed.data() : nullptr;
+  if (filtered) std::fill_n(crossed.begin(), segments.size(), std::uint8_t{0});
+  at_width(packet_width_, [&](auto k) {
+    occluded_k<decltype(k)::value>(static_cast<RTCScene>(scene_), &context.base, order, segments, blocked);
+  });
 }
 
 float RayScene::offset_distance(const glm::vec3& p) const {

@@ -97,6 +97,33 @@ class RayScene {
                  float t_max = std::numeric_limits<float>::infinity(),
                  bool coherent = false) const;
 
+  // --- Packet queries ---
+  //
+  // The same queries through Embree's packet calls (rtcIntersect16/8/4,
+  // rtcOccluded16/8/4 at the widest width this CPU runs natively, see
+  // packet_width): the rays are grouped into packets in the order `order`
+  // (a permutation of the ray indices: packet j holds rays order[jK] ..
+  // order[jK + K - 1]), so the caller decides which rays travel together,
+  // e.g. a small block of pixels or the feelers to one light. Results are
+  // stored at the rays' own indices. Each ray's answer is the one the
+  // single-ray and stream queries give (Embree intersects every lane
+  // alone); only the work shared between lanes changes.
+  //
+  // Nearest hits for t in [0, +infinity).
+  void intersect_packets(std::span<const Ray> rays, std::span<const std::uint32_t> order, std::span<Hit> hits,
+                         bool coherent) const;
+  // Nearest hits for t in [0, segment.t_max].
+  void intersect_packets(std::span<const Segment> segments, std::span<const std::uint32_t> order,
+                         std::span<Hit> hits, bool coherent) const;
+  // occluded(segments, blocked, pass_through, crossed, coherent) in packets.
+  void occluded_packets(std::span<const Segment> segments, std::span<const std::uint32_t> order,
+                        std::span<std::uint8_t> blocked, std::span<const std::uint8_t> pass_through,
+                        std::span<std::uint8_t> crossed, bool coherent) const;
+  // Rays per packet: 16 with AVX-512, 8 with AVX/AVX2, 4 with SSE; 1 when
+  // Embree was built without packet support (the packet queries then trace
+  // one ray at a time).
+  int packet_width() const { return packet_width_; }
+
   // --- The self-intersection offset ---
   //
   // A hit point computed as origin + t * direction in float is off the true
@@ -142,6 +169,7 @@ class RayScene {
   void* scene_ = nullptr;           // RTCScene, released before the device
   std::size_t triangle_count_ = 0;
   float extent_ = 0.0f;
+  int packet_width_ = 1;
 };
 
 }  // namespace illum

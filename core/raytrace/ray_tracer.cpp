@@ -1,6 +1,7 @@
 #include "core/raytrace/ray_tracer.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -114,8 +115,8 @@ constexpr int kMaxFeelerCrossings = 4096;
 }  // namespace
 
 WhittedIntegrator::WhittedIntegrator(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays,
-                                     const Illumination& illumination)
-    : scene_(scene), geometry_(geometry), rays_(rays), illumination_(illumination) {
+                                     const Illumination& illumination, RayQueries queries)
+    : scene_(scene), geometry_(geometry), rays_(rays), illumination_(illumination), queries_(queries) {
   std::vector<std::uint8_t> by_material(scene.materials.size());
   for (std::size_t i = 0; i < scene.materials.size(); ++i) by_material[i] = scene.materials[i].transmit > 0.0f;
   for (std::uint32_t m : geometry.triangle_material)
@@ -128,6 +129,13 @@ WhittedIntegrator::WhittedIntegrator(const Scene& scene, const SceneGeometry& ge
   area_offsets_.resize(illumination.lights().size());
   for (std::size_t i = 0; i < scene.lights.size() && i < area_offsets_.size(); ++i)
     if (scene.lights[i].area) area_offsets_[i] = area_offsets(*scene.lights[i].area, scene.render.area_samples);
+  // Feelers are grouped into packets by slot: one per point light, one per
+  // sample point of an area light.
+  slot_base_.resize(area_offsets_.size());
+  for (std::size_t i = 0; i < area_offsets_.size(); ++i) {
+    slot_base_[i] = slots_;
+    slots_ += static_cast<std::uint32_t>(std::max<std::size_t>(1, area_offsets_[i].size()));
+  }
   if (any_transmissive_) {
     transmissive_.resize(geometry.triangle_material.size());
     for (std::size_t i = 0; i < transmissive_.size(); ++i) transmissive_[i] = by_material[geometry.triangle_material[i]];
@@ -161,26 +169,40 @@ Rgb WhittedIntegrator::feeler_crossing(const Material& m, const RayScene::Hit& h
   return pass * (1.0f - fresnel_reflectance(-glm::dot(direction, n), 1.0f, m.ior));
 }
 
+// A feeler on its way through transmissive surfaces, nearest first.
+struct WhittedIntegrator::Walker {
+  glm::vec3 origin;
+  glm::vec3 direction;
+  float remaining;  // distance left to the light
+  Rgb t;            // transmittance so far
+};
+
+bool WhittedIntegrator::walk_step(Walker& w, const RayScene::Hit& hit) const {
+  if (!hit.hit()) return false;
+  const Material& m = scene_.materials[geometry_.triangle_material[hit.triangle]];
+  if (!(m.transmit > 0.0f)) {
+    w.t = Rgb(0.0f);
+    return false;
+  }
+  const glm::vec3& ng = geometry_.face_normals[hit.triangle];
+  w.t *= feeler_crossing(m, hit, w.direction);
+  if (max_component(w.t) <= 0.0f) {
+    w.t = Rgb(0.0f);
+    return false;
+  }
+  // Continue from just past the crossed surface.
+  const RayScene::Side far_side = glm::dot(w.direction, ng) > 0.0f ? RayScene::Side::front : RayScene::Side::back;
+  w.origin = rays_.offset_ray_origin(hit_position(geometry_, hit), ng, far_side);
+  w.remaining -= hit.t;
+  return w.remaining > 0.0f;
+}
+
 Rgb WhittedIntegrator::walk_transmissive(glm::vec3 origin, const glm::vec3& direction, float distance,
                                          RayCounts& counts) const {
-  // Through the surfaces along the feeler in order, nearest first.
-  Rgb t(1.0f);
-  float remaining = distance;
+  Walker w{origin, direction, distance, Rgb(1.0f)};
   for (int crossing = 0; crossing < kMaxFeelerCrossings; ++crossing) {
     ++counts.shadow;
-    const RayScene::Hit hit = rays_.intersect({origin, direction}, 0.0f, remaining);
-    if (!hit.hit()) return t;
-    const Material& m = scene_.materials[geometry_.triangle_material[hit.triangle]];
-    if (!(m.transmit > 0.0f)) return Rgb(0.0f);
-    const glm::vec3& ng = geometry_.face_normals[hit.triangle];
-    t *= feeler_crossing(m, hit, direction);
-    if (max_component(t) <= 0.0f) return Rgb(0.0f);
-    // Continue from just past the crossed surface.
-    const RayScene::Side far_side =
-        glm::dot(direction, ng) > 0.0f ? RayScene::Side::front : RayScene::Side::back;
-    origin = rays_.offset_ray_origin(hit_position(geometry_, hit), ng, far_side);
-    remaining -= hit.t;
-    if (!(remaining > 0.0f)) return t;
+    if (!walk_step(w, rays_.intersect({w.origin, w.direction}, 0.0f, w.remaining))) return w.t;
   }
   return Rgb(0.0f);
 }
@@ -198,6 +220,7 @@ struct WhittedIntegrator::PathRay {
 struct WhittedIntegrator::Feeler {
   Rgb contribution;
   std::uint32_t sample;
+  std::uint32_t slot;  // which light (and sample point of an area light) it goes to
 };
 
 void WhittedIntegrator::add_feeler(const PreparedLight& light, const glm::vec3& p, const glm::vec3& ng,
@@ -221,9 +244,10 @@ void WhittedIntegrator::add_area_feelers(std::size_t i, const SurfacePoint& sp, 
   const Rgb carried = factor * (direct / static_cast<float>(offsets.size()));
   PreparedLight point = illumination_.lights()[i];
   const glm::vec3 centre = point.position;
+  std::uint32_t slot = slot_base_[i];
   for (const glm::vec3& offset : offsets) {
     point.position = centre + offset;
-    add_feeler(point, sp.position, ng, {carried, sample}, segments, feelers);
+    add_feeler(point, sp.position, ng, {carried, sample, slot++}, segments, feelers);
   }
 }
 
@@ -246,7 +270,18 @@ struct WhittedIntegrator::Batch {
   std::vector<Feeler> feelers;
   std::vector<std::uint8_t> blocked, crossed;
   std::vector<PathRay> children;  // its secondary rays
+  // The packet path's: the order the rays were grouped into packets in,
+  // where each ray's feelers start (ray k's are [feeler_begin[k],
+  // feeler_begin[k + 1])), the feelers' packet order, the transmittance of
+  // the feelers walked through transmissive surfaces.
+  std::vector<std::uint32_t> order, feeler_begin, feeler_order, slot_start;
+  std::vector<std::uint32_t> walking, identity;
+  std::vector<Walker> walkers;
+  std::vector<RayScene::Segment> walk_segments;
+  std::vector<RayScene::Hit> walk_hits;
+  std::vector<Rgb> walked;
 };
+
 
 Rgb WhittedIntegrator::trace(const Ray& ray, int depth, RayCounts& counts) const {
   Rgb radiance(0.0f);
@@ -289,26 +324,55 @@ void WhittedIntegrator::trace(const TraceRequest& request, const TraceResult& re
 }
 
 void WhittedIntegrator::nearest_hits(const TraceRequest& request, bool first, Batch& batch) const {
-  batch.hits.resize(batch.paths.size());
+  const std::size_t n = batch.paths.size();
+  batch.hits.resize(n);
+  if (queries_ == RayQueries::packets) packet_order(request, first, batch);
   // The first batch is the input in order, so its hits line up with the
   // kept ones.
   if (first && request.kept == KeptHits::reuse) {
     std::copy(request.kept_hits.begin(), request.kept_hits.end(), batch.hits.begin());
     return;
   }
-  batch.rays.resize(batch.paths.size());
-  for (std::size_t k = 0; k < batch.paths.size(); ++k) batch.rays[k] = batch.paths[k].ray;
-  rays_.intersect(batch.rays, batch.hits, 0.0f, std::numeric_limits<float>::infinity(),
-                  request.coherence == RayCoherence::coherent);
+  batch.rays.resize(n);
+  for (std::size_t k = 0; k < n; ++k) batch.rays[k] = batch.paths[k].ray;
+  const bool coherent = request.coherence == RayCoherence::coherent;
+  if (queries_ == RayQueries::packets)
+    rays_.intersect_packets(batch.rays, batch.order, batch.hits, coherent);
+  else
+    rays_.intersect(batch.rays, batch.hits, 0.0f, std::numeric_limits<float>::infinity(), coherent);
   if (first && request.kept == KeptHits::store)
     std::copy(batch.hits.begin(), batch.hits.end(), request.kept_hits.begin());
+}
+
+void WhittedIntegrator::packet_order(const TraceRequest& request, bool first, Batch& batch) {
+  const std::size_t n = batch.paths.size();
+  batch.order.resize(n);
+  if (first && !request.packet_order.empty()) {
+    if (request.packet_order.size() != n)
+      throw Error(Status::internal, "WhittedIntegrator::trace", "packet_order differs in length from the rays");
+    std::copy(request.packet_order.begin(), request.packet_order.end(), batch.order.begin());
+    return;
+  }
+  // Secondary rays sorted (stably) by their direction's octant: rays going
+  // the same way share packets (a mirror's reflections, a lens's
+  // refractions).
+  std::array<std::uint32_t, 9> start{};
+  const auto octant = [&](std::size_t k) {
+    const glm::vec3& d = batch.paths[k].ray.direction;
+    return (d.x < 0.0f ? 1u : 0u) | (d.y < 0.0f ? 2u : 0u) | (d.z < 0.0f ? 4u : 0u);
+  };
+  for (std::size_t k = 0; k < n; ++k) ++start[octant(k) + 1];
+  for (std::size_t o = 1; o < start.size(); ++o) start[o] += start[o - 1];
+  for (std::size_t k = 0; k < n; ++k) batch.order[start[octant(k)]++] = static_cast<std::uint32_t>(k);
 }
 
 void WhittedIntegrator::shade_batch(bool first, Batch& batch, const TraceResult& result) const {
   batch.segments.clear();
   batch.feelers.clear();
   batch.children.clear();
+  batch.feeler_begin.resize(batch.paths.size() + 1);
   for (std::size_t k = 0; k < batch.paths.size(); ++k) {
+    batch.feeler_begin[k] = static_cast<std::uint32_t>(batch.segments.size());
     const PathRay& path = batch.paths[k];
     const RayScene::Hit& hit = batch.hits[k];
     Rgb& out = result.radiance[path.sample];
@@ -322,6 +386,7 @@ void WhittedIntegrator::shade_batch(bool first, Batch& batch, const TraceResult&
     // Secondary rays have depth + 1; past max_depth they contribute black.
     if (path.depth < scene_.render.max_depth) add_secondary(path, surface, batch.children, result.counts);
   }
+  batch.feeler_begin[batch.paths.size()] = static_cast<std::uint32_t>(batch.segments.size());
 }
 
 WhittedIntegrator::HitSurface WhittedIntegrator::hit_surface(const Ray& ray, const RayScene::Hit& hit) const {
@@ -347,7 +412,7 @@ void WhittedIntegrator::add_local(const PathRay& path, const HitSurface& s, Rgb&
     }
     const Rgb direct = illumination_.direct(i, sp, m);
     if (direct == Rgb(0.0f)) continue;  // nothing a feeler could block
-    add_feeler(lights[i], s.position, s.ng, {path.factor * direct, path.sample}, batch.segments, batch.feelers);
+    add_feeler(lights[i], s.position, s.ng, {path.factor * direct, path.sample, slot_base_[i]}, batch.segments, batch.feelers);
   }
 }
 
@@ -382,25 +447,84 @@ void WhittedIntegrator::add_secondary(const PathRay& path, const HitSurface& s, 
 }
 
 void WhittedIntegrator::trace_feelers(RayCoherence coherence, Batch& batch, const TraceResult& result) const {
-  // The batch's shadow feelers as one stream.
+  // The batch's shadow feelers as one stream, or in packets.
   const std::size_t n = batch.segments.size();
   if (n == 0) return;
   result.counts.shadow += n;
   batch.blocked.resize(n);
   batch.crossed.resize(n);
-  rays_.occluded(batch.segments, batch.blocked,
-                 any_transmissive_ ? std::span<const std::uint8_t>(transmissive_) : std::span<const std::uint8_t>(),
-                 batch.crossed, coherence == RayCoherence::coherent);
+  const bool coherent = coherence == RayCoherence::coherent;
+  const std::span<const std::uint8_t> pass =
+      any_transmissive_ ? std::span<const std::uint8_t>(transmissive_) : std::span<const std::uint8_t>();
+  const bool packets = queries_ == RayQueries::packets;
+  if (packets) {
+    order_feelers(batch);
+    rays_.occluded_packets(batch.segments, batch.feeler_order, batch.blocked, pass, batch.crossed, coherent);
+    if (any_transmissive_) walk_packets(coherent, batch, result.counts);
+  } else {
+    rays_.occluded(batch.segments, batch.blocked, pass, batch.crossed, coherent);
+  }
+  // Added in the feelers' own order whichever way they were traced.
   for (std::size_t f = 0; f < n; ++f) {
     if (batch.blocked[f]) continue;
     Rgb& out = result.radiance[batch.feelers[f].sample];
     if (any_transmissive_ && batch.crossed[f]) {
       const RayScene::Segment& seg = batch.segments[f];
-      out += batch.feelers[f].contribution * walk_transmissive(seg.origin, seg.direction, seg.t_max, result.counts);
+      out += batch.feelers[f].contribution *
+             (packets ? batch.walked[f] : walk_transmissive(seg.origin, seg.direction, seg.t_max, result.counts));
     } else {
       out += batch.feelers[f].contribution;
     }
   }
+}
+
+void WhittedIntegrator::order_feelers(Batch& batch) const {
+  // By slot (a counting sort), and within a slot in the rays' packet order:
+  // a packet holds the feelers of neighbouring rays to one light point.
+  std::vector<std::uint32_t>& start = batch.slot_start;
+  start.assign(slots_ + 1, 0);
+  for (const Feeler& f : batch.feelers) ++start[f.slot + 1];
+  for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
+  batch.feeler_order.resize(batch.feelers.size());
+  for (std::uint32_t k : batch.order)
+    for (std::uint32_t f = batch.feeler_begin[k]; f < batch.feeler_begin[k + 1]; ++f)
+      batch.feeler_order[start[batch.feelers[f].slot]++] = f;
+}
+
+void WhittedIntegrator::walk_packets(bool coherent, Batch& batch, RayCounts& counts) const {
+  // Every unblocked feeler that crossed a transmissive surface walks through
+  // them all at once, one crossing per round (walk_transmissive's steps).
+  batch.walked.resize(batch.segments.size());
+  batch.walking.clear();
+  batch.walkers.clear();
+  for (std::uint32_t f : batch.feeler_order) {
+    if (batch.blocked[f] || !batch.crossed[f]) continue;
+    const RayScene::Segment& seg = batch.segments[f];
+    batch.walking.push_back(f);
+    batch.walkers.push_back({seg.origin, seg.direction, seg.t_max, Rgb(1.0f)});
+  }
+  std::vector<std::uint32_t> active(batch.walkers.size());
+  for (std::uint32_t w = 0; w < active.size(); ++w) active[w] = w;
+  for (int crossing = 0; crossing < kMaxFeelerCrossings && !active.empty(); ++crossing) {
+    const std::size_t m = active.size();
+    counts.shadow += m;
+    batch.walk_segments.resize(m);
+    for (std::size_t j = 0; j < m; ++j) {
+      const Walker& w = batch.walkers[active[j]];
+      batch.walk_segments[j] = {w.origin, w.direction, w.remaining};
+    }
+    batch.walk_hits.resize(m);
+    if (batch.identity.size() < m)
+      for (auto i = static_cast<std::uint32_t>(batch.identity.size()); i < m; ++i) batch.identity.push_back(i);
+    rays_.intersect_packets(batch.walk_segments, std::span<const std::uint32_t>(batch.identity).first(m),
+                            batch.walk_hits, coherent);
+    std::size_t kept = 0;
+    for (std::size_t j = 0; j < m; ++j)
+      if (walk_step(batch.walkers[active[j]], batch.walk_hits[j])) active[kept++] = active[j];
+    active.resize(kept);
+  }
+  for (std::uint32_t w : active) batch.walkers[w].t = Rgb(0.0f);  // crossed too many surfaces
+  for (std::size_t w = 0; w < batch.walkers.size(); ++w) batch.walked[batch.walking[w]] = batch.walkers[w].t;
 }
 
 void WhittedIntegrator::push_children(const std::vector<PathRay>& children,
@@ -520,6 +644,23 @@ void check_render_input(const Scene& scene, const SceneGeometry& geometry) {
                "render.samples", "the ray tracer's per-tile buffers");
 }
 
+// The primary rays of `tile` (row by row, `samples` per pixel) in blocks of
+// about 16 rays: 4 x 4 pixels with one sample, 2 x 2 with up to 7, single
+// pixels with more, so that a packet's rays are neighbours.
+std::vector<std::uint32_t> block_order(const Tile& tile, int samples) {
+  const int w = tile.x1 - tile.x0, h = tile.y1 - tile.y0;
+  const int side = samples == 1 ? 4 : samples < 8 ? 2 : 1;
+  std::vector<std::uint32_t> order;
+  order.reserve(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * static_cast<std::size_t>(samples));
+  for (int by = 0; by < h; by += side)
+    for (int bx = 0; bx < w; bx += side)
+      for (int y = by; y < std::min(by + side, h); ++y)
+        for (int x = bx; x < std::min(bx + side, w); ++x)
+          for (int s = 0; s < samples; ++s)
+            order.push_back(static_cast<std::uint32_t>((y * w + x) * samples + s));
+  return order;
+}
+
 // The box filter of a tile: each pixel the mean of its samples' clamped
 // radiance (radiance and hit hold `samples` entries per pixel, row by row),
 // alpha the share of samples that hit a surface.
@@ -560,8 +701,11 @@ void RayTracer::render_tile(Frame& frame, std::size_t index) const {
   PrimaryHits* kept = frame.kept;
   // The tile's primary rays, traced as one coherent batch.
   const std::vector<Ray> primary = tile_primary_rays(frame.camera, tile, frame.grid);
+  const std::vector<std::uint32_t> blocks =
+      queries_ == RayQueries::packets ? block_order(tile, frame.grid.count()) : std::vector<std::uint32_t>();
   TraceRequest request;
   request.rays = primary;
+  request.packet_order = blocks;
   request.coherence = RayCoherence::coherent;
   request.stop = &frame.progress;
   if (kept) {
@@ -586,7 +730,7 @@ Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progr
   const std::shared_ptr<const RayScene> rays = ray_scene(geometry, &progress);
   const CameraModel camera(scene.camera, width, height);
   const Illumination illumination(scene);
-  const WhittedIntegrator integrator(scene, geometry, *rays, illumination);
+  const WhittedIntegrator integrator(scene, geometry, *rays, illumination, queries_);
   const SampleGrid grid(scene.render.samples);
 
   Image image(width, height, Image::Uninitialized{});  // the tiles cover every pixel

@@ -88,6 +88,16 @@ struct RayCounts {
   }
 };
 
+// How the ray tracer asks Embree: in packets (rtcIntersect16/8/4,
+// rtcOccluded16/8/4) of rays it groups itself (a small block of pixels, the
+// feelers to one light, secondary rays by direction; feelers that cross
+// glass walk through it together), or in streams (rtcIntersect1M,
+// rtcOccluded1M) of rays in the order they were made, walking feelers
+// through glass one at a time, as before packets. Both give the same image
+// bit for bit (RayTracer.PacketPathIsBitIdenticalToStreams); the stream path
+// is kept only to measure and test the packet path against.
+enum class RayQueries { packets, streams };
+
 // Whether the rays of a trace travel alike (a tile's primary rays): their
 // secondary rays and feelers, being neighbours' too, are then traced as
 // coherent streams as well.
@@ -110,6 +120,10 @@ struct TraceRequest {
   const Progress* stop = nullptr;  // polled between batches when given
   KeptHits kept = KeptHits::none;
   std::span<RayScene::Hit> kept_hits;  // one slot per ray unless kept is none
+  // RayQueries::packets: how the rays are grouped into packets, a
+  // permutation of their indices (e.g. small pixel blocks); empty for as
+  // given.
+  std::span<const std::uint32_t> packet_order;
 };
 
 // Where a trace puts its results: one radiance and one hit flag per ray (at
@@ -135,7 +149,7 @@ struct TraceResult {
 class WhittedIntegrator {
  public:
   WhittedIntegrator(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays,
-                    const Illumination& illumination);
+                    const Illumination& illumination, RayQueries queries = RayQueries::packets);
 
   // radiance[i] = the radiance arriving along request.rays[i] (unit
   // direction) from its first hit at t > 0; not clamped. hit[i] = 1 where
@@ -157,6 +171,7 @@ class WhittedIntegrator {
   struct PathRay;
   struct Feeler;
   struct HitSurface;
+  struct Walker;
   struct Batch;
   // The stages of trace, once per batch: the batch's nearest hits (traced,
   // or the kept ones), each hit's local term, feelers and secondary rays,
@@ -169,6 +184,15 @@ class WhittedIntegrator {
                      RayCounts& counts) const;
   void trace_feelers(RayCoherence coherence, Batch& batch, const TraceResult& result) const;
   static void push_children(const std::vector<PathRay>& children, std::vector<std::vector<PathRay>>& pending);
+  // The packet path's: the batch's rays grouped into packets (batch.order),
+  // its feelers grouped by light (batch.feeler_order), and the feelers that
+  // crossed transmissive surfaces walked through them in packets.
+  static void packet_order(const TraceRequest& request, bool first, Batch& batch);
+  void order_feelers(Batch& batch) const;
+  void walk_packets(bool coherent, Batch& batch, RayCounts& counts) const;
+  // One crossing of a feeler's walk: false once the walk is over (w.t is
+  // then its transmittance).
+  bool walk_step(Walker& w, const RayScene::Hit& hit) const;
   // The walk through transmissive surfaces once a feeler is known to cross
   // at least one and to meet no opaque triangle.
   Rgb walk_transmissive(glm::vec3 origin, const glm::vec3& direction, float distance, RayCounts& counts) const;
@@ -188,9 +212,12 @@ class WhittedIntegrator {
   const SceneGeometry& geometry_;
   const RayScene& rays_;
   const Illumination& illumination_;
+  RayQueries queries_;
   bool any_transmissive_ = false;  // some triangle's material has transmit > 0
   std::vector<std::uint8_t> transmissive_;  // per triangle: its material has transmit > 0
   std::vector<std::vector<glm::vec3>> area_offsets_;  // per light: its area's sample points, empty for a point
+  std::vector<std::uint32_t> slot_base_;  // per light: its first feeler slot
+  std::uint32_t slots_ = 0;               // feeler slots in all
 };
 
 class RayTracer final : public Renderer {
@@ -206,6 +233,9 @@ class RayTracer final : public Renderer {
   static constexpr int kTileSize = 32;
 
   RayTracer() = default;
+  // With the stream queries instead of packets (raytrace_bench and the
+  // bit-identity test measure one against the other).
+  explicit RayTracer(RayQueries queries) : queries_(queries) {}
 
   Image render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) override;
   // Drops the RayScene on SceneChange::geometry only: materials, lights,
@@ -259,6 +289,7 @@ class RayTracer final : public Renderer {
 
   std::vector<PrimaryHits> primary_hits_;  // at most kKeptViews, most recent first
   bool last_reused_hits_ = false;
+  RayQueries queries_ = RayQueries::packets;
   std::shared_ptr<const RayScene> ray_scene_;
   const SceneGeometry* ray_scene_source_ = nullptr;  // the geometry ray_scene_ was taken for
   std::size_t ray_scene_triangles_ = 0;

@@ -115,9 +115,9 @@ Fixture& fixture() {
 // primary rays. Run with --benchmark_enable_random_interleaving=true
 // --benchmark_repetitions=N to interleave the two paths below on a noisy
 // machine; compare their medians.
-void render_bench(benchmark::State& state) {
+void render_bench(benchmark::State& state, RayQueries queries) {
   Fixture& f = fixture();
-  RayTracer tracer;
+  RayTracer tracer(queries);
   Progress progress;
   tracer.ray_scene(f.geometry);
   std::uint64_t rays = 0;
@@ -140,10 +140,15 @@ void render_bench(benchmark::State& state) {
   state.counters["reflection"] = static_cast<double>(last.reflection);
   state.counters["transmission"] = static_cast<double>(last.transmission);
   state.counters["triangles"] = static_cast<double>(f.geometry.triangles.size());
+  state.counters["packet_width"] = static_cast<double>(tracer.ray_scene(f.geometry)->packet_width());
 }
 
-void BM_RaytraceRender(benchmark::State& state) { render_bench(state); }
+// The packet queries (the default) and the stream queries they replaced
+// (issue 17: the target is twice the streams' rays/s, same run).
+void BM_RaytraceRender(benchmark::State& state) { render_bench(state, RayQueries::packets); }
 BENCHMARK(BM_RaytraceRender)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+void BM_RaytraceRenderStreams(benchmark::State& state) { render_bench(state, RayQueries::streams); }
+BENCHMARK(BM_RaytraceRenderStreams)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 // Building the Embree scene of the 1 M triangles.
 void BM_RaytraceSceneBuild(benchmark::State& state) {

@@ -2,10 +2,13 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstring>
+#include <numeric>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "core/geometry/scene_geometry.h"
 #include "core/scene/primitives.h"
 #include "core/util/error.h"
 #include "core/util/memory_limit.h"
@@ -128,6 +131,86 @@ TEST(RayScene, PassThroughTrianglesDoNotBlockButAreReported) {
     }
     EXPECT_EQ(blocked_plain[i] != 0, scene.occluded(s.origin, s.direction, s.t_max)) << i;
   }
+}
+
+// Two tessellated spheres (the second passing light), hit by rays from many
+// origins in many directions.
+struct SpheresAndRays {
+  SceneGeometry geometry;
+  std::vector<std::uint8_t> pass;
+  std::vector<Ray> rays;
+  std::vector<RayScene::Segment> segments;
+  std::vector<std::uint32_t> order;  // a scrambled permutation of the rays
+
+  SpheresAndRays() {
+    Scene s;
+    s.materials.resize(2);
+    for (int i = 0; i < 2; ++i) {
+      Object o;
+      o.name = "sphere" + std::to_string(i);
+      o.materials = {static_cast<std::uint32_t>(i)};
+      o.mesh = make_uv_sphere(64, 32, 1.0f);
+      o.world_from_object[3] = glm::vec4(1.5f * static_cast<float>(i), 0.3f * static_cast<float>(i), 0.0f, 1.0f);
+      s.objects.push_back(std::move(o));
+    }
+    geometry = build_scene_geometry(s, NormalWeighting::equal);
+    for (std::uint32_t m : geometry.triangle_material) pass.push_back(m == 1 ? 1 : 0);
+    for (int i = 0; i < 1000; ++i) {
+      const float a = 0.37f * static_cast<float>(i), b = 0.11f * static_cast<float>(i % 97);
+      const glm::vec3 origin(4.0f * std::cos(a), 4.0f * std::sin(a), 2.0f * std::sin(b));
+      const glm::vec3 target(0.75f + 2.5f * std::sin(1.7f * a), 1.5f * std::cos(b), 1.5f * std::cos(a + b));
+      rays.push_back({origin, glm::normalize(target - origin)});
+      segments.push_back({origin, rays.back().direction, 1.0f + 0.01f * static_cast<float>(i % 500)});
+    }
+    order.resize(rays.size());
+    std::iota(order.begin(), order.end(), 0u);
+    for (std::size_t i = 0; i < order.size(); ++i) std::swap(order[i], order[(i * 7919) % order.size()]);
+  }
+};
+
+bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof(float)) == 0; }
+
+// Embree intersects every lane of a packet on its own: each ray's hit is
+// the single-ray query's to the bit, whatever rays share its packet.
+TEST(RayScene, PacketQueriesAgreeWithSingleRaysBitForBit) {
+  const SpheresAndRays f;
+  const RayScene scene(f.geometry);
+  EXPECT_GE(scene.packet_width(), 4);  // any x86-64 CPU has SSE
+  std::vector<RayScene::Hit> hits(f.rays.size()), segment_hits(f.rays.size());
+  scene.intersect_packets(f.rays, f.order, hits, true);
+  scene.intersect_packets(f.segments, f.order, segment_hits, false);
+  int hit_count = 0;
+  for (std::size_t i = 0; i < f.rays.size(); ++i) {
+    const RayScene::Hit single = scene.intersect(f.rays[i]);
+    ASSERT_EQ(hits[i].triangle, single.triangle) << i;
+    hit_count += single.hit();
+    EXPECT_TRUE(same_bits(hits[i].t, single.t) && same_bits(hits[i].u, single.u) && same_bits(hits[i].v, single.v))
+        << i;
+    const RayScene::Segment& s = f.segments[i];
+    const RayScene::Hit bounded = scene.intersect({s.origin, s.direction}, 0.0f, s.t_max);
+    ASSERT_EQ(segment_hits[i].triangle, bounded.triangle) << i;
+    EXPECT_TRUE(same_bits(segment_hits[i].t, bounded.t) && same_bits(segment_hits[i].u, bounded.u)) << i;
+  }
+  EXPECT_GT(hit_count, 300);
+  EXPECT_LT(hit_count, 1000);
+
+  std::vector<std::uint8_t> blocked(f.segments.size()), crossed(f.segments.size(), 7);
+  scene.occluded_packets(f.segments, f.order, blocked, f.pass, crossed, true);
+  int blocked_count = 0, crossed_count = 0;
+  for (std::size_t i = 0; i < f.segments.size(); ++i) {
+    const RayScene::Segment& s = f.segments[i];
+    bool c = false;
+    EXPECT_EQ(blocked[i] != 0, scene.occluded(s.origin, s.direction, s.t_max, f.pass, c)) << i;
+    blocked_count += blocked[i];
+    // Where blocked, whether a pass-through triangle was met first is up to
+    // the traversal order.
+    if (!blocked[i]) {
+      EXPECT_EQ(crossed[i] != 0, c) << i;
+      crossed_count += c;
+    }
+  }
+  EXPECT_GT(blocked_count, 100);
+  EXPECT_GT(crossed_count, 50);
 }
 
 TEST(RayScene, EmptyGeometryHitsNothing) {

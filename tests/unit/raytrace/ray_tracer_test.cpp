@@ -12,6 +12,7 @@
 #include "core/raytrace/optics.h"
 #include "core/scene/look_at.h"
 #include "core/scene/primitives.h"
+#include "core/scene/scene_io.h"
 #include "core/util/error.h"
 
 namespace illum {
@@ -649,6 +650,89 @@ TEST(RayTracer, OutputIsBitIdenticalForAnyThreadCount) {
     for (std::size_t i = 0; i < one.pixels.size(); ++i) {
       ASSERT_EQ(std::memcmp(&one.pixels[i], &other.pixels[i], sizeof(glm::vec4)), 0) << "pixel " << i;
     }
+  }
+}
+
+// The reflection, refraction, shadow, area-light and spot-light cases at
+// once: a Fresnel glass sphere and a tessellated matte sphere before a
+// mirror on a floor, under a point, a spot, a directional and a disk light.
+Scene everything_scene() {
+  Scene s;
+  s.ambient = Rgb(0.1f);
+  s.background = Rgb(0.05f, 0.1f, 0.2f);
+  Material glass = black_with(0.1f, 0.9f, 1.5f, Rgb(0.9f, 1.0f, 0.9f));
+  glass.fresnel = true;
+  glass.ks = Rgb(0.5f);
+  glass.n = 50.0f;
+  add_object(s, make_uv_sphere(48, 24, 1.0f), add_material(s, glass));
+  Material clay = matte(Rgb(0.6f, 0.4f, 0.3f));
+  clay.ks = Rgb(0.3f);
+  clay.n = 20.0f;
+  Object ball;
+  ball.name = "ball";
+  ball.materials = {static_cast<std::uint32_t>(add_material(s, clay))};
+  ball.mesh = make_uv_sphere(96, 48, 0.8f);
+  ball.world_from_object[3] = glm::vec4(-1.2f, 1.8f, -0.2f, 1.0f);
+  s.objects.push_back(ball);
+  Object mirror;
+  mirror.name = "mirror";
+  mirror.materials = {static_cast<std::uint32_t>(add_material(s, black_with(0.8f, 0.0f)))};
+  mirror.mesh = facing_x(-3.0f, -4.0f, 4.0f, true);
+  s.objects.push_back(mirror);
+  add_object(s, facing_z(-1.0f, -6.0f, 6.0f, true), add_material(s, matte(Rgb(0.7f, 0.6f, 0.5f))));
+  s.lights.push_back(point({2, 3, 5}, Rgb(0.5f)));
+  s.lights.push_back(directional({-0.3f, 0.2f, -1.0f}, Rgb(0.3f)));
+  Light spot;
+  spot.kind = SpotLight{{3, -2, 4}, glm::normalize(glm::vec3(-3, 2, -5)), 25.0f, 2.0f};
+  spot.color = Rgb(0.6f, 0.5f, 0.4f);
+  s.lights.push_back(spot);
+  Light disk = point({-1, -3, 4}, Rgb(0.4f));
+  disk.area = LightArea{LightArea::Shape::disk, {1.0f, 0.0f, 0.0f}, {0.0f, 1.0f, 0.0f}};
+  s.lights.push_back(disk);
+  s.render.area_samples = 3;
+  perspective_camera(s, {6, -5, 3}, {0, 0, 0}, {0, 0, 1}, 120, 80);
+  s.camera.fov_y = 45.0f;
+  s.render.max_depth = 6;
+  return s;
+}
+
+// Renders with the packet queries and with the stream queries they
+// replaced; returns how many floats differ (and checks the rays traced).
+std::size_t packet_stream_differences(Scene s, int threads) {
+  s.render.method = Method::raytrace;
+  s.render.threads = threads;
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  RayTracer packets(RayQueries::packets), streams(RayQueries::streams);
+  Progress progress;
+  const Image a = packets.render(s, g, progress);
+  const Image b = streams.render(s, g, progress);
+  EXPECT_EQ(packets.last_counts().total(), streams.last_counts().total());
+  EXPECT_EQ(packets.last_counts().shadow, streams.last_counts().shadow);
+  EXPECT_GT(packets.last_counts().total(), 0u);
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < a.pixels.size(); ++i)
+    for (int c = 0; c < 4; ++c) differing += std::memcmp(&a.pixels[i][c], &b.pixels[i][c], sizeof(float)) != 0;
+  return differing;
+}
+
+// The packet path against the stream path (RayQueries): a regression net
+// between two implementations, not a reference. Every float of every pixel
+// is equal for the reference scenes of tests/scenes that are ray traced
+// (mirror, glass, Fresnel, shadows, area light, OpenGL spot light) at their
+// sample count and at 4, and for everything_scene on 1 and 3 threads.
+TEST(RayTracer, PacketPathIsBitIdenticalToStreams) {
+  for (const char* name : {"raytrace_mirror", "raytrace_glass", "raytrace_fresnel", "raytrace_phong_shadows",
+                           "raytrace_area_light", "raytrace_opengl_spot"}) {
+    Scene s = read_scene_file(std::string(ILLUM_SOURCE_DIR) + "/tests/scenes/" + name + ".json");
+    EXPECT_EQ(packet_stream_differences(s, 2), 0u) << name;
+    s.render.samples = 4;
+    EXPECT_EQ(packet_stream_differences(s, 2), 0u) << name << " with 4 samples";
+  }
+  for (int threads : {1, 3}) {
+    Scene s = everything_scene();
+    EXPECT_EQ(packet_stream_differences(s, threads), 0u) << threads << " threads";
+    s.render.samples = 4;
+    EXPECT_EQ(packet_stream_differences(s, threads), 0u) << threads << " threads, 4 samples";
   }
 }
 
