@@ -205,9 +205,13 @@ class SdlBuilder {
   }
 
   // POV-Ray's area_light places n x n lights from -axis/2 to +axis/2 in
-  // steps of axis/(n - 1), corners included, each with 1/n^2 of the colour
-  // (no jitter, adaptive 0: every one traced). Axes shortened by (n - 1)/n
-  // put them on the centres of our n x n cells of the rectangle exactly.
+  // steps of axis/(n - 1), corners included (no jitter). Axes shortened by
+  // (n - 1)/n put them on the centres of our n x n cells of the rectangle
+  // exactly. It does not average them equally: TraceAreaLightSubsetShadowRay
+  // (POV-Ray 3.7 trace.cpp) averages the four corners of the grid and, at
+  // the default adaptive level, splits it into four halves rounding the
+  // middle row and column to both sides, recursively: equal weights only for
+  // n a power of two (n = 5: 1, 2, 2, 2, 1 / 8 per axis), our mean otherwise.
   // POV-Ray's `circular` disk is its own map of the grid, not Shirley's.
   void area_light(const LightArea& area, const std::string& path, PovLight& l) {
     const int n = scene_.render.area_samples;
@@ -216,6 +220,9 @@ class SdlBuilder {
     l.area_u = glm::dvec3(area.u) * shrink;
     l.area_v = glm::dvec3(area.v) * shrink;
     l.area_samples = n;
+    if ((n & (n - 1)) != 0)
+      approximate("render.area_samples", "POV-Ray weights its area_light grid by recursive quartering: equally only "
+                                         "for a power-of-two grid (2, 4, 8, 16, ...), not " + std::to_string(n));
     if (area.shape == LightArea::Shape::disk)
       approximate(path + ".area", "a disk light is exported as the rectangle around it (POV-Ray's circular area "
                                   "light maps the grid onto the disk differently)");

@@ -275,9 +275,10 @@ def main():
         (0.1, 0.1, 0.1), [FLOOR, RED, BLUE, GOLD], [area],
         [floor_object(), spheres[0], spheres[1],
          {"name": "ring", "material": "gold", "mesh": torus(0.3, -1.3, 0.35, 0.5, 0.2)}],
-        {"method": "raytrace", "model": "phong", "max_depth": 3, "area_samples": 5},
-        note="A rectangular area light (1.2 x 0.8) sampled by 5 x 5 stratified shadow feelers: soft shadows; "
-             "POV-Ray's area_light with the same grid (no jitter).")
+        {"method": "raytrace", "model": "phong", "max_depth": 3, "area_samples": 4},
+        note="A rectangular area light (1.2 x 0.8) sampled by 4 x 4 stratified shadow feelers (the default): soft "
+             "shadows; POV-Ray's area_light with the same grid (no jitter), whose recursive averaging weighs a "
+             "power-of-two grid equally.")
     write("raytrace_area_light", area_scene)
 
     write("raytrace_opengl_spot", scene(

@@ -396,6 +396,35 @@ TEST(SdlWriter, StrictRefusesWhatPovRayCannotRepresent) {
   }
 }
 
+// POV-Ray averages its area_light grid by recursive quartering, which
+// weighs the grid equally (our mean) only for a power of two per axis.
+TEST(SdlWriter, AreaLightGridIsExactOnlyForAPowerOfTwo) {
+  Scene scene;
+  scene.camera = test_camera({0, 0, 5}, 16, 12);
+  scene.render.method = Method::raytrace;
+  Material m;
+  m.name = "matte";
+  scene.materials = {m};
+  Light l;
+  l.kind = PointLight{{0.0f, 0.0f, 3.0f}};
+  l.area = LightArea{LightArea::Shape::rectangle, {1.0f, 0.0f, 0.0f}, {0.0f, 1.0f, 0.0f}};
+  scene.lights = {l};
+  scene.objects = {quad(1.0f, 0)};
+  const SceneGeometry g = build_scene_geometry(scene, scene.render.normal_weighting);
+  for (int n : {2, 4, 8, 16}) {
+    scene.render.area_samples = n;
+    const pov::SdlExport e = pov::export_scene(scene, g);
+    EXPECT_TRUE(e.approximations.empty()) << n;
+    EXPECT_THAT(e.sdl, ::testing::HasSubstr(", " + std::to_string(n) + ", " + std::to_string(n) + "\n")) << n;
+  }
+  for (int n : {3, 5, 6}) {
+    scene.render.area_samples = n;
+    const pov::SdlExport e = pov::export_scene(scene, g);
+    ASSERT_EQ(e.approximations.size(), 1u) << n;
+    EXPECT_EQ(e.approximations[0].where, "render.area_samples");
+  }
+}
+
 // Names come from scene files and the Blender add-on: they must never
 // reach SDL as code.
 TEST(SdlWriter, HostileNamesNeitherBreakNorInjectIntoSdl) {
