@@ -132,8 +132,15 @@ void run_render(const RenderArgs& a) {
   }
   // A radiosity solve that stopped before its tolerance: the image is
   // written, the warning gives the bound reached, the exit status says so.
-  if (const std::string warning = session.last_warning(); !warning.empty())
-    throw CLI::Error("NotConverged", warning + " (the image was written)", kExitNotConverged);
+  // Other renderers' warnings are notes on a complete image (the raster
+  // methods lighting an area light from its centre): printed, exit 0. Only
+  // radiosity's result can be incomplete today (coordination: a
+  // Session::last_render_incomplete() would make this independent of it).
+  if (const std::string warning = session.last_warning(); !warning.empty()) {
+    if (overrides.method.value_or(session.scene().render.method) == Method::radiosity)
+      throw CLI::Error("NotConverged", warning + " (the image was written)", kExitNotConverged);
+    print_warning(warning);
+  }
 }
 
 }  // namespace

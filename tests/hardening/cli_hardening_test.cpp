@@ -180,3 +180,24 @@ TEST_F(HardeningCli, InfoCountsTheDegenerateTrianglesTheRenderSkips) {
   EXPECT_NE(render.err.find("illum: warning: skipped 2 degenerate (zero-area) triangles"), std::string::npos)
       << render.err;
 }
+
+// An area light under the raster methods: a complete image and a note
+// (lit from the light's centre), not the exit status of an incomplete
+// radiosity solve; ray tracing samples the area and says nothing.
+TEST_F(HardeningCli, AnAreaLightUnderTheRasterMethodIsANoteNotAFailure) {
+  write("scene.json", R"({"illum": 1,
+    "camera": {"position": [0, 0, 3], "look_at": [0, 0, 0], "up": [0, 1, 0], "resolution": [16, 12]},
+    "materials": [{"name": "grey"}],
+    "lights": [{"type": "point", "position": [0, 0, 2], "area": {"shape": "rectangle", "u": [1, 0, 0], "v": [0, 1, 0]}}],
+    "objects": [{"name": "q", "material": "grey",
+                 "mesh": {"positions": [-1,-1,0, 1,-1,0, 1,1,0], "triangles": [0, 1, 2]}}]})");
+  const Outcome raster = illum("render scene.json -o raster.png --method raster");
+  EXPECT_EQ(raster.status, 0) << raster.err;
+  EXPECT_NE(raster.err.find("illum: warning: lights[0].area: the raster methods light from the light's centre"),
+            std::string::npos)
+      << raster.err;
+  EXPECT_TRUE(fs::is_regular_file(work() / "raster.png"));
+  const Outcome traced = illum("render scene.json -o traced.png --method raytrace");
+  EXPECT_EQ(traced.status, 0) << traced.err;
+  EXPECT_EQ(traced.err.find("warning"), std::string::npos) << traced.err;
+}
