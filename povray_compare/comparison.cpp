@@ -41,6 +41,7 @@ RunResult render_pass(const SdlExport& e, const ExportOptions& eo, const fs::pat
                       const CompareOptions& options) {
   write_text(dir / eo.sdl_file, e.sdl);
   write_text(dir / ini, e.ini);
+  for (const SdlExport::File& f : e.files) fs::copy_file(f.source, dir / f.name, fs::copy_options::overwrite_existing);
   RunOptions run;
   run.binary = options.povray_binary;
   run.working_dir = dir;

@@ -96,6 +96,8 @@ void run_pov(const PovArgs& a) {
   const SdlExport e = export_scene_file(a.scene, overrides_of(a.common), options);
   write_text(out, e.sdl);
   write_text(ini, e.ini);
+  for (const SdlExport::File& f : e.files)
+    fs::copy_file(f.source, out.parent_path() / f.name, fs::copy_options::overwrite_existing);
   for (const Approximation& ap : e.approximations) warn(a.common, "approximated " + ap.where + ": " + ap.what);
   if (!a.common.quiet)
     std::fprintf(stderr, "illum: wrote %s and %s (render with: cd %s && povray %s)\n", out.string().c_str(),

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cctype>
 #include <cstdint>
+#include <filesystem>
 #include <sstream>
 #include <unordered_map>
 
@@ -469,16 +471,69 @@ class SdlBuilder {
     return f;
   }
 
+  // POV-Ray's image_map keyword for a file, by its extension ("" when
+  // POV-Ray reads no such format).
+  static std::string image_format(const std::string& file) {
+    std::string ext = std::filesystem::path(file).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    const std::pair<const char*, const char*> formats[] = {
+        {".png", "png"}, {".jpg", "jpeg"}, {".jpeg", "jpeg"}, {".tif", "tiff"}, {".tiff", "tiff"}, {".exr", "exr"},
+        {".hdr", "hdr"}, {".tga", "tga"},  {".bmp", "bmp"},   {".gif", "gif"},  {".ppm", "ppm"}};
+    for (const auto& [e, keyword] : formats)
+      if (ext == e) return keyword;
+    return "";
+  }
+
+  // The material's kd texture as a uv-mapped image_map: the image is the
+  // pigment, so kd itself must be white (what the Blender exporter writes);
+  // the file is copied beside the SDL as texture<k>.<ext>. Empty when it
+  // cannot be exported (said as an approximation).
+  std::string texture_pigment(const Material& m, std::uint32_t k) {
+    const std::string path = index_path("materials", k);
+    for (const auto& [key, slot] : {std::pair{"ks_texture", &m.ks_texture}, std::pair{"n_texture", &m.n_texture},
+                                    std::pair{"emission_texture", &m.emission_texture}})
+      if (*slot) approximate(path + "." + key, "POV-Ray's finish takes no image: the texture is left out");
+    if (!m.kd_texture) return "";
+    const TextureRef& t = *m.kd_texture;
+    const std::string format = image_format(t.file);
+    if (format.empty()) {
+      approximate(path + ".kd_texture", "POV-Ray reads no image of this format: the texture is left out");
+      return "";
+    }
+    if (m.kd != Rgb(1.0f)) approximate(path + ".kd", "POV-Ray cannot scale an image_map by kd: kd 1 is exported");
+    if (m.transmit > 0.0f)
+      approximate(path + ".kd_texture", "a transmitting textured surface is exported opaque in POV-Ray");
+    if (t.wrap != TextureRef::Wrap::repeat)
+      approximate(path + ".kd_texture.wrap", "POV-Ray's image_map repeats: exported as \"repeat\"");
+    const std::string name = "texture" + std::to_string(k) + std::filesystem::path(t.file).extension().string();
+    out_.files.push_back({name, t.file});
+    textured_[k] = true;
+    // gamma srgb decodes the sRGB curve as ours does; interpolate 2 is
+    // bilinear between texel centres.
+    return "uv_mapping image_map { " + format + " \"" + name + "\" gamma " +
+           (t.color_space == TextureRef::ColorSpace::srgb ? "srgb" : "1.0") + " interpolate 2 }";
+  }
+
   void textures() {
     texture_names_.assign(scene_.materials.size(), std::string());
+    textured_.assign(scene_.materials.size(), false);
     for (std::uint32_t k : used_materials_) {
       const Material& m = scene_.materials[k];
       Rgb pigment;
       float transmit;
-      const std::string finish = material_finish(m, k, pigment, transmit);
+      std::string image = texture_pigment(m, k);
+      Material lit = m;
+      if (!image.empty()) {
+        // The finish's coefficients for a white pigment: the image is it.
+        lit.ka = m.ambient_reflectivity();
+        lit.kd = Rgb(1.0f);
+        lit.transmit = 0.0f;
+      }
+      const std::string finish = material_finish(lit, k, pigment, transmit);
       const std::string name = identifier("T", m.name, k);
       texture_names_[k] = name;
-      std::string pig = transmit > 0.0f || filter_ > 0.0f
+      std::string pig = !image.empty() ? image
+                        : transmit > 0.0f || filter_ > 0.0f
                             ? "rgbft <" + number(pigment.r) + ", " + number(pigment.g) + ", " + number(pigment.b) +
                                   ", " + number(filter_) + ", " + number(transmit) + ">"
                             : "rgb " + vec3(pigment);
@@ -554,6 +609,8 @@ class SdlBuilder {
       if (baked_ && !id_pass_) {
         s += baked_textures(tris, slot_of, slots, first, *illumination, *camera);
       } else {
+        std::string uv_indices;
+        s += uv_vectors(object, tris, slots, uv_indices);
         std::vector<std::string> list;
         for (std::uint32_t m : slots)
           list.push_back(id_pass_ ? id_texture(m, id_serial++) : "texture { " + texture_names_[m] + " }");
@@ -569,7 +626,7 @@ class SdlBuilder {
           if (list.size() > 1) faces += ", " + std::to_string(slot_of[i]);
         }
         faces += "\n  }\n";
-        s += faces;
+        s += faces + uv_indices;
         if (list.size() == 1) s += "  " + list[0] + "\n";
       }
       if (raytrace_) s += interior(o, slots);
@@ -579,6 +636,29 @@ class SdlBuilder {
       s += "}\n\n";
       sdl_ += s;
     }
+  }
+
+  // Per-corner uv_vectors and one uv_indices entry per face, when a
+  // material of the object is exported with an image_map.
+  // (mesh2 wants uv_indices after face_indices: returned in `indices_out`.)
+  std::string uv_vectors(const Object& object, const std::vector<std::uint32_t>& tris,
+                         const std::vector<std::uint32_t>& slots, std::string& indices_out) const {
+    bool any = false;
+    for (std::uint32_t m : slots) any = any || (!id_pass_ && m < textured_.size() && textured_[m]);
+    if (!any || object.mesh.uvs.empty()) return "";
+    std::string s = "  uv_vectors {\n    " + std::to_string(3 * tris.size());
+    std::string indices = "  uv_indices {\n    " + std::to_string(tris.size());
+    for (std::size_t i = 0; i < tris.size(); ++i) {
+      const std::size_t source = geometry_.triangle_source[tris[i]];
+      for (int k = 0; k < 3; ++k) {
+        const glm::vec2& uv = object.mesh.uvs[3 * source + k];
+        s += ",\n    <" + number(uv.x) + ", " + number(uv.y) + ">";
+      }
+      indices += ",\n    <" + std::to_string(3 * i) + ", " + std::to_string(3 * i + 1) + ", " +
+                 std::to_string(3 * i + 2) + ">";
+    }
+    indices_out = indices + "\n  }\n";
+    return s + "\n  }\n";
   }
 
   std::string interior(std::size_t object, const std::vector<std::uint32_t>& slots) {
@@ -609,6 +689,11 @@ class SdlBuilder {
                              const std::vector<std::uint32_t>& slots, std::uint32_t first,
                              const Illumination& illumination, const CameraModel& camera) {
     const bool flat = scene_.render.shading == Shading::flat;
+    for (std::uint32_t m : slots)
+      if (scene_.materials[m].textured())
+        approximate(index_path("materials", m) + ".kd_texture",
+                    "baked flat and Gouraud colours cannot be multiplied by an image in POV-Ray: the texture is left "
+                    "out (ray trace, or raster with Phong shading, to compare it)");
     std::unordered_map<std::uint64_t, std::uint32_t> texture_of;
     std::string list;
     std::uint32_t count = 0;
@@ -673,6 +758,7 @@ class SdlBuilder {
   double radius_ = 1.0;
   std::vector<std::uint32_t> used_materials_;
   std::vector<std::string> texture_names_;
+  std::vector<bool> textured_;  // per material: exported with an image_map
   float filter_ = 0.0f;  // the filter channel of the last material_finish's pigment
 
  public:

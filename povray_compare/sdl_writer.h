@@ -13,7 +13,11 @@
 //    kc + kl d + kq d^2 with real roots);
 //  - flat and Gouraud shading baked (lit as our rasterizer lights them) into
 //    per-triangle and per-vertex textures, which POV-Ray interpolates;
-//  - radiosity as POV-Ray's irradiance caching with emissive surfaces.
+//  - radiosity as POV-Ray's irradiance caching with emissive surfaces;
+//  - a kd texture as a pigment { uv_mapping image_map { ... interpolate 2 } }
+//    (bilinear, no MIP-mapping: POV-Ray point samples the image at each
+//    ray, so only a magnified texture compares exactly) with the mesh's
+//    per-corner uv_vectors.
 // What POV-Ray cannot represent is exported by the nearest equivalent and
 // listed in SdlExport::approximations, or refused with `strict`.
 #include <filesystem>
@@ -66,6 +70,14 @@ struct SdlExport {
   // sample positions, and averaging each nx x ny block gives our pixel.
   int width = 0, height = 0;
   int samples_x = 1, samples_y = 1;
+  // Image files the SDL's image_maps read, to be copied beside it before
+  // POV-Ray runs (its file I/O is restricted to a few folders): the name
+  // the SDL uses, and the file to copy there.
+  struct File {
+    std::string name;
+    std::string source;
+  };
+  std::vector<File> files;
 };
 
 // `scene` is the scene as rendered (overrides applied and validated);

@@ -9,6 +9,8 @@ mirror and glass. Run it again after changing a scene here:
 import json
 import math
 import os
+import struct
+import zlib
 
 OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scenes")
 
@@ -109,6 +111,56 @@ CAMERA = {"position": [0, -7, 2.6], "look_at": [0, 0, 0.8], "up": [0, 0, 1], "fo
 
 def floor_object(material="floor", n=16):
     return {"name": "floor", "material": material, "mesh": grid(-4, -3, 4, 5, 0, n, n)}
+
+
+def write_png(path, width, height, rgb_rows):
+    """An 8-bit RGB PNG (its values sRGB-encoded, as image files are)."""
+    raw = b"".join(b"\x00" + bytes(row) for row in rgb_rows)
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xffffffff)
+
+    with open(path, "wb") as f:
+        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)) +
+                chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b""))
+
+
+def tiles_texture():
+    """textures/tiles.png: 8 x 8 texels of colours that change from texel to
+    texel (a checker of two hues over a gradient)."""
+    rows = []
+    for y in range(8):
+        row = []
+        for x in range(8):
+            odd = (x + y) % 2
+            row += [40 + 25 * x, 200 - 20 * y, 60 + 150 * odd]
+        rows.append(row)
+    os.makedirs(os.path.join(OUT, "textures"), exist_ok=True)
+    write_png(os.path.join(OUT, "textures", "tiles.png"), 8, 8, rows)
+
+
+def textured_floor(material, x0=-4, y0=-3, x1=4, y1=5, n=8):
+    """floor_object's grid with per-corner uvs: the texture once over it."""
+    mesh = grid(x0, y0, x1, y1, 0, n, n)
+    pos, uvs = mesh["positions"], []
+    for v in mesh["triangles"]:
+        uvs += [r6((pos[3 * v] - x0) / (x1 - x0)), r6((pos[3 * v + 1] - y0) / (y1 - y0))]
+    mesh["uvs"] = uvs
+    return {"name": "textured floor", "material": material, "mesh": mesh}
+
+
+def textured_scenes(point, spheres):
+    """The image-texture scenes (issue 14): magnified textures, where POV-Ray's
+    bilinear image_map and our filtered lookup are the same filter."""
+    tiles_texture()
+    tiles = {"name": "tiles", "kd": [1, 1, 1], "ks": [0.3, 0.3, 0.3], "n": 20,
+             "kd_texture": {"uri": "textures/tiles.png", "color_space": "srgb", "wrap": "repeat"}}
+    write("raster_phong_texture", scene(
+        (0.15, 0.15, 0.15), [tiles, RED], [point],
+        [textured_floor("tiles"), spheres[0]],
+        {"method": "raster", "model": "phong", "shading": "phong"},
+        note="An sRGB image texture on the floor's kd through per-corner UVs, Phong shading: POV-Ray's uv_mapping "
+             "image_map."))
 
 
 def scene(ambient, materials, lights, objects, render, camera=CAMERA, background=(0.05, 0.07, 0.1), note=""):
@@ -288,6 +340,8 @@ def main():
         [floor_object(), spheres[0], {"name": "ring", "material": "gold", "mesh": torus(1.3, 0.6, 0.4, 0.7, 0.3)}],
         {"method": "raytrace", "model": "opengl", "local_viewer": True, "max_depth": 3},
         note="Ray tracing with the OpenGL model: an attenuated spotlight, shadows, a reflective ring."))
+
+    textured_scenes(point, spheres)
 
 
 if __name__ == "__main__":

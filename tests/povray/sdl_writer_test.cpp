@@ -372,6 +372,66 @@ TEST(SdlWriter, SupersampledExportRendersTheSampleGrid) {
   EXPECT_NE(e.ini.find("Display=off"), std::string::npos);
 }
 
+// A kd texture: a uv-mapped image_map of the file (copied beside the SDL),
+// per-corner uv_vectors, and the texel at a pixel's (u, v) in POV-Ray's
+// render (a 2 x 2 image magnified over the quad: bilinear between texel
+// centres, sRGB decoded).
+TEST(SdlWriter, KdTextureIsAUvMappedImageMap) {
+  const fs::path dir = fresh_dir("texture_source");
+  Image texels(2, 2);
+  texels.at(0, 0) = {0.9f, 0.1f, 0.1f, 1.0f};  // top left
+  texels.at(1, 0) = {0.1f, 0.9f, 0.1f, 1.0f};
+  texels.at(0, 1) = {0.1f, 0.1f, 0.9f, 1.0f};  // bottom left
+  texels.at(1, 1) = {0.9f, 0.9f, 0.9f, 1.0f};
+  write_image(dir / "tex.png", texels);
+  Scene scene;
+  scene.camera = test_camera({0, 0, 5}, 64, 48);
+  scene.render.shading = Shading::phong;
+  scene.ambient = Rgb(1.0f);  // unlit: the pixel is the texel
+  Material m;
+  m.name = "tex";
+  m.kd = Rgb(1.0f);
+  m.kd_texture = TextureRef{(dir / "tex.png").string(), TextureRef::ColorSpace::srgb, TextureRef::Wrap::repeat};
+  scene.materials = {m};
+  Object q = quad(1.0f, 0);
+  for (const glm::uvec3& t : q.mesh.triangles)
+    for (int k = 0; k < 3; ++k) q.mesh.uvs.push_back(glm::vec2(q.mesh.positions[t[k]]) * 0.5f + 0.5f);
+  scene.objects = {q};
+  const SceneGeometry g = build_scene_geometry(scene, scene.render.normal_weighting);
+  const pov::SdlExport e = pov::export_scene(scene, g);
+  EXPECT_TRUE(e.approximations.empty());
+  EXPECT_THAT(e.sdl, ::testing::HasSubstr("uv_mapping image_map { png \"texture0.png\" gamma srgb interpolate 2 }"));
+  EXPECT_THAT(e.sdl, ::testing::HasSubstr("uv_vectors {\n    6,"));
+  EXPECT_THAT(e.sdl, ::testing::HasSubstr("uv_indices {\n    2,"));
+  ASSERT_EQ(e.files.size(), 1u);
+  EXPECT_EQ(e.files[0].name, "texture0.png");
+
+  const fs::path run_dir = fresh_dir("texture");
+  write_text(run_dir / "scene.pov", e.sdl);
+  write_text(run_dir / "scene.ini", e.ini);
+  fs::copy_file(e.files[0].source, run_dir / e.files[0].name);
+  pov::RunOptions run;
+  run.working_dir = run_dir;
+  pov::run_povray(run);
+  const Image image = pov::read_povray_png(run_dir / "scene.png");
+  // Inside the texel centres (uv in [0.25, 0.75]) the image is the bilinear
+  // blend of the four texels at the pixel's uv.
+  const glm::dvec3 left_bottom(0.1, 0.1, 0.9), right_bottom(0.9), left_top(0.9, 0.1, 0.1), right_top(0.1, 0.9, 0.1);
+  int checked = 0;
+  for (int i = 0; i < 64 * 48; i += 7) {
+    const int x = i % 64, y = i / 64;
+    const glm::dvec3 hit = hit_plane(scene.camera, x, y);
+    const double u = hit.x * 0.5 + 0.5, v = hit.y * 0.5 + 0.5;
+    if (u < 0.25 || u > 0.75 || v < 0.25 || v > 0.75) continue;
+    const double a = (u - 0.25) / 0.5, b = (v - 0.25) / 0.5;
+    const glm::dvec3 expected =
+        (1 - b) * ((1 - a) * left_bottom + a * right_bottom) + b * ((1 - a) * left_top + a * right_top);
+    expect_pixel(image, x, y, expected, 1.0 / 255.0);
+    ++checked;
+  }
+  EXPECT_GE(checked, 10);
+}
+
 TEST(SdlWriter, StrictRefusesWhatPovRayCannotRepresent) {
   Scene scene;
   scene.camera = test_camera({0, 0, 5}, 16, 12);
