@@ -116,7 +116,12 @@ constexpr int kMaxFeelerCrossings = 4096;
 
 WhittedIntegrator::WhittedIntegrator(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays,
                                      const Illumination& illumination, RayQueries queries)
-    : scene_(scene), geometry_(geometry), rays_(rays), illumination_(illumination), queries_(queries) {
+    : scene_(scene),
+      geometry_(geometry),
+      rays_(rays),
+      illumination_(illumination),
+      queries_(queries),
+      textures_(scene) {
   std::vector<std::uint8_t> by_material(scene.materials.size());
   for (std::size_t i = 0; i < scene.materials.size(); ++i) by_material[i] = scene.materials[i].transmit > 0.0f;
   for (std::uint32_t m : geometry.triangle_material)
@@ -214,6 +219,7 @@ struct WhittedIntegrator::PathRay {
   Rgb factor;
   std::uint32_t sample;
   int depth;
+  RayCone cone;
 };
 
 // A shadow feeler with what it carries: factor * Illumination::direct.
@@ -259,6 +265,7 @@ struct WhittedIntegrator::HitSurface {
   glm::vec3 ng;        // geometric normal
   glm::vec3 ns;        // shading normal
   bool front;          // the ray arrives on the side ng points to (it enters)
+  float t;             // distance along the ray
 };
 
 // The buffers of one batch, reused from batch to batch.
@@ -270,6 +277,7 @@ struct WhittedIntegrator::Batch {
   std::vector<Feeler> feelers;
   std::vector<std::uint8_t> blocked, crossed;
   std::vector<PathRay> children;  // its secondary rays
+  TexturedMaterial scratch;       // the last textured material looked up
   // The packet path's: the order the rays were grouped into packets in,
   // where each ray's feelers start (ray k's are [feeler_begin[k],
   // feeler_begin[k + 1])), the feelers' packet order, the transmittance of
@@ -306,7 +314,7 @@ void WhittedIntegrator::trace(const TraceRequest& request, const TraceResult& re
   std::vector<std::vector<PathRay>> pending(1);
   pending[0].reserve(n);
   for (std::size_t i = 0; i < n; ++i)
-    pending[0].push_back({request.rays[i], Rgb(1.0f), static_cast<std::uint32_t>(i), request.depth});
+    pending[0].push_back({request.rays[i], Rgb(1.0f), static_cast<std::uint32_t>(i), request.depth, request.cone});
   Batch batch;
   bool first = true;  // the input batch: the only one whose hits set result.hit
   while (!pending.empty()) {
@@ -381,7 +389,7 @@ void WhittedIntegrator::shade_batch(bool first, Batch& batch, const TraceResult&
       continue;
     }
     if (first) result.hit[path.sample] = 1;
-    const HitSurface surface = hit_surface(path.ray, hit);
+    const HitSurface surface = hit_surface(path, hit, batch.scratch);
     add_local(path, surface, out, batch);
     // Secondary rays have depth + 1; past max_depth they contribute black.
     if (path.depth < scene_.render.max_depth) add_secondary(path, surface, batch.children, result.counts);
@@ -389,12 +397,20 @@ void WhittedIntegrator::shade_batch(bool first, Batch& batch, const TraceResult&
   batch.feeler_begin[batch.paths.size()] = static_cast<std::uint32_t>(batch.segments.size());
 }
 
-WhittedIntegrator::HitSurface WhittedIntegrator::hit_surface(const Ray& ray, const RayScene::Hit& hit) const {
+WhittedIntegrator::HitSurface WhittedIntegrator::hit_surface(const PathRay& path, const RayScene::Hit& hit,
+                                                              TexturedMaterial& scratch) const {
   const std::uint32_t tri = hit.triangle;
+  const std::uint32_t mi = geometry_.triangle_material[tri];
   const glm::vec3& ng = geometry_.face_normals[tri];
+  const Material* m = &scene_.materials[mi];
+  if (textures_.textured(mi)) {
+    const TextureFootprint f = cone_footprint(MaterialTextures::triangle_map(scene_, geometry_, tri), hit.u, hit.v,
+                                              path.ray.direction, path.cone.width_at(hit.t));
+    m = &textures_.at(scene_.materials, mi, f, scratch);
+  }
   // Inside from outside by the geometric normal: a front face is entered.
-  return {&scene_.materials[geometry_.triangle_material[tri]], hit_position(geometry_, hit), ng,
-          shading_normal(geometry_, hit), glm::dot(ray.direction, ng) < 0.0f};
+  return {m, hit_position(geometry_, hit), ng, shading_normal(geometry_, hit), glm::dot(path.ray.direction, ng) < 0.0f,
+          hit.t};
 }
 
 void WhittedIntegrator::add_local(const PathRay& path, const HitSurface& s, Rgb& out, Batch& batch) const {
@@ -431,7 +447,7 @@ void WhittedIntegrator::add_secondary(const PathRay& path, const HitSurface& s, 
     const RayScene::Side side = s.front ? RayScene::Side::front : RayScene::Side::back;
     const glm::vec3 dir = glm::normalize(reflect_direction(ray.direction, n));
     children.push_back({{rays_.offset_ray_origin(s.position, s.ng, side), dir}, path.factor * w.reflect,
-                        path.sample, path.depth + 1});
+                        path.sample, path.depth + 1, path.cone.bounced(s.t)});
     ++counts.reflection;
   }
   if (w.transmit > 0.0f && refracted) {
@@ -440,7 +456,7 @@ void WhittedIntegrator::add_secondary(const PathRay& path, const HitSurface& s, 
       const RayScene::Side side = s.front ? RayScene::Side::back : RayScene::Side::front;
       const glm::vec3 dir = glm::normalize(*refracted);
       children.push_back({{rays_.offset_ray_origin(s.position, s.ng, side), dir}, factor, path.sample,
-                          path.depth + 1});
+                          path.depth + 1, path.cone.bounced(s.t)});
       ++counts.transmission;
     }
   }
@@ -686,6 +702,7 @@ void resolve_tile(const Tile& tile, int samples, std::span<const Rgb> radiance, 
 struct RayTracer::Frame {
   const CameraModel& camera;
   const SampleGrid& grid;
+  RayCone cone;  // of the primary rays
   const WhittedIntegrator& integrator;
   const std::vector<Tile>& tiles;
   PrimaryHits* kept;
@@ -706,6 +723,7 @@ void RayTracer::render_tile(Frame& frame, std::size_t index) const {
   TraceRequest request;
   request.rays = primary;
   request.packet_order = blocks;
+  request.cone = frame.cone;
   request.coherence = RayCoherence::coherent;
   request.stop = &frame.progress;
   if (kept) {
@@ -735,7 +753,7 @@ Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progr
 
   Image image(width, height, Image::Uninitialized{});  // the tiles cover every pixel
   const std::vector<Tile> tiles = make_tiles(width, height, kTileSize);
-  Frame frame{camera, grid, integrator, tiles, primary_hits_for(scene, geometry, tiles, grid.count()), progress,
+  Frame frame{camera, grid, RayCone::primary(camera, grid.nx), integrator, tiles, primary_hits_for(scene, geometry, tiles, grid.count()), progress,
               image, std::vector<RayCounts>(tiles.size()), std::vector<std::uint8_t>(tiles.size(), 0)};
   const std::vector<std::size_t> needed = tiles_to_render(tiles, scene);  // the render region's
   parallel_for(needed.size(), scene.render.threads, progress,

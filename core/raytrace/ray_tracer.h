@@ -41,6 +41,10 @@
 // - A ray of depth greater than render.max_depth (the primary ray has depth
 //   0) is not traced and contributes black; a ray that hits nothing returns
 //   the background. max_depth 0 is local illumination with shadows only.
+// - A textured material (core/texture) is looked up at each hit with the
+//   footprint of the ray's cone (RayCone: a pixel wide from the camera,
+//   widened at every bounce), so a minified texture is filtered, not
+//   point sampled.
 // Every sample's colour is clamped to [0,1] and the samples are averaged;
 // alpha is the share of samples whose primary ray hit a surface.
 //
@@ -59,6 +63,8 @@
 #include "core/base/renderer.h"
 #include "core/scene/scene.h"
 #include "core/shading/illumination.h"
+#include "core/texture/material_textures.h"
+#include "core/texture/texture_footprint.h"
 #include "core/util/parallel.h"
 
 namespace illum {
@@ -120,6 +126,9 @@ struct TraceRequest {
   const Progress* stop = nullptr;  // polled between batches when given
   KeptHits kept = KeptHits::none;
   std::span<RayScene::Hit> kept_hits;  // one slot per ray unless kept is none
+  // The rays' cone (texture footprints): RayCone::primary for a camera's
+  // rays; each secondary ray's is its parent's bounced at the hit.
+  RayCone cone;
   // RayQueries::packets: how the rays are grouped into packets, a
   // permutation of their indices (e.g. small pixel blocks); empty for as
   // given.
@@ -178,7 +187,9 @@ class WhittedIntegrator {
   // the feelers traced, the secondary rays queued as new batches.
   void nearest_hits(const TraceRequest& request, bool first, Batch& batch) const;
   void shade_batch(bool first, Batch& batch, const TraceResult& result) const;
-  HitSurface hit_surface(const Ray& ray, const RayScene::Hit& hit) const;
+  // The hit's geometry and its material, textured at the ray cone's
+  // footprint (`scratch` holds a textured material).
+  HitSurface hit_surface(const PathRay& path, const RayScene::Hit& hit, TexturedMaterial& scratch) const;
   void add_local(const PathRay& path, const HitSurface& surface, Rgb& out, Batch& batch) const;
   void add_secondary(const PathRay& path, const HitSurface& surface, std::vector<PathRay>& children,
                      RayCounts& counts) const;
@@ -213,6 +224,7 @@ class WhittedIntegrator {
   const RayScene& rays_;
   const Illumination& illumination_;
   RayQueries queries_;
+  MaterialTextures textures_;  // the scene's material textures, opened once
   bool any_transmissive_ = false;  // some triangle's material has transmit > 0
   std::vector<std::uint8_t> transmissive_;  // per triangle: its material has transmit > 0
   std::vector<std::vector<glm::vec3>> area_offsets_;  // per light: its area's sample points, empty for a point

@@ -2,7 +2,10 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <unistd.h>
 #include <string>
 #include <vector>
 
@@ -14,6 +17,7 @@
 #include "core/scene/primitives.h"
 #include "core/scene/scene_io.h"
 #include "core/util/error.h"
+#include "tests/support/checker_floor_scene.h"
 
 namespace illum {
 namespace {
@@ -734,6 +738,43 @@ TEST(RayTracer, PacketPathIsBitIdenticalToStreams) {
     s.render.samples = 4;
     EXPECT_EQ(packet_stream_differences(s, threads), 0u) << threads << " threads, 4 samples";
   }
+}
+
+// Textures through the ray tracer (issue 14): the checkerboard floor to the
+// horizon, looked up at each primary ray's cone footprint, against the same
+// floor rendered 8 x 8 times finer and box-filtered down (the converged
+// pixel means; a regression net against aliasing, as the rasterizer's
+// TextureFiltering test): within 2/255 on average (measured 1.58/255: a
+// cone's footprint is a stretched circle, a little wider across the view
+// than the rasterizer's ray differentials, 0.88/255), while point sampling
+// (one fine sample per pixel) is off by more than 3/255 (measured 5.43).
+TEST(RayTracer, TexturedCheckerboardMatchesASupersampledRender) {
+  constexpr int kWidth = 240, kHeight = 135, kFactor = 8;
+  const std::filesystem::path texture =
+      std::filesystem::temp_directory_path() / ("illum_rt_checker_" + std::to_string(::getpid()) + ".png");
+  const Image filtered = render(checker_floor_scene(texture, kWidth, kHeight, Shading::phong), 2);
+  const Image fine = render(checker_floor_scene(texture, kWidth * kFactor, kHeight * kFactor, Shading::phong), 2);
+  std::error_code ec;
+  std::filesystem::remove(texture, ec);
+  double filtered_error = 0.0, aliased_error = 0.0;
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x) {
+      glm::vec4 sum(0.0f);
+      for (int j = 0; j < kFactor; ++j)
+        for (int i = 0; i < kFactor; ++i) sum += fine.at(x * kFactor + i, y * kFactor + j);
+      const glm::vec4 reference = sum / static_cast<float>(kFactor * kFactor);
+      const glm::vec4 point = fine.at(x * kFactor + kFactor / 2, y * kFactor + kFactor / 2);
+      for (int c = 0; c < 3; ++c) {
+        filtered_error += std::fabs(filtered.at(x, y)[c] - reference[c]);
+        aliased_error += std::fabs(point[c] - reference[c]);
+      }
+    }
+  filtered_error /= 3.0 * kWidth * kHeight;
+  aliased_error /= 3.0 * kWidth * kHeight;
+  std::printf("mean difference from the supersampled render: filtered %.3f/255, point sampled %.3f/255\n",
+              filtered_error * 255.0, aliased_error * 255.0);
+  EXPECT_LT(filtered_error, 2.0 / 255.0);
+  EXPECT_GT(aliased_error, 3.0 / 255.0);
 }
 
 TEST(RayTracer, KeepsTheRaySceneUntilGeometryChanges) {
