@@ -54,11 +54,7 @@ target_link_libraries(image_io_test PRIVATE OpenImageIO::OpenImageIO)
 # solve, the ray tracer's recursion) and leave the list as they are split.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(illum_long_functions_in_progress
-  core/radiosity/patch_mesh.cpp:build_patch_mesh
-  core/radiosity/radiosity_mesh.cpp:assemble
-  core/radiosity/radiosity_renderer.cpp:RadiosityRenderer::solve
-  core/radiosity/radiosity_renderer.cpp:RadiosityRenderer::render
-  core/radiosity/radiosity_solver.cpp:solve_radiosity)
+)
 foreach(check layers skips functions)
   add_test(NAME source.${check}
     COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check_sources.py ${PROJECT_SOURCE_DIR} --only ${check}

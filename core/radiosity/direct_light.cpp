@@ -30,3 +30,49 @@ Rgb lamp_irradiance(const Illumination& illumination, const RayScene& scene, con
 }
 
 }  // namespace illum
+
+namespace illum {
+
+Scene LampDisplay::diffuse_only(const Scene& scene) {
+  // Objects are not copied: the integrator takes the geometry from the
+  // SceneGeometry, materials, lamps and settings from the scene.
+  Scene s;
+  s.version = scene.version;
+  s.camera = scene.camera;
+  s.background = scene.background;
+  s.render = scene.render;
+  s.render.max_depth = 0;
+  s.lights = scene.lights;
+  for (Light& l : s.lights) {
+    l.ambient = Rgb(0.0f);
+    l.specular = Rgb(0.0f);
+  }
+  s.materials.reserve(scene.materials.size());
+  for (const Material& m : scene.materials) {
+    Material d;
+    d.name = m.name;
+    d.kd = m.kd;
+    d.kd_texture = m.kd_texture;
+    d.ks = Rgb(0.0f);
+    d.ka = Rgb(0.0f);
+    s.materials.push_back(std::move(d));
+  }
+  return s;
+}
+
+LampDisplay::LampDisplay(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays)
+    : scene_(diffuse_only(scene)), illumination_(scene_), integrator_(scene_, geometry, rays, illumination_) {}
+
+void LampDisplay::shade(std::span<const Ray> rays, std::span<RayScene::Hit> hits, std::span<Rgb> radiance,
+                        RayCounts& counts, const Progress& stop) const {
+  TraceRequest request;
+  request.rays = rays;
+  request.coherence = RayCoherence::coherent;
+  request.stop = &stop;
+  request.kept = KeptHits::reuse;
+  request.kept_hits = hits;
+  std::vector<std::uint8_t> hit(rays.size());
+  integrator_.trace(request, {radiance, hit, counts});
+}
+
+}  // namespace illum

@@ -39,106 +39,133 @@ float auto_patch_size(const SceneGeometry& geometry) {
   return side > 0.0f ? side / 10.0f : 1.0f;
 }
 
-PatchMesh build_patch_mesh(const SceneGeometry& geometry, float max_patch_size, Progress& progress) {
-  if (!(max_patch_size >= 0.0f) || !std::isfinite(max_patch_size))
-    throw Error(Status::invalid_argument, "render.radiosity.max_patch_size",
-                "must be a finite number >= 0, not " + std::to_string(max_patch_size));
-  PatchMesh mesh;
-  mesh.max_patch_size = max_patch_size > 0.0f ? max_patch_size : auto_patch_size(geometry);
-  const std::size_t n = geometry.triangles.size();
-  check_memory(n, sizeof(PatchRoot) + 2 * sizeof(std::uint32_t) + 48, "radiosity", "the patch roots");
+namespace {
 
-  // Triangles by edge, to find each one's neighbours.
-  std::unordered_map<std::uint64_t, std::uint32_t> first_on_edge;
-  std::unordered_map<std::uint64_t, std::uint32_t> second_on_edge;
-  first_on_edge.reserve(n * 3 / 2 + 1);
-  for (std::uint32_t t = 0; t < n; ++t) {
-    const glm::uvec3& tri = geometry.triangles[t];
-    for (int k = 0; k < 3; ++k) {
-      const std::uint64_t key = edge_key(tri[k], tri[(k + 1) % 3]);
-      auto [it, inserted] = first_on_edge.emplace(key, t);
-      if (!inserted) second_on_edge.emplace(key, t);  // edges of more than two triangles: first two only
+// Triangles by edge, to find each one's neighbours (edges of more than two
+// triangles: the first two only).
+struct EdgeMap {
+  std::unordered_map<std::uint64_t, std::uint32_t> first, second;
+
+  EdgeMap(const SceneGeometry& geometry, Progress& progress) {
+    const std::size_t n = geometry.triangles.size();
+    first.reserve(n * 3 / 2 + 1);
+    for (std::uint32_t t = 0; t < n; ++t) {
+      const glm::uvec3& tri = geometry.triangles[t];
+      for (int k = 0; k < 3; ++k) {
+        const std::uint64_t key = edge_key(tri[k], tri[(k + 1) % 3]);
+        auto [it, inserted] = first.emplace(key, t);
+        if (!inserted) second.emplace(key, t);
+      }
     }
+    progress.check_cancelled();
   }
-  progress.check_cancelled();
 
+  // The other triangle on edge (a, b) of triangle t, or kNoIndex.
+  std::uint32_t other(std::uint32_t a, std::uint32_t b, std::uint32_t t) const {
+    const std::uint64_t key = edge_key(a, b);
+    if (auto it = first.find(key); it != first.end() && it->second != t) return it->second;
+    if (auto it = second.find(key); it != second.end() && it->second != t) return it->second;
+    return kNoIndex;
+  }
+};
+
+struct Partner {
+  std::uint32_t triangle = kNoIndex;
+  std::array<glm::vec3, 4> quad{};
+  std::array<std::uint32_t, 4> vertices{};
+};
+
+// Triangle t's best partner for a quad root: across the longest shared edge
+// (a rectangle's diagonal), not yet taken, coplanar, of the same material,
+// forming a convex quad.
+Partner best_partner(const SceneGeometry& geometry, const EdgeMap& edges, const std::vector<std::uint32_t>& taken,
+                     std::uint32_t t) {
+  const glm::uvec3& tri = geometry.triangles[t];
+  const glm::vec3 nt = geometry.face_normals[t];
+  Partner best;
+  float best_len = -1.0f;
+  for (int k = 0; k < 3; ++k) {
+    const std::uint32_t va = tri[k], vb = tri[(k + 1) % 3], vc = tri[(k + 2) % 3];
+    const std::uint32_t other = edges.other(va, vb, t);
+    if (other == kNoIndex || taken[other] != kNoIndex) continue;
+    if (geometry.triangle_material[other] != geometry.triangle_material[t]) continue;
+    if (glm::dot(geometry.face_normals[other], nt) < kCoplanarCos) continue;
+    // The other triangle must run along the shared edge the other way.
+    const glm::uvec3& o = geometry.triangles[other];
+    std::uint32_t vd = kNoIndex;
+    for (int j = 0; j < 3; ++j)
+      if (o[j] == vb && o[(j + 1) % 3] == va) vd = o[(j + 2) % 3];
+    if (vd == kNoIndex) continue;
+    const glm::vec3 pa = geometry.positions[va], pb = geometry.positions[vb];
+    const glm::vec3 pc = geometry.positions[vc], pd = geometry.positions[vd];
+    const float len = glm::length(pb - pa);
+    const float size = std::max(len, glm::length(pc - pd));
+    if (std::abs(glm::dot(pd - pa, nt)) > kPlaneTolerance * size) continue;
+    // Triangle (vc, va, vb) and (vb, va, vd): quad vc, va, vd, vb.
+    const std::array<glm::vec3, 4> quad = {pc, pa, pd, pb};
+    if (!convex_quad(quad, nt) || len <= best_len) continue;
+    best_len = len;
+    best = {other, quad, {vc, va, vd, vb}};
+  }
+  return best;
+}
+
+// A quad root's base grid: cells no larger than `size` on a side.
+void set_quad_grid(PatchRoot& root, float size) {
+  const std::array<glm::vec3, 4>& q = root.corners;
+  const float su = std::max(glm::length(q[1] - q[0]), glm::length(q[2] - q[3]));
+  const float sv = std::max(glm::length(q[3] - q[0]), glm::length(q[2] - q[1]));
+  root.nu = static_cast<std::uint16_t>(std::clamp<float>(std::ceil(su / size), 1.0f, kMaxGrid));
+  root.nv = static_cast<std::uint16_t>(std::clamp<float>(std::ceil(sv / size), 1.0f, kMaxGrid));
+}
+
+// A triangle root's base level: 4-splits until no side exceeds `size`.
+void set_triangle_level(PatchRoot& root, float size) {
+  float longest = 0.0f;
+  for (int k = 0; k < 3; ++k) longest = std::max(longest, glm::length(root.corners[(k + 1) % 3] - root.corners[k]));
+  int level = 0;
+  while (level < kMaxTriangleBaseLevel && longest / static_cast<float>(1 << level) > size) ++level;
+  root.nu = static_cast<std::uint16_t>(level);
+}
+
+void make_roots(const SceneGeometry& geometry, PatchMesh& mesh, Progress& progress) {
+  const std::size_t n = geometry.triangles.size();
+  const EdgeMap edges(geometry, progress);
   mesh.triangle_root.assign(n, kNoIndex);
   mesh.roots.reserve(n);
   for (std::uint32_t t = 0; t < n; ++t) {
     if ((t & 4095) == 0) progress.check_cancelled();
     if (mesh.triangle_root[t] != kNoIndex) continue;
-    const glm::uvec3& tri = geometry.triangles[t];
-    const glm::vec3 nt = geometry.face_normals[t];
-    // The best partner: across the longest shared edge (a rectangle's
-    // diagonal), coplanar, same material, forming a convex quad.
-    std::uint32_t best = kNoIndex;
-    std::array<glm::vec3, 4> best_quad{};
-    std::array<std::uint32_t, 4> best_vertices{};
-    float best_len = -1.0f;
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t va = tri[k], vb = tri[(k + 1) % 3], vc = tri[(k + 2) % 3];
-      const std::uint64_t key = edge_key(va, vb);
-      std::uint32_t other = kNoIndex;
-      if (auto it = first_on_edge.find(key); it != first_on_edge.end() && it->second != t) other = it->second;
-      else if (auto it2 = second_on_edge.find(key); it2 != second_on_edge.end() && it2->second != t) other = it2->second;
-      if (other == kNoIndex || mesh.triangle_root[other] != kNoIndex) continue;
-      if (geometry.triangle_material[other] != geometry.triangle_material[t]) continue;
-      if (glm::dot(geometry.face_normals[other], nt) < kCoplanarCos) continue;
-      // The other triangle must run along the shared edge the other way.
-      const glm::uvec3& o = geometry.triangles[other];
-      std::uint32_t vd = kNoIndex;
-      for (int j = 0; j < 3; ++j)
-        if (o[j] == vb && o[(j + 1) % 3] == va) vd = o[(j + 2) % 3];
-      if (vd == kNoIndex) continue;
-      const glm::vec3 pa = geometry.positions[va], pb = geometry.positions[vb];
-      const glm::vec3 pc = geometry.positions[vc], pd = geometry.positions[vd];
-      const float len = glm::length(pb - pa);
-      const float size = std::max(len, glm::length(pc - pd));
-      if (std::abs(glm::dot(pd - pa, nt)) > kPlaneTolerance * size) continue;
-      // Triangle (vc, va, vb) and (vb, va, vd): quad vc, va, vd, vb.
-      const std::array<glm::vec3, 4> quad = {pc, pa, pd, pb};
-      if (!convex_quad(quad, nt)) continue;
-      if (len > best_len) {
-        best_len = len;
-        best = other;
-        best_quad = quad;
-        best_vertices = {vc, va, vd, vb};
-      }
-    }
+    const Partner best = best_partner(geometry, edges, mesh.triangle_root, t);
     PatchRoot root;
     root.material = geometry.triangle_material[t];
-    root.normal = nt;
+    root.normal = geometry.face_normals[t];
     const std::uint32_t index = static_cast<std::uint32_t>(mesh.roots.size());
-    if (best != kNoIndex) {
+    if (best.triangle != kNoIndex) {
       root.sides = 4;
-      root.corners = best_quad;
-      root.vertices = best_vertices;
-      root.triangles = {t, best};
-      mesh.triangle_root[best] = index;
-      const float su = std::max(glm::length(best_quad[1] - best_quad[0]), glm::length(best_quad[2] - best_quad[3]));
-      const float sv = std::max(glm::length(best_quad[3] - best_quad[0]), glm::length(best_quad[2] - best_quad[1]));
-      root.nu = static_cast<std::uint16_t>(std::clamp<float>(std::ceil(su / mesh.max_patch_size), 1.0f, kMaxGrid));
-      root.nv = static_cast<std::uint16_t>(std::clamp<float>(std::ceil(sv / mesh.max_patch_size), 1.0f, kMaxGrid));
+      root.corners = best.quad;
+      root.vertices = best.vertices;
+      root.triangles = {t, best.triangle};
+      mesh.triangle_root[best.triangle] = index;
+      set_quad_grid(root, mesh.max_patch_size);
       ++mesh.quad_roots;
     } else {
       root.sides = 3;
+      const glm::uvec3& tri = geometry.triangles[t];
       for (int k = 0; k < 3; ++k) {
         root.corners[k] = geometry.positions[tri[k]];
         root.vertices[k] = tri[k];
       }
       root.triangles = {t, kNoIndex};
-      float longest = 0.0f;
-      for (int k = 0; k < 3; ++k) longest = std::max(longest, glm::length(root.corners[(k + 1) % 3] - root.corners[k]));
-      int level = 0;
-      while (level < kMaxTriangleBaseLevel && longest / static_cast<float>(1 << level) > mesh.max_patch_size) ++level;
-      root.nu = static_cast<std::uint16_t>(level);
+      set_triangle_level(root, mesh.max_patch_size);
       ++mesh.triangle_roots;
     }
     mesh.triangle_root[t] = index;
     mesh.roots.push_back(root);
   }
+}
 
-  // Base patches.
+void make_base_patches(PatchMesh& mesh) {
   std::uint64_t count = 0;
   for (const PatchRoot& r : mesh.roots)
     count += r.is_quad() ? static_cast<std::uint64_t>(r.nu) * r.nv : (1ull << (2 * r.nu));
@@ -150,19 +177,33 @@ PatchMesh build_patch_mesh(const SceneGeometry& geometry, float max_patch_size, 
     if (r.is_quad()) {
       for (std::uint32_t j = 0; j < r.nv; ++j)
         for (std::uint32_t i = 0; i < r.nu; ++i) mesh.base_patches.push_back({ri, 0, false, i * kLatticeSize, j * kLatticeSize});
-    } else {
-      // Breadth-first 4-splits down to the base level.
-      std::vector<Cell> cells = {Cell{ri, 0, false, 0, 0}};
-      for (int l = 0; l < r.nu; ++l) {
-        std::vector<Cell> next;
-        next.reserve(cells.size() * 4);
-        for (const Cell& c : cells)
-          for (const Cell& ch : cell_children(c, true)) next.push_back(ch);
-        cells.swap(next);
-      }
-      mesh.base_patches.insert(mesh.base_patches.end(), cells.begin(), cells.end());
+      continue;
     }
+    // Breadth-first 4-splits down to the base level.
+    std::vector<Cell> cells = {Cell{ri, 0, false, 0, 0}};
+    for (int l = 0; l < r.nu; ++l) {
+      std::vector<Cell> next;
+      next.reserve(cells.size() * 4);
+      for (const Cell& c : cells)
+        for (const Cell& ch : cell_children(c, true)) next.push_back(ch);
+      cells.swap(next);
+    }
+    mesh.base_patches.insert(mesh.base_patches.end(), cells.begin(), cells.end());
   }
+}
+
+}  // namespace
+
+PatchMesh build_patch_mesh(const SceneGeometry& geometry, float max_patch_size, Progress& progress) {
+  if (!(max_patch_size >= 0.0f) || !std::isfinite(max_patch_size))
+    throw Error(Status::invalid_argument, "render.radiosity.max_patch_size",
+                "must be a finite number >= 0, not " + std::to_string(max_patch_size));
+  PatchMesh mesh;
+  mesh.max_patch_size = max_patch_size > 0.0f ? max_patch_size : auto_patch_size(geometry);
+  check_memory(geometry.triangles.size(), sizeof(PatchRoot) + 2 * sizeof(std::uint32_t) + 48, "radiosity",
+               "the patch roots");
+  make_roots(geometry, mesh, progress);
+  make_base_patches(mesh);
   return mesh;
 }
 

@@ -456,15 +456,26 @@ class Builder {
 
   // Whether a cluster must be opened for this receiver: it holds the
   // receiver's own base patch, is too near, or lies beside or behind it.
-  bool cluster_too_near(const Receiver& rs, const ClusterNode& c, const glm::dvec3& nr, std::uint32_t base) const {
+  // How a receiver must take a cluster: opened (it holds the receiver's own
+  // base patch, or lies beside or behind it beyond where cluster_kernel
+  // sums its children exactly), near (within cluster_distance radii plus
+  // the receiver's size: opened unless its transfer is below
+  // near_cluster_share of the threshold, which small receivers such as a
+  // scanned mesh's triangles are: they link to the cluster, whose kernel is
+  // exact there, instead of to each of its patches), or far.
+  enum class ClusterCase { open, near, far };
+  ClusterCase cluster_case(const Receiver& rs, const ClusterNode& c, const glm::dvec3& nr, std::uint32_t base) const {
     const glm::dvec3 centre = 0.5 * (glm::dvec3(c.lo) + glm::dvec3(c.hi));
     const double radius = 0.5 * glm::length(glm::dvec3(c.hi - c.lo));
     const glm::dvec3 d = centre - rs.info.centre;
     const double dist = glm::length(d);
     const std::uint32_t at = bvh_position_[base];
-    const bool contains = at >= c.first && at < c.first + c.count;
+    if (at >= c.first && at < c.first + c.count) return ClusterCase::open;
     const double cos_r = dist > 0.0 ? glm::dot(d, nr) / dist : 0.0;
-    return contains || dist < options_.cluster_distance * radius + std::sqrt(rs.info.area) || cos_r <= 0.0;
+    const bool exact_kernel = dist < kKernelDistance * radius;
+    if (cos_r <= 0.0 && !exact_kernel) return ClusterCase::open;
+    if (dist < options_.cluster_distance * radius + std::sqrt(rs.info.area) || cos_r <= 0.0) return ClusterCase::near;
+    return ClusterCase::far;
   }
 
   void refine_cluster_link(Task& t, Receiver& rs, const Source& s, std::uint32_t base) {
@@ -478,9 +489,14 @@ class Builder {
       front = std::max(front, glm::dot(corner - r.centre, nr));
     }
     if (front <= 0.0) return;
-    bool open = cluster_too_near(rs, c, nr, base);
+    const ClusterCase kind = cluster_case(rs, c, nr, base);
+    bool open = kind == ClusterCase::open;
     double f = 0.0;
-    if (!open) {
+    if (kind == ClusterCase::near) {
+      f = cluster_kernel(r.centre, nr, c);
+      // Nothing at the receiver's centre: open it, as a part may still see it.
+      open = !(f > 0.0) || c.brightness_estimate * f * r.area > options_.near_cluster_share * threshold_;
+    } else if (kind == ClusterCase::far) {
       f = cluster_kernel(r.centre, nr, c);
       const bool too_much = c.brightness_estimate * f * r.area > threshold_;
       open = too_much && (c.area >= r.area || !rs.can_split);
@@ -569,24 +585,38 @@ class Builder {
 
   // --- Assembly of the global hierarchy ---
   void assemble(std::vector<ReceiverTree>& trees, Progress& progress) {
-    const PatchMesh& pm = mesh_.patches;
-    const std::size_t nb = pm.base_patches.size();
-    // Cells below the base patches that must exist: each receiver's own
-    // refinement and every deeper cell some link takes light from. With a
-    // cell, all its ancestors are in the set.
-    std::unordered_set<Cell, CellHash> needed;
-    std::size_t link_total = 0, node_total = 0;
-    for (std::uint32_t i = 0; i < nb; ++i) {
-      link_total += trees[i].links.size();
-      node_total += trees[i].nodes.size();
-      mesh_.stats.rays += trees[i].rays;
+    std::size_t link_total = 0;
+    for (const ReceiverTree& t : trees) {
+      link_total += t.links.size();
+      mesh_.stats.rays += t.rays;
     }
     check_memory(link_total, 2 * sizeof(std::uint32_t) + sizeof(float), "radiosity",
                  std::to_string(link_total) + " links");
+    const std::unordered_set<Cell, CellHash> needed = needed_cells(trees, progress);
+    Numbering ids = number_elements(needed, progress);
+    set_areas();
+    const PatchMesh& pm = mesh_.patches;
+    RadiosityHierarchy& h = mesh_.hierarchy;
+    // Inner cells keep their exact area too (sums of exact children agree up
+    // to rounding); receivers are the base patches in index order.
+    h.receivers.resize(pm.base_patches.size());
+    for (std::uint32_t i = 0; i < pm.base_patches.size(); ++i) h.receivers[i] = ids.cell.at(pm.base_patches[i]);
+    link_rows(trees, ids, link_total);
+    record_stats(link_total);
+  }
+
+  // Cells below the base patches that must exist: each receiver's own
+  // refinement and every deeper cell some link takes light from. With a
+  // cell, all its ancestors are in the set.
+  std::unordered_set<Cell, CellHash> needed_cells(const std::vector<ReceiverTree>& trees, Progress& progress) const {
+    const PatchMesh& pm = mesh_.patches;
+    std::unordered_set<Cell, CellHash> needed;
+    std::size_t node_total = 0;
+    for (const ReceiverTree& t : trees) node_total += t.nodes.size();
     needed.reserve(node_total);
-    for (std::uint32_t i = 0; i < nb; ++i)
-      for (std::size_t k = 1; k < trees[i].nodes.size(); ++k) needed.insert(trees[i].nodes[k].cell);
-    for (std::uint32_t i = 0; i < nb; ++i) {
+    for (const ReceiverTree& t : trees)
+      for (std::size_t k = 1; k < t.nodes.size(); ++k) needed.insert(t.nodes[k].cell);
+    for (std::uint32_t i = 0; i < trees.size(); ++i) {
       if ((i & 1023) == 0) progress.check_cancelled();
       for (const LocalLink& l : trees[i].links) {
         if (l.source.cluster != kNoIndex) continue;
@@ -596,11 +626,23 @@ class Builder {
         while (c.level > base_level && needed.insert(c).second) c = cell_parent(c, tri);
       }
     }
-    // Element ids breadth first from the top, so that every element's
-    // children are consecutive.
+    return needed;
+  }
+
+  // Element ids of the cells and clusters.
+  struct Numbering {
+    std::unordered_map<Cell, std::uint32_t, CellHash> cell;
+    std::vector<std::uint32_t> cluster;
+  };
+
+  // Element ids breadth first from the top, so that every element's
+  // children are consecutive; sets the hierarchy's tree and the leaves.
+  Numbering number_elements(const std::unordered_set<Cell, CellHash>& needed, Progress& progress) {
+    const PatchMesh& pm = mesh_.patches;
+    const std::size_t nb = pm.base_patches.size();
     RadiosityHierarchy& h = mesh_.hierarchy;
-    std::unordered_map<Cell, std::uint32_t, CellHash> id_of;
-    std::vector<std::uint32_t> cluster_id(mesh_.clusters.size(), kNoIndex);
+    Numbering ids;
+    ids.cluster.assign(mesh_.clusters.size(), kNoIndex);
     struct Item {
       std::uint32_t cluster;  // kNoIndex for a cell
       Cell cell;
@@ -617,7 +659,7 @@ class Builder {
       const std::uint32_t id = static_cast<std::uint32_t>(k);
       h.first_child.push_back(static_cast<std::uint32_t>(order.size()));
       if (it.cluster != kNoIndex) {
-        cluster_id[it.cluster] = id;
+        ids.cluster[it.cluster] = id;
         element_cluster_.resize(id + 1, kNoIndex);
         element_cluster_[id] = it.cluster;
         h.child_count.push_back(2);
@@ -630,66 +672,73 @@ class Builder {
         }
         continue;
       }
-      id_of.emplace(it.cell, id);
+      ids.cell.emplace(it.cell, id);
       h.is_cluster.push_back(0);
       mesh_.element_cell.push_back(it.cell);
-      const bool tri = !pm.roots[it.cell.root].is_quad();
-      const std::array<Cell, 4> children = cell_children(it.cell, tri);
+      const std::array<Cell, 4> children = cell_children(it.cell, !pm.roots[it.cell.root].is_quad());
       bool any = false;
       for (const Cell& ch : children) any |= needed.count(ch) != 0;
-      if (any && it.cell.level < kLatticeBits) {
-        h.child_count.push_back(4);
-        for (const Cell& ch : children) {
-          order.push_back({kNoIndex, ch});
-          h.parent.push_back(id);
-        }
-      } else {
+      if (!any || it.cell.level >= kLatticeBits) {
         h.child_count.push_back(0);
         mesh_.leaves.push_back(id);
+        continue;
+      }
+      h.child_count.push_back(4);
+      for (const Cell& ch : children) {
+        order.push_back({kNoIndex, ch});
+        h.parent.push_back(id);
       }
     }
-    const std::size_t n = order.size();
-    check_memory(n, 64, "radiosity", std::to_string(n) + " elements");
-    // Areas bottom-up (children have larger ids).
-    h.area.assign(n, 0.0f);
+    check_memory(order.size(), 64, "radiosity", std::to_string(order.size()) + " elements");
+    return ids;
+  }
+
+  // Areas bottom-up (children have larger ids): leaves exactly, inner
+  // elements the sums.
+  void set_areas() {
+    RadiosityHierarchy& h = mesh_.hierarchy;
+    const std::size_t n = h.parent.size();
     std::vector<double> area(n, 0.0);
     for (std::size_t k = n; k-- > 0;) {
-      if (h.child_count[k] == 0) {
-        const Cell& c = mesh_.element_cell[k];
-        area[k] = cell_info(c).area;
-      }
+      if (h.child_count[k] == 0) area[k] = cell_info(mesh_.element_cell[k]).area;
       if (h.parent[k] != RadiosityHierarchy::kNone) area[h.parent[k]] += area[k];
     }
+    h.area.resize(n);
     for (std::size_t k = 0; k < n; ++k) h.area[k] = static_cast<float>(area[k]);
-    // Inner cells keep their exact area too (sums of exact children agree up
-    // to rounding); receivers are the base patches in index order.
-    h.receivers.resize(nb);
-    for (std::uint32_t i = 0; i < nb; ++i) h.receivers[i] = id_of.at(pm.base_patches[i]);
-    // Links in compressed rows.
+  }
+
+  // The links in compressed rows by receiver, in tree order; frees the trees.
+  void link_rows(std::vector<ReceiverTree>& trees, const Numbering& ids, std::size_t link_total) {
+    RadiosityHierarchy& h = mesh_.hierarchy;
+    const std::size_t n = h.element_count();
     std::vector<std::uint32_t> count(n + 1, 0);
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> src;  // (receiver, source) in tree order
-    for (std::uint32_t i = 0; i < nb; ++i)
-      for (const LocalLink& l : trees[i].links) ++count[id_of.at(trees[i].nodes[l.node].cell) + 1];
+    for (const ReceiverTree& t : trees)
+      for (const LocalLink& l : t.links) ++count[ids.cell.at(t.nodes[l.node].cell) + 1];
     for (std::size_t k = 0; k < n; ++k) count[k + 1] += count[k];
     h.link_begin = count;
     h.link_source.resize(link_total);
     h.link_factor.resize(link_total);
     link_spread_.resize(link_total);
     std::vector<std::uint32_t> fill(count.begin(), count.end() - 1);
-    for (std::uint32_t i = 0; i < nb; ++i) {
-      for (const LocalLink& l : trees[i].links) {
-        const std::uint32_t r = id_of.at(trees[i].nodes[l.node].cell);
-        const std::uint32_t s = l.source.cluster != kNoIndex ? cluster_id[l.source.cluster] : id_of.at(l.source.cell);
+    for (ReceiverTree& t : trees) {
+      for (const LocalLink& l : t.links) {
+        const std::uint32_t r = ids.cell.at(t.nodes[l.node].cell);
+        const std::uint32_t src = l.source.cluster != kNoIndex ? ids.cluster[l.source.cluster] : ids.cell.at(l.source.cell);
         const std::uint32_t at = fill[r]++;
-        h.link_source[at] = s;
+        h.link_source[at] = src;
         h.link_factor[at] = l.factor;
         link_spread_[at] = l.spread;
       }
-      trees[i] = ReceiverTree{};
+      t = ReceiverTree{};
     }
-    mesh_.stats.base_patches = nb;
+  }
+
+  void record_stats(std::size_t link_total) {
+    const PatchMesh& pm = mesh_.patches;
+    const RadiosityHierarchy& h = mesh_.hierarchy;
+    mesh_.stats.base_patches = pm.base_patches.size();
     mesh_.stats.clusters = mesh_.clusters.size();
-    mesh_.stats.elements = n;
+    mesh_.stats.elements = h.element_count();
     mesh_.stats.leaves = mesh_.leaves.size();
     mesh_.stats.links = link_total;
     mesh_.stats.memory_bytes = h.memory_bytes() + mesh_.element_cell.capacity() * sizeof(Cell) +
@@ -735,8 +784,8 @@ class Builder {
   // Within kKernelDistance radii the sum over the cluster's children is
   // taken instead (base patches exactly, point to polygon), so the kernel
   // stays accurate where the point-source approximation is not.
+  static constexpr double kKernelDistance = 6.0;
   double cluster_kernel(const glm::dvec3& p, const glm::dvec3& nr, const ClusterNode& c) const {
-    constexpr double kKernelDistance = 6.0;
     const glm::dvec3 d = 0.5 * (glm::dvec3(c.lo) + glm::dvec3(c.hi)) - p;
     const double dist = glm::length(d);
     if (dist < kKernelDistance * 0.5 * glm::length(glm::dvec3(c.hi - c.lo))) {

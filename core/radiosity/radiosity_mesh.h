@@ -54,6 +54,13 @@ struct RadiosityOptions {
   // cluster_distance times its bounding radius (plus the receiver's size).
   // Larger is more accurate and costs more links (about quadratically).
   double cluster_distance = 3.0;
+  // A cluster within cluster_distance is linked whole (its kernel is then
+  // the exact sum over its patches, Builder::cluster_kernel) when its
+  // transfer to the receiver is below near_cluster_share times the link
+  // threshold: receivers much smaller than the scene (a scanned mesh's own
+  // triangles) then gather from a few clusters rather than from every patch
+  // near them. 0 opens every near cluster.
+  double near_cluster_share = 0.25;
   // Gauss–Legendre points per direction on the receiver for patch-to-patch
   // form factors (the inner integral is exact): at least quadrature_order,
   // more for receivers large beside their distance to the source, up to

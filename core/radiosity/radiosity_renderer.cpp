@@ -49,7 +49,7 @@ void RadiosityRenderer::invalidate(SceneChange change) {
     lit_ = false;
     solved_ = false;
     vertex_brightness_ = VertexBrightness();
-    vertex_layout_ = false;
+    vertex_layout_ = indirect_valid_ = false;
     return;
   }
   // A material edit re-solves only when a reflectance or an emission changed
@@ -60,6 +60,29 @@ void RadiosityRenderer::invalidate(SceneChange change) {
 void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
   ProgressStages stages(progress);
   stats_.remeshed = stats_.relit = stats_.resolved = false;
+  check_solve_input(scene);
+  // Steps 1 and 2: geometry only.
+  stages.enter(0.0, 0.7);
+  if (!mesh_ || mesh_patch_size_ != scene.render.radiosity.max_patch_size) build_mesh(scene, geometry, progress);
+  // The lamps' irradiance H of the leaves.
+  stages.enter(0.7, 0.85);
+  if (!lit_ || (has_eye_space_lights(scene) && lit_camera_ != scene.camera.world_from_camera)) light_leaves(scene, progress);
+  // Step 3.
+  stages.enter(0.85, 1.0);
+  std::vector<std::pair<Rgb, Rgb>> radiosity_materials;  // (rho, E) per material
+  radiosity_materials.reserve(scene.materials.size());
+  for (const Material& m : scene.materials) radiosity_materials.emplace_back(m.kd, m.emission);
+  const RadiositySettings& settings = scene.render.radiosity;
+  if (!solved_ || solved_settings_.tolerance != settings.tolerance ||
+      solved_settings_.max_iterations != settings.max_iterations || solved_materials_ != radiosity_materials) {
+    solve_brightness(scene, geometry, progress);
+    solved_materials_ = std::move(radiosity_materials);
+  }
+  stats_.memory_bytes = mesh_->stats.memory_bytes + (irradiance_.capacity() + brightness_.capacity()) * sizeof(Rgb) +
+                        vertex_brightness_.memory_bytes() + (indirect_valid_ ? indirect_.memory_bytes() : 0);
+}
+
+void RadiosityRenderer::check_solve_input(const Scene& scene) const {
   const RadiositySettings& settings = scene.render.radiosity;
   if (!(settings.tolerance > 0.0f))
     throw Error(Status::invalid_argument, "render.radiosity.tolerance", "must be > 0");
@@ -70,98 +93,104 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
         glm::any(glm::lessThan(scene.materials[m].kd, Rgb(0.0f))))
       throw Error(Status::invalid_argument, "materials[" + std::to_string(m) + "].kd",
                   "must be in [0, 1] for radiosity (it is the reflectance rho)");
+}
 
-  // Steps 1 and 2: geometry only.
-  if (!mesh_ || mesh_patch_size_ != settings.max_patch_size) {
-    const auto t0 = std::chrono::steady_clock::now();
-    mesh_.reset();
-    lit_ = solved_ = vertex_layout_ = false;
-    brightness_.clear();
-    stages.enter(0.0, 0.05);
-    if (!rays_) rays_ = shared_ray_scene(geometry, &progress);
-    stages.enter(0.05, 0.7);
-    mesh_ = std::make_unique<RadiosityMesh>(build_radiosity_mesh(scene, geometry, *rays_, options_, progress));
-    mesh_patch_size_ = settings.max_patch_size;
-    ++mesh_generation_;
-    object_first_vertex_ = geometry.object_first_vertex;
-    triangle_object_ = geometry.triangle_object;
-    triangle_source_ = geometry.triangle_source;
-    object_triangles_.clear();
-    for (const Object& o : scene.objects) object_triangles_.push_back(o.mesh.triangles.size());
-    stats_.mesh = mesh_->stats;
-    stats_.mesh_seconds = seconds_since(t0);
-    stats_.remeshed = true;
+void RadiosityRenderer::build_mesh(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
+  ProgressStages stages(progress);
+  const auto t0 = std::chrono::steady_clock::now();
+  mesh_.reset();
+  lit_ = solved_ = vertex_layout_ = indirect_valid_ = false;
+  brightness_.clear();
+  stages.enter(0.0, 0.07);
+  if (!rays_) rays_ = shared_ray_scene(geometry, &progress);
+  stages.enter(0.07, 1.0);
+  mesh_ = std::make_unique<RadiosityMesh>(build_radiosity_mesh(scene, geometry, *rays_, options_, progress));
+  mesh_patch_size_ = scene.render.radiosity.max_patch_size;
+  ++mesh_generation_;
+  object_first_vertex_ = geometry.object_first_vertex;
+  triangle_object_ = geometry.triangle_object;
+  triangle_source_ = geometry.triangle_source;
+  object_triangles_.clear();
+  for (const Object& o : scene.objects) object_triangles_.push_back(o.mesh.triangles.size());
+  stats_.mesh = mesh_->stats;
+  stats_.mesh_seconds = seconds_since(t0);
+  stats_.remeshed = true;
+}
+
+// Shadow feelers from each leaf's four sample points to every lamp.
+void RadiosityRenderer::light_leaves(const Scene& scene, Progress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t n = mesh_->hierarchy.element_count();
+  check_memory(n, sizeof(Rgb), "radiosity", "the lamp irradiance");
+  irradiance_.assign(n, Rgb(0.0f));
+  const Illumination illumination(scene);
+  const std::size_t leaves = mesh_->leaves.size();
+  const std::size_t chunk = 256;
+  std::vector<std::uint64_t> rays((leaves + chunk - 1) / chunk, 0);
+  if (!illumination.lights().empty()) {
+    parallel_for(rays.size(), scene.render.threads, progress, [&](std::size_t c) {
+      std::vector<glm::dvec3> points;
+      for (std::size_t i = c * chunk; i < std::min(leaves, (c + 1) * chunk); ++i) {
+        const std::uint32_t e = mesh_->leaves[i];
+        const Cell& cell = mesh_->element_cell[e];
+        const PatchRoot& root = mesh_->patches.roots[cell.root];
+        points.clear();
+        cell_sample_points(root, cell, 1, points);
+        Rgb sum(0.0f);
+        for (const glm::dvec3& p : points) sum += lamp_irradiance(illumination, *rays_, glm::vec3(p), root.normal, rays[c]);
+        irradiance_[e] = sum / static_cast<float>(points.size());
+      }
+    });
   }
+  stats_.lamp_rays = 0;
+  for (std::uint64_t r : rays) stats_.lamp_rays += r;
+  lit_ = true;
+  lit_camera_ = scene.camera.world_from_camera;
+  solved_ = indirect_valid_ = false;
+  stats_.lamp_seconds = seconds_since(t0);
+  stats_.relit = true;
+}
+
+void RadiosityRenderer::solve_brightness(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
   const RadiosityHierarchy& h = mesh_->hierarchy;
   const std::size_t n = h.element_count();
-
-  // Lamps: shadow feelers from the leaves' sample points.
-  if (!lit_ || (has_eye_space_lights(scene) && lit_camera_ != scene.camera.world_from_camera)) {
-    const auto t0 = std::chrono::steady_clock::now();
-    stages.enter(0.7, 0.85);
-    check_memory(n, sizeof(Rgb), "radiosity", "the lamp irradiance");
-    irradiance_.assign(n, Rgb(0.0f));
-    const Illumination illumination(scene);
-    const std::size_t leaves = mesh_->leaves.size();
-    const std::size_t chunk = 256;
-    std::vector<std::uint64_t> rays((leaves + chunk - 1) / chunk, 0);
-    if (!illumination.lights().empty()) {
-      parallel_for(rays.size(), scene.render.threads, progress, [&](std::size_t c) {
-        std::vector<glm::dvec3> points;
-        for (std::size_t i = c * chunk; i < std::min(leaves, (c + 1) * chunk); ++i) {
-          const std::uint32_t e = mesh_->leaves[i];
-          const Cell& cell = mesh_->element_cell[e];
-          const PatchRoot& root = mesh_->patches.roots[cell.root];
-          points.clear();
-          cell_sample_points(root, cell, 1, points);
-          Rgb sum(0.0f);
-          for (const glm::dvec3& p : points) sum += lamp_irradiance(illumination, *rays_, glm::vec3(p), root.normal, rays[c]);
-          irradiance_[e] = sum / static_cast<float>(points.size());
-        }
-      });
-    }
-    stats_.lamp_rays = 0;
-    for (std::uint64_t r : rays) stats_.lamp_rays += r;
-    lit_ = true;
-    lit_camera_ = scene.camera.world_from_camera;
-    solved_ = false;
-    stats_.lamp_seconds = seconds_since(t0);
-    stats_.relit = true;
+  std::vector<Rgb> emission(n, Rgb(0.0f));
+  rho_.assign(n, Rgb(0.0f));
+  for (std::size_t e = 0; e < n; ++e) {
+    if (h.is_cluster[e]) continue;
+    const Material& m = scene.materials.at(mesh_->patches.roots[mesh_->element_cell[e].root].material);
+    rho_[e] = m.kd;
+    emission[e] = m.emission;
   }
-
-  // Step 3.
-  std::vector<std::pair<Rgb, Rgb>> radiosity_materials;  // (rho, E) per material
-  radiosity_materials.reserve(scene.materials.size());
-  for (const Material& m : scene.materials) radiosity_materials.emplace_back(m.kd, m.emission);
-  if (!solved_ || solved_settings_.tolerance != settings.tolerance ||
-      solved_settings_.max_iterations != settings.max_iterations || solved_materials_ != radiosity_materials) {
-    const auto t0 = std::chrono::steady_clock::now();
-    stages.enter(0.85, 1.0);
-    std::vector<Rgb> rho(n, Rgb(0.0f)), emission(n, Rgb(0.0f));
-    for (std::size_t e = 0; e < n; ++e) {
-      if (h.is_cluster[e]) continue;
-      const Material& m = scene.materials.at(mesh_->patches.roots[mesh_->element_cell[e].root].material);
-      rho[e] = m.kd;
-      emission[e] = m.emission;
-    }
-    SolverSettings s;
-    s.tolerance = settings.tolerance;
-    s.max_iterations = settings.max_iterations;
-    s.threads = scene.render.threads;
-    stats_.solve = solve_radiosity(h, rho, emission, irradiance_, s, brightness_, progress);
-    solved_settings_ = settings;
-    solved_materials_ = std::move(radiosity_materials);
-    if (!vertex_layout_) {
-      vertex_brightness_ = VertexBrightness(*mesh_, geometry.positions.size(), progress);
-      vertex_layout_ = true;
-    }
-    vertex_brightness_.update(*mesh_, brightness_);
-    solved_ = true;
-    stats_.solve_seconds = seconds_since(t0);
-    stats_.resolved = true;
+  SolverSettings s;
+  s.tolerance = scene.render.radiosity.tolerance;
+  s.max_iterations = scene.render.radiosity.max_iterations;
+  s.threads = scene.render.threads;
+  stats_.solve = solve_radiosity(h, rho_, emission, irradiance_, s, brightness_, progress);
+  solved_settings_ = scene.render.radiosity;
+  if (!vertex_layout_) {
+    vertex_brightness_ = VertexBrightness(*mesh_, geometry.positions.size(), progress);
+    vertex_layout_ = true;
   }
-  stats_.memory_bytes = mesh_->stats.memory_bytes + (irradiance_.capacity() + brightness_.capacity()) * sizeof(Rgb) +
-                        vertex_brightness_.memory_bytes();
+  vertex_brightness_.update(*mesh_, brightness_);
+  indirect_valid_ = false;
+  solved_ = true;
+  stats_.solve_seconds = seconds_since(t0);
+  stats_.resolved = true;
+}
+
+const VertexBrightness& RadiosityRenderer::indirect_brightness() {
+  if (indirect_valid_) return indirect_;
+  // B - rho H at the leaves: the emission and the interreflected light,
+  // without the lamps' direct light, which the two-pass display adds per
+  // pixel (exactly 0 where nothing but a lamp lights a patch).
+  std::vector<Rgb> indirect(brightness_.size(), Rgb(0.0f));
+  for (std::uint32_t e : mesh_->leaves) indirect[e] = brightness_[e] - rho_[e] * irradiance_[e];
+  indirect_ = vertex_brightness_;  // the same layout
+  indirect_.update(*mesh_, indirect);
+  indirect_valid_ = true;
+  return indirect_;
 }
 
 namespace {
@@ -221,6 +250,22 @@ RadiosityRenderer::View* RadiosityRenderer::view_for(const Scene& scene, const S
   return &views_.front();
 }
 
+// What the tiles of one render share.
+struct RadiosityRenderer::Frame {
+  const SceneGeometry& geometry;
+  const CameraModel camera;
+  const SampleGrid grid;
+  const std::vector<Tile> tiles;
+  View* kept;
+  const glm::vec4 background;
+  const VertexBrightness& shown;     // B (gouraud) or B - rho H (two-pass)
+  const LampDisplay* lamps;          // the two-pass display's first pass; null for gouraud or no lamps
+  Progress& progress;
+  Image& image;
+  std::vector<std::uint64_t> rays, located;  // per tile
+  std::vector<RayCounts> feelers;            // per tile
+};
+
 Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
   ProgressStages stages(progress);
   stages.enter(0.0, 0.95);
@@ -229,85 +274,118 @@ Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometr
   stages.enter(0.95, 1.0);
   const int width = scene.camera.width, height = scene.camera.height;
   Image image(width, height, Image::Uninitialized{});  // the tiles cover every pixel
-  const CameraModel camera(scene.camera, width, height);
+  const bool two_pass = scene.render.radiosity.display == RadiosityDisplay::two_pass && !scene.lights.empty();
+  std::unique_ptr<LampDisplay> lamps = two_pass ? std::make_unique<LampDisplay>(scene, geometry, *rays_) : nullptr;
   const SampleGrid grid(std::max(1, scene.render.samples));
-  const int samples = grid.count();
-  const std::vector<Tile> tiles = make_tiles(width, height, kTileSize);
-  const glm::vec4 background(scene.background, 0.0f);
-  View* kept = view_for(scene, geometry, tiles, samples);
+  std::vector<Tile> tiles = make_tiles(width, height, kTileSize);
+  View* kept = view_for(scene, geometry, tiles, grid.count());
+  Frame frame{geometry, CameraModel(scene.camera, width, height), grid, std::move(tiles), kept,
+              glm::vec4(scene.background, 0.0f), two_pass ? indirect_brightness() : vertex_brightness_, lamps.get(),
+              progress, image, {}, {}, {}};
+  frame.rays.assign(frame.tiles.size(), 0);
+  frame.located.assign(frame.tiles.size(), 0);
+  frame.feelers.assign(frame.tiles.size(), RayCounts{});
   // Per worker: a tile's primary rays, and its hits and locations when they
   // are not kept.
-  check_memory(static_cast<std::uint64_t>(kTileSize) * kTileSize * static_cast<std::uint64_t>(samples) *
+  check_memory(static_cast<std::uint64_t>(kTileSize) * kTileSize * static_cast<std::uint64_t>(grid.count()) *
                    static_cast<std::uint64_t>(resolve_thread_count(scene.render.threads)),
-               sizeof(Ray) + (kept ? 0 : kSampleBytes), "render.samples", "the radiosity image's per-tile buffers");
-  std::vector<std::uint64_t> rays(tiles.size(), 0), located(tiles.size(), 0);
-  // Step 4 for the view: the first surface along each sample's primary ray,
-  // where it lies in the mesh, and the vertex brightness interpolated there.
-  // The first two are kept with the view; only the last depends on the
-  // solution.
-  const std::vector<std::size_t> needed = tiles_to_render(tiles, scene);  // the render region's
-  parallel_for(needed.size(), scene.render.threads, progress, [&](std::size_t n) {
-    const std::size_t ti = needed[n];
-    const Tile& t = tiles[ti];
-    const std::size_t count = static_cast<std::size_t>(t.x1 - t.x0) * static_cast<std::size_t>(t.y1 - t.y0) *
-                              static_cast<std::size_t>(samples);
-    std::vector<RayScene::Hit> own_hits;
-    std::vector<VertexBrightness::Location> own_locations;
-    std::span<RayScene::Hit> hits;
-    std::span<VertexBrightness::Location> where;
-    if (kept) {
-      hits = std::span<RayScene::Hit>(kept->hits).subspan(kept->tile_offset[ti], count);
-      where = std::span<VertexBrightness::Location>(kept->locations).subspan(kept->tile_offset[ti], count);
-    } else {
-      own_hits.resize(count);
-      own_locations.resize(count);
-      hits = own_hits;
-      where = own_locations;
+               sizeof(Ray) + (kept ? 0 : kSampleBytes) + (lamps ? sizeof(Rgb) : 0), "render.samples",
+               "the radiosity image's per-tile buffers");
+  const std::vector<std::size_t> needed = tiles_to_render(frame.tiles, scene);  // the render region's
+  parallel_for(needed.size(), scene.render.threads, progress, [&](std::size_t n) { render_tile(frame, needed[n]); });
+  record_render_stats(frame);
+  stats_.render_seconds = seconds_since(t0);
+  return image;
+}
+
+// Step 4 for one tile: the first surface along each sample's primary ray,
+// where it lies in the mesh (both kept with the view: they do not depend on
+// the solution), then the brightness interpolated there, plus, for the
+// two-pass display, the lamps' direct light.
+void RadiosityRenderer::render_tile(Frame& frame, std::size_t ti) const {
+  const Tile& t = frame.tiles[ti];
+  const std::size_t count = static_cast<std::size_t>(t.x1 - t.x0) * static_cast<std::size_t>(t.y1 - t.y0) *
+                            static_cast<std::size_t>(frame.grid.count());
+  std::vector<RayScene::Hit> own_hits;
+  std::vector<VertexBrightness::Location> own_locations;
+  std::span<RayScene::Hit> hits;
+  std::span<VertexBrightness::Location> where;
+  View* kept = frame.kept;
+  if (kept) {
+    hits = std::span<RayScene::Hit>(kept->hits).subspan(kept->tile_offset[ti], count);
+    where = std::span<VertexBrightness::Location>(kept->locations).subspan(kept->tile_offset[ti], count);
+  } else {
+    own_hits.resize(count);
+    own_locations.resize(count);
+    hits = own_hits;
+    where = own_locations;
+  }
+  std::vector<Ray> primary;
+  if (!kept || !kept->traced[ti] || frame.lamps) primary = tile_primary_rays(frame.camera, t, frame.grid);
+  if (!kept || !kept->traced[ti]) {
+    // The tile's primary rays as one coherent stream.
+    rays_->intersect(primary, hits, 0.0f, std::numeric_limits<float>::infinity(), true);
+    frame.rays[ti] = count;
+  }
+  if (!kept || !kept->located[ti]) {
+    locate_samples(frame.geometry, hits, where);
+    frame.located[ti] = count;
+  }
+  if (kept) kept->traced[ti] = kept->located[ti] = 1;
+  std::vector<Rgb> direct;
+  if (frame.lamps) {
+    direct.resize(count);
+    frame.lamps->shade(primary, hits, direct, frame.feelers[ti], frame.progress);
+    if (frame.progress.should_stop()) return;  // parallel_for throws Status::cancelled
+  }
+  resolve_tile(frame, t, where, direct);
+}
+
+void RadiosityRenderer::locate_samples(const SceneGeometry& geometry, std::span<const RayScene::Hit> hits,
+                                       std::span<VertexBrightness::Location> where) const {
+  for (std::size_t k = 0; k < hits.size(); ++k) {
+    const RayScene::Hit& hit = hits[k];
+    if (!hit.hit()) {
+      where[k] = VertexBrightness::Location();
+      continue;
     }
-    if (!kept || !kept->traced[ti]) {
-      // The tile's primary rays as one coherent stream.
-      const std::vector<Ray> primary = tile_primary_rays(camera, t, grid);
-      rays_->intersect(primary, hits, 0.0f, std::numeric_limits<float>::infinity(), true);
-      rays[ti] = count;
-    }
-    if (!kept || !kept->located[ti]) {
-      for (std::size_t k = 0; k < count; ++k) {
-        const RayScene::Hit& hit = hits[k];
-        if (!hit.hit()) {
-          where[k] = VertexBrightness::Location();
+    const glm::uvec3& tri = geometry.triangles[hit.triangle];
+    const glm::vec3 p = (1.0f - hit.u - hit.v) * geometry.positions[tri.x] + hit.u * geometry.positions[tri.y] +
+                        hit.v * geometry.positions[tri.z];
+    where[k] = vertex_brightness_.locate(*mesh_, mesh_->patches.triangle_root[hit.triangle], p);
+  }
+}
+
+// Each pixel the mean of its samples, each clamped to [0, 1] as the ray
+// tracer's are; alpha the share that hit a surface.
+void RadiosityRenderer::resolve_tile(Frame& frame, const Tile& t, std::span<const VertexBrightness::Location> where,
+                                     std::span<const Rgb> direct) const {
+  const int samples = frame.grid.count();
+  std::size_t k = 0;
+  for (int y = t.y0; y < t.y1; ++y)
+    for (int x = t.x0; x < t.x1; ++x) {
+      glm::vec4 sum(0.0f);
+      for (int s = 0; s < samples; ++s, ++k) {
+        const VertexBrightness::Location& l = where[k];
+        if (l.corners == VertexBrightness::Location::kNone) {
+          sum += frame.background;
           continue;
         }
-        const glm::uvec3& tri = geometry.triangles[hit.triangle];
-        const glm::vec3 p = (1.0f - hit.u - hit.v) * geometry.positions[tri.x] + hit.u * geometry.positions[tri.y] +
-                            hit.v * geometry.positions[tri.z];
-        where[k] = vertex_brightness_.locate(*mesh_, mesh_->patches.triangle_root[hit.triangle], p);
+        const Rgb b = direct.empty() ? frame.shown.at(l) : direct[k] + frame.shown.at(l);
+        sum += glm::vec4(glm::clamp(b, Rgb(0.0f), Rgb(1.0f)), 1.0f);
       }
-      located[ti] = count;
+      frame.image.at(x, y) = glm::clamp(sum / static_cast<float>(samples), glm::vec4(0.0f), glm::vec4(1.0f));
     }
-    if (kept) kept->traced[ti] = kept->located[ti] = 1;
-    std::size_t k = 0;
-    for (int y = t.y0; y < t.y1; ++y)
-      for (int x = t.x0; x < t.x1; ++x) {
-        glm::vec4 sum(0.0f);
-        for (int s = 0; s < samples; ++s, ++k) {
-          const VertexBrightness::Location& l = where[k];
-          if (l.corners == VertexBrightness::Location::kNone) {
-            sum += background;
-            continue;
-          }
-          sum += glm::vec4(glm::clamp(vertex_brightness_.at(l), Rgb(0.0f), Rgb(1.0f)), 1.0f);
-        }
-        image.at(x, y) = glm::clamp(sum / static_cast<float>(samples), glm::vec4(0.0f), glm::vec4(1.0f));
-      }
-  });
-  stats_.render_rays = stats_.render_located = 0;
-  for (std::uint64_t r : rays) stats_.render_rays += r;
-  for (std::uint64_t l : located) stats_.render_located += l;
+}
+
+void RadiosityRenderer::record_render_stats(const Frame& frame) {
+  stats_.render_rays = stats_.render_located = stats_.render_feelers = 0;
+  for (std::uint64_t r : frame.rays) stats_.render_rays += r;
+  for (std::uint64_t l : frame.located) stats_.render_located += l;
+  for (const RayCounts& c : frame.feelers) stats_.render_feelers += c.shadow;
   stats_.view_bytes = 0;
   for (const View& v : views_) stats_.view_bytes += v.hits.capacity() * sizeof(RayScene::Hit) +
                                                     v.locations.capacity() * sizeof(VertexBrightness::Location);
-  stats_.render_seconds = seconds_since(t0);
-  return image;
 }
 
 std::string RadiosityRenderer::warning() const {

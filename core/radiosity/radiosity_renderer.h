@@ -35,9 +35,11 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <utility>
 #include <vector>
 
+#include "core/radiosity/direct_light.h"
 #include "core/radiosity/radiosity_mesh.h"
 #include "core/radiosity/radiosity_solver.h"
 #include "core/radiosity/vertex_brightness.h"
@@ -54,6 +56,7 @@ struct RadiosityStats {
   std::uint64_t lamp_rays = 0;    // shadow feelers of the last lamp pass
   std::uint64_t render_rays = 0;  // primary rays traced by the last render (kept hits are not traced)
   std::uint64_t render_located = 0;  // samples of the last render located in the mesh (not kept)
+  std::uint64_t render_feelers = 0;  // the two-pass display's shadow feelers in the last render
   double mesh_seconds = 0.0, lamp_seconds = 0.0, solve_seconds = 0.0, render_seconds = 0.0;
   std::size_t memory_bytes = 0;   // mesh, links, solution and vertex brightness
   std::size_t view_bytes = 0;     // the kept primary hits and locations of every kept view
@@ -80,6 +83,12 @@ class RadiosityRenderer final : public Renderer {
   // is no solution yet (call solve or render first) or the index is out of
   // range.
   std::vector<Rgb> vertex_radiosity(std::size_t object_index) const;
+  // Renderer's: solve, then the above (what the Session's bake path calls).
+  std::vector<Rgb> vertex_radiosity(const Scene& scene, const SceneGeometry& geometry, std::size_t object_index,
+                                    Progress& progress) override {
+    solve(scene, geometry, progress);
+    return vertex_radiosity(object_index);
+  }
 
   // Per triangle of scene.objects[object_index]'s mesh (same order as
   // mesh.triangles): the area-weighted mean brightness of the patch it
@@ -129,6 +138,24 @@ class RadiosityRenderer final : public Renderer {
   // render then traces and locates into per-tile buffers as before).
   View* view_for(const Scene& scene, const SceneGeometry& geometry, const std::vector<Tile>& tiles, int samples);
 
+  // The stages of solve.
+  void check_solve_input(const Scene& scene) const;
+  void build_mesh(const Scene& scene, const SceneGeometry& geometry, Progress& progress);
+  void light_leaves(const Scene& scene, Progress& progress);
+  void solve_brightness(const Scene& scene, const SceneGeometry& geometry, Progress& progress);
+  // B - rho H interpolated like B (the two-pass display's second pass),
+  // brought up to date with the solution on first use.
+  const VertexBrightness& indirect_brightness();
+
+  // The stages of render.
+  struct Frame;
+  void render_tile(Frame& frame, std::size_t tile) const;
+  void locate_samples(const SceneGeometry& geometry, std::span<const RayScene::Hit> hits,
+                      std::span<VertexBrightness::Location> where) const;
+  void resolve_tile(Frame& frame, const Tile& tile, std::span<const VertexBrightness::Location> where,
+                    std::span<const Rgb> direct) const;
+  void record_render_stats(const Frame& frame);
+
   RadiosityOptions options_;
   RadiosityStats stats_;
   std::shared_ptr<const RayScene> rays_;
@@ -140,11 +167,14 @@ class RadiosityRenderer final : public Renderer {
   bool lit_ = false;
   glm::mat4 lit_camera_{0.0f};           // for eye_space lamps
   std::vector<Rgb> brightness_;          // B per element
+  std::vector<Rgb> rho_;                 // rho per element (leaves), as solved for
   bool solved_ = false;
   RadiositySettings solved_settings_{};
   std::vector<std::pair<Rgb, Rgb>> solved_materials_;  // each material's (kd, emission) the solution is for
   VertexBrightness vertex_brightness_;
   bool vertex_layout_ = false;  // vertex_brightness_ laid out for mesh_
+  VertexBrightness indirect_;   // B - rho H, for the two-pass display
+  bool indirect_valid_ = false; // indirect_ is for the current solution
   std::vector<std::uint32_t> object_first_vertex_;
   // Per SceneGeometry triangle: its object and index in that object's mesh.
   std::vector<std::uint32_t> triangle_object_, triangle_source_;

@@ -150,6 +150,82 @@ Rgb pull_all(const RadiosityHierarchy& h, std::vector<Rgb>& b, std::uint32_t e) 
   return b[e];
 }
 
+// The report's row sums, ||M||_inf and rho_max, before the sweeps.
+void report_row_sums(const Solver& s, const RadiosityHierarchy& h, std::span<const Rgb> reflectance,
+                     SolveReport& report) {
+  report.min_row_sum = std::numeric_limits<double>::infinity();
+  for (std::uint32_t r : h.receivers)
+    report.m_norm = std::max<double>(report.m_norm, s.row_sums(r, 0.0, report.max_row_sum, report.min_row_sum));
+  if (h.receivers.empty()) report.min_row_sum = 0.0;
+  float rho_max = 0.0f;
+  for (std::uint32_t e = 0; e < h.element_count(); ++e)
+    if (h.child_count[e] == 0) rho_max = std::max({rho_max, reflectance[e].x, reflectance[e].y, reflectance[e].z});
+  report.rho_max = rho_max;
+}
+
+// The stopping rule. ||M||_inf over the leaves (inner elements and clusters
+// are convex combinations of leaves), so ||B - B*|| <= ||r|| / (1 - ||M||)
+// holds whatever the row sums are; rho_max would not bound it where they
+// exceed 1. Where ||M|| >= 1 there is no contraction bound: the residual
+// itself decides (SolveReport::converged).
+struct StoppingRule {
+  double contraction;  // 1 - ||M||_inf
+  double tolerance;
+  double judged(float residual) const {
+    return contraction > 0.0 ? static_cast<double>(residual) / contraction : static_cast<double>(residual);
+  }
+  bool too_large(float residual) const { return judged(residual) >= tolerance; }
+};
+
+// Measures the residual into `report`. `complete`: the whole maximum, for
+// the report the solve returns. Otherwise the measure only decides whether
+// to go on, and stops at the first receiver tree whose residual rules
+// convergence out (a sweep follows, then another measure, so a partial
+// maximum is never returned). Either way the decision is the same as a
+// complete measure's.
+void measure(const Solver& s, const StoppingRule& rule, const SolverSettings& settings, bool complete,
+             SolveReport& report, Progress& progress) {
+  const RadiosityHierarchy& h = s.h;
+  // Progress holds still meanwhile (a zero-width stage at the current point).
+  ProgressStages stages(progress);
+  const double done = std::min(1.0, static_cast<double>(report.iterations) / settings.max_iterations);
+  progress.set_stage(stages.at(done), stages.at(done));
+  // In parallel over small chunks of receivers (a receiver tree can hold
+  // thousands of links, and the residual is a whole sweep's gathering); the
+  // maximum does not depend on the order, so neither does the result.
+  const std::size_t chunk = 32;
+  std::vector<float> chunk_worst((h.receivers.size() + chunk - 1) / chunk, 0.0f);
+  std::atomic<bool> ruled_out{false};
+  parallel_for(chunk_worst.size(), settings.threads, progress, [&](std::size_t c) {
+    const std::size_t end = std::min(h.receivers.size(), (c + 1) * chunk);
+    for (std::size_t i = c * chunk; i < end; ++i) {
+      if (!complete && ruled_out.load(std::memory_order_relaxed)) return;
+      const float r = s.residual(h.receivers[i], Rgb(0.0f));
+      chunk_worst[c] = std::max(chunk_worst[c], r);
+      if (!complete && rule.too_large(r)) ruled_out.store(true, std::memory_order_relaxed);
+    }
+  });
+  float worst = 0.0f;
+  for (float w : chunk_worst) worst = std::max(worst, w);
+  report.residual = worst;
+  report.error_bound = rule.contraction > 0.0 ? report.residual / rule.contraction
+                                              : std::numeric_limits<double>::infinity();
+  report.converged = rule.judged(report.residual) < settings.tolerance;
+}
+
+// One Gauss–Seidel sweep over the receivers' trees: each tree gathers from
+// the current brightness of everything, including trees already updated in
+// this sweep, and its clusters are brought up to date at once.
+void sweep(Solver& s, Progress& progress) {
+  s.change = 0.0f;
+  for (std::size_t i = 0; i < s.h.receivers.size(); ++i) {
+    if ((i & 255) == 0) progress.check_cancelled();
+    const std::uint32_t r = s.h.receivers[i];
+    s.update(r, Rgb(0.0f));
+    s.pull_ancestors(r);
+  }
+}
+
 }  // namespace
 
 SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const Rgb> reflectance,
@@ -169,82 +245,21 @@ SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const
   check_memory(n, sizeof(WideRgb), "radiosity", "the solver's brightness");
   Solver s{hierarchy, reflectance, emission, irradiance, brightness, std::vector<WideRgb>(n)};
   for (std::size_t e = 0; e < n; ++e) s.wide[e] = widen(brightness[e]);
-
   SolveReport report;
-  report.min_row_sum = std::numeric_limits<double>::infinity();
-  for (std::uint32_t r : hierarchy.receivers)
-    report.m_norm = std::max<double>(report.m_norm, s.row_sums(r, 0.0, report.max_row_sum, report.min_row_sum));
-  if (hierarchy.receivers.empty()) report.min_row_sum = 0.0;
-  float rho_max = 0.0f;
-  for (std::uint32_t e = 0; e < n; ++e)
-    if (hierarchy.child_count[e] == 0) rho_max = std::max({rho_max, reflectance[e].x, reflectance[e].y, reflectance[e].z});
-  report.rho_max = rho_max;
-  // ||M||_inf over the leaves (inner elements and clusters are convex
-  // combinations of leaves), so ||B - B*|| <= ||r|| / (1 - ||M||) holds
-  // whatever the row sums are; rho_max would not bound it where they
-  // exceed 1.
-  const double contraction = 1.0 - report.m_norm;
-  // A residual this large already rules convergence out.
-  // Where ||M|| >= 1 there is no contraction bound: the residual itself
-  // decides (SolveReport::converged).
-  auto judged = [&](float residual) {
-    return contraction > 0.0 ? static_cast<double>(residual) / contraction : static_cast<double>(residual);
-  };
-  auto too_large = [&](float residual) { return judged(residual) >= settings.tolerance; };
-  // `complete`: the whole maximum, for the report the solve returns.
-  // Otherwise the measure only decides whether to go on, and stops at the
-  // first receiver tree whose residual rules convergence out (a sweep
-  // follows, then another measure, so a partial maximum is never returned).
-  // Either way the decision is the same as a complete measure's.
-  auto measure = [&](bool complete) {
-    // In parallel over chunks of receivers; the maximum does not depend on
-    // the order, so neither does the result.
-    // Progress holds still meanwhile (a zero-width stage at the current point).
-    ProgressStages stages(progress);
-    const double done = std::min(1.0, static_cast<double>(report.iterations) / settings.max_iterations);
-    progress.set_stage(stages.at(done), stages.at(done));
-    // Small chunks: a receiver tree can hold thousands of links, and the
-    // residual is a whole sweep's gathering, so even a few hundred receivers
-    // are worth sharing between the workers.
-    const std::size_t chunk = 32;
-    std::vector<float> chunk_worst((hierarchy.receivers.size() + chunk - 1) / chunk, 0.0f);
-    std::atomic<bool> ruled_out{false};
-    parallel_for(chunk_worst.size(), settings.threads, progress, [&](std::size_t c) {
-      const std::size_t end = std::min(hierarchy.receivers.size(), (c + 1) * chunk);
-      for (std::size_t i = c * chunk; i < end; ++i) {
-        if (!complete && ruled_out.load(std::memory_order_relaxed)) return;
-        const float r = s.residual(hierarchy.receivers[i], Rgb(0.0f));
-        chunk_worst[c] = std::max(chunk_worst[c], r);
-        if (!complete && too_large(r)) ruled_out.store(true, std::memory_order_relaxed);
-      }
-    });
-    float worst = 0.0f;
-    for (float w : chunk_worst) worst = std::max(worst, w);
-    report.residual = worst;
-    report.error_bound = contraction > 0.0 ? report.residual / contraction : std::numeric_limits<double>::infinity();
-    report.converged = judged(report.residual) < settings.tolerance;
-  };
+  report_row_sums(s, hierarchy, reflectance, report);
+  const StoppingRule rule{1.0 - report.m_norm, settings.tolerance};
   // Only a measure that finds the solve converged (which scans everything
   // anyway) or follows the last sweep allowed can end it; the others may
   // stop early.
-  if (warm) measure(settings.max_iterations < 1);
-  // Gauss–Seidel over the receivers' trees: each tree gathers from the
-  // current brightness of everything, including trees already updated in
-  // this sweep, and its clusters are brought up to date at once. The
-  // residual costs a sweep's work, so it is measured only once a sweep
+  if (warm) measure(s, rule, settings, settings.max_iterations < 1, report, progress);
+  // The residual costs a sweep's work, so it is measured only once a sweep
   // changes no leaf by more than the tolerance allows (the residual after a
   // sweep is about the next sweep's change).
   while (!report.converged && report.iterations < settings.max_iterations) {
-    s.change = 0.0f;
-    for (std::size_t i = 0; i < hierarchy.receivers.size(); ++i) {
-      if ((i & 255) == 0) progress.check_cancelled();
-      const std::uint32_t r = hierarchy.receivers[i];
-      s.update(r, Rgb(0.0f));
-      s.pull_ancestors(r);
-    }
+    sweep(s, progress);
     ++report.iterations;
     if (s.change < 2.0 * settings.tolerance || report.iterations == settings.max_iterations)
-      measure(report.iterations == settings.max_iterations);
+      measure(s, rule, settings, report.iterations == settings.max_iterations, report, progress);
     progress.report(std::min(1.0, static_cast<double>(report.iterations) / settings.max_iterations));
   }
   return report;

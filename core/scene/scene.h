@@ -148,10 +148,17 @@ enum class NormalWeighting { equal, area, angle };
 // normalizes.
 enum class NormalRescale { normalize, rescale };
 
+// How a radiosity image shows the solution (extension, issue 13): the
+// lamps' direct light per pixel with shadow feelers (the ray tracer's
+// diffuse term) plus the solution's indirect light interpolated, or the
+// seed's display, the whole solution interpolated from the vertices.
+enum class RadiosityDisplay { two_pass, gouraud };
+
 struct RadiositySettings {
   float max_patch_size = 0.0f;  // world units; 0 = derived from the scene's bounds
   float tolerance = 1e-3f;      // residual bound at which the solver stops
   int max_iterations = 1000;
+  RadiosityDisplay display = RadiosityDisplay::two_pass;
 };
 
 // A crop window of the image (Blender's Render Region, one tile of a farm

@@ -669,7 +669,9 @@ RenderSettings SceneReader::read_render(const Json& j) {
   if (const Json* v = find(j, "radiosity")) {
     const std::string rp = "render.radiosity";
     expect_object(*v, rp);
-    check_keys(*v, rp, {"max_patch_size", "tolerance", "max_iterations"});
+    check_keys(*v, rp, {"max_patch_size", "tolerance", "max_iterations", "display"});
+    if (const Json* x = find(*v, "display"))
+      r.radiosity.display = static_cast<RadiosityDisplay>(choice(*x, child(rp, "display"), {"two_pass", "gouraud"}));
     if (const Json* x = find(*v, "max_patch_size")) r.radiosity.max_patch_size = number(*x, child(rp, "max_patch_size"));
     if (const Json* x = find(*v, "tolerance")) r.radiosity.tolerance = number(*x, child(rp, "tolerance"));
     if (const Json* x = find(*v, "max_iterations")) r.radiosity.max_iterations = int_field(*x, child(rp, "max_iterations"));

@@ -388,6 +388,8 @@ void emit_render(Emitter& e, const RenderSettings& r) {
   e.number(r.radiosity.tolerance);
   e.key("max_iterations");
   e.integer(r.radiosity.max_iterations);
+  e.key("display");
+  e.string(r.radiosity.display == RadiosityDisplay::gouraud ? "gouraud" : "two_pass");
   e.close('}');
   if (r.region) {
     e.key("region");

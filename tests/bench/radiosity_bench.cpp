@@ -116,9 +116,9 @@ Scene bunny_room() {
   bunny.kd = Rgb(0.8f, 0.75f, 0.6f);
   s.materials = {wall, floor, bunny};
   Light lamp{PointLight{{2.0f, 2.8f, 2.0f}}};
-  lamp.color = Rgb(0.6f);
+  lamp.color = Rgb(0.3f);
   Light spot{SpotLight{{0.6f, 2.6f, 3.0f}, glm::normalize(glm::vec3(1.4f, -2.4f, -1.4f)), 25.0f, 2.0f}};
-  spot.color = Rgb(0.9f);
+  spot.color = Rgb(0.6f);
   s.lights = {lamp, spot};
   // The room: six inward-facing quads.
   const glm::vec3 hi(4.0f, 3.0f, 4.0f);
