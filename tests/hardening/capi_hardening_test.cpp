@@ -142,6 +142,80 @@ TEST(HardeningCApi, BadFalloffEnumNamesTheField) {
                {"illum_add_light", "desc.falloff", "3"});
 }
 
+// Area lights (issue 14): the shape enum, the surface and where a light
+// may have one are checked, each named.
+TEST(HardeningCApi, BadAreaShapeEnumNamesTheField) {
+  Scene s;
+  IllumLightDesc light;
+  illum_init_light_desc(&light);
+  EXPECT_EQ(light.area_shape, ILLUM_AREA_NONE);
+  light.area_shape = 7;
+  expect_error(illum_add_light(s.handle, &light, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
+               {"illum_add_light", "desc.area_shape", "7"});
+}
+
+TEST(HardeningCApi, AnAreaThatSpansNothingIsRefused) {
+  Scene s;
+  IllumLightDesc light;
+  illum_init_light_desc(&light);
+  light.area_shape = ILLUM_AREA_RECTANGLE;
+  light.area_u[0] = 1.0f;
+  light.area_v[0] = 2.0f;  // parallel to u
+  expect_error(illum_add_light(s.handle, &light, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
+               {"illum_add_light", "lights[0].area"});
+}
+
+TEST(HardeningCApi, ADirectionalLightWithAnAreaIsRefused) {
+  Scene s;
+  IllumLightDesc light;
+  illum_init_light_desc(&light);
+  light.type = ILLUM_LIGHT_DIRECTIONAL;
+  light.area_shape = ILLUM_AREA_DISK;
+  light.area_u[0] = 1.0f;
+  light.area_v[1] = 1.0f;
+  expect_error(illum_add_light(s.handle, &light, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
+               {"illum_add_light", "lights[0].area", "directional"});
+}
+
+TEST(HardeningCApi, AreaSamplesOutOfRangeNamesTheSetting) {
+  Scene s;
+  IllumRenderSettings settings;
+  illum_init_render_settings(&settings);
+  EXPECT_EQ(settings.area_samples, 4u);
+  for (uint32_t bad : {0u, 65u, 0x80000000u}) {
+    settings.area_samples = bad;
+    expect_error(illum_set_render_settings(s.handle, &settings), ILLUM_STATUS_INVALID_ARGUMENT,
+                 {"illum_set_render_settings", "area_samples"});
+  }
+}
+
+TEST(HardeningCApi, AnAreaLightAndItsSamplesReachTheSceneFile) {
+  Scene s;
+  IllumLightDesc light;
+  illum_init_light_desc(&light);
+  light.type = ILLUM_LIGHT_SPOT;
+  light.area_shape = ILLUM_AREA_DISK;
+  light.area_u[0] = 0.5f;
+  light.area_v[1] = 0.25f;
+  ASSERT_EQ(illum_add_light(s.handle, &light, nullptr), ILLUM_STATUS_OK) << last_error();
+  IllumRenderSettings settings;
+  illum_init_render_settings(&settings);
+  settings.area_samples = 8;
+  ASSERT_EQ(illum_set_render_settings(s.handle, &settings), ILLUM_STATUS_OK) << last_error();
+  IllumRenderSettings back;
+  illum_init_render_settings(&back);
+  ASSERT_EQ(illum_get_render_settings(s.handle, &back), ILLUM_STATUS_OK) << last_error();
+  EXPECT_EQ(back.area_samples, 8u);
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() / ("illum_hardening_area_" + std::to_string(::getpid()) + ".json");
+  ASSERT_EQ(illum_save_scene(s.handle, path.c_str(), 0), ILLUM_STATUS_OK) << last_error();
+  std::ifstream f(path);
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  std::filesystem::remove(path);
+  EXPECT_NE(text.find("\"disk\""), std::string::npos) << text;
+  EXPECT_NE(text.find("\"area_samples\": 8"), std::string::npos) << text;
+}
+
 TEST(HardeningCApi, NanInTheWorldAmbientNamesTheElement) {
   Scene s;
   IllumWorldDesc world;
