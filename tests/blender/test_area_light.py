@@ -123,6 +123,22 @@ class AreaLightExport(unittest.TestCase):
         self.assertNotIn("area", self.light("Hard")[0])
         self.assertNotIn("area", self.light("Off")[0])
 
+    def test_a_light_moving_with_the_camera_keeps_no_area_and_says_so(self):
+        scene_export = T.submodule("export.scene")
+        light = bpy.data.lights["Point"]
+        light.illum.eye_space = True
+        try:
+            dg = bpy.context.evaluated_depsgraph_get()
+            exported = scene_export.export_depsgraph(dg)
+            try:
+                warnings = [w for w in exported.warnings if w.startswith("Point:")]
+            finally:
+                exported.close()
+        finally:
+            light.illum.eye_space = False
+        self.assertEqual(len(warnings), 1, exported.warnings)
+        self.assertIn("moves with the camera", warnings[0])
+
     def test_area_samples_are_exported(self):
         self.assertEqual(self.doc["render"]["area_samples"], 6)
 
