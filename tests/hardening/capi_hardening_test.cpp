@@ -654,3 +654,74 @@ INSTANTIATE_TEST_SUITE_P(Hardening, HardeningCApiConcurrent,
                                               : info.param == ILLUM_METHOD_RAYTRACE ? "raytrace"
                                                                                     : "radiosity");
                          });
+
+// ---- area lights through edits (the Blender viewport changes a light's
+// size, or the sample count, on a kept scene)
+
+namespace {
+
+const float occluder_positions[12] = {-0.3f, -0.3f, 1, 0.3f, -0.3f, 1, 0.3f, 0.3f, 1, -0.3f, 0.3f, 1};
+
+// build_scene's quad with a small one above it casting a shadow, ray traced
+// under a square light of side `side` (0: a point) with `samples` per axis.
+void build_shadow_scene(IllumScene scene, float side, uint32_t samples) {
+  build_scene(scene, 48, ILLUM_METHOD_RAYTRACE);
+  uint32_t material = 0;
+  IllumMeshDesc mesh;
+  illum_init_mesh_desc(&mesh);
+  mesh.name = "occluder";
+  mesh.positions = occluder_positions;
+  mesh.vertex_count = 4;
+  mesh.triangles = quad_triangles;
+  mesh.triangle_count = 2;
+  mesh.materials = &material;
+  mesh.material_count = 1;
+  ASSERT_EQ(illum_add_mesh(scene, &mesh, nullptr), ILLUM_STATUS_OK) << last_error();
+  IllumLightDesc light;
+  illum_init_light_desc(&light);
+  light.position[0] = 0.5f, light.position[1] = 1.0f, light.position[2] = 2.0f;
+  if (side > 0) {
+    light.area_shape = ILLUM_AREA_RECTANGLE;
+    light.area_u[0] = side;
+    light.area_v[1] = side;
+  }
+  ASSERT_EQ(illum_set_light(scene, 0, &light), ILLUM_STATUS_OK) << last_error();
+  IllumRenderSettings settings;
+  illum_init_render_settings(&settings);
+  ASSERT_EQ(illum_get_render_settings(scene, &settings), ILLUM_STATUS_OK) << last_error();
+  settings.area_samples = samples;
+  ASSERT_EQ(illum_set_render_settings(scene, &settings), ILLUM_STATUS_OK) << last_error();
+}
+
+}  // namespace
+
+TEST(HardeningCApi, AreaLightEditsGiveTheImageOfAFreshScene) {
+  Scene kept;
+  build_shadow_scene(kept.handle, 0.0f, 4);
+  const std::vector<float> point = render(kept.handle, 48);
+  struct Step {
+    float side;
+    uint32_t samples;
+  };
+  for (const Step step : {Step{1.0f, 4}, Step{0.5f, 4}, Step{0.5f, 8}, Step{0.0f, 8}}) {
+    Scene fresh;
+    build_shadow_scene(fresh.handle, step.side, step.samples);
+    IllumLightDesc light;
+    illum_init_light_desc(&light);
+    light.position[0] = 0.5f, light.position[1] = 1.0f, light.position[2] = 2.0f;
+    if (step.side > 0) {
+      light.area_shape = ILLUM_AREA_RECTANGLE;
+      light.area_u[0] = step.side;
+      light.area_v[1] = step.side;
+    }
+    ASSERT_EQ(illum_set_light(kept.handle, 0, &light), ILLUM_STATUS_OK) << last_error();
+    IllumRenderSettings settings;
+    illum_init_render_settings(&settings);
+    ASSERT_EQ(illum_get_render_settings(kept.handle, &settings), ILLUM_STATUS_OK) << last_error();
+    settings.area_samples = step.samples;
+    ASSERT_EQ(illum_set_render_settings(kept.handle, &settings), ILLUM_STATUS_OK) << last_error();
+    const std::vector<float> edited = render(kept.handle, 48), expected = render(fresh.handle, 48);
+    EXPECT_EQ(edited, expected) << "side " << step.side << ", " << step.samples << " samples";
+    if (step.side > 0) EXPECT_NE(edited, point) << "side " << step.side << ": no soft shadow";
+  }
+}
