@@ -81,6 +81,18 @@ class WorldDesc(ctypes.Structure):
     ]
 
 
+class TextureDesc(ctypes.Structure):
+    _fields_ = [
+        ("file", ctypes.c_char_p),
+        ("color_space", ctypes.c_int32),
+        ("wrap", ctypes.c_int32),
+    ]
+
+
+COLOR_SPACE_SRGB, COLOR_SPACE_RAW = 0, 1
+WRAP_REPEAT, WRAP_CLAMP, WRAP_MIRROR = 0, 1, 2
+
+
 class MaterialDesc(ctypes.Structure):
     _fields_ = [
         ("struct_size", ctypes.c_uint32),
@@ -98,6 +110,10 @@ class MaterialDesc(ctypes.Structure):
         ("fresnel", ctypes.c_int32),
         ("has_reflect_color", ctypes.c_int32),
         ("reflect_color", _f3),
+        ("kd_texture", TextureDesc),
+        ("ks_texture", TextureDesc),
+        ("n_texture", TextureDesc),
+        ("emission_texture", TextureDesc),
     ]
 
 
@@ -137,6 +153,7 @@ class MeshDesc(ctypes.Structure):
         ("materials", _u32p),
         ("material_count", ctypes.c_uint32),
         ("material_indices", _u32p),
+        ("uvs", _f32p),
     ]
 
 

@@ -28,7 +28,28 @@ Output's Surface) or, without nodes, from the material's viewport settings:
 Every colour is clamped to the format's [0,1] (emission to >= 0). Once the
 values are derived they are stored on the material (material.illum) and are
 the artist's to change; "Set from Blender Material" derives them again.
+
+Image textures (issue 14): an Image Texture node linked into the Principled
+BSDF's Base Color (directly, or through a UV Map node or a Mapping node that
+does nothing) becomes the material's kd_texture, with the colour's numbers
+then white (kd = (1 - metallic)(1 - transmission), tint and reflect colour
+white: the image is the colour), its colour space "srgb" unless the image is
+Non-Color/Raw/Linear data, its extension Repeat/Extend/Mirror as the wrap.
+Every export follows the node tree again (the texture is not a stored
+value). An image file on disk is referenced where it is; a packed or
+generated image (or one with unsaved edits) is written out as a PNG into
+the image folder: beside the scene file when one is saved, else a temporary
+folder. Node set-ups it cannot follow (a texture into another input, a
+node between the image and the BSDF, a transforming Mapping node, a UV map
+other than the mesh's active render map, box/sphere projection) are named
+in a warning with the material, and the socket's own value is used.
 """
+import contextlib
+import os
+import struct
+import tempfile
+import zlib
+
 from .. import capi
 
 FIELDS = ("kd", "ks", "n", "use_ka", "ka", "emission", "reflect", "reflect_color", "transmit", "ior", "tint",
@@ -162,6 +183,222 @@ def material_desc(name, values):
     return d
 
 
-def export_material(material):
+# Where packed and generated images are written: set by image_folder().
+_image_folder = None
+_temporary_folder = None
+
+
+@contextlib.contextmanager
+def image_folder(path):
+    """Packed and generated images go into `path` (the scene file's folder)
+    while the block runs; elsewhere into one temporary folder per session."""
+    global _image_folder
+    previous, _image_folder = _image_folder, path
+    try:
+        yield
+    finally:
+        _image_folder = previous
+
+
+def _output_folder():
+    global _temporary_folder
+    if _image_folder is not None:
+        return _image_folder
+    if _temporary_folder is None:
+        _temporary_folder = tempfile.mkdtemp(prefix="illum-images-")
+    return _temporary_folder
+
+
+_RAW_SPACES = {"Non-Color", "Raw", "Linear", "Linear Rec.709", "Linear CIE-XYZ E", "XYZ", "Utility - Raw"}
+_WRAPS = {"REPEAT": capi.WRAP_REPEAT, "EXTEND": capi.WRAP_CLAMP, "MIRROR": capi.WRAP_MIRROR}
+
+
+def _safe_name(name):
+    return "".join(c if c.isalnum() or c in "._-" else "_" for c in name) or "image"
+
+
+def image_file(image):
+    """(file, linear): a file holding the image's pixels (its own file when
+    it is on disk unchanged, its packed bytes, else a PNG of its pixels
+    written into the image folder: generated, or edited and not saved) and
+    whether that file holds linear values (a PNG written from a float
+    buffer, which Blender keeps linear). (None, False) when Blender has no
+    pixels for it."""
+    import bpy
+
+    if image.source == "FILE" and image.packed_file is None and not image.is_dirty:
+        path = bpy.path.abspath(image.filepath, library=image.library)
+        if path and os.path.isfile(path):
+            return os.path.normpath(path), False
+    if image.packed_file is not None and image.source == "FILE":
+        ext = os.path.splitext(image.filepath)[1] or ".png"
+        path = os.path.join(_output_folder(), _safe_name(image.name) + ext)
+        with open(path, "wb") as f:
+            f.write(image.packed_file.data)
+        return path, False
+    if not image.has_data or image.size[0] == 0 or image.size[1] == 0:
+        return None, False
+    # Generated or edited in Blender: its pixels as a PNG (8-bit for byte
+    # images, exactly their stored values; 16-bit for float images).
+    path = os.path.join(_output_folder(), _safe_name(image.name) + ".png")
+    write_png(path, image)
+    return path, bool(image.is_float)
+
+
+def write_png(path, image):
+    """The image's RGB pixels as a PNG (rows top-down, as PNG stores them)."""
+    import numpy as np
+
+    width, height = image.size
+    channels = image.channels
+    px = np.empty(width * height * channels, dtype=np.float32)
+    image.pixels.foreach_get(px)
+    px = px.reshape(height, width, channels)[::-1]
+    rgb = px[..., :3] if channels >= 3 else np.repeat(px[..., :1], 3, axis=2)
+    deep = bool(image.is_float)
+    scale = 65535.0 if deep else 255.0
+    values = np.clip(np.round(np.clip(rgb, 0.0, 1.0) * scale), 0, scale)
+    data = values.astype(">u2" if deep else np.uint8).reshape(height, width * 3)
+    raw = b"".join(b"\x00" + row.tobytes() for row in data)
+
+    def chunk(kind, body):
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
+
+    header = struct.pack(">IIBBBBB", width, height, 16 if deep else 8, 2, 0, 0, 0)
+    with open(path, "wb") as f:
+        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw, 6)) +
+                chunk(b"IEND", b""))
+
+
+def _mapping_is_identity(node):
+    for name, identity in (("Location", (0.0, 0.0, 0.0)), ("Rotation", (0.0, 0.0, 0.0)), ("Scale", (1.0, 1.0, 1.0))):
+        sock = node.inputs.get(name)
+        if sock is None:
+            continue
+        if sock.is_linked or any(abs(a - b) > 1e-7 for a, b in zip(sock.default_value, identity)):
+            return False
+    return True
+
+
+def _follow_vector(image_node, warn):
+    """Whether the image node's Vector input is one we follow: unlinked (the
+    active UV map), a UV Map node, or an identity Mapping node on one."""
+    sock = image_node.inputs.get("Vector")
+    node = sock.links[0].from_node if sock is not None and sock.is_linked else None
+    if node is not None and node.type == "MAPPING":
+        if not _mapping_is_identity(node):
+            warn("its Mapping node '%s' moves, turns or scales the texture, which Illum cannot: "
+                 "the texture is used untransformed" % node.name)
+        inner = node.inputs.get("Vector")
+        node = inner.links[0].from_node if inner is not None and inner.is_linked else None
+    if node is None:
+        return True
+    if node.type == "UVMAP":
+        if node.uv_map:
+            warn("its UV Map node names '%s': Illum uses each mesh's active render UV map" % node.uv_map)
+        return True
+    if node.type == "TEX_COORD":
+        return True
+    warn("the texture's coordinates come from a '%s' node, which Illum cannot follow: the mesh's UV map is used"
+         % node.name)
+    return True
+
+
+def has_texture(material):
+    """Whether an Image Texture node feeds the material's Principled Base Color."""
+    node = _surface_node(material) if material is not None else None
+    if node is None or node.type != "BSDF_PRINCIPLED":
+        return False
+    base = node.inputs.get("Base Color")
+    return base is not None and base.is_linked and base.links[0].from_node.type == "TEX_IMAGE"
+
+
+def texture_of(material, warnings):
+    """The (file, color space, wrap) of the image linked into the Principled
+    Base Color, or None; warnings (strings naming the material) for what is
+    not followed."""
+    node = _surface_node(material) if material is not None else None
+    if node is None or node.type != "BSDF_PRINCIPLED":
+        return None
+
+    def warn(text):
+        if warnings is not None:
+            warnings.append("Material '%s': %s" % (material.name, text))
+
+    for sock in node.inputs:
+        if sock.is_linked and sock.name != "Base Color" and sock.name != "Normal":
+            warn("its %s input is linked to '%s', which Illum does not follow: the socket's own value is used"
+                 % (sock.name, sock.links[0].from_node.name))
+    base = node.inputs.get("Base Color")
+    if base is None or not base.is_linked:
+        return None
+    image_node = base.links[0].from_node
+    if image_node.type != "TEX_IMAGE":
+        warn("its Base Color comes from a '%s' node, which Illum cannot follow (only an Image Texture node): "
+             "the socket's own colour is used" % image_node.name)
+        return None
+    if image_node.image is None:
+        warn("its Image Texture node '%s' has no image: the socket's own colour is used" % image_node.name)
+        return None
+    if image_node.projection != "FLAT":
+        warn("its Image Texture node '%s' uses %s projection: Illum maps images by UV (flat)"
+             % (image_node.name, image_node.projection.lower()))
+    if image_node.interpolation == "Closest":
+        warn("its Image Texture node '%s' uses Closest interpolation: Illum filters the image (MIP-mapped, "
+             "over each pixel's footprint)" % image_node.name)
+    _follow_vector(image_node, warn)
+    image = image_node.image
+    path, linear = image_file(image)
+    if path is None:
+        warn("the image '%s' has no pixels Blender can save (a missing file?): the socket's own colour is used"
+             % image.name)
+        return None
+    space = image.colorspace_settings.name
+    # A float image's pixels written here are linear (Blender decoded them on
+    # loading): raw; a file's are as its colour space says.
+    color_space = capi.COLOR_SPACE_RAW if space in _RAW_SPACES or linear else capi.COLOR_SPACE_SRGB
+    if image_node.extension not in _WRAPS:
+        warn("its Image Texture node '%s' uses the %s extension: Illum repeats the image"
+             % (image_node.name, image_node.extension.title()))
+    return path, color_space, _WRAPS.get(image_node.extension, capi.WRAP_REPEAT)
+
+
+def diffuse_weight(material):
+    """(1 - metallic)(1 - transmission) of the material's Principled BSDF:
+    kd over the base colour."""
+    node = _surface_node(material) if material is not None else None
+    if node is None or node.type != "BSDF_PRINCIPLED":
+        return 1.0
+    metallic = _clamp01(_input(node, "Metallic", default=0.0))
+    transmission = _clamp01(_input(node, "Transmission", "Transmission Weight", default=0.0))
+    return (1.0 - metallic) * (1.0 - transmission)
+
+
+def with_texture(values, weight):
+    """The values with the image as the base colour: kd is the diffuse
+    weight in white (the image multiplies it), tint and reflect colour white."""
+    out = dict(values)
+    white = (1.0, 1.0, 1.0)
+    out["kd"] = (weight,) * 3
+    out["ka"] = out["kd"]
+    out["use_ka"] = False
+    if values["transmit"] > 0.0:
+        out["tint"] = white
+    if values["reflect"] > 0.0:
+        out["reflect_color"] = white
+    return out
+
+
+def export_material(material, warnings=None):
     name = material.name if material is not None else DEFAULT_NAME
-    return material_desc(name, material_values(material))
+    texture = texture_of(material, warnings)
+    values = material_values(material)
+    if texture is not None:
+        values = with_texture(values, diffuse_weight(material))
+    d = material_desc(name, values)
+    if texture is not None:
+        path, color_space, wrap = texture
+        d.kd_texture.file = path.encode("utf-8")
+        d.kd_texture.color_space = color_space
+        d.kd_texture.wrap = wrap
+    return d

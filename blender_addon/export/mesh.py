@@ -17,6 +17,10 @@ vertex of its own. Three cases, from cheapest to dearest:
     the summation-order differences between the two) keeps the vertex, the
     others become vertices of their own.
 
+UV coordinates are Illum's per corner, as Blender's are per loop: each
+triangle's three loops' coordinates from the mesh's active render UV map,
+so seams need no split vertices.
+
 Index arrays are read as uint32: that is the storage type of Blender's
 loop and triangle indices, and foreach_get copies matching types in bulk.
 """
@@ -30,16 +34,18 @@ class MeshArrays:
     """positions (float32, 3 per vertex), normals (float32, 3 per vertex),
     triangles (uint32, 3 per triangle), material_indices (uint32, 1 per
     triangle, into the object's material slots; None with one slot),
-    slot_count (>= 1)."""
+    slot_count (>= 1), uvs (float32, u and v of each triangle's three
+    corners; None without a UV map)."""
 
-    __slots__ = ("positions", "normals", "triangles", "material_indices", "slot_count")
+    __slots__ = ("positions", "normals", "triangles", "material_indices", "slot_count", "uvs")
 
-    def __init__(self, positions, normals, triangles, material_indices, slot_count):
+    def __init__(self, positions, normals, triangles, material_indices, slot_count, uvs=None):
         self.positions = positions
         self.normals = normals
         self.triangles = triangles
         self.material_indices = material_indices
         self.slot_count = slot_count
+        self.uvs = uvs
 
     @property
     def vertex_count(self):
@@ -82,8 +88,28 @@ def normals_case(mesh, face_count):
     return ("POINT" if smooth.all() else "FACE"), smooth
 
 
+def corner_uvs(mesh, loop_count, tri_loops):
+    """u, v per triangle corner from the active render UV map (float32,
+    6 per triangle), or None when the mesh has no UV map."""
+    layers = mesh.uv_layers
+    if len(layers) == 0:
+        return None
+    layer = next((layer for layer in layers if layer.active_render), None) or layers.active or layers[0]
+    uv = _get(layer.data, "uv", loop_count * 2, np.float32).reshape(-1, 2)
+    return np.ascontiguousarray(uv[tri_loops].reshape(-1))
+
+
 def mesh_arrays(mesh, slot_count):
     """The arrays of an evaluated mesh; None when it has no triangles."""
+    arrays = _geometry_arrays(mesh, slot_count)
+    if arrays is not None:
+        nt = len(mesh.loop_triangles)
+        tri_loops = _get(mesh.loop_triangles, "loops", nt * 3, np.uint32)
+        arrays.uvs = corner_uvs(mesh, len(mesh.loops), tri_loops)
+    return arrays
+
+
+def _geometry_arrays(mesh, slot_count):
     mesh.calc_loop_triangles()
     nt = len(mesh.loop_triangles)
     nv = len(mesh.vertices)

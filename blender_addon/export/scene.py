@@ -11,6 +11,7 @@ The result keeps the maps from Blender's datablocks to the library's indices,
 so the viewport can send edits (a material, a light, a transform) without
 exporting again.
 """
+import os
 import re
 import time
 
@@ -94,7 +95,7 @@ class ExportedScene:
         name = material.name if material is not None else material_export.DEFAULT_NAME
         index = self.material_index.get(name)
         if index is None:
-            desc = material_export.export_material(material)
+            desc = material_export.export_material(material, self.warnings)
             try:
                 index = self.scene.add_material(desc)
             except capi.IllumError as e:
@@ -109,7 +110,7 @@ class ExportedScene:
         if index is None:
             return False
         try:
-            self.scene.set_material(index, material_export.export_material(material))
+            self.scene.set_material(index, material_export.export_material(material, self.warnings))
         except capi.IllumError as e:
             raise ExportError("Material '%s': %s" % (material.name, e)) from e
         return True
@@ -155,6 +156,12 @@ class ExportedScene:
         d.material_count = len(materials)
         if arrays.material_indices is not None and len(materials) > 1:
             d.material_indices = capi.uint32_ptr(arrays.material_indices)
+        # Per-corner UVs where a material is textured (issue 14; TEX).
+        if any(material_export.has_texture(m) for m in slot_materials):
+            if arrays.uvs is None:
+                self.warnings.append("Object '%s' has no UV map: its textured materials show the image's corner" % name)
+                arrays.uvs = np.zeros(arrays.triangle_count * 6, dtype=np.float32)
+            d.uvs = capi.float_ptr(arrays.uvs)
         return d, materials
 
     def add_mesh(self, name, owner, arrays, slot_materials, matrix, is_instance):
@@ -336,7 +343,9 @@ def export_depsgraph(depsgraph, camera_desc=None, for_viewport=False, test_break
 
 def save_scene_file(depsgraph, path, binary_buffers=True):
     """Writes the evaluated scene as an Illum scene file (illum_save_scene)."""
-    exported = export_depsgraph(depsgraph)
+    # Packed and generated images are written beside the scene file (TEX).
+    with material_export.image_folder(os.path.dirname(os.path.abspath(path))):
+        exported = export_depsgraph(depsgraph)
     try:
         exported.scene.save(path, binary_buffers)
         return exported.warnings

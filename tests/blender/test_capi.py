@@ -27,6 +27,7 @@ INCLUDE_FLAGS = ["-I", HEADER_DIR] + sum((["-I", d] for d in os.environ.get("ILL
 STRUCTS = {
     "IllumCameraDesc": capi.CameraDesc,
     "IllumWorldDesc": capi.WorldDesc,
+    "IllumTextureDesc": capi.TextureDesc,
     "IllumMaterialDesc": capi.MaterialDesc,
     "IllumLightDesc": capi.LightDesc,
     "IllumMeshDesc": capi.MeshDesc,

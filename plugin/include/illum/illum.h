@@ -147,6 +147,19 @@ typedef struct IllumWorldDesc {
   float background[3]; /* where no surface is hit. Default 0 */
 } IllumWorldDesc;
 
+/* Appended (issue 14): an image texture (tests/scenes/README.md, "Textures"). */
+typedef enum IllumColorSpace {
+  ILLUM_COLOR_SPACE_SRGB = 0, /* a colour image: decoded from sRGB to linear before filtering */
+  ILLUM_COLOR_SPACE_RAW = 1   /* non-colour data, taken as stored */
+} IllumColorSpace;
+typedef enum IllumTextureWrap { ILLUM_WRAP_REPEAT = 0, ILLUM_WRAP_CLAMP = 1, ILLUM_WRAP_MIRROR = 2 } IllumTextureWrap;
+typedef struct IllumTextureDesc {
+  const char* file;     /* the image, UTF-8, absolute or relative to the working directory;
+                           NULL or "" = no texture (the default); copied */
+  int32_t color_space;  /* IllumColorSpace. Default srgb */
+  int32_t wrap;         /* IllumTextureWrap. Default repeat */
+} IllumTextureDesc;
+
 typedef struct IllumMaterialDesc {
   uint32_t struct_size;
   const char* name;     /* unique, non-empty, UTF-8; copied */
@@ -168,6 +181,12 @@ typedef struct IllumMaterialDesc {
      differ. */
   int32_t has_reflect_color;
   float reflect_color[3];
+  /* Appended (issue 14): textures multiplying kd (and ka), ks, n (by the red
+     channel) and emission per point; they need the mesh's uvs. A file that
+     does not exist is refused here; one that cannot be decoded when a
+     render first opens it. Read back with `file` pointing into the scene
+     (valid until the material changes). */
+  IllumTextureDesc kd_texture, ks_texture, n_texture, emission_texture;
 } IllumMaterialDesc;
 
 typedef struct IllumLightDesc {
@@ -207,6 +226,9 @@ typedef struct IllumMeshDesc {
   const uint32_t* materials;      /* material_count indices from illum_add_material */
   uint32_t material_count;        /* >= 1 */
   const uint32_t* material_indices; /* NULL or triangle_count slots into `materials` */
+  const float* uvs;               /* appended (issue 14): NULL or 6 * triangle_count floats, u and v of
+                                     each triangle's three corners in order ((0, 0) = the image's
+                                     bottom left); copied. Required by textured materials */
 } IllumMeshDesc;
 
 typedef struct IllumRenderSettings {

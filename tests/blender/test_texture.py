@@ -1,0 +1,200 @@
+# SPDX-License-Identifier: MIT
+"""Image textures from Blender (issue 14; blender_addon/export/material.py):
+an Image Texture node linked into the Principled Base Color is exported as
+the material's kd_texture with the mesh's per-corner UVs; packed and
+generated images are written out beside the scene file; node set-ups the
+exporter cannot follow give a warning naming the material; F12 renders the
+texture as `illum render` does on the export, and the image shows where its
+UV coordinates put it. Run by ctest inside Blender (see CMakeLists.txt)."""
+import json
+import math
+import os
+import subprocess
+import sys
+import unittest
+
+import bpy
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import illum_blender_test as T  # noqa: E402
+
+T.enable_addon()
+OUT = T.out_dir("texture")
+CLI = os.environ.get("ILLUM_CLI", "")
+
+# The quadrants of a 2 x 2 image, Blender's pixel order (bottom row first).
+BOTTOM_LEFT, BOTTOM_RIGHT, TOP_LEFT, TOP_RIGHT = (1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 1)
+
+
+def quadrant_image(name, colorspace="sRGB"):
+    """A generated 2 x 2 image (no file: the exporter must write it out)."""
+    image = bpy.data.images.new(name, 2, 2, alpha=False)
+    image.colorspace_settings.name = colorspace
+    image.pixels[:] = [c for rgb in (BOTTOM_LEFT, BOTTOM_RIGHT, TOP_LEFT, TOP_RIGHT) for c in (*rgb, 1.0)]
+    return image
+
+
+def textured_material(name, image, metallic=0.0):
+    mat = T.principled(name, (0.3, 0.3, 0.3), metallic=metallic, roughness=1.0, specular=0.0)
+    tree = mat.node_tree
+    tex = tree.nodes.new("ShaderNodeTexImage")
+    tex.image = image
+    tex.interpolation = "Closest"
+    tree.links.new(tex.outputs["Color"], tree.nodes["Principled BSDF"].inputs["Base Color"])
+    return mat, tex
+
+
+def plane_scene(material):
+    """A 2 x 2 plane (UVs (0,0)-(1,1) over it) filling an orthographic view,
+    lit by ambient light only, so that a pixel is its texel (the test's
+    setUp cleared the scene)."""
+    bpy.ops.mesh.primitive_plane_add(size=2.0)
+    plane = bpy.context.object
+    plane.data.materials.append(material)
+    bpy.ops.object.camera_add(location=(0.0, 0.0, 5.0))
+    cam = bpy.context.object
+    cam.data.type = "ORTHO"
+    cam.data.ortho_scale = 2.0
+    scene = bpy.context.scene
+    scene.camera = cam
+    scene.render.resolution_x = scene.render.resolution_y = 64
+    scene.world = scene.world or bpy.data.worlds.new("World")
+    scene.world.use_nodes = False
+    scene.world.color = (1.0, 1.0, 1.0)  # ambient 1: the colour is the texel
+    return plane
+
+
+def export(name):
+    path = os.path.join(OUT, name + ".json")
+    T.submodule("export.scene")  # the add-on is loaded
+    assert bpy.ops.export_scene.illum(filepath=path) == {"FINISHED"}
+    with open(path, encoding="utf-8") as f:
+        return path, json.load(f)
+
+
+def export_warnings():
+    scene_module = T.submodule("export.scene")
+    exported = scene_module.export_depsgraph(bpy.context.evaluated_depsgraph_get())
+    try:
+        return list(exported.warnings)
+    finally:
+        exported.close()
+
+
+class TextureExport(unittest.TestCase):
+    def setUp(self):
+        T.clear_scene()
+
+    def test_generated_image_is_written_beside_the_scene_with_corner_uvs(self):
+        mat, _ = textured_material("Quadrants", quadrant_image("quadrants"))
+        plane_scene(mat)
+        path, doc = export("generated")
+        (m,) = doc["materials"]
+        tex = m["kd_texture"]
+        self.assertEqual(tex["color_space"], "srgb")
+        self.assertEqual(tex["wrap"], "repeat")
+        self.assertFalse(os.path.isabs(tex["uri"]))
+        self.assertTrue(os.path.isfile(os.path.join(os.path.dirname(path), tex["uri"])), tex["uri"])
+        self.assertEqual(m["kd"], [1.0, 1.0, 1.0])  # the image is the colour
+        mesh = doc["objects"][0]["mesh"]
+        uvs = mesh["uvs"]
+        count = uvs["count"] if isinstance(uvs, dict) else len(uvs)
+        triangles = mesh["triangles"]
+        triangle_values = triangles["count"] if isinstance(triangles, dict) else len(triangles)
+        self.assertEqual(count, 2 * triangle_values)  # u, v per corner
+
+    def test_image_file_on_disk_is_referenced_where_it_is(self):
+        source = quadrant_image("on_disk")
+        file = os.path.join(OUT, "images", "on_disk.png")
+        os.makedirs(os.path.dirname(file), exist_ok=True)
+        source.filepath_raw = file
+        source.file_format = "PNG"
+        source.save()
+        image = bpy.data.images.load(file)
+        mat, _ = textured_material("OnDisk", image)
+        plane_scene(mat)
+        path, doc = export("on_disk")
+        self.assertEqual(doc["materials"][0]["kd_texture"]["uri"], "images/on_disk.png")
+
+    def test_packed_image_is_written_out(self):
+        source = quadrant_image("to_pack")
+        file = os.path.join(OUT, "to_pack.png")
+        source.filepath_raw = file
+        source.file_format = "PNG"
+        source.save()
+        image = bpy.data.images.load(file)
+        image.pack()
+        os.remove(file)  # only the packed copy is left
+        mat, _ = textured_material("Packed", image)
+        plane_scene(mat)
+        sub = os.path.join(OUT, "packed")
+        os.makedirs(sub, exist_ok=True)
+        path = os.path.join(sub, "packed.json")
+        self.assertEqual(bpy.ops.export_scene.illum(filepath=path), {"FINISHED"})
+        with open(path, encoding="utf-8") as f:
+            uri = json.load(f)["materials"][0]["kd_texture"]["uri"]
+        self.assertTrue(os.path.isfile(os.path.join(sub, uri)), uri)
+
+    def test_non_color_image_is_raw_and_extend_is_clamp(self):
+        mat, tex = textured_material("Data", quadrant_image("data", colorspace="Non-Color"))
+        tex.extension = "EXTEND"
+        plane_scene(mat)
+        _, doc = export("raw")
+        self.assertEqual(doc["materials"][0]["kd_texture"]["color_space"], "raw")
+        self.assertEqual(doc["materials"][0]["kd_texture"]["wrap"], "clamp")
+
+    def test_unfollowable_node_setups_warn_naming_the_material(self):
+        mat, tex = textured_material("Noisy", quadrant_image("noisy"))
+        tree = mat.node_tree
+        noise = tree.nodes.new("ShaderNodeTexNoise")
+        tree.links.new(noise.outputs["Color"], tree.nodes["Principled BSDF"].inputs["Base Color"])
+        tree.links.new(tex.outputs["Color"], tree.nodes["Principled BSDF"].inputs["Roughness"])
+        plane_scene(mat)
+        warnings = export_warnings()
+        self.assertTrue(any("Material 'Noisy'" in w and "Base Color" in w and "Noise" in w for w in warnings),
+                        warnings)
+        self.assertTrue(any("Material 'Noisy'" in w and "Roughness" in w for w in warnings), warnings)
+        _, doc = export("noisy")
+        self.assertNotIn("kd_texture", doc["materials"][0])
+
+    def test_transforming_mapping_node_warns(self):
+        mat, tex = textured_material("Mapped", quadrant_image("mapped"))
+        tree = mat.node_tree
+        mapping = tree.nodes.new("ShaderNodeMapping")
+        mapping.inputs["Scale"].default_value = (2.0, 2.0, 1.0)
+        uv = tree.nodes.new("ShaderNodeUVMap")
+        tree.links.new(uv.outputs["UV"], mapping.inputs["Vector"])
+        tree.links.new(mapping.outputs["Vector"], tex.inputs["Vector"])
+        plane_scene(mat)
+        warnings = export_warnings()
+        self.assertTrue(any("Material 'Mapped'" in w and "Mapping" in w for w in warnings), warnings)
+
+
+class TextureRender(unittest.TestCase):
+    def setUp(self):
+        T.clear_scene()
+
+    def test_f12_shows_each_texel_where_its_uvs_put_it_and_equals_illum_render(self):
+        mat, _ = textured_material("Quadrants", quadrant_image("quadrants_render"))
+        plane_scene(mat)
+        s = bpy.context.scene.illum
+        s.method, s.shading = "RAYTRACE", "PHONG"
+        f12 = T.render_f12(os.path.join(OUT, "quadrants_f12.exr"))  # rows bottom-up
+        # Pixel centres a quarter in from each corner: the texel's colour (bilinear
+        # blending reaches 0.25 of the neighbours there; the quadrant centres are
+        # texel centres, exact).
+        for (x, y), rgb in (((16, 16), BOTTOM_LEFT), ((47, 16), BOTTOM_RIGHT), ((16, 47), TOP_LEFT),
+                            ((47, 47), TOP_RIGHT)):
+            got = f12[y, x, :3]
+            self.assertTrue(np.allclose(got, rgb, atol=0.05), "pixel %d,%d: %s, expected %s" % (x, y, got, rgb))
+        path, _ = export("quadrants_render")
+        proc = subprocess.run([CLI, "render", path, "-o", os.path.join(OUT, "quadrants_cli.exr"), "--quiet"],
+                              capture_output=True, text=True)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        cli = T.load_exr(os.path.join(OUT, "quadrants_cli.exr"))
+        self.assertLessEqual(float(np.abs(f12[..., :3] - cli[..., :3]).max()), 1e-6)
+
+
+if __name__ == "__main__":
+    T.run([TextureExport, TextureRender])
