@@ -289,7 +289,7 @@ class GlassBall(unittest.TestCase):
             got, o, d = self.pixel(x)
             expected = analytic_radiance(o, d)
             self.assertEqual(int(np.argmax(got)), side, "x=%g shows %s, not the far side's colour" % (x, got))
-            self.assertTrue(np.allclose(got, expected, atol=0.01), "x=%g: %s, optics give %s" % (x, got, expected))
+            self.assertTrue(np.allclose(got, expected, atol=0.003), "x=%g: %s, optics give %s" % (x, got, expected))
 
     def test_fresnel_reflection_rises_at_grazing_angles(self):
         # At 64 degrees' incidence (x = 0.9) F is 0.105, three times its 0.034
@@ -298,7 +298,7 @@ class GlassBall(unittest.TestCase):
         for x in (-0.9, 0.9, 0.0, 0.6):
             got, o, d = self.pixel(x)
             with_f = analytic_radiance(o, d)
-            self.assertTrue(np.allclose(got, with_f, atol=0.01), "x=%g: %s, optics give %s" % (x, got, with_f))
+            self.assertTrue(np.allclose(got, with_f, atol=0.003), "x=%g: %s, optics give %s" % (x, got, with_f))
         got, o, d = self.pixel(0.9)
         without_f = analytic_radiance(o, d, use_fresnel=False)
         self.assertGreater(float(np.abs(analytic_radiance(o, d) - without_f).max()), 0.03)
