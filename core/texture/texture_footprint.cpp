@@ -60,6 +60,27 @@ TextureFootprint differential_footprint(const TriangleUvMap& map, float b1, floa
   return {map.uv_at(b1, b2), map.uv_delta(dx), map.uv_delta(dy)};
 }
 
+TextureFootprint camera_ray_footprint(const CameraModel& camera, int samples_per_axis, const TriangleUvMap& map,
+                                      float b1, float b2, const Ray& ray) {
+  const glm::mat4& world_from_camera = camera.world_from_camera();
+  // One sample's width on the image plane at distance 1 (or of the
+  // orthographic view), in world units along the camera's x and -y axes.
+  const float half_height = 1.0f / camera.clip_from_camera()[1][1];
+  const float step = 2.0f * half_height / static_cast<float>(camera.height() * std::max(samples_per_axis, 1));
+  const glm::vec3 right = glm::vec3(world_from_camera[0]) * step;
+  const glm::vec3 down = -glm::vec3(world_from_camera[1]) * step;
+  const RayCone cone = RayCone::primary(camera, samples_per_axis);
+  if (camera.orthographic())
+    return differential_footprint(map, b1, b2, ray, {ray.origin + right, ray.direction},
+                                  {ray.origin + down, ray.direction}, cone);
+  // The direction scaled to reach the image plane at distance 1.
+  const float forward = -glm::dot(ray.direction, camera.backward());
+  if (!(forward > 1e-6f)) return cone_footprint(map, b1, b2, ray.direction, cone.width_at(0.0f));
+  const glm::vec3 d = ray.direction / forward;
+  return differential_footprint(map, b1, b2, ray, {ray.origin, glm::normalize(d + right)},
+                                {ray.origin, glm::normalize(d + down)}, cone);
+}
+
 TextureFootprint cone_footprint(const TriangleUvMap& map, float b1, float b2, const glm::vec3& direction,
                                 float width) {
   const glm::vec3& n = map.normal();

@@ -75,6 +75,15 @@ struct RayCone {
 TextureFootprint differential_footprint(const TriangleUvMap& map, float b1, float b2, const Ray& ray,
                                         const Ray& ray_dx, const Ray& ray_dy, const RayCone& cone);
 
+// Ray differentials for a camera ray known only by itself (the ray tracer's
+// primary rays do not carry their pixel): its neighbours one sample step to
+// the right and down are the rays through the image-plane points one
+// sample's width away (a perspective camera's rays share the eye; an
+// orthographic camera's are parallel and offset), as
+// CameraModel::primary_ray makes them; then differential_footprint.
+TextureFootprint camera_ray_footprint(const CameraModel& camera, int samples_per_axis, const TriangleUvMap& map,
+                                      float b1, float b2, const Ray& ray);
+
 // The footprint of a cone of `width` arriving along unit `direction` at
 // barycentrics b1, b2: a circle of that diameter across the ray, stretched
 // along the plane by 1 / cos(incidence) (clamped at 1000).

@@ -189,6 +189,31 @@ TEST(TextureFootprint, DifferentialsOfAFloorSeenFromAboveAreOnePixel) {
   EXPECT_NEAR(glm::length(c.duv_dy), 0.1f, 1e-3f);
 }
 
+TEST(TextureFootprint, CameraRayFootprintEqualsThePixelNeighboursDifferentials) {
+  Camera cam;
+  cam.world_from_camera = look_at_matrix({0.3f, -10, 1.5f}, {0, 0, 1}, {0, 0, 1});
+  cam.width = 320;
+  cam.height = 180;
+  for (const auto projection : {Camera::Projection::perspective, Camera::Projection::orthographic}) {
+    cam.projection = projection;
+    const CameraModel camera(cam, 320, 180);
+    const TriangleUvMap map({-50, -50, 0}, {50, -50, 0}, {-50, 50, 0}, {0, 0}, {25, 0}, {0, 25});
+    const float px = 101.25f, py = 150.75f, step = 0.5f;  // 2 x 2 samples per pixel
+    const Ray r = camera.primary_ray(px, py);
+    const float t = -r.origin.z / r.direction.z;
+    const glm::vec3 p = r.origin + t * r.direction;
+    const float b1 = (p.x + 50.0f) / 100.0f, b2 = (p.y + 50.0f) / 100.0f;
+    const TextureFootprint want =
+        differential_footprint(map, b1, b2, r, camera.primary_ray(px + step, py), camera.primary_ray(px, py + step),
+                               RayCone::primary(camera, 2));
+    const TextureFootprint got = camera_ray_footprint(camera, 2, map, b1, b2, r);
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_NEAR(got.duv_dx[k], want.duv_dx[k], 1e-3f * glm::length(want.duv_dx));
+      EXPECT_NEAR(got.duv_dy[k], want.duv_dy[k], 1e-3f * glm::length(want.duv_dy));
+    }
+  }
+}
+
 TEST(TextureFootprint, ConeIsStretchedByTheAngleOfIncidence) {
   const TriangleUvMap map({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0}, {1, 0}, {0, 1});
   // 60 degrees from the normal: stretched by 1 / cos 60 = 2 along the ray.
