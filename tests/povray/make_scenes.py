@@ -161,6 +161,13 @@ def textured_scenes(point, spheres):
         {"method": "raster", "model": "phong", "shading": "phong"},
         note="An sRGB image texture on the floor's kd through per-corner UVs, Phong shading: POV-Ray's uv_mapping "
              "image_map."))
+    mirror = {"name": "mirror", "kd": [0.05, 0.05, 0.05], "ks": [0.6, 0.6, 0.6], "n": 60, "reflect": 0.85}
+    write("raytrace_texture", scene(
+        (0.15, 0.15, 0.15), [tiles, mirror], [point],
+        [textured_floor("tiles"), {**spheres[0], "material": "mirror"}],
+        {"method": "raytrace", "model": "phong", "max_depth": 3},
+        note="Ray tracing a textured floor with shadows, seen directly and in a mirror ball (secondary rays' "
+             "footprints: ray cones)."))
 
 
 def scene(ambient, materials, lights, objects, render, camera=CAMERA, background=(0.05, 0.07, 0.1), note=""):
