@@ -12,8 +12,9 @@ Principled gold ball and a floor under a square area light.
   away from silhouettes). Met with the balls made Principled plastic (the
   area light alone); with the glass and the gold not yet (see below).
 
-The floor is plain: image textures (TEX, issue 14) are not in yet; once
-they are, the floor gets an Image Texture on its UV map here.
+The floor is plain here; test_area_light_scene_textured.py runs the same
+tests with the issue's textured floor (a checkerboard PNG file through an
+Image Texture node on the plane's UV map).
 Run by ctest inside Blender (see CMakeLists.txt)."""
 import json
 import math
@@ -34,6 +35,7 @@ CLI = os.environ.get("ILLUM_CLI", "")
 TOLERANCE = 1e-3  # EXR half floats round by 2^-12 in [0, 1]; see test_render.py
 
 GOLD = (1.0, 0.766, 0.336)  # Blender's gold preset base colour
+TEXTURED_FLOOR = False  # test_area_light_scene_textured.py sets it
 
 
 def principled(name, base, metallic=0.0, roughness=0.5, transmission=0.0, ior=1.45):
@@ -44,12 +46,40 @@ def principled(name, base, metallic=0.0, roughness=0.5, transmission=0.0, ior=1.
     return mat
 
 
+def checker_file(path, squares=8, size=64):
+    """A checkerboard PNG written to `path` (an image file, as an artist's would be)."""
+    image = bpy.data.images.new("checker_src", size, size, alpha=False)
+    light, dark = (0.85, 0.82, 0.75), (0.25, 0.3, 0.35)
+    cell = size // squares
+    px = []
+    for y in range(size):
+        for x in range(size):
+            px.extend((*(light if (x // cell + y // cell) % 2 == 0 else dark), 1.0))
+    image.pixels[:] = px
+    image.filepath_raw = path
+    image.file_format = "PNG"
+    image.save()
+    bpy.data.images.remove(image)
+    return path
+
+
+def textured_floor(material):
+    """The floor's Base Colour from an Image Texture of a PNG file on the
+    plane's UV map (the primitive's UVs span the texture once)."""
+    tree = material.node_tree
+    tex = tree.nodes.new("ShaderNodeTexImage")
+    tex.image = bpy.data.images.load(checker_file(os.path.join(OUT, "checker.png")))
+    tree.links.new(tex.outputs["Color"], tree.nodes["Principled BSDF"].inputs["Base Color"])
+
+
 def build_scene(glass_and_gold=True):
     """The must-show scene; glass_and_gold False puts two Principled plastic
     balls in their places (what the area light alone must get exactly)."""
     scene = T.clear_scene()
     scene.render.resolution_x, scene.render.resolution_y = 240, 160
     floor_mat = principled("Floor", (0.6, 0.6, 0.55), roughness=0.9)
+    if TEXTURED_FLOOR:
+        textured_floor(floor_mat)
     if glass_and_gold:
         glass = principled("Glass", (0.95, 0.97, 1.0), roughness=0.0, transmission=1.0, ior=1.45)
         gold = principled("Gold", GOLD, metallic=1.0, roughness=0.25)
