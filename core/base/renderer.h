@@ -3,11 +3,14 @@
 // interface. Interfaces only (core/base/ sits below the methods, which
 // implement it, and core/render/, which links them and drives them). A renderer may keep what it built from the geometry (BVH,
 // G-buffer, radiosity links) between calls; Session tells it what changed.
+#include <cstddef>
 #include <string>
+#include <vector>
 
 #include "core/geometry/scene_geometry.h"
 #include "core/image/image.h"
 #include "core/scene/scene.h"
+#include "core/util/error.h"
 #include "core/util/parallel.h"
 
 namespace illum {
@@ -43,6 +46,17 @@ class Renderer {
 
   // Drops whatever depended on `change`. The default keeps nothing.
   virtual void invalidate(SceneChange change) { (void)change; }
+
+  // The solution at the vertices of scene.objects[object_index] (same order
+  // as its mesh.positions; linear RGB in the units of emission, not
+  // clamped), brought up to date first: for a method whose solution lives
+  // on the surfaces (radiosity). The others have none and throw
+  // Error(Status::unsupported).
+  virtual std::vector<Rgb> vertex_radiosity(const Scene& scene, const SceneGeometry& geometry,
+                                            std::size_t object_index, Progress& progress) {
+    (void)scene, (void)geometry, (void)object_index, (void)progress;
+    throw Error(Status::unsupported, "render.method", "this method has no solution at the vertices (radiosity has)");
+  }
 
   // What the last render or solve wants its user told although it
   // succeeded (a radiosity solve that stopped before its tolerance, with the

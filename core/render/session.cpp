@@ -1,6 +1,7 @@
 #include "core/render/session.h"
 
 #include <algorithm>
+#include <atomic>
 #include <string>
 #include <utility>
 
@@ -24,14 +25,27 @@ std::unique_ptr<Renderer> make_renderer(Method method) {
   throw Error(Status::invalid_argument, "render.method", "unknown method");
 }
 
-std::string index_path(const char* array, std::size_t index) {
-  return std::string(array) + "[" + std::to_string(index) + "]";
+// The hold innermost on this thread (of any session), the start of a chain
+// through Hold::outer_.
+thread_local const void* innermost_hold = nullptr;
+
+// Called in a handler of `e`: a cancellation while edits wait for the lock
+// was caused by them rather than (only) by the caller, and the remedy
+// differs (render again for the edited scene), so the message says so.
+[[noreturn]] void rethrow_naming_an_edit(const Error& e, const std::atomic<int>& edits_pending) {
+  if (e.status() != Status::cancelled || edits_pending.load() == 0) throw;
+  throw Error(Status::cancelled,
+              "cancelled: an edit of the scene from another thread interrupted it (render again for the edited "
+              "scene)");
 }
 
-void check_index(std::size_t index, std::size_t size, const char* array) {
-  if (index >= size)
-    throw Error(Status::invalid_argument, index_path(array, index),
-                "no such item (there are " + std::to_string(size) + ")");
+// A copy of the scene without its objects, changed by `change`, validated:
+// an edit of anything but the meshes checked without walking every triangle.
+template <class Change>
+void validate_without_objects(const Scene& scene, Change&& change) {
+  Scene check = scene_without_objects(scene);
+  change(check);
+  validate_scene(check);
 }
 
 // The render region's pixels of a full-size image whose other pixels may be
@@ -45,46 +59,76 @@ Image crop_to_region(const Image& full, const PixelRegion& r) {
 
 }  // namespace
 
+void check_item_index(std::size_t index, std::size_t size, const char* array) {
+  if (index >= size)
+    throw Error(Status::invalid_argument, std::string(array) + "[" + std::to_string(index) + "]",
+                "is out of range (the scene has " + std::to_string(size) + " " + array + ")");
+}
+
+namespace {
+
+// An override's value, refused below `least` naming it and what it means.
+int checked_override(int value, int least, const char* name, const char* rule) {
+  if (value < least) throw Error(Status::invalid_argument, name, rule);
+  return value;
+}
+
+}  // namespace
+
 void apply_overrides(const RenderOverrides& o, Camera& camera, RenderSettings& r) {
   if (o.method) r.method = *o.method;
   if (o.model) r.model = *o.model;
   if (o.shading) r.shading = *o.shading;
-  if (o.samples) {
-    if (*o.samples < 1) throw Error(Status::invalid_argument, "samples", "must be at least 1");
-    r.samples = *o.samples;
-  }
-  if (o.threads) {
-    if (*o.threads < 0) throw Error(Status::invalid_argument, "threads", "must be 0 (all cores) or more");
-    r.threads = *o.threads;
-  }
-  if (o.width) {
-    if (*o.width < 1) throw Error(Status::invalid_argument, "width", "must be at least 1");
-    camera.width = *o.width;
-  }
-  if (o.height) {
-    if (*o.height < 1) throw Error(Status::invalid_argument, "height", "must be at least 1");
-    camera.height = *o.height;
-  }
+  if (o.samples) r.samples = checked_override(*o.samples, 1, "samples", "must be at least 1");
+  if (o.threads) r.threads = checked_override(*o.threads, 0, "threads", "must be 0 (all cores) or more");
+  if (o.width) camera.width = checked_override(*o.width, 1, "width", "must be at least 1");
+  if (o.height) camera.height = checked_override(*o.height, 1, "height", "must be at least 1");
   if (o.region) r.region = *o.region;
   if (o.preview_divisor) {
-    const int d = *o.preview_divisor;
-    if (d < 1) throw Error(Status::invalid_argument, "preview_divisor", "must be at least 1");
+    const int d = checked_override(*o.preview_divisor, 1, "preview_divisor", "must be at least 1");
     camera.width = (camera.width + d - 1) / d;
     camera.height = (camera.height + d - 1) / d;
     r.samples = 1;
   }
 }
 
-Session::Session(Scene scene) : scene_(std::move(scene)) {}
+Session::Session(Scene scene) : scene_(std::move(scene)) { validate_scene(scene_); }
 Session::~Session() = default;
 
-Session::PendingEdit::PendingEdit(Session& session) : session_(session) { session_.edits_pending_.fetch_add(1); }
+Session::Hold::Hold(Session& session, Access access) : session_(session), access_(access) {
+  for (auto* h = static_cast<const Hold*>(innermost_hold); h; h = h->outer_) {
+    if (&h->session_ != &session) continue;
+    if (h->access_ == Access::render || access == Access::render)
+      throw Error(Status::invalid_argument, "scene",
+                  "is being rendered on this thread; it cannot be used from its own progress callback");
+    return;  // nested in a read or edit of this session: that hold serves
+  }
+  if (access == Access::edit) {
+    // Announced until the lock is ours: the render holding it stops at its
+    // next cancellation check.
+    session.edits_pending_.fetch_add(1);
+    try {
+      lock_ = std::unique_lock(session.mutex_);
+    } catch (...) {
+      session.edits_pending_.fetch_sub(1);
+      throw;
+    }
+    session.edits_pending_.fetch_sub(1);
+  } else {
+    lock_ = std::unique_lock(session.mutex_);
+    // Started now, a render would only be interrupted by the edits waiting
+    // for the lock: they go first, and it renders the edited scene.
+    if (access == Access::render) session.edited_.wait(lock_, [&] { return session.edits_pending_.load() == 0; });
+  }
+  outer_ = static_cast<const Hold*>(innermost_hold);
+  innermost_hold = this;
+}
 
-Session::PendingEdit::~PendingEdit() { session_.edits_pending_.fetch_sub(1); }
-
-std::unique_lock<std::mutex> Session::lock_for_edit() {
-  const PendingEdit pending(*this);
-  return std::unique_lock(mutex_);
+Session::Hold::~Hold() {
+  if (!lock_.owns_lock()) return;
+  innermost_hold = outer_;
+  lock_.unlock();
+  if (access_ == Access::edit) session_.edited_.notify_all();
 }
 
 void Session::invalidate(SceneChange change) {
@@ -94,77 +138,99 @@ void Session::invalidate(SceneChange change) {
 }
 
 std::size_t Session::add_material(Material material) {
-  const auto lock = lock_for_edit();
+  const Hold hold(*this, Access::edit);
+  validate_without_objects(scene_, [&](Scene& s) { s.materials.push_back(material); });
   scene_.materials.push_back(std::move(material));
   invalidate(SceneChange::materials);
   return scene_.materials.size() - 1;
 }
 
 std::size_t Session::add_light(Light light) {
-  const auto lock = lock_for_edit();
+  const Hold hold(*this, Access::edit);
+  validate_without_objects(scene_, [&](Scene& s) { s.lights.push_back(light); });
   scene_.lights.push_back(std::move(light));
   invalidate(SceneChange::lights);
   return scene_.lights.size() - 1;
 }
 
 std::size_t Session::add_object(Object object) {
-  const auto lock = lock_for_edit();
-  objects_validated_ = false;
+  const Hold hold(*this, Access::edit);
+  validate_object(object, scene_.objects.size(), scene_.materials);
   scene_.objects.push_back(std::move(object));
   invalidate(SceneChange::geometry);
   return scene_.objects.size() - 1;
 }
 
 void Session::set_material(std::size_t index, Material material) {
-  const auto lock = lock_for_edit();
-  check_index(index, scene_.materials.size(), "materials");
+  const Hold hold(*this, Access::edit);
+  check_item_index(index, scene_.materials.size(), "materials");
+  Scene check = scene_without_objects(scene_);
+  check.materials[index] = material;
+  validate_scene(check);
+  // A texture needs UVs on every object using the material.
+  if (material.textured())
+    for (std::size_t i = 0; i < scene_.objects.size(); ++i) {
+      const std::vector<std::uint32_t>& used = scene_.objects[i].materials;
+      if (std::find(used.begin(), used.end(), index) != used.end())
+        validate_object(scene_.objects[i], i, check.materials);
+    }
   scene_.materials[index] = std::move(material);
   invalidate(SceneChange::materials);
 }
 
 void Session::set_light(std::size_t index, Light light) {
-  const auto lock = lock_for_edit();
-  check_index(index, scene_.lights.size(), "lights");
+  const Hold hold(*this, Access::edit);
+  check_item_index(index, scene_.lights.size(), "lights");
+  validate_without_objects(scene_, [&](Scene& s) { s.lights[index] = light; });
   scene_.lights[index] = std::move(light);
   invalidate(SceneChange::lights);
 }
 
 void Session::set_camera(const Camera& camera) {
-  const auto lock = lock_for_edit();
+  const Hold hold(*this, Access::edit);
+  validate_without_objects(scene_, [&](Scene& s) { s.camera = camera; });
   scene_.camera = camera;
   invalidate(SceneChange::camera);
 }
 
 void Session::set_ambient(Rgb ambient, Rgb background) {
-  const auto lock = lock_for_edit();
+  const Hold hold(*this, Access::edit);
+  validate_without_objects(scene_, [&](Scene& s) {
+    s.ambient = ambient;
+    s.background = background;
+  });
   scene_.ambient = ambient;
   scene_.background = background;
   invalidate(SceneChange::lights);
 }
 
 void Session::set_render_settings(const RenderSettings& settings) {
-  const auto lock = lock_for_edit();
+  const Hold hold(*this, Access::edit);
+  validate_without_objects(scene_, [&](Scene& s) { s.render = settings; });
   scene_.render = settings;
   invalidate(SceneChange::settings);  // geometry() notices a changed normal weighting itself
 }
 
 void Session::set_object_transform(std::size_t index, const glm::mat4& world_from_object) {
-  const auto lock = lock_for_edit();
-  check_index(index, scene_.objects.size(), "objects");
-  objects_validated_ = false;
+  const Hold hold(*this, Access::edit);
+  check_item_index(index, scene_.objects.size(), "objects");
+  // The transform's checks without the mesh's: a moved object's mesh is
+  // unchanged and was checked when it came.
+  Object moved;
+  moved.materials = scene_.objects[index].materials;
+  moved.world_from_object = world_from_object;
+  validate_object(moved, index, scene_.materials);
   glm::mat4& transform = scene_.objects[index].world_from_object;
   const glm::mat4 previous = transform;
   transform = world_from_object;
   if (geometry_) {
-    // A transform the geometry refuses (a singular one) leaves the session
-    // as it was: the edit is undone and the half-updated geometry dropped.
+    // A transform the geometry refuses leaves the session as it was: the
+    // edit is undone and the half-updated geometry dropped.
     try {
       update_object_transform(*geometry_, scene_, index);
     } catch (...) {
       transform = previous;
-      geometry_.reset();
-      for (auto& r : renderers_)
-        if (r) r->invalidate(SceneChange::geometry);
+      invalidate(SceneChange::geometry);
       throw;
     }
   }
@@ -173,21 +239,26 @@ void Session::set_object_transform(std::size_t index, const glm::mat4& world_fro
 }
 
 void Session::set_object_mesh(std::size_t index, Object object) {
-  const auto lock = lock_for_edit();
-  check_index(index, scene_.objects.size(), "objects");
-  objects_validated_ = false;
+  const Hold hold(*this, Access::edit);
+  check_item_index(index, scene_.objects.size(), "objects");
+  validate_object(object, index, scene_.materials);
   scene_.objects[index] = std::move(object);
   invalidate(SceneChange::geometry);
 }
 
 void Session::replace_scene(Scene scene) {
-  const auto lock = lock_for_edit();
-  objects_validated_ = false;
+  const Hold hold(*this, Access::edit);
+  validate_scene(scene);
   scene_ = std::move(scene);
   invalidate(SceneChange::geometry);
 }
 
 const SceneGeometry& Session::geometry(Progress* progress) {
+  const Hold hold(*this, Access::read);
+  return current_geometry(progress);
+}
+
+const SceneGeometry& Session::current_geometry(Progress* progress) {
   // The geometry depends on the normal weighting and, for GL_RESCALE_NORMAL
   // emulation only, on the camera; anything else leaves it valid.
   GeometryKey key{scene_.render.normal_weighting, geometry_depends_on_camera(scene_.render),
@@ -212,9 +283,17 @@ Renderer& Session::renderer_for(Method method) {
   return *slot;
 }
 
-Image Session::render(const RenderOverrides& overrides, Progress& progress) {
-  std::unique_lock lock(mutex_);
+Image Session::render(const RenderOverrides& overrides, Progress& progress, const ImageSizeCheck& check) {
+  const Hold hold(*this, Access::render);
   progress.set_interrupt_flag(&edits_pending_);
+  try {
+    return render_held(overrides, progress, check);
+  } catch (const Error& e) {
+    rethrow_naming_an_edit(e, edits_pending_);
+  }
+}
+
+Image Session::render_held(const RenderOverrides& overrides, Progress& progress, const ImageSizeCheck& check) {
   progress.check_cancelled();
   // The overrides apply to this render only: they are swapped into the scene
   // and back out, so the (possibly large) meshes are never copied.
@@ -230,22 +309,21 @@ Image Session::render(const RenderOverrides& overrides, Progress& progress) {
     }
   } restore{*this, saved_camera, saved_render};
   apply_overrides(overrides, scene_.camera, scene_.render);
-  if (objects_validated_) {
-    // Everything but the objects, whose meshes no edit since touched: the
-    // same rules and messages on a copy without the (large) objects, so a
-    // re-shade does not walk every triangle again.
-    validate_scene(scene_without_objects(scene_));
-  } else {
-    validate_scene(scene_);
-    objects_validated_ = true;
-  }
+  // What the overrides may have changed: the camera and the settings (a
+  // region against the overridden resolution).
+  Scene overridden;
+  overridden.camera = scene_.camera;
+  overridden.render = scene_.render;
+  validate_scene(overridden);
+  const std::optional<PixelRegion>& region = scene_.render.region;
+  if (check) check(region ? region->width : scene_.camera.width, region ? region->height : scene_.camera.height);
   Renderer& renderer = renderer_for(scene_.render.method);
   progress.set_stage(0.0, 0.05);
-  const SceneGeometry& g = geometry(&progress);
+  const SceneGeometry& g = current_geometry(&progress);
   progress.set_stage(0.05, 1.0);
   Image image = renderer.render(scene_, g, progress);
   last_warning_ = renderer.warning();
-  if (scene_.render.region) return crop_to_region(image, *scene_.render.region);
+  if (region) return crop_to_region(image, *region);
   return image;
 }
 
@@ -262,18 +340,24 @@ Image Session::render_progressive(const RenderOverrides& overrides, Progress& pr
   return render(overrides, progress);
 }
 
-std::vector<Rgb> Session::vertex_radiosity(std::size_t object_index, Progress& progress) {
-  std::unique_lock lock(mutex_);
+std::vector<Rgb> Session::vertex_radiosity(std::size_t object_index, Progress& progress,
+                                           const std::function<void(std::size_t vertices)>& check) {
+  const Hold hold(*this, Access::render);
   progress.set_interrupt_flag(&edits_pending_);
-  check_index(object_index, scene_.objects.size(), "objects");
-  validate_scene(scene_);
-  auto& radiosity = static_cast<RadiosityRenderer&>(renderer_for(Method::radiosity));
-  progress.set_stage(0.0, 0.05);
-  const SceneGeometry& g = geometry(&progress);
-  progress.set_stage(0.05, 1.0);
-  radiosity.solve(scene_, g, progress);
+  check_item_index(object_index, scene_.objects.size(), "objects");
+  if (check) check(scene_.objects[object_index].mesh.positions.size());
+  Renderer& radiosity = renderer_for(Method::radiosity);
+  std::vector<Rgb> values;
+  try {
+    progress.set_stage(0.0, 0.05);
+    const SceneGeometry& g = current_geometry(&progress);
+    progress.set_stage(0.05, 1.0);
+    values = radiosity.vertex_radiosity(scene_, g, object_index, progress);
+  } catch (const Error& e) {
+    rethrow_naming_an_edit(e, edits_pending_);
+  }
   last_warning_ = radiosity.warning();
-  return radiosity.vertex_radiosity(object_index);
+  return values;
 }
 
 std::string Session::last_warning() const { return last_warning_; }

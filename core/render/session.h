@@ -4,6 +4,7 @@
 // ABI's IllumScene handle, the CLI and the tests all render through it, so a
 // one-shot render and an interactive one are the same code.
 #include <atomic>
+#include <condition_variable>
 #include <cstddef>
 #include <functional>
 #include <memory>
@@ -39,40 +40,59 @@ struct RenderOverrides {
 // Applies the overrides to a camera and settings (Error names the bad one).
 void apply_overrides(const RenderOverrides& overrides, Camera& camera, RenderSettings& settings);
 
-// Thread safety: edits may come from any thread while a render is in flight.
-// An edit interrupts that render (it ends with Error(Status::cancelled) and
-// leaves no partial image to the caller), waits for it to stop, then applies;
-// the caller renders again. Renders are serialized.
+// Throws Error(invalid_argument, "<array>[<index>]", "is out of range (the
+// scene has <size> <array>)") unless index < size: the one message for an
+// index that names no item, whoever checks it (Session's edits, the C ABI's
+// queries).
+void check_item_index(std::size_t index, std::size_t size, const char* array);
+
+// Thread safety: the Session owns the one lock of its scene. Any call may
+// come from any thread; calls on one session are serialized. An edit from
+// another thread interrupts a render in flight (it ends with
+// Error(Status::cancelled) saying an edit interrupted it, and leaves no
+// partial image to the caller), waits for it to stop, then applies; the
+// caller renders again. A render about to start lets the edits announced so
+// far go first, so a render and an edit never take turns failing each
+// other. A call on a session from inside one of its own renders' progress
+// callbacks (same thread) fails with Error(invalid_argument) instead of
+// deadlocking.
 class Session {
  public:
-  // Announces an edit on behalf of a caller that must first take a lock of
-  // its own which a render also holds (the C ABI's handle lock). While it
-  // lives, a render in flight stops at its next cancellation check and a
-  // render that starts ends cancelled at once, so that lock is soon free.
-  class PendingEdit {
-   public:
-    explicit PendingEdit(Session& session);
-    ~PendingEdit();
-    PendingEdit(const PendingEdit&) = delete;
-    PendingEdit& operator=(const PendingEdit&) = delete;
-
-   private:
-    Session& session_;
-  };
-
+  // The scene is validated (Error names the offending field by its JSON path).
   explicit Session(Scene scene = {});
   ~Session();
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
 
+  // The scene, unsynchronized: for a caller that makes every call on this
+  // session from one thread. Others read through read().
   const Scene& scene() const { return scene_; }
 
-  // Additions (validated; Error names the offending field by its JSON path).
+  // Runs body(*this) holding the session's lock, waiting for a render in
+  // flight on another thread to finish first; body may call scene(),
+  // geometry() and the edit methods (which then apply as one).
+  template <class Body>
+  decltype(auto) read(Body&& body) {
+    const Hold hold(*this, Access::read);
+    return body(*this);
+  }
+  // The same for an edit made of several calls (a read-modify-write): a
+  // render in flight on another thread is interrupted instead of waited for.
+  template <class Body>
+  decltype(auto) edit(Body&& body) {
+    const Hold hold(*this, Access::edit);
+    return body(*this);
+  }
+
+  // Additions and edits. Each validates what it changes first, with the
+  // messages validate_scene gives for a scene file (Error names the field by
+  // its JSON path: "materials[2].kd[1]", "objects[3].mesh.triangles[17]"),
+  // and leaves the session as it was when it throws; each invalidates only
+  // what depends on it.
   std::size_t add_material(Material material);
   std::size_t add_light(Light light);
   std::size_t add_object(Object object);
 
-  // Edits. Each invalidates only what depends on it.
   void set_material(std::size_t index, Material material);
   void set_light(std::size_t index, Light light);
   void set_camera(const Camera& camera);
@@ -80,23 +100,21 @@ class Session {
   void set_render_settings(const RenderSettings& settings);
   void set_object_transform(std::size_t index, const glm::mat4& world_from_object);
   // Replaces objects[index] whole (its mesh, material slots, transform and
-  // name): a mesh edit. Checked like add_object, by the next render's
-  // validation (Error names e.g. objects[2].mesh.triangles[17]); every
-  // method's geometry is rebuilt.
+  // name): a mesh edit; every method's geometry is rebuilt.
   void set_object_mesh(std::size_t index, Object object);
   void replace_scene(Scene scene);
-
-  // True while an edit waits for the render in flight: a render that ended
-  // cancelled meanwhile was stopped by that edit, not (only) by its caller.
-  bool edit_pending() const { return edits_pending_.load() != 0; }
 
   // World-space geometry, built on first use after a geometry change.
   const SceneGeometry& geometry(Progress* progress = nullptr);
 
-  // Validates the scene, then renders with the overrides. Validation is
-  // kept: the meshes (the costly part) are checked again only after an edit
-  // of the objects; camera, settings, materials and lights every time.
-  Image render(const RenderOverrides& overrides, Progress& progress);
+  // Called by render, holding the lock, with the size of the image it is
+  // about to return (after the overrides and the region), before any work:
+  // it may throw to refuse (the C ABI checks the caller's buffer).
+  using ImageSizeCheck = std::function<void(int width, int height)>;
+
+  // Renders with the overrides (checked with the scene's camera and
+  // settings: the scene itself was validated by the edits).
+  Image render(const RenderOverrides& overrides, Progress& progress, const ImageSizeCheck& check = {});
 
   // A progressive render: first the quick image of `preview_divisor`
   // (handed to on_preview on this thread as soon as it is done), then the
@@ -111,7 +129,10 @@ class Session {
   // order as its mesh.positions; linear RGB in the units of emission, not
   // clamped), solving first when the scene changed since the last solve.
   // What the Blender add-on bakes into a colour attribute.
-  std::vector<Rgb> vertex_radiosity(std::size_t object_index, Progress& progress);
+  // `check`, if given, is called first, holding the lock, with that
+  // object's vertex count (it may throw to refuse).
+  std::vector<Rgb> vertex_radiosity(std::size_t object_index, Progress& progress,
+                                    const std::function<void(std::size_t vertices)>& check = {});
 
   // The warning of the last render or vertex_radiosity (Renderer::warning;
   // a radiosity solve that stopped before its tolerance), empty when none.
@@ -125,14 +146,35 @@ class Session {
   const Renderer* kept_renderer(Method method) const { return renderers_[static_cast<int>(method)].get(); }
 
  private:
+  // How a call holds the session: see the class comment.
+  enum class Access { read, edit, render };
+  // The session's lock, held by one call. A call nested in another on the
+  // same thread (the edits inside edit()) shares the outer hold; any call
+  // nested in a render (its progress callback) throws.
+  class Hold {
+   public:
+    Hold(Session& session, Access access);
+    ~Hold();
+    Hold(const Hold&) = delete;
+    Hold& operator=(const Hold&) = delete;
+
+   private:
+    Session& session_;
+    Access access_;
+    std::unique_lock<std::mutex> lock_;
+    const Hold* outer_ = nullptr;  // the next hold out on this thread (any session)
+    friend class Session;
+  };
+
   Renderer& renderer_for(Method method);
   void invalidate(SceneChange change);
-  // Interrupts a render in flight and holds the session for an edit.
-  std::unique_lock<std::mutex> lock_for_edit();
+  const SceneGeometry& current_geometry(Progress* progress);
+  Image render_held(const RenderOverrides& overrides, Progress& progress, const ImageSizeCheck& check);
 
   std::mutex mutex_;
-  // How many edits wait for the render in flight; a render's Progress polls
-  // it as its interrupt flag, so non-zero stops the render.
+  std::condition_variable edited_;  // an edit released the lock
+  // How many edits wait for the lock; a render's Progress polls it as its
+  // interrupt flag, so non-zero stops the render.
   std::atomic<int> edits_pending_{0};
 
   Scene scene_;
@@ -144,7 +186,6 @@ class Session {
     bool operator==(const GeometryKey&) const = default;
   };
   GeometryKey geometry_key_;
-  bool objects_validated_ = false;  // the objects passed validate_scene and no object edit came since
   std::unique_ptr<Renderer> renderers_[3];
   std::string last_warning_;
 };

@@ -3,15 +3,13 @@
 #include <climits>
 #include <cmath>
 #include <cstdio>
+#include <mutex>
 #include <unordered_map>
 
 namespace illum::abi {
 namespace {
 
 thread_local std::string last_error;
-// The scene whose render runs on this thread (its progress callback may call
-// back into the library).
-thread_local const IllumSceneObject* rendering_here = nullptr;
 
 struct Registry {
   std::mutex mutex;
@@ -94,38 +92,6 @@ void unregister_scene(IllumScene handle) {
     doomed = std::move(it->second);
     r.live.erase(it);
   }
-}
-
-SceneLock::SceneLock(IllumScene handle, Access access) : object_(find_scene(handle)), access_(access) {
-  if (object_.get() == rendering_here)
-    throw AbiError(ILLUM_STATUS_INVALID_ARGUMENT,
-                   "scene: is being rendered on this thread; it cannot be used from its own progress callback");
-  if (access == Access::edit) {
-    // Announced until the handle lock is ours: the render holding it stops
-    // at its next check.
-    const Session::PendingEdit pending(object_->session);
-    lock_ = std::unique_lock<std::mutex>(object_->mutex);
-    return;
-  }
-  lock_ = std::unique_lock<std::mutex>(object_->mutex);
-  // Started now, the render would only be interrupted by the edits waiting
-  // for this lock: they go first, and it renders the edited scene.
-  if (access == Access::render)
-    object_->edited.wait(lock_, [this] { return !object_->session.edit_pending(); });
-}
-
-SceneLock::~SceneLock() {
-  if (rendering_) rendering_here = previous_rendering_;
-  if (access_ == Access::edit) {
-    lock_.unlock();
-    object_->edited.notify_all();
-  }
-}
-
-void SceneLock::mark_rendering() {
-  rendering_ = true;
-  previous_rendering_ = rendering_here;  // another scene may render this one from its callback
-  rendering_here = object_.get();
 }
 
 void require_pointer(const void* pointer, const char* argument) {

@@ -2,10 +2,10 @@
 // What every C ABI entry point shares: the one exception-catching wrapper, the
 // thread-local last error, the registry of live scene handles, struct_size
 // checks and the row-major matrix conversions. Internal to libillum.so.
-#include <condition_variable>
+// Locking, validation and the interruption of a render by an edit are the
+// Session's (core/render/session.h): the ABI only looks handles up.
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <new>
 #include <stdexcept>
 #include <string>
@@ -17,13 +17,7 @@
 #include "illum/illum.h"
 
 // The object behind an IllumScene handle (illum.h declares it incomplete).
-// The mutex serializes calls on one scene and is held for a whole render, so
-// a render never sees half an edit. An edit from another thread first
-// interrupts the render (Session::PendingEdit), then takes the mutex; a
-// render about to start waits on `edited` for the edits announced so far.
 struct IllumSceneObject {
-  std::mutex mutex;
-  std::condition_variable edited;
   illum::Session session;
 };
 
@@ -78,33 +72,6 @@ std::shared_ptr<IllumSceneObject> find_scene(IllumScene handle, const char* argu
 // Throws AbiError(INVALID_HANDLE) if the handle is not live.
 void unregister_scene(IllumScene handle);
 
-// The live scene behind a handle, locked for the duration of one call. A call
-// on a scene from inside that scene's own progress callback (same thread,
-// render under way) fails with INVALID_ARGUMENT instead of deadlocking.
-// Access::edit interrupts a render of the scene in flight on another thread
-// instead of waiting for it to finish; Access::read (queries) waits for it;
-// Access::render also lets the edits announced meanwhile go first, so that a
-// render and an edit never take turns failing each other.
-class SceneLock {
- public:
-  enum class Access { read, edit, render };
-  explicit SceneLock(IllumScene handle, Access access = Access::read);
-  ~SceneLock();
-  SceneLock(const SceneLock&) = delete;
-  SceneLock& operator=(const SceneLock&) = delete;
-
-  Session& session() { return object_->session; }
-  // Marks the scene as rendering on this thread until the lock is released.
-  void mark_rendering();
-
- private:
-  std::shared_ptr<IllumSceneObject> object_;
-  std::unique_lock<std::mutex> lock_;
-  Access access_;
-  bool rendering_ = false;
-  const IllumSceneObject* previous_rendering_ = nullptr;
-};
-
 // Throws Error(invalid_argument) for a null pointer argument.
 void require_pointer(const void* pointer, const char* argument);
 
@@ -113,6 +80,16 @@ void require_pointer(const void* pointer, const char* argument);
 // larger struct is accepted and a smaller one is rejected naming the struct.
 void check_struct_size(std::uint32_t struct_size, std::size_t minimum, const char* struct_name,
                        const char* argument, const char* init_function);
+
+// What every illum_init_* does first: a zeroed struct that knows its size.
+// False (nothing written) for NULL.
+template <class T>
+bool start_desc(T* desc) {
+  if (!desc) return false;
+  *desc = T{};
+  desc->struct_size = sizeof(T);
+  return true;
+}
 
 template <class T>
 void check_desc(const T* desc, const char* struct_name, const char* argument, const char* init_function) {

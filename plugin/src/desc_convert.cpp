@@ -4,6 +4,7 @@
 #include <string>
 
 #include "abi_support.h"
+#include "texture_desc.h"
 #include "core/scene/scene_io.h"
 #include "core/util/error.h"
 #include "core/util/memory_limit.h"
@@ -117,6 +118,7 @@ Material material_from_desc(const IllumMaterialDesc& d) {
   m.ior = d.ior;
   m.tint = vec3_from(d.tint);
   m.fresnel = flag_from(d.fresnel, "desc.fresnel");
+  textures_from_desc(d, m);
   return m;
 }
 
@@ -136,6 +138,7 @@ void desc_from_material(const Material& m, IllumMaterialDesc& d) {
   d.ior = m.ior;
   store_vec3(m.tint, d.tint);
   d.fresnel = m.fresnel ? 1 : 0;
+  desc_from_textures(m, d);
 }
 
 Light light_from_desc(const IllumLightDesc& d) {
@@ -199,7 +202,7 @@ void desc_from_light(const Light& l, IllumLightDesc& d) {
   store_vec3(l.area ? l.area->v : glm::vec3(0.0f), d.area_v);
 }
 
-Object object_from_desc(const IllumMeshDesc& d, std::size_t scene_materials) {
+Object object_from_desc(const IllumMeshDesc& d) {
   require_pointer(d.name, "desc.name");
   const std::size_t nv = d.vertex_count, nt = d.triangle_count;
   if (nv > 0 && d.positions == nullptr)
@@ -214,53 +217,23 @@ Object object_from_desc(const IllumMeshDesc& d, std::size_t scene_materials) {
   Object o;
   o.name = d.name;
   o.world_from_object = matrix_from_rows(d.world_from_object, "desc.world_from_object");
-
-  o.materials.resize(d.material_count);
-  for (std::size_t i = 0; i < d.material_count; ++i) {
-    const std::uint32_t m = d.materials[i];
-    if (m >= scene_materials)
-      throw Error(Status::invalid_argument, element("desc.materials", i),
-                  "material index " + std::to_string(m) + " does not exist (the scene has " +
-                      std::to_string(scene_materials) + " materials; add them with illum_add_material first)");
-    o.materials[i] = m;
-  }
+  o.materials.assign(d.materials, d.materials + d.material_count);
 
   check_memory(nv, sizeof(glm::vec3) * (d.normals ? 2 : 1), "desc.positions", "copying the mesh's vertices");
   check_memory(nt, sizeof(glm::uvec3) + (d.material_indices ? sizeof(std::uint32_t) : 0), "desc.triangles",
                "copying the mesh's triangles");
-
   Mesh& mesh = o.mesh;
   mesh.positions.resize(nv);
-  for (std::size_t i = 0; i < 3 * nv; ++i) require_finite(d.positions[i], "desc.positions", i);
   for (std::size_t v = 0; v < nv; ++v) mesh.positions[v] = vec3_from(d.positions + 3 * v);
-
   if (d.normals) {
     mesh.normals.resize(nv);
-    for (std::size_t i = 0; i < 3 * nv; ++i) require_finite(d.normals[i], "desc.normals", i);
     for (std::size_t v = 0; v < nv; ++v) mesh.normals[v] = vec3_from(d.normals + 3 * v);
   }
-
   mesh.triangles.resize(nt);
-  for (std::size_t i = 0; i < 3 * nt; ++i) {
-    const std::uint32_t v = d.triangles[i];
-    if (v >= nv)
-      throw Error(Status::invalid_argument, element("desc.triangles", i),
-                  "vertex index " + std::to_string(v) + " out of range (" + std::to_string(nv) + " vertices)");
-  }
   for (std::size_t t = 0; t < nt; ++t)
     mesh.triangles[t] = glm::uvec3(d.triangles[3 * t], d.triangles[3 * t + 1], d.triangles[3 * t + 2]);
-
-  if (d.material_indices) {
-    mesh.material_indices.resize(nt);
-    for (std::size_t t = 0; t < nt; ++t) {
-      const std::uint32_t slot = d.material_indices[t];
-      if (slot >= d.material_count)
-        throw Error(Status::invalid_argument, element("desc.material_indices", t),
-                    "slot " + std::to_string(slot) + " out of range (desc.material_count is " +
-                        std::to_string(d.material_count) + ")");
-      mesh.material_indices[t] = slot;
-    }
-  }
+  if (d.material_indices) mesh.material_indices.assign(d.material_indices, d.material_indices + nt);
+  uvs_from_desc(d, mesh);
   return o;
 }
 

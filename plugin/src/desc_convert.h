@@ -1,9 +1,10 @@
 #pragma once
 // Conversions between illum.h's description structs and the core's scene
-// types. Functions taking a desc check what only the C side can get wrong
-// (enum values, NULL arrays, index bounds of the raw arrays, NaN) and name
-// the field ("desc.triangles[17]"); the value ranges are then checked by
-// validate_scene like those of a scene file.
+// types. Functions taking a desc check only what the conversion itself
+// needs (enum values, 0/1 flags, NULL arrays, sizes, a finite matrix or
+// direction) and name the field ("desc.triangles"); every value is then
+// checked once, by the Session's edit methods, with the messages of a scene
+// file ("objects[2].mesh.triangles[17]").
 #include <cstddef>
 #include <optional>
 
@@ -22,9 +23,9 @@ void desc_from_material(const Material& material, IllumMaterialDesc& desc);  // 
 Light light_from_desc(const IllumLightDesc& desc);
 void desc_from_light(const Light& light, IllumLightDesc& desc);
 
-// `scene_materials` is how many materials the scene has: desc.materials must
-// index into them.
-Object object_from_desc(const IllumMeshDesc& desc, std::size_t scene_materials);
+// The arrays copied as they are: the Session's add_object / set_object_mesh
+// check their values (indices, finiteness) with the scene format's messages.
+Object object_from_desc(const IllumMeshDesc& desc);
 
 // Keeps the fields of `current` that the struct does not carry.
 RenderSettings settings_from_desc(const IllumRenderSettings& desc, const RenderSettings& current);

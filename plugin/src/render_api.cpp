@@ -58,21 +58,6 @@ class CancelWatch {
   std::thread thread_;
 };
 
-// Runs a render of `session`; when an edit from another thread stopped it
-// (rather than the caller's flag or callback), the message says so, since
-// the caller's remedy differs: render again for the edited scene.
-template <class Body>
-auto interruptible(Session& session, Body&& body) {
-  try {
-    return body();
-  } catch (const Error& e) {
-    if (e.status() != Status::cancelled || !session.edit_pending()) throw;
-    throw AbiError(ILLUM_STATUS_CANCELLED,
-                   "cancelled: an edit of the scene from another thread interrupted it (render again for the "
-                   "edited scene)");
-  }
-}
-
 RenderOverrides overrides_from(const IllumRenderOptions& o) {
   RenderOverrides r;
   r.method = method_from(o.method, "options.method", true);
@@ -94,9 +79,7 @@ RenderOverrides overrides_from(const IllumRenderOptions& o) {
 extern "C" {
 
 ILLUM_API void illum_init_render_options(IllumRenderOptions* options) {
-  if (!options) return;
-  *options = IllumRenderOptions{};
-  options->struct_size = sizeof(IllumRenderOptions);
+  if (!start_desc(options)) return;
   options->row_order = ILLUM_ROWS_TOP_DOWN;
   options->method = ILLUM_METHOD_DEFAULT;
   options->model = ILLUM_MODEL_DEFAULT;
@@ -115,24 +98,7 @@ ILLUM_API IllumStatus illum_render_image(IllumScene scene, const IllumRenderOpti
                   std::to_string(o.row_order) + " is not one of 0 (top-down), 1 (bottom-up)");
     const RenderOverrides overrides = overrides_from(o);
 
-    SceneLock lock(scene, SceneLock::Access::render);
-    Session& session = lock.session();
-
-    // A render region (the options' or the scene file's) is the image's size.
-    const std::optional<PixelRegion> region = overrides.region ? overrides.region : session.scene().render.region;
-    const std::size_t width = region            ? region->width
-                              : overrides.width ? *overrides.width
-                                                : session.scene().camera.width;
-    const std::size_t height = region             ? region->height
-                               : overrides.height ? *overrides.height
-                                                  : session.scene().camera.height;
-    const std::size_t needed = width * height * 4;
-    require_pointer(rgba, "rgba");
-    if (float_count < needed)
-      throw Error(Status::invalid_argument, "float_count",
-                  std::to_string(float_count) + " floats is too short for a " + std::to_string(width) + " x " +
-                      std::to_string(height) + " RGBA image (" + std::to_string(needed) + " floats)");
-
+    const std::shared_ptr<IllumSceneObject> object = find_scene(scene);
     CancelWatch watch(o.cancel_flag);
     Progress::Callback callback;
     if (o.progress) {
@@ -141,8 +107,20 @@ ILLUM_API IllumStatus illum_render_image(IllumScene scene, const IllumRenderOpti
       callback = [fn, user](double fraction) { return fn(user, static_cast<float>(fraction)) == 0; };
     }
     Progress progress(callback, watch.flag());
-    lock.mark_rendering();
-    const Image image = interruptible(session, [&] { return session.render(overrides, progress); });
+    // The image's size (a render region's, the options' or the scene's) is
+    // known once the Session holds the scene: the buffer is checked then.
+    std::size_t width = 0, height = 0;
+    const auto check_buffer = [&](int w, int h) {
+      width = static_cast<std::size_t>(w);
+      height = static_cast<std::size_t>(h);
+      const std::size_t needed = width * height * 4;
+      require_pointer(rgba, "rgba");
+      if (float_count < needed)
+        throw Error(Status::invalid_argument, "float_count",
+                    std::to_string(float_count) + " floats is too short for a " + std::to_string(width) + " x " +
+                        std::to_string(height) + " RGBA image (" + std::to_string(needed) + " floats)");
+    };
+    const Image image = object->session.render(overrides, progress, check_buffer);
     if (static_cast<std::size_t>(image.width) != width || static_cast<std::size_t>(image.height) != height)
       throw Error(Status::internal, "illum_render_image",
                   "the renderer returned " + std::to_string(image.width) + " x " + std::to_string(image.height) +
@@ -159,22 +137,17 @@ ILLUM_API IllumStatus illum_render_image(IllumScene scene, const IllumRenderOpti
 ILLUM_API IllumStatus illum_get_vertex_radiosity(IllumScene scene, uint32_t mesh_index, float* rgb,
                                                  size_t float_count) {
   return guarded("illum_get_vertex_radiosity", [&] {
-    SceneLock lock(scene, SceneLock::Access::render);
-    Session& session = lock.session();
-    if (mesh_index >= session.scene().objects.size())
-      throw Error(Status::invalid_argument, "mesh_index",
-                  std::to_string(mesh_index) + " is out of range (the scene has " +
-                      std::to_string(session.scene().objects.size()) + " meshes)");
-    const std::size_t needed = 3 * session.scene().objects[mesh_index].mesh.positions.size();
-    require_pointer(rgb, "rgb");
-    if (float_count < needed)
-      throw Error(Status::invalid_argument, "float_count",
-                  std::to_string(float_count) + " floats is too short for " + std::to_string(needed / 3) +
-                      " vertices (" + std::to_string(needed) + " floats)");
+    const std::shared_ptr<IllumSceneObject> object = find_scene(scene);
+    const auto check_buffer = [&](std::size_t vertices) {
+      const std::size_t needed = 3 * vertices;
+      require_pointer(rgb, "rgb");
+      if (float_count < needed)
+        throw Error(Status::invalid_argument, "float_count",
+                    std::to_string(float_count) + " floats is too short for " + std::to_string(vertices) +
+                        " vertices (" + std::to_string(needed) + " floats)");
+    };
     Progress progress;
-    lock.mark_rendering();
-    const std::vector<Rgb> brightness =
-        interruptible(session, [&] { return session.vertex_radiosity(mesh_index, progress); });
+    const std::vector<Rgb> brightness = object->session.vertex_radiosity(mesh_index, progress, check_buffer);
     static_assert(sizeof(Rgb) == 3 * sizeof(float), "brightness is copied as RGB floats");
     std::memcpy(rgb, brightness.data(), brightness.size() * sizeof(Rgb));
   });

@@ -12,20 +12,18 @@ using namespace illum::abi;
 
 namespace {
 
-// Runs `body(session)` on the live scene behind `handle`, holding its lock
-// (a render of it in flight on another thread finishes first).
+// Runs `body(session)` on the live scene behind `handle` as one read
+// (Session::read: a render of it in flight on another thread finishes first).
 template <class Body>
 void with_session(IllumScene handle, Body&& body) {
-  SceneLock scene(handle);
-  body(scene.session());
+  find_scene(handle)->session.read([&](Session& s) { body(s); });
 }
 
-// The same for an edit: a render of the scene in flight on another thread is
-// interrupted (it returns ILLUM_STATUS_CANCELLED) rather than waited for.
+// The same for an edit made of a read and a change (Session::edit: a render
+// in flight on another thread is interrupted rather than waited for).
 template <class Body>
 void with_edit(IllumScene handle, Body&& body) {
-  SceneLock scene(handle, SceneLock::Access::edit);
-  body(scene.session());
+  find_scene(handle)->session.edit([&](Session& s) { body(s); });
 }
 
 void new_scene(IllumScene* out, Scene scene) {
@@ -34,12 +32,6 @@ void new_scene(IllumScene* out, Scene scene) {
   auto object = std::make_unique<IllumSceneObject>();
   object->session.replace_scene(std::move(scene));
   *out = register_scene(std::move(object));
-}
-
-void check_index(uint32_t index, std::size_t size, const char* what) {
-  if (index >= size)
-    throw Error(Status::invalid_argument, "index",
-                std::to_string(index) + " is out of range (the scene has " + std::to_string(size) + " " + what + ")");
 }
 
 }  // namespace
@@ -83,67 +75,50 @@ ILLUM_API IllumStatus illum_save_scene(IllumScene scene, const char* path, int b
 // ---- defaults: the core's own defaults, so the two never disagree --------
 
 ILLUM_API void illum_init_camera_desc(IllumCameraDesc* desc) {
-  if (!desc) return;
-  *desc = IllumCameraDesc{};
-  desc->struct_size = sizeof(IllumCameraDesc);
+  if (!start_desc(desc)) return;
   desc_from_camera(Camera{}, *desc);
 }
 
 ILLUM_API void illum_init_world_desc(IllumWorldDesc* desc) {
-  if (!desc) return;
-  *desc = IllumWorldDesc{};
-  desc->struct_size = sizeof(IllumWorldDesc);
+  if (!start_desc(desc)) return;
   const Scene defaults;
   store_vec3(defaults.ambient, desc->ambient);
   store_vec3(defaults.background, desc->background);
 }
 
 ILLUM_API void illum_init_material_desc(IllumMaterialDesc* desc) {
-  if (!desc) return;
-  *desc = IllumMaterialDesc{};
-  desc->struct_size = sizeof(IllumMaterialDesc);
+  if (!start_desc(desc)) return;
   desc_from_material(Material{}, *desc);
 }
 
 ILLUM_API void illum_init_light_desc(IllumLightDesc* desc) {
-  if (!desc) return;
-  *desc = IllumLightDesc{};
-  desc->struct_size = sizeof(IllumLightDesc);
+  if (!start_desc(desc)) return;
   desc_from_light(Light{}, *desc);
 }
 
 ILLUM_API void illum_init_mesh_desc(IllumMeshDesc* desc) {
-  if (!desc) return;
-  *desc = IllumMeshDesc{};
-  desc->struct_size = sizeof(IllumMeshDesc);
+  if (!start_desc(desc)) return;
   rows_from_matrix(Object{}.world_from_object, desc->world_from_object);
 }
 
 ILLUM_API void illum_init_render_settings(IllumRenderSettings* settings) {
-  if (!settings) return;
-  *settings = IllumRenderSettings{};
-  settings->struct_size = sizeof(IllumRenderSettings);
+  if (!start_desc(settings)) return;
   desc_from_settings(RenderSettings{}, *settings);
 }
 
 ILLUM_API void illum_init_scene_info(IllumSceneInfo* info) {
-  if (!info) return;
-  *info = IllumSceneInfo{};
-  info->struct_size = sizeof(IllumSceneInfo);
+  if (!start_desc(info)) return;
 }
 
 // ---- camera, world, settings --------------------------------------------
+// Values are validated by the Session's edits (core/render/session.h), with
+// the scene format's messages; the ABI converts and looks handles up.
 
 ILLUM_API IllumStatus illum_set_camera(IllumScene scene, const IllumCameraDesc* desc) {
   return guarded("illum_set_camera", [&] {
     check_desc(desc, "IllumCameraDesc", "desc", "illum_init_camera_desc");
     const Camera camera = camera_from_desc(*desc);
-    with_edit(scene, [&](Session& s) {
-      Scene check = scene_without_objects(s.scene());
-      check.camera = camera;
-      validate_scene(check);
-      s.set_camera(camera);
-    });
+    find_scene(scene)->session.set_camera(camera);
   });
 }
 
@@ -157,25 +132,14 @@ ILLUM_API IllumStatus illum_get_camera(IllumScene scene, IllumCameraDesc* desc) 
 ILLUM_API IllumStatus illum_set_world(IllumScene scene, const IllumWorldDesc* desc) {
   return guarded("illum_set_world", [&] {
     check_desc(desc, "IllumWorldDesc", "desc", "illum_init_world_desc");
-    with_edit(scene, [&](Session& s) {
-      Scene check = scene_without_objects(s.scene());
-      check.ambient = vec3_from(desc->ambient);
-      check.background = vec3_from(desc->background);
-      validate_scene(check);
-      s.set_ambient(check.ambient, check.background);
-    });
+    find_scene(scene)->session.set_ambient(vec3_from(desc->ambient), vec3_from(desc->background));
   });
 }
 
 ILLUM_API IllumStatus illum_set_render_settings(IllumScene scene, const IllumRenderSettings* settings) {
   return guarded("illum_set_render_settings", [&] {
     check_desc(settings, "IllumRenderSettings", "settings", "illum_init_render_settings");
-    with_edit(scene, [&](Session& s) {
-      Scene check = scene_without_objects(s.scene());
-      check.render = settings_from_desc(*settings, s.scene().render);
-      validate_scene(check);
-      s.set_render_settings(check.render);
-    });
+    with_edit(scene, [&](Session& s) { s.set_render_settings(settings_from_desc(*settings, s.scene().render)); });
   });
 }
 
@@ -191,15 +155,8 @@ ILLUM_API IllumStatus illum_get_render_settings(IllumScene scene, IllumRenderSet
 ILLUM_API IllumStatus illum_add_material(IllumScene scene, const IllumMaterialDesc* desc, uint32_t* out_index) {
   return guarded("illum_add_material", [&] {
     check_desc(desc, "IllumMaterialDesc", "desc", "illum_init_material_desc");
-    Material material = material_from_desc(*desc);
-    with_edit(scene, [&](Session& s) {
-      // Checked with the others for its ranges and its name's uniqueness.
-      Scene check = scene_without_objects(s.scene());
-      check.materials.push_back(material);
-      validate_scene(check);
-      const std::size_t index = s.add_material(std::move(material));
-      if (out_index) *out_index = static_cast<uint32_t>(index);
-    });
+    const std::size_t index = find_scene(scene)->session.add_material(material_from_desc(*desc));
+    if (out_index) *out_index = static_cast<uint32_t>(index);
   });
 }
 
@@ -207,7 +164,7 @@ ILLUM_API IllumStatus illum_get_material(IllumScene scene, uint32_t index, Illum
   return guarded("illum_get_material", [&] {
     check_desc(desc, "IllumMaterialDesc", "desc", "illum_init_material_desc");
     with_session(scene, [&](Session& s) {
-      check_index(index, s.scene().materials.size(), "materials");
+      check_item_index(index, s.scene().materials.size(), "materials");
       desc_from_material(s.scene().materials[index], *desc);
     });
   });
@@ -222,11 +179,8 @@ ILLUM_API IllumStatus illum_set_material(IllumScene scene, uint32_t index, const
     if (!named.name) named.name = placeholder;
     Material material = material_from_desc(named);
     with_edit(scene, [&](Session& s) {
-      check_index(index, s.scene().materials.size(), "materials");
+      check_item_index(index, s.scene().materials.size(), "materials");
       if (!desc->name) material.name = s.scene().materials[index].name;
-      Scene check = scene_without_objects(s.scene());
-      check.materials[index] = material;
-      validate_scene(check);
       s.set_material(index, std::move(material));
     });
   });
@@ -235,49 +189,31 @@ ILLUM_API IllumStatus illum_set_material(IllumScene scene, uint32_t index, const
 ILLUM_API IllumStatus illum_add_light(IllumScene scene, const IllumLightDesc* desc, uint32_t* out_index) {
   return guarded("illum_add_light", [&] {
     check_desc(desc, "IllumLightDesc", "desc", "illum_init_light_desc");
-    Light light = light_from_desc(*desc);
-    with_edit(scene, [&](Session& s) {
-      Scene check = scene_without_objects(s.scene());
-      check.lights.push_back(light);
-      validate_scene(check);
-      const std::size_t index = s.add_light(std::move(light));
-      if (out_index) *out_index = static_cast<uint32_t>(index);
-    });
+    const std::size_t index = find_scene(scene)->session.add_light(light_from_desc(*desc));
+    if (out_index) *out_index = static_cast<uint32_t>(index);
   });
 }
 
 ILLUM_API IllumStatus illum_set_light(IllumScene scene, uint32_t index, const IllumLightDesc* desc) {
   return guarded("illum_set_light", [&] {
     check_desc(desc, "IllumLightDesc", "desc", "illum_init_light_desc");
-    Light light = light_from_desc(*desc);
-    with_edit(scene, [&](Session& s) {
-      check_index(index, s.scene().lights.size(), "lights");
-      Scene check = scene_without_objects(s.scene());
-      check.lights[index] = light;
-      validate_scene(check);
-      s.set_light(index, std::move(light));
-    });
+    find_scene(scene)->session.set_light(index, light_from_desc(*desc));
   });
 }
 
 ILLUM_API IllumStatus illum_add_mesh(IllumScene scene, const IllumMeshDesc* desc, uint32_t* out_index) {
   return guarded("illum_add_mesh", [&] {
     check_desc(desc, "IllumMeshDesc", "desc", "illum_init_mesh_desc");
-    with_edit(scene, [&](Session& s) {
-      Object object = object_from_desc(*desc, s.scene().materials.size());
-      const std::size_t index = s.add_object(std::move(object));
-      if (out_index) *out_index = static_cast<uint32_t>(index);
-    });
+    const std::shared_ptr<IllumSceneObject> object = find_scene(scene);
+    const std::size_t index = object->session.add_object(object_from_desc(*desc));
+    if (out_index) *out_index = static_cast<uint32_t>(index);
   });
 }
 
 ILLUM_API IllumStatus illum_set_mesh_transform(IllumScene scene, uint32_t index, const float world_from_object[16]) {
   return guarded("illum_set_mesh_transform", [&] {
     const glm::mat4 m = matrix_from_rows(world_from_object, "world_from_object");
-    with_edit(scene, [&](Session& s) {
-      check_index(index, s.scene().objects.size(), "meshes");
-      s.set_object_transform(index, m);
-    });
+    find_scene(scene)->session.set_object_transform(index, m);
   });
 }
 
@@ -285,11 +221,11 @@ ILLUM_API IllumStatus illum_set_mesh(IllumScene scene, uint32_t index, const Ill
   return guarded("illum_set_mesh", [&] {
     check_desc(desc, "IllumMeshDesc", "desc", "illum_init_mesh_desc");
     with_edit(scene, [&](Session& s) {
-      check_index(index, s.scene().objects.size(), "meshes");
+      check_item_index(index, s.scene().objects.size(), "objects");
       // desc.name is optional here: NULL keeps the object's name.
       IllumMeshDesc named = *desc;
       if (named.name == nullptr) named.name = s.scene().objects[index].name.c_str();
-      s.set_object_mesh(index, object_from_desc(named, s.scene().materials.size()));
+      s.set_object_mesh(index, object_from_desc(named));
     });
   });
 }
@@ -304,9 +240,7 @@ ILLUM_API IllumStatus illum_get_scene_info(IllumScene scene, IllumSceneInfo* inf
       info->light_count = static_cast<uint32_t>(summary.lights);
       info->vertex_count = summary.vertices;
       info->triangle_count = summary.triangles;
-      // Degenerate triangles are found when the world-space geometry is built,
-      // which needs a valid scene.
-      validate_scene(s.scene());
+      // Degenerate triangles are found when the world-space geometry is built.
       info->degenerate_triangle_count = s.geometry().degenerate_triangles;
       store_vec3(summary.bounds_min, info->bounds_min);
       store_vec3(summary.bounds_max, info->bounds_max);

@@ -354,7 +354,7 @@ TEST(CApi, NanAndInfinityNameTheElement) {
     MeshArgs m;
     m.grid.positions[4] = std::numeric_limits<float>::quiet_NaN();
     EXPECT_ERROR(illum_add_mesh(s.handle, &m.desc, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
-                 "illum_add_mesh: desc.positions[4]: is NaN");
+                 "illum_add_mesh: objects[0].mesh.positions[4]: not a finite number (nan)");
   }
   {
     MeshArgs m;
@@ -363,7 +363,7 @@ TEST(CApi, NanAndInfinityNameTheElement) {
     normals[7] = std::numeric_limits<float>::infinity();
     m.desc.normals = normals.data();
     EXPECT_ERROR(illum_add_mesh(s.handle, &m.desc, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
-                 "desc.normals[7]: is infinite");
+                 "objects[0].mesh.normals[7]: not a finite number (inf)");
   }
   {
     MeshArgs m;
@@ -391,32 +391,33 @@ TEST(CApi, IndicesOutOfRangeNameTheFieldAndTheBound) {
     MeshArgs m;
     m.grid.triangles[5] = 912;
     EXPECT_ERROR(illum_add_mesh(s.handle, &m.desc, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
-                 "illum_add_mesh: desc.triangles[5]: vertex index 912 out of range (4 vertices)");
+                 "illum_add_mesh: objects[0].mesh.triangles[5]: vertex index 912 is out of range (the mesh has 4 vertices)");
   }
   {
     MeshArgs m;
     m.material = 3;
     EXPECT_ERROR(illum_add_mesh(s.handle, &m.desc, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
-                 "desc.materials[0]: material index 3 does not exist (the scene has 1 materials");
+                 "objects[0].material: material index 3 is out of range (the scene has 1 materials)");
   }
   {
     MeshArgs m;
     const uint32_t slots[2] = {0, 1};
     m.desc.material_indices = slots;
     EXPECT_ERROR(illum_add_mesh(s.handle, &m.desc, nullptr), ILLUM_STATUS_INVALID_ARGUMENT,
-                 "desc.material_indices[1]: slot 1 out of range (desc.material_count is 1)");
+                 "objects[0].mesh.material_indices[1]: material slot 1 is out of range (the object lists 1 materials)");
   }
   float m[16];
   std::memcpy(m, identity, sizeof m);
-  EXPECT_ERROR(illum_set_mesh_transform(s.handle, 0, m), ILLUM_STATUS_INVALID_ARGUMENT, "index", "0",
-               "out of range");
+  EXPECT_ERROR(illum_set_mesh_transform(s.handle, 0, m), ILLUM_STATUS_INVALID_ARGUMENT,
+               "objects[0]: is out of range (the scene has 0 objects)");
   IllumMaterialDesc material;
   illum_init_material_desc(&material);
   material.name = "other";
-  EXPECT_ERROR(illum_set_material(s.handle, 4, &material), ILLUM_STATUS_INVALID_ARGUMENT, "index", "4");
+  EXPECT_ERROR(illum_set_material(s.handle, 4, &material), ILLUM_STATUS_INVALID_ARGUMENT,
+               "materials[4]: is out of range (the scene has 1 materials)");
   IllumLightDesc light;
   illum_init_light_desc(&light);
-  EXPECT_ERROR(illum_set_light(s.handle, 0, &light), ILLUM_STATUS_INVALID_ARGUMENT, "index");
+  EXPECT_ERROR(illum_set_light(s.handle, 0, &light), ILLUM_STATUS_INVALID_ARGUMENT, "lights[0]", "out of range");
 }
 
 TEST(CApi, OutOfRangeValuesAndBadEnumsAreRejected) {
@@ -965,7 +966,7 @@ TEST(CApiRadiosity, VertexRadiosityOfAFurnaceIsEOverOneMinusRho) {
   }
   float rgb[12];
   EXPECT_EQ(illum_get_vertex_radiosity(scene, 6, rgb, 12), ILLUM_STATUS_INVALID_ARGUMENT);
-  EXPECT_NE(std::string(illum_get_last_error()).find("mesh_index"), std::string::npos) << illum_get_last_error();
+  EXPECT_NE(std::string(illum_get_last_error()).find("objects[6]: is out of range"), std::string::npos) << illum_get_last_error();
   EXPECT_EQ(illum_get_vertex_radiosity(scene, 0, rgb, 11), ILLUM_STATUS_INVALID_ARGUMENT);
   EXPECT_NE(std::string(illum_get_last_error()).find("float_count"), std::string::npos) << illum_get_last_error();
   EXPECT_EQ(illum_release_scene(scene), ILLUM_STATUS_OK);
@@ -1286,8 +1287,8 @@ TEST(CApiSession, SetMeshBadInputsNameTheField) {
   const std::vector<float> before = render(s.handle);
 
   OtherMesh other;
-  EXPECT_ERROR(illum_set_mesh(s.handle, 1, &other.desc), ILLUM_STATUS_INVALID_ARGUMENT, "illum_set_mesh", "index",
-               "out of range");
+  EXPECT_ERROR(illum_set_mesh(s.handle, 1, &other.desc), ILLUM_STATUS_INVALID_ARGUMENT, "illum_set_mesh",
+               "objects[1]", "out of range");
   EXPECT_ERROR(illum_set_mesh(s.handle, 0, nullptr), ILLUM_STATUS_INVALID_ARGUMENT, "illum_set_mesh", "desc",
                "NULL");
   {
@@ -1301,7 +1302,7 @@ TEST(CApiSession, SetMeshBadInputsNameTheField) {
     triangles[7] = other.grid.vertex_count();
     IllumMeshDesc bad = other.desc;
     bad.triangles = triangles.data();
-    EXPECT_ERROR(illum_set_mesh(s.handle, 0, &bad), ILLUM_STATUS_INVALID_ARGUMENT, "desc.triangles[7]",
+    EXPECT_ERROR(illum_set_mesh(s.handle, 0, &bad), ILLUM_STATUS_INVALID_ARGUMENT, "objects[0].mesh.triangles[7]",
                  "out of range");
   }
   {
@@ -1309,14 +1310,15 @@ TEST(CApiSession, SetMeshBadInputsNameTheField) {
     positions[5] = std::numeric_limits<float>::quiet_NaN();
     IllumMeshDesc bad = other.desc;
     bad.positions = positions.data();
-    EXPECT_ERROR(illum_set_mesh(s.handle, 0, &bad), ILLUM_STATUS_INVALID_ARGUMENT, "desc.positions[5]", "NaN");
+    EXPECT_ERROR(illum_set_mesh(s.handle, 0, &bad), ILLUM_STATUS_INVALID_ARGUMENT, "objects[0].mesh.positions[5]",
+                 "not a finite number (nan)");
   }
   {
     IllumMeshDesc bad = other.desc;
     const uint32_t missing[2] = {0, 4};
     bad.materials = missing;
-    EXPECT_ERROR(illum_set_mesh(s.handle, 0, &bad), ILLUM_STATUS_INVALID_ARGUMENT, "desc.materials[1]",
-                 "does not exist");
+    EXPECT_ERROR(illum_set_mesh(s.handle, 0, &bad), ILLUM_STATUS_INVALID_ARGUMENT, "objects[0].materials[1]",
+                 "material index 4 is out of range");
   }
   {
     IllumMeshDesc bad = other.desc;

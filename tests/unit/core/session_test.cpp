@@ -190,20 +190,27 @@ TEST(Session, BadObjectMeshEditIsRefusedNamingTheField) {
     EXPECT_EQ(e.status(), Status::invalid_argument);
     EXPECT_NE(std::string(e.what()).find("objects[9]"), std::string::npos) << e.what();
   }
-  // Checked like add_object: by the render, naming the element.
+  // Checked by the edit itself, naming the element; the session is left as
+  // it was.
   Object bad = session.scene().objects[1];
   bad.mesh.triangles[3] = glm::uvec3(0, 1, static_cast<unsigned>(bad.mesh.positions.size()));
-  const Object good = session.scene().objects[1];
-  session.set_object_mesh(1, bad);
   try {
-    session.render({}, progress);
-    FAIL() << "a triangle with a vertex index out of range was rendered";
+    session.set_object_mesh(1, bad);
+    FAIL() << "a triangle with a vertex index out of range was accepted";
   } catch (const Error& e) {
     EXPECT_EQ(e.status(), Status::invalid_argument);
     EXPECT_NE(std::string(e.what()).find("objects[1].mesh.triangles[11]"), std::string::npos) << e.what();
   }
-  session.set_object_mesh(1, good);
-  expect_identical(session.render({}, progress), fresh_render(session.scene()), "after the corrected mesh edit");
+  const std::size_t objects = session.scene().objects.size();
+  try {
+    session.add_object(bad);
+    FAIL() << "a triangle with a vertex index out of range was added";
+  } catch (const Error& e) {
+    const std::string where = "objects[" + std::to_string(objects) + "].mesh.triangles[11]";
+    EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(session.scene().objects.size(), objects);
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "after the refused mesh edit");
 }
 
 INSTANTIATE_TEST_SUITE_P(AllMethods, SessionEdits,
@@ -406,20 +413,34 @@ TEST(Session, CancelledRayTraceLeavesNoStaleHits) {
   expect_identical(session.render({}, progress), fresh_render(session.scene()), "after a cancelled render");
 }
 
-TEST(Session, KeptValidationStillRefusesABadEdit) {
+TEST(Session, EditsAreValidatedWhereTheyAreMade) {
   Session session(small_default_scene(Method::raster, Shading::phong));
   Progress progress;
   session.render({}, progress);
+  const Image before_edit = session.render({}, progress);
   Material m = session.scene().materials[0];
   m.kd = {0.5f, 2.0f, 0.5f};
-  session.set_material(0, m);
   try {
-    session.render({}, progress);
-    FAIL() << "kd 2 was rendered";
+    session.set_material(0, m);
+    FAIL() << "kd 2 was accepted";
   } catch (const Error& e) {
     EXPECT_EQ(e.status(), Status::invalid_argument);
     EXPECT_NE(std::string(e.what()).find("materials[0].kd[1]"), std::string::npos) << e.what();
   }
+  EXPECT_EQ(session.scene().materials[0].kd, small_default_scene(Method::raster, Shading::phong).materials[0].kd);
+  expect_identical(session.render({}, progress), before_edit, "after the refused material edit");
+  Light light = session.scene().lights[0];
+  light.attenuation = glm::vec3(-1.0f, 0.0f, 0.0f);
+  EXPECT_THROW(session.add_light(light), Error);
+  EXPECT_THROW(session.set_light(0, light), Error);
+  Camera camera = session.scene().camera;
+  camera.width = 0;
+  EXPECT_THROW(session.set_camera(camera), Error);
+  RenderSettings settings = session.scene().render;
+  settings.samples = 0;
+  EXPECT_THROW(session.set_render_settings(settings), Error);
+  EXPECT_THROW(session.set_ambient(Rgb(2.0f), Rgb(0.0f)), Error);
+  expect_identical(session.render({}, progress), before_edit, "after the refused edits");
   m.kd = Rgb(0.5f);
   session.set_material(0, m);
   expect_identical(session.render({}, progress), fresh_render(session.scene()), "after the corrected edit");
@@ -438,6 +459,37 @@ TEST(Session, KeptValidationStillRefusesABadEdit) {
   }
   EXPECT_EQ(session.scene().objects[0].world_from_object, before);
   expect_identical(session.render({}, progress), fresh_render(session.scene()), "after the refused edit");
+}
+
+TEST(Session, ACallFromItsOwnRendersCallbackFailsInsteadOfDeadlocking) {
+  Session session(small_default_scene(Method::raster, Shading::phong));
+  Session other(small_default_scene(Method::raster, Shading::flat));
+  std::string message;
+  bool other_used = false;
+  Progress progress(
+      [&](double) {
+        if (!message.empty()) return true;
+        try {
+          session.set_ambient(Rgb(0.1f), Rgb(0.0f));
+          message = "accepted";
+        } catch (const Error& e) {
+          message = e.what();
+        }
+        other.set_ambient(Rgb(0.1f), Rgb(0.0f));  // another session may be used
+        other_used = true;
+        return true;
+      },
+      nullptr);
+  session.render({}, progress);
+  EXPECT_NE(message.find("own progress callback"), std::string::npos) << message;
+  EXPECT_TRUE(other_used);
+  // Edits made of several calls apply as one, nested in one hold.
+  session.edit([](Session& s) {
+    Material m = s.scene().materials[0];
+    m.ks = Rgb(0.25f);
+    s.set_material(0, m);
+  });
+  EXPECT_EQ(session.read([](Session& s) { return s.scene().materials[0].ks; }), Rgb(0.25f));
 }
 
 TEST(Session, OutOfRangeEditNamesTheItem) {
