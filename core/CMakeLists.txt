@@ -28,9 +28,12 @@ illum_concept_library(texture DEPS illum_geometry illum_image)
 # Interfaces only: what the methods implement and core/render drives.
 illum_concept_library(base DEPS illum_geometry illum_image)
 illum_concept_library(raster DEPS illum_shading illum_texture illum_image illum_base)
-illum_concept_library(raytrace DEPS illum_shading illum_texture illum_image illum_base embree)
+# The image plane the ray-based methods share: one tile loop with its box
+# filter, and the per-view sample buffers they keep (below both).
+illum_concept_library(film DEPS illum_geometry illum_image)
+illum_concept_library(raytrace DEPS illum_shading illum_texture illum_image illum_base illum_film embree)
 # The ray tracer for its Embree scenes and camera rays; nothing of raster.
-illum_concept_library(radiosity DEPS illum_raytrace)
+illum_concept_library(radiosity DEPS illum_raytrace illum_film)
 illum_concept_library(render DEPS illum_raster illum_raytrace illum_radiosity illum_image)
 
 add_library(illum_core INTERFACE)

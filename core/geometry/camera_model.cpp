@@ -56,6 +56,12 @@ glm::vec3 CameraModel::to_eye(const glm::vec3& p) const {
   return len > 0.0f ? d / len : backward_;
 }
 
+bool same_camera(const Camera& a, const Camera& b) {
+  return a.projection == b.projection && a.world_from_camera == b.world_from_camera && a.fov_y == b.fov_y &&
+         a.ortho_height == b.ortho_height && a.width == b.width && a.height == b.height && a.near == b.near &&
+         a.far == b.far;
+}
+
 std::vector<Ray> tile_primary_rays(const CameraModel& camera, const Tile& tile, const SampleGrid& grid) {
   std::vector<Ray> rays;
   rays.reserve(static_cast<std::size_t>(tile.x1 - tile.x0) * static_cast<std::size_t>(tile.y1 - tile.y0) *

@@ -51,6 +51,11 @@ class CameraModel {
   bool orthographic_;
 };
 
+// The one equality of cameras, for every cache keyed on a view: all fields
+// are compared, near and far clip too (they matter to the rasterizer only;
+// a ray-based cache dropped by a clip edit is merely rebuilt).
+bool same_camera(const Camera& a, const Camera& b);
+
 // The primary rays of a tile, pixel by pixel (row by row) and within each
 // pixel sample by sample of `grid`: one coherent stream for Embree, in the
 // order the ray tracer and radiosity average samples back into pixels.

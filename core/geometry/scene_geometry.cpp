@@ -1,5 +1,6 @@
 #include "core/geometry/scene_geometry.h"
 
+#include <atomic>
 #include <cmath>
 #include <string>
 
@@ -83,8 +84,14 @@ void compute_face_normals(SceneGeometry& g, const Scene& scene) {
 
 }  // namespace
 
+std::uint64_t next_geometry_generation() {
+  static std::atomic<std::uint64_t> last{0};
+  return last.fetch_add(1, std::memory_order_relaxed) + 1;
+}
+
 SceneGeometry build_scene_geometry(const Scene& scene, NormalWeighting weighting, Progress* progress) {
   SceneGeometry g;
+  g.generation = next_geometry_generation();
   std::size_t vertex_count = 0, triangle_count = 0;
   for (const Object& o : scene.objects) {
     vertex_count += o.mesh.positions.size();
@@ -138,6 +145,7 @@ SceneGeometry build_scene_geometry(const Scene& scene, NormalWeighting weighting
 }
 
 void update_object_transform(SceneGeometry& g, const Scene& scene, std::size_t object_index) {
+  g.generation = next_geometry_generation();
   transform_object(g, scene, object_index, g.object_first_vertex[object_index],
                    scene.render.normal_weighting, nullptr);
   compute_face_normals(g, scene);

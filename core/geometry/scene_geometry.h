@@ -24,7 +24,15 @@ struct SceneGeometry {
   std::vector<std::uint32_t> object_first_vertex;  // per object, + one past the end
   std::size_t degenerate_triangles = 0;  // skipped, reported as a warning
   glm::vec3 bounds_min{0.0f}, bounds_max{0.0f};
+  // Unique in the process for every geometry built and every in-place edit
+  // (update_object_transform gives a new one): the key of whatever a
+  // renderer builds from the geometry (BVH, visibility, kept hits). Never an
+  // address or a size, which a rebuilt geometry may share with the old one.
+  std::uint64_t generation = 0;
 };
+
+// A generation no geometry had before (process-wide, thread-safe, never 0).
+std::uint64_t next_geometry_generation();
 
 // True when vertex normals depend on the camera: the OpenGL model with
 // GL_RESCALE_NORMAL emulation (the factor comes from the modelview matrix).

@@ -51,12 +51,6 @@ constexpr std::uint8_t need_front = 1, need_back = 2;
 // it; such re-shades work from the visibility buffer as a fresh render does.
 constexpr std::uint64_t max_factor_bytes = std::uint64_t{256} << 20;
 
-bool same_camera(const Camera& a, const Camera& b) {
-  return a.projection == b.projection && a.world_from_camera == b.world_from_camera && a.fov_y == b.fov_y &&
-         a.ortho_height == b.ortho_height && a.width == b.width && a.height == b.height && a.near == b.near &&
-         a.far == b.far;
-}
-
 [[gnu::always_inline]] inline Rgb clamp01(const Rgb& c) { return glm::clamp(c, Rgb(0.0f), Rgb(1.0f)); }
 
 // Whether the eye sees the side the face normal points to. Any point of the
@@ -349,8 +343,7 @@ void RasterRenderer::invalidate(SceneChange change) {
 
 bool RasterRenderer::visibility_matches(const Scene& scene, const SceneGeometry& geometry) const {
   return visibility_valid_ && same_camera(camera_, scene.camera) && samples_ == scene.render.samples &&
-         geometry_ == &geometry && triangle_count_ == geometry.triangles.size() &&
-         vertex_count_ == geometry.positions.size();
+         geometry_generation_ == geometry.generation;
 }
 
 void RasterRenderer::find_needed_vertices(const SceneGeometry& g, const CameraModel& camera, bool reverses,
@@ -405,8 +398,7 @@ void RasterRenderer::find_vertex_materials(const SceneGeometry& g, int threads, 
   for (std::uint32_t& m : vertex_material_)
     if (m != no_material) m = g.triangle_material[m];
   vertex_material_valid_ = true;
-  material_geometry_ = &g;
-  material_triangles_ = nt;
+  material_geometry_generation_ = g.generation;
   needed_generation_ = 0;
 }
 
@@ -414,12 +406,11 @@ void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeome
                                             const Illumination& illumination, const CameraModel& camera,
                                             const MaterialTextures& textures, const TextureSplit& split,
                                             Progress& progress) {
-  const std::size_t nv = g.positions.size(), nt = g.triangles.size();
+  const std::size_t nv = g.positions.size();
   const int threads = scene.render.threads;
   ProgressStages stages(progress);
   stages.enter(0.0, 0.3);
-  if (!vertex_material_valid_ || material_geometry_ != &g || material_triangles_ != nt ||
-      vertex_material_.size() != nv)
+  if (!vertex_material_valid_ || material_geometry_generation_ != g.generation)
     find_vertex_materials(g, threads, progress);
 
   // Which sides of which vertices the visible samples need: kept while the
@@ -481,9 +472,7 @@ void RasterRenderer::rasterize_if_needed(const Scene& scene, const SceneGeometry
   ++visibility_generation_;
   camera_ = scene.camera;
   samples_ = scene.render.samples;
-  geometry_ = &geometry;
-  triangle_count_ = geometry.triangles.size();
-  vertex_count_ = geometry.positions.size();
+  geometry_generation_ = geometry.generation;
   visibility_valid_ = true;
 }
 

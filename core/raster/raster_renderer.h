@@ -20,9 +20,8 @@
 // shading a re-shade after only a material change reads kept per-sample
 // light factors (light_factor_buffer.h) instead of the geometry. Camera,
 // settings and geometry changes drop it; it is also rebuilt whenever the
-// camera, the sample count or the geometry (its address and sizes) differ
-// from what it was made from, so only an in-place geometry edit relies on
-// invalidate(SceneChange::geometry).
+// camera, the sample count or the geometry (SceneGeometry::generation)
+// differ from what it was made from.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -94,16 +93,14 @@ class RasterRenderer final : public Renderer {
   // What the visibility buffer was made from.
   Camera camera_;
   int samples_ = 0;
-  const SceneGeometry* geometry_ = nullptr;
-  std::size_t triangle_count_ = 0, vertex_count_ = 0;
+  std::uint64_t geometry_generation_ = 0;  // SceneGeometry::generation
 
   // Gouraud: per vertex, the material its colours are for (that of the
   // lowest-index triangle using it; kept while the geometry is), which sides
   // are needed this frame, and the clamped front and back colours.
   std::vector<std::uint32_t> vertex_material_;
   bool vertex_material_valid_ = false;
-  const SceneGeometry* material_geometry_ = nullptr;
-  std::size_t material_triangles_ = 0;
+  std::uint64_t material_geometry_generation_ = 0;
   std::vector<std::uint8_t> vertex_needed_;
   std::uint64_t needed_generation_ = 0;  // the visibility buffer vertex_needed_ is for (0: none)
   bool needed_reverses_ = false;

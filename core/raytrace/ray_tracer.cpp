@@ -8,6 +8,7 @@
 #include <variant>
 #include <vector>
 
+#include "core/film/tile_loop.h"
 #include "core/geometry/camera_model.h"
 #include "core/geometry/sample_grid.h"
 #include "core/raytrace/optics.h"
@@ -566,65 +567,16 @@ void RayTracer::invalidate(SceneChange change) {
     primary_hits_.clear();
   if (has_change(change, SceneChange::geometry)) {
     ray_scene_.reset();
-    ray_scene_source_ = nullptr;
-    ray_scene_triangles_ = 0;
+    ray_scene_generation_ = 0;
   }
 }
 
 std::shared_ptr<const RayScene> RayTracer::ray_scene(const SceneGeometry& geometry, Progress* progress) {
-  if (ray_scene_ && ray_scene_source_ == &geometry && ray_scene_triangles_ == geometry.triangles.size())
-    return ray_scene_;
+  if (ray_scene_ && ray_scene_generation_ == geometry.generation) return ray_scene_;
   ray_scene_.reset();  // let the registry free a stale scene before a new one is built
   ray_scene_ = shared_ray_scene(geometry, progress);
-  ray_scene_source_ = &geometry;
-  ray_scene_triangles_ = geometry.triangles.size();
+  ray_scene_generation_ = geometry.generation;
   return ray_scene_;
-}
-
-namespace {
-
-// Everything of a camera that CameraModel::primary_ray depends on (near and
-// far clip only the rasterizer).
-bool same_view(const Camera& a, const Camera& b) {
-  return a.projection == b.projection && a.world_from_camera == b.world_from_camera && a.fov_y == b.fov_y &&
-         a.ortho_height == b.ortho_height && a.width == b.width && a.height == b.height;
-}
-
-}  // namespace
-
-RayTracer::PrimaryHits* RayTracer::primary_hits_for(const Scene& scene, const SceneGeometry& geometry,
-                                                    const std::vector<Tile>& tiles, int samples) {
-  // The key is the whole view, not only the invalidations: Session applies
-  // per-render overrides (a quick low-resolution image) without telling the
-  // renderer, so a changed camera or sample count must miss by itself.
-  for (std::size_t i = 0; i < primary_hits_.size(); ++i) {
-    PrimaryHits& p = primary_hits_[i];
-    if (same_view(p.camera, scene.camera) && p.samples == samples && p.tile_size == kTileSize &&
-        p.geometry == &geometry && p.triangles == geometry.triangles.size()) {
-      std::rotate(primary_hits_.begin(), primary_hits_.begin() + static_cast<std::ptrdiff_t>(i),
-                  primary_hits_.begin() + static_cast<std::ptrdiff_t>(i) + 1);
-      return &primary_hits_.front();
-    }
-  }
-  const std::uint64_t rays = static_cast<std::uint64_t>(scene.camera.width) *
-                             static_cast<std::uint64_t>(scene.camera.height) * static_cast<std::uint64_t>(samples);
-  if (rays * sizeof(RayScene::Hit) > memory_limit_bytes() / 8) return nullptr;
-  if (primary_hits_.size() >= kKeptViews) primary_hits_.pop_back();
-  PrimaryHits p;
-  p.camera = scene.camera;
-  p.samples = samples;
-  p.tile_size = kTileSize;
-  p.geometry = &geometry;
-  p.triangles = geometry.triangles.size();
-  p.tile_offset.resize(tiles.size() + 1, 0);
-  for (std::size_t t = 0; t < tiles.size(); ++t)
-    p.tile_offset[t + 1] = p.tile_offset[t] + static_cast<std::size_t>(tiles[t].x1 - tiles[t].x0) *
-                                                  static_cast<std::size_t>(tiles[t].y1 - tiles[t].y0) *
-                                                  static_cast<std::size_t>(samples);
-  p.hits = std::vector<RayScene::Hit>(p.tile_offset.back());
-  p.tile_done.assign(tiles.size(), 0);
-  primary_hits_.insert(primary_hits_.begin(), std::move(p));
-  return &primary_hits_.front();
 }
 
 namespace {
@@ -677,25 +629,6 @@ std::vector<std::uint32_t> block_order(const Tile& tile, int samples) {
   return order;
 }
 
-// The box filter of a tile: each pixel the mean of its samples' clamped
-// radiance (radiance and hit hold `samples` entries per pixel, row by row),
-// alpha the share of samples that hit a surface.
-void resolve_tile(const Tile& tile, int samples, std::span<const Rgb> radiance, std::span<const std::uint8_t> hit,
-                  Image& image) {
-  const float inv = 1.0f / static_cast<float>(samples);
-  std::size_t k = 0;
-  for (int y = tile.y0; y < tile.y1; ++y)
-    for (int x = tile.x0; x < tile.x1; ++x) {
-      Rgb sum(0.0f);
-      int covered = 0;
-      for (int s = 0; s < samples; ++s, ++k) {
-        sum += glm::clamp(radiance[k], Rgb(0.0f), Rgb(1.0f));
-        covered += hit[k];
-      }
-      image.at(x, y) = glm::vec4(sum * inv, static_cast<float>(covered) * inv);
-    }
-}
-
 }  // namespace
 
 // What the tiles of one render share.
@@ -705,17 +638,16 @@ struct RayTracer::Frame {
   RayCone cone;  // of the primary rays
   const WhittedIntegrator& integrator;
   const std::vector<Tile>& tiles;
-  PrimaryHits* kept;
+  PrimaryHits::View* kept;
   Progress& progress;
-  Image& image;
   std::vector<RayCounts> tile_counts;
   std::vector<std::uint8_t> tile_reused;
 };
 
-void RayTracer::render_tile(Frame& frame, std::size_t index) const {
+bool RayTracer::render_tile(Frame& frame, std::size_t index, std::span<glm::vec4> values) const {
   const Tile& tile = frame.tiles[index];
   RayCounts& counts = frame.tile_counts[index];
-  PrimaryHits* kept = frame.kept;
+  PrimaryHits::View* kept = frame.kept;
   // The tile's primary rays, traced as one coherent batch.
   const std::vector<Ray> primary = tile_primary_rays(frame.camera, tile, frame.grid);
   const std::vector<std::uint32_t> blocks =
@@ -727,18 +659,18 @@ void RayTracer::render_tile(Frame& frame, std::size_t index) const {
   request.coherence = RayCoherence::coherent;
   request.stop = &frame.progress;
   if (kept) {
-    request.kept_hits = std::span<RayScene::Hit>(kept->hits).subspan(
-        kept->tile_offset[index], kept->tile_offset[index + 1] - kept->tile_offset[index]);
-    request.kept = kept->tile_done[index] ? KeptHits::reuse : KeptHits::store;
+    request.kept_hits = kept->tile<0>(index);
+    request.kept = kept->tile_state[index] ? KeptHits::reuse : KeptHits::store;
   }
   if (request.kept != KeptHits::reuse) counts.primary += primary.size();
   std::vector<Rgb> radiance(primary.size());
   std::vector<std::uint8_t> hit(primary.size());
   frame.integrator.trace(request, {radiance, hit, counts});
-  if (frame.progress.should_stop()) return;  // parallel_for throws Status::cancelled
-  if (kept) kept->tile_done[index] = 1;
+  if (frame.progress.should_stop()) return false;  // parallel_for throws Status::cancelled
+  if (kept) kept->tile_state[index] = 1;
   frame.tile_reused[index] = request.kept == KeptHits::reuse;
-  resolve_tile(tile, frame.grid.count(), radiance, hit, frame.image);
+  for (std::size_t k = 0; k < primary.size(); ++k) values[k] = glm::vec4(radiance[k], hit[k] ? 1.0f : 0.0f);
+  return true;
 }
 
 Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
@@ -753,11 +685,15 @@ Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progr
 
   Image image(width, height, Image::Uninitialized{});  // the tiles cover every pixel
   const std::vector<Tile> tiles = make_tiles(width, height, kTileSize);
-  Frame frame{camera, grid, RayCone::primary(camera, grid.nx), integrator, tiles, primary_hits_for(scene, geometry, tiles, grid.count()), progress,
-              image, std::vector<RayCounts>(tiles.size()), std::vector<std::uint8_t>(tiles.size(), 0)};
-  const std::vector<std::size_t> needed = tiles_to_render(tiles, scene);  // the render region's
-  parallel_for(needed.size(), scene.render.threads, progress,
-               [&](std::size_t n) { render_tile(frame, needed[n]); });
+  PrimaryHits::View* kept =
+      primary_hits_.find_or_add({scene.camera, grid.count(), kTileSize, geometry.generation}, tiles);
+  Frame frame{camera, grid,     RayCone::primary(camera, grid.nx),    integrator,
+              tiles,  kept,     progress,                             std::vector<RayCounts>(tiles.size()),
+              std::vector<std::uint8_t>(tiles.size(), 0)};
+  render_tiles(tiles, tiles_to_render(tiles, scene), grid.count(), scene.render.threads, progress, image,
+               [&](std::size_t index, const Tile&, std::span<glm::vec4> values) {
+                 return render_tile(frame, index, values);
+               });
 
   RayCounts total;
   for (const RayCounts& c : frame.tile_counts) total += c;

@@ -56,6 +56,7 @@
 #include <span>
 #include <vector>
 
+#include "core/film/kept_views.h"
 #include "core/geometry/scene_geometry.h"
 #include "core/image/image.h"
 #include "core/raytrace/ray_scene.h"
@@ -269,42 +270,27 @@ class RayTracer final : public Renderer {
   // buffer instead of tracing the primary rays.
   bool last_render_reused_primary_hits() const { return last_reused_hits_; }
 
-  // Primary hits are kept per view for this many views (the viewport's quick
-  // low-resolution image and its full-resolution refinement), most recently
-  // used first: one RayScene::Hit per sample, about 15 MB at 1280 x 720 with
-  // one sample.
-  static constexpr std::size_t kKeptViews = 2;
+  // Primary hits are kept per view (core/film/kept_views.h) for the
+  // viewport's quick low-resolution image and its full-resolution
+  // refinement, most recently used first: one RayScene::Hit per sample,
+  // about 15 MB at 1280 x 720 with one sample. A tile's hits are valid once
+  // its state is set: a cancelled render leaves the tiles it completed for
+  // the next one.
+  using PrimaryHits = KeptViews<RayScene::Hit>;
+  static constexpr std::size_t kKeptViews = PrimaryHits::kKeptViews;
 
  private:
-  // The nearest hit of every primary ray of one view (one camera, resolution,
-  // sample count and tiling over one geometry), tile by tile in render order:
-  // tile t's rays occupy [tile_offset[t], tile_offset[t + 1]). A tile's hits
-  // are valid once tile_done[t] is set: a cancelled render leaves the tiles
-  // it completed for the next one.
-  struct PrimaryHits {
-    Camera camera;
-    int samples = 0, tile_size = 0;
-    const SceneGeometry* geometry = nullptr;
-    std::size_t triangles = 0;
-    std::vector<std::size_t> tile_offset;
-    std::vector<RayScene::Hit> hits;
-    std::vector<std::uint8_t> tile_done;
-  };
-  // The kept hits for this view, created (empty) if there are none; nullptr
-  // when a buffer of this size would take more than an eighth of the memory
-  // cap (the render then traces its primary rays as usual).
-  PrimaryHits* primary_hits_for(const Scene& scene, const SceneGeometry& geometry, const std::vector<Tile>& tiles,
-                                int samples);
   // One tile of a render: its primary rays traced, its pixels resolved.
+  // Fills one value per sample (radiance, hit) for the tile loop's box
+  // filter; false when the render was stopped.
   struct Frame;
-  void render_tile(Frame& frame, std::size_t index) const;
+  bool render_tile(Frame& frame, std::size_t index, std::span<glm::vec4> values) const;
 
-  std::vector<PrimaryHits> primary_hits_;  // at most kKeptViews, most recent first
+  PrimaryHits primary_hits_;
   bool last_reused_hits_ = false;
   RayQueries queries_ = RayQueries::packets;
   std::shared_ptr<const RayScene> ray_scene_;
-  const SceneGeometry* ray_scene_source_ = nullptr;  // the geometry ray_scene_ was taken for
-  std::size_t ray_scene_triangles_ = 0;
+  std::uint64_t ray_scene_generation_ = 0;  // the SceneGeometry::generation ray_scene_ was taken for
   RayCounts last_counts_;
 };
 
