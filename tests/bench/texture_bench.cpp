@@ -11,6 +11,17 @@
 //   texture_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
 // It also prints a summary line per method, "texture share", after its runs.
+//
+// Measured 2026-12-17 (2 cores, load average 7-9 from other builds; medians
+// of 7 / 7 / 5 rounds): raster Gouraud textured 1255 ms vs plain 28 ms
+// (share 97.7 %), raster Phong 1968 vs 94 ms (95.2 %), ray tracing 2706 vs
+// 372 ms (86.3 %); BM_Lookup 2.1-2.4 us CPU per lookup. The 25 % target is
+// NOT met: about 1M floor samples each cost one OpenImageIO anisotropic
+// lookup (up to 32 bilinear taps per MIP level at these grazing angles),
+// against a render that spends 15-40 ns per pixel (raster) or 350 ns (ray
+// tracing). Fewer taps trade the filtering Must show away
+// (oiio_texture.cpp: 8 taps 1.0 us but 1.66/255; trilinear 0.24 us but
+// 2.9/255 from the supersampled render, over the 1/255 bound).
 #include <unistd.h>
 
 #include <algorithm>
