@@ -41,6 +41,13 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
+// The reflectance the refinement oracle assumes for every surface (about
+// the Cornell box's mean), instead of the materials' kd: the mesh then does
+// not depend on kd, so a kd edit re-solves on the kept links and gives
+// exactly a fresh render's image (a kd-driven oracle refines differently for
+// every kd).
+constexpr double kReferenceReflectance = 0.6;
+
 // A source of a link: a cluster, or a cell of any root.
 struct Source {
   std::uint32_t cluster = kNoIndex;
@@ -59,8 +66,11 @@ struct LocalLink {
   // How much the point-to-source kernel varies over the receiver (max - min
   // at its sample points), times the visibility: a bound on how far a part
   // of the receiver's own factor can be from `factor` (push_scale).
+  // kSpreadUnknown for cluster links until push_scale needs it (most of
+  // their receivers are leaves: it would be wasted).
   float spread;
 };
+constexpr float kSpreadUnknown = -1.0f;
 
 // What one base patch's refinement produced: its own subtree and its links.
 struct ReceiverTree {
@@ -109,7 +119,7 @@ class Builder {
         base_centre_[i] = info.centre;
         const Material& m = scene_.materials[root.material];
         const Rgb h = lamp_irradiance(illumination_, rays_, glm::vec3(info.centre), root.normal, chunk_rays[chunk]);
-        const Rgb b = m.emission + m.kd * h;
+        const Rgb b = m.emission + static_cast<float>(kReferenceReflectance) * h;
         base_estimate_[i] = std::max({b.x, b.y, b.z});
       }
     });
@@ -117,16 +127,13 @@ class Builder {
     // The oracle's reference brightness: the area-weighted mean estimate plus
     // the classic ambient estimate of the interreflected light, rho/(1-rho)
     // times the mean (Cohen, Chen, Wallace & Greenberg 1988).
-    double sum_a = 0.0, sum_ab = 0.0, sum_ar = 0.0;
+    double sum_a = 0.0, sum_ab = 0.0;
     for (std::size_t i = 0; i < nb; ++i) {
-      const Rgb kd = scene_.materials[pm.roots[pm.base_patches[i].root].material].kd;
       sum_a += base_area_[i];
       sum_ab += base_area_[i] * base_estimate_[i];
-      sum_ar += base_area_[i] * std::max({kd.x, kd.y, kd.z});
     }
     const double mean = sum_a > 0.0 ? sum_ab / sum_a : 0.0;
-    const double rho = sum_a > 0.0 ? std::min(0.95, sum_ar / sum_a) : 0.0;
-    ambient_ = mean * rho / (1.0 - rho);
+    ambient_ = mean * kReferenceReflectance / (1.0 - kReferenceReflectance);
     reference_ = std::max(mean + ambient_, 1e-12);
     threshold_ = options_.link_error * reference_ * size * size;
     lamp_threshold_ = options_.lamp_error * reference_;
@@ -349,10 +356,10 @@ class Builder {
     if (!splittable(c, info.area)) return;
     t.pa.clear();
     cell_sample_points(root, c, 1, t.pa);
-    const Rgb kd = scene_.materials[root.material].kd;
     float lo = std::numeric_limits<float>::max(), hi = 0.0f;
     for (const glm::dvec3& p : t.pa) {
-      const Rgb b = kd * lamp_irradiance(illumination_, rays_, glm::vec3(p), root.normal, t.tree.rays);
+      const Rgb b = static_cast<float>(kReferenceReflectance) *
+                    lamp_irradiance(illumination_, rays_, glm::vec3(p), root.normal, t.tree.rays);
       const float v = std::max({b.x, b.y, b.z});
       lo = std::min(lo, v);
       hi = std::max(hi, v);
@@ -517,7 +524,7 @@ class Builder {
     const double v = visibility(t, rs, s, depth_for(options_.visibility_rays));
     if (v > 0.0)
       t.tree.links.push_back({rs.node, s, static_cast<float>(std::min(1.0, f * v)),
-                              static_cast<float>(v * cluster_kernel_spread(r, nr, c))});
+                              kSpreadUnknown});
   }
 
   // Whether the pair fails culling: the source wholly behind the receiver's
@@ -873,6 +880,18 @@ class Builder {
     return pushed > 0.0 ? static_cast<float>(own / pushed) : 1.0f;
   }
 
+  // LocalLink::spread of link k of element e, computed for cluster links.
+  float link_spread(std::uint32_t e, std::uint32_t k) const {
+    if (link_spread_[k] != kSpreadUnknown) return link_spread_[k];
+    const RadiosityHierarchy& h = mesh_.hierarchy;
+    const Cell& cell = mesh_.element_cell[e];
+    const CellInfo info = cell_info(cell);
+    const glm::dvec3 nr(mesh_.patches.roots[cell.root].normal);
+    const ClusterNode& c = mesh_.clusters[element_cluster_[h.link_source[k]]];
+    const double f = cluster_kernel(info.centre, nr, c);  // the link's factor before visibility
+    return static_cast<float>(f > 0.0 ? h.link_factor[k] * cluster_kernel_spread(info, nr, c) / f : h.link_factor[k]);
+  }
+
   // Sets push_scale for the leaves below element e, `above` holding the
   // links of e's ancestors.
   void scale_subtree(std::uint32_t e, std::vector<Pushed>& above, std::vector<std::uint32_t>& order) {
@@ -883,7 +902,7 @@ class Builder {
     }
     const std::size_t mark = above.size();
     for (std::uint32_t k = h.link_begin[e]; k < h.link_begin[e + 1]; ++k)
-      above.push_back({e, h.link_source[k], h.link_factor[k], link_spread_[k]});
+      above.push_back({e, h.link_source[k], h.link_factor[k], link_spread(e, k)});
     for (std::uint32_t c = h.first_child[e]; c < h.first_child[e] + h.child_count[e]; ++c)
       scale_subtree(c, above, order);
     above.resize(mark);

@@ -9,6 +9,7 @@
 #include <string>
 #include <utility>
 
+#include "core/film/tile_loop.h"
 #include "core/geometry/camera_model.h"
 #include "core/geometry/sample_grid.h"
 #include "core/radiosity/direct_light.h"
@@ -195,59 +196,19 @@ const VertexBrightness& RadiosityRenderer::indirect_brightness() {
 
 namespace {
 
-// Everything of a camera that CameraModel::primary_ray depends on (near and
-// far clip only the rasterizer).
-bool same_view(const Camera& a, const Camera& b) {
-  return a.projection == b.projection && a.world_from_camera == b.world_from_camera && a.fov_y == b.fov_y &&
-         a.ortho_height == b.ortho_height && a.width == b.width && a.height == b.height;
-}
-
-constexpr std::size_t kSampleBytes = sizeof(RayScene::Hit) + sizeof(VertexBrightness::Location);
+constexpr std::size_t kSampleBytes = RadiosityRenderer::KeptSamples::kSampleBytes;
 constexpr int kTileSize = 32;
 
 }  // namespace
 
-RadiosityRenderer::View* RadiosityRenderer::view_for(const Scene& scene, const SceneGeometry& geometry,
-                                                     const std::vector<Tile>& tiles, int samples) {
-  // Keyed on the whole view, not only on the invalidations: Session applies
-  // per-render overrides (a quick low-resolution image) without telling the
-  // renderer, so a changed camera or sample count must miss by itself.
-  for (std::size_t i = 0; i < views_.size(); ++i) {
-    View& v = views_[i];
-    if (!same_view(v.camera, scene.camera) || v.samples != samples || v.geometry != &geometry ||
-        v.triangles != geometry.triangles.size())
-      continue;
-    std::rotate(views_.begin(), views_.begin() + static_cast<std::ptrdiff_t>(i),
-                views_.begin() + static_cast<std::ptrdiff_t>(i) + 1);
-    View& front = views_.front();
-    if (front.mesh != mesh_generation_) {
-      std::fill(front.located.begin(), front.located.end(), std::uint8_t{0});
-      front.mesh = mesh_generation_;
-    }
-    return &front;
+RadiosityRenderer::KeptSamples::View* RadiosityRenderer::view_for(const Scene& scene, const SceneGeometry& geometry,
+                                                                  const std::vector<Tile>& tiles, int samples) {
+  KeptSamples::View* v = views_.find_or_add({scene.camera, samples, kTileSize, geometry.generation}, tiles);
+  if (v && v->stamp != mesh_generation_) {
+    for (std::uint8_t& state : v->tile_state) state &= static_cast<std::uint8_t>(~kLocated);
+    v->stamp = mesh_generation_;
   }
-  const std::uint64_t count = static_cast<std::uint64_t>(scene.camera.width) *
-                              static_cast<std::uint64_t>(scene.camera.height) * static_cast<std::uint64_t>(samples);
-  if (count * kSampleBytes > memory_limit_bytes() / 8) return nullptr;
-  if (views_.size() >= kKeptViews) views_.pop_back();
-  View v;
-  v.camera = scene.camera;
-  v.samples = samples;
-  v.geometry = &geometry;
-  v.triangles = geometry.triangles.size();
-  v.mesh = mesh_generation_;
-  v.tile_offset.resize(tiles.size() + 1, 0);
-  for (std::size_t t = 0; t < tiles.size(); ++t)
-    v.tile_offset[t + 1] = v.tile_offset[t] + static_cast<std::size_t>(tiles[t].x1 - tiles[t].x0) *
-                                                  static_cast<std::size_t>(tiles[t].y1 - tiles[t].y0) *
-                                                  static_cast<std::size_t>(samples);
-  check_memory(v.tile_offset.back(), kSampleBytes, "radiosity", "the image's kept primary hits");
-  v.hits.resize(v.tile_offset.back());
-  v.locations.resize(v.tile_offset.back());
-  v.traced.assign(tiles.size(), 0);
-  v.located.assign(tiles.size(), 0);
-  views_.insert(views_.begin(), std::move(v));
-  return &views_.front();
+  return v;
 }
 
 // What the tiles of one render share.
@@ -256,12 +217,11 @@ struct RadiosityRenderer::Frame {
   const CameraModel camera;
   const SampleGrid grid;
   const std::vector<Tile> tiles;
-  View* kept;
+  KeptSamples::View* kept;
   const glm::vec4 background;
   const VertexBrightness& shown;     // B (gouraud) or B - rho H (two-pass)
   const LampDisplay* lamps;          // the two-pass display's first pass; null for gouraud or no lamps
   Progress& progress;
-  Image& image;
   std::vector<std::uint64_t> rays, located;  // per tile
   std::vector<RayCounts> feelers;            // per tile
 };
@@ -278,10 +238,10 @@ Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometr
   std::unique_ptr<LampDisplay> lamps = two_pass ? std::make_unique<LampDisplay>(scene, geometry, *rays_) : nullptr;
   const SampleGrid grid(std::max(1, scene.render.samples));
   std::vector<Tile> tiles = make_tiles(width, height, kTileSize);
-  View* kept = view_for(scene, geometry, tiles, grid.count());
+  KeptSamples::View* kept = view_for(scene, geometry, tiles, grid.count());
   Frame frame{geometry, CameraModel(scene.camera, width, height), grid, std::move(tiles), kept,
               glm::vec4(scene.background, 0.0f), two_pass ? indirect_brightness() : vertex_brightness_, lamps.get(),
-              progress, image, {}, {}, {}};
+              progress, {}, {}, {}};
   frame.rays.assign(frame.tiles.size(), 0);
   frame.located.assign(frame.tiles.size(), 0);
   frame.feelers.assign(frame.tiles.size(), RayCounts{});
@@ -292,7 +252,10 @@ Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometr
                sizeof(Ray) + (kept ? 0 : kSampleBytes) + (lamps ? sizeof(Rgb) : 0), "render.samples",
                "the radiosity image's per-tile buffers");
   const std::vector<std::size_t> needed = tiles_to_render(frame.tiles, scene);  // the render region's
-  parallel_for(needed.size(), scene.render.threads, progress, [&](std::size_t n) { render_tile(frame, needed[n]); });
+  render_tiles(frame.tiles, needed, grid.count(), scene.render.threads, progress, image,
+               [&](std::size_t index, const Tile&, std::span<glm::vec4> values) {
+                 return render_tile(frame, index, values);
+               });
   record_render_stats(frame);
   stats_.render_seconds = seconds_since(t0);
   return image;
@@ -302,18 +265,18 @@ Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometr
 // where it lies in the mesh (both kept with the view: they do not depend on
 // the solution), then the brightness interpolated there, plus, for the
 // two-pass display, the lamps' direct light.
-void RadiosityRenderer::render_tile(Frame& frame, std::size_t ti) const {
+bool RadiosityRenderer::render_tile(Frame& frame, std::size_t ti, std::span<glm::vec4> values) const {
   const Tile& t = frame.tiles[ti];
-  const std::size_t count = static_cast<std::size_t>(t.x1 - t.x0) * static_cast<std::size_t>(t.y1 - t.y0) *
-                            static_cast<std::size_t>(frame.grid.count());
+  const std::size_t count = values.size();
   std::vector<RayScene::Hit> own_hits;
   std::vector<VertexBrightness::Location> own_locations;
   std::span<RayScene::Hit> hits;
   std::span<VertexBrightness::Location> where;
-  View* kept = frame.kept;
+  KeptSamples::View* kept = frame.kept;
+  const std::uint8_t state = kept ? kept->tile_state[ti] : 0;
   if (kept) {
-    hits = std::span<RayScene::Hit>(kept->hits).subspan(kept->tile_offset[ti], count);
-    where = std::span<VertexBrightness::Location>(kept->locations).subspan(kept->tile_offset[ti], count);
+    hits = kept->tile<0>(ti);
+    where = kept->tile<1>(ti);
   } else {
     own_hits.resize(count);
     own_locations.resize(count);
@@ -321,24 +284,25 @@ void RadiosityRenderer::render_tile(Frame& frame, std::size_t ti) const {
     where = own_locations;
   }
   std::vector<Ray> primary;
-  if (!kept || !kept->traced[ti] || frame.lamps) primary = tile_primary_rays(frame.camera, t, frame.grid);
-  if (!kept || !kept->traced[ti]) {
+  if (!(state & kTraced) || frame.lamps) primary = tile_primary_rays(frame.camera, t, frame.grid);
+  if (!(state & kTraced)) {
     // The tile's primary rays as one coherent stream.
     rays_->intersect(primary, hits, 0.0f, std::numeric_limits<float>::infinity(), true);
     frame.rays[ti] = count;
   }
-  if (!kept || !kept->located[ti]) {
+  if (!(state & kLocated)) {
     locate_samples(frame.geometry, hits, where);
     frame.located[ti] = count;
   }
-  if (kept) kept->traced[ti] = kept->located[ti] = 1;
+  if (kept) kept->tile_state[ti] = kTraced | kLocated;
   std::vector<Rgb> direct;
   if (frame.lamps) {
     direct.resize(count);
     frame.lamps->shade(primary, hits, direct, frame.feelers[ti], frame.progress);
-    if (frame.progress.should_stop()) return;  // parallel_for throws Status::cancelled
+    if (frame.progress.should_stop()) return false;  // parallel_for throws Status::cancelled
   }
-  resolve_tile(frame, t, where, direct);
+  shade_samples(frame, where, direct, values);
+  return true;
 }
 
 void RadiosityRenderer::locate_samples(const SceneGeometry& geometry, std::span<const RayScene::Hit> hits,
@@ -356,26 +320,18 @@ void RadiosityRenderer::locate_samples(const SceneGeometry& geometry, std::span<
   }
 }
 
-// Each pixel the mean of its samples, each clamped to [0, 1] as the ray
-// tracer's are; alpha the share that hit a surface.
-void RadiosityRenderer::resolve_tile(Frame& frame, const Tile& t, std::span<const VertexBrightness::Location> where,
-                                     std::span<const Rgb> direct) const {
-  const int samples = frame.grid.count();
-  std::size_t k = 0;
-  for (int y = t.y0; y < t.y1; ++y)
-    for (int x = t.x0; x < t.x1; ++x) {
-      glm::vec4 sum(0.0f);
-      for (int s = 0; s < samples; ++s, ++k) {
-        const VertexBrightness::Location& l = where[k];
-        if (l.corners == VertexBrightness::Location::kNone) {
-          sum += frame.background;
-          continue;
-        }
-        const Rgb b = direct.empty() ? frame.shown.at(l) : direct[k] + frame.shown.at(l);
-        sum += glm::vec4(glm::clamp(b, Rgb(0.0f), Rgb(1.0f)), 1.0f);
-      }
-      frame.image.at(x, y) = glm::clamp(sum / static_cast<float>(samples), glm::vec4(0.0f), glm::vec4(1.0f));
+// Each sample's brightness (plus the lamps' direct light for the two-pass
+// display), or the background where it saw no surface; alpha 1 on a surface.
+void RadiosityRenderer::shade_samples(const Frame& frame, std::span<const VertexBrightness::Location> where,
+                                      std::span<const Rgb> direct, std::span<glm::vec4> values) const {
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    const VertexBrightness::Location& l = where[k];
+    if (l.corners == VertexBrightness::Location::kNone) {
+      values[k] = frame.background;
+      continue;
     }
+    values[k] = glm::vec4(direct.empty() ? frame.shown.at(l) : direct[k] + frame.shown.at(l), 1.0f);
+  }
 }
 
 void RadiosityRenderer::record_render_stats(const Frame& frame) {
@@ -383,9 +339,7 @@ void RadiosityRenderer::record_render_stats(const Frame& frame) {
   for (std::uint64_t r : frame.rays) stats_.render_rays += r;
   for (std::uint64_t l : frame.located) stats_.render_located += l;
   for (const RayCounts& c : frame.feelers) stats_.render_feelers += c.shadow;
-  stats_.view_bytes = 0;
-  for (const View& v : views_) stats_.view_bytes += v.hits.capacity() * sizeof(RayScene::Hit) +
-                                                    v.locations.capacity() * sizeof(VertexBrightness::Location);
+  stats_.view_bytes = views_.bytes();
 }
 
 std::string RadiosityRenderer::warning() const {

@@ -13,9 +13,13 @@
 // depends on what changed (Renderer::invalidate):
 //   camera    -> re-render only (lamps with eye_space also re-light);
 //   materials -> re-solve only, from the previous solution, and only when a
-//                kd or an emission changed (a ks or n edit keeps the
-//                solution): no rays are cast for meshing, links or lamps,
-//                nor for the image (below);
+//                kd changed (a ks or n edit keeps the solution): no rays are
+//                cast for meshing, links or lamps, nor for the image
+//                (below). The refinement does not depend on kd, so after
+//                a kd edit the image is a fresh render's; it does follow
+//                the emission, so after an emission edit the kept links
+//                (refined for the old emission) may differ slightly from a
+//                fresh render's;
 //   lights    -> everything but the Embree scene and the image's primary
 //                hits: the hierarchy's refinement depends on the lamps, so a
 //                kept one would differ from a fresh render's;
@@ -40,6 +44,7 @@
 #include <vector>
 
 #include "core/radiosity/direct_light.h"
+#include "core/film/kept_views.h"
 #include "core/radiosity/radiosity_mesh.h"
 #include "core/radiosity/radiosity_solver.h"
 #include "core/radiosity/vertex_brightness.h"
@@ -111,32 +116,23 @@ class RadiosityRenderer final : public Renderer {
   // or invalidate(SceneChange::geometry) after).
   void set_options(const RadiosityOptions& options) { options_ = options; }
 
-  // Views whose primary hits and locations are kept (the viewport's quick
-  // image and its refinement), most recently used first: 36 bytes per
-  // sample, about 2.4 MB for the 256 x 256 Cornell box.
-  static constexpr std::size_t kKeptViews = 2;
+  // Views whose primary hits and locations are kept (core/film/kept_views.h:
+  // the viewport's quick image and its refinement), most recently used
+  // first: 36 bytes per sample, about 2.4 MB for the 256 x 256 Cornell box.
+  // A tile's hits are valid once its state has kTraced and its locations
+  // once it has kLocated for the mesh of generation View::stamp; a cancelled
+  // render leaves the tiles it completed for the next one.
+  using KeptSamples = KeptViews<RayScene::Hit, VertexBrightness::Location>;
+  static constexpr std::size_t kKeptViews = KeptSamples::kKeptViews;
 
  private:
-  // One view's samples, tile by tile in render order: tile t's samples
-  // occupy [tile_offset[t], tile_offset[t + 1]), pixel by pixel, sample by
-  // sample. A tile's hits are valid once traced[t] is set and its locations
-  // once located[t] is (for the mesh of generation `mesh`); a cancelled
-  // render leaves the tiles it completed for the next one.
-  struct View {
-    Camera camera;
-    int samples = 0;
-    const SceneGeometry* geometry = nullptr;
-    std::size_t triangles = 0;
-    std::uint64_t mesh = 0;
-    std::vector<std::size_t> tile_offset;
-    std::vector<RayScene::Hit> hits;
-    std::vector<VertexBrightness::Location> locations;
-    std::vector<std::uint8_t> traced, located;
-  };
-  // The kept samples for this view, created (empty) if there are none;
-  // nullptr when they would take more than an eighth of the memory cap (the
-  // render then traces and locates into per-tile buffers as before).
-  View* view_for(const Scene& scene, const SceneGeometry& geometry, const std::vector<Tile>& tiles, int samples);
+  static constexpr std::uint8_t kTraced = 1, kLocated = 2;
+  // The kept samples for this view, created (empty) if there are none, its
+  // locations dropped when they are in an older mesh; nullptr when they
+  // would take more than an eighth of the memory cap (the render then traces
+  // and locates into per-tile buffers).
+  KeptSamples::View* view_for(const Scene& scene, const SceneGeometry& geometry, const std::vector<Tile>& tiles,
+                              int samples);
 
   // The stages of solve.
   void check_solve_input(const Scene& scene) const;
@@ -149,11 +145,12 @@ class RadiosityRenderer final : public Renderer {
 
   // The stages of render.
   struct Frame;
-  void render_tile(Frame& frame, std::size_t tile) const;
+  // Fills one value per sample for the tile loop's box filter.
+  bool render_tile(Frame& frame, std::size_t tile, std::span<glm::vec4> values) const;
   void locate_samples(const SceneGeometry& geometry, std::span<const RayScene::Hit> hits,
                       std::span<VertexBrightness::Location> where) const;
-  void resolve_tile(Frame& frame, const Tile& tile, std::span<const VertexBrightness::Location> where,
-                    std::span<const Rgb> direct) const;
+  void shade_samples(const Frame& frame, std::span<const VertexBrightness::Location> where,
+                     std::span<const Rgb> direct, std::span<glm::vec4> values) const;
   void record_render_stats(const Frame& frame);
 
   RadiosityOptions options_;
@@ -162,7 +159,7 @@ class RadiosityRenderer final : public Renderer {
   std::unique_ptr<RadiosityMesh> mesh_;
   float mesh_patch_size_ = -1.0f;        // the setting mesh_ was built for
   std::uint64_t mesh_generation_ = 0;    // counts the meshes built, to key the kept locations
-  std::vector<View> views_;              // at most kKeptViews, most recent first
+  KeptSamples views_;
   std::vector<Rgb> irradiance_;          // lamps' H per element (leaves)
   bool lit_ = false;
   glm::mat4 lit_camera_{0.0f};           // for eye_space lamps
