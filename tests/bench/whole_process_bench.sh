@@ -63,9 +63,12 @@ row "POV-Ray 3.7 -> PNG" "$pov"
 ratio() { awk -v a="$(wall "$1")" -v b="$(wall "$2")" 'BEGIN {printf "%.2f", a / b}'; }
 check() { awk -v v="$1" -v t="$2" 'BEGIN {print (v <= t) ? "met" : "NOT met"}'; }
 echo "targets:"
-printf '  version %.0f ms (<= 50 ms): %s\n' "$(awk -v v="$(wall "$version")" 'BEGIN {print v * 1000}')" \
-  "$(check "$(wall "$version")" 0.05)"
-printf '  info %.3f s (<= 0.1 s): %s\n' "$(wall "$info")" "$(check "$(wall "$info")" 0.1)"
+cpu() { echo "$1" | awk '{print $2}'; }
+# On a loaded machine the wall time of a short process is mostly waiting
+# for a core: the CPU time beside it is the figure to hold against the target.
+printf '  version %.0f ms (<= 50 ms): %s (cpu %.0f ms)\n' "$(awk -v v="$(wall "$version")" 'BEGIN {print v * 1000}')" \
+  "$(check "$(wall "$version")" 0.05)" "$(awk -v v="$(cpu "$version")" 'BEGIN {print v * 1000}')"
+printf '  info %.3f s (<= 0.1 s): %s (cpu %.3f s)\n' "$(wall "$info")" "$(check "$(wall "$info")" 0.1)" "$(cpu "$info")"
 printf '  raster PNG / Mesa %s (<= 0.5): %s; EXR / Mesa %s\n' "$(ratio "$raster_png" "$mesa")" \
   "$(check "$(ratio "$raster_png" "$mesa")" 0.5)" "$(ratio "$raster_exr" "$mesa")"
 printf '  ray trace PNG / POV-Ray %s (<= 0.1): %s; EXR / POV-Ray %s\n' "$(ratio "$trace_png" "$pov")" \
