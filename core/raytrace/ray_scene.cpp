@@ -521,10 +521,10 @@ void at_width(int width, Query query) {
 
 void RayScene::intersect_packets(std::span<const Ray> rays, std::span<const std::uint32_t> order,
                                  std::span<Hit> hits, bool coherent) const {
-  if (hits.size() < rays.size() || order.size() != rays.size())
-    throw Error(Status::internal, "RayScene::intersect_packets", "order or hits differ in length from the rays");
+  if (hits.size() < rays.size() || order.size() > rays.size())
+    throw Error(Status::internal, "RayScene::intersect_packets", "more rays ordered or fewer hit slots than rays");
   if (!scene_ || packet_width_ == 1) {
-    for (std::size_t i = 0; i < rays.size(); ++i) hits[i] = intersect(rays[i]);
+    for (std::uint32_t i : order) hits[i] = intersect(rays[i]);
     return;
   }
   RTCIntersectContext context;
@@ -540,11 +540,10 @@ void RayScene::intersect_packets(std::span<const Ray> rays, std::span<const std:
 
 void RayScene::intersect_packets(std::span<const Segment> segments, std::span<const std::uint32_t> order,
                                  std::span<Hit> hits, bool coherent) const {
-  if (hits.size() < segments.size() || order.size() != segments.size())
-    throw Error(Status::internal, "RayScene::intersect_packets", "order or hits differ in length from the segments");
+  if (hits.size() < segments.size() || order.size() > segments.size())
+    throw Error(Status::internal, "RayScene::intersect_packets", "more segments ordered or fewer hit slots than segments");
   if (!scene_ || packet_width_ == 1) {
-    for (std::size_t i = 0; i < segments.size(); ++i)
-      hits[i] = intersect({segments[i].origin, segments[i].direction}, 0.0f, segments[i].t_max);
+    for (std::uint32_t i : order) hits[i] = intersect({segments[i].origin, segments[i].direction}, 0.0f, segments[i].t_max);
     return;
   }
   RTCIntersectContext context;
@@ -561,10 +560,16 @@ void RayScene::occluded_packets(std::span<const Segment> segments, std::span<con
                                 std::span<std::uint8_t> crossed, bool coherent) const {
   const bool filtered = !pass_through.empty();
   if (blocked.size() < segments.size() || (filtered && crossed.size() < segments.size()) ||
-      order.size() != segments.size())
-    throw Error(Status::internal, "RayScene::occluded_packets", "fewer result slots than segments");
+      order.size() > segments.size())
+    throw Error(Status::internal, "RayScene::occluded_packets", "more segments ordered or fewer result slots than segments");
   if (!scene_ || packet_width_ == 1) {
-    occluded(segments, blocked, pass_through, crossed, coherent);
+    for (std::uint32_t i : order) {
+      bool c = false;
+      const Segment& s = segments[i];
+      blocked[i] = (filtered ? occluded(s.origin, s.direction, s.t_max, pass_through, c)
+                             : occluded(s.origin, s.direction, s.t_max)) ? 1 : 0;
+      if (filtered) crossed[i] = c ? 1 : 0;
+    }
     return;
   }
   PassThroughContext context;
@@ -576,7 +581,8 @@ void RayScene::occluded_packets(std::span<const Segment> segments, std::span<con
   context.crossed = false;
   // The filter flags crossings by ray id, which is the segment's index.
   context.crossed_by_id = filtered ? crossed.data() : nullptr;
-  if (filtered) std::fill_n(crossed.begin(), segments.size(), std::uint8_t{0});
+  if (filtered)
+    for (std::uint32_t i : order) crossed[i] = 0;
   at_width(packet_width_, [&](auto k) {
     occluded_k<decltype(k)::value>(static_cast<RTCScene>(scene_), &context.base, order, segments, blocked);
   });

@@ -102,8 +102,9 @@ class RayScene {
   // The same queries through Embree's packet calls (rtcIntersect16/8/4,
   // rtcOccluded16/8/4 at the widest width this CPU runs natively, see
   // packet_width): the rays are grouped into packets in the order `order`
-  // (a permutation of the ray indices: packet j holds rays order[jK] ..
-  // order[jK + K - 1]), so the caller decides which rays travel together,
+  // (distinct ray indices, all of them or a part: packet j holds rays
+  // order[jK] .. order[jK + K - 1]; the others are left alone), so the
+  // caller decides which rays travel together,
   // e.g. a small block of pixels or the feelers to one light. Results are
   // stored at the rays' own indices. Each ray's answer is the one the
   // single-ray and stream queries give (Embree intersects every lane

@@ -113,6 +113,10 @@ std::vector<glm::vec3> area_offsets(const LightArea& area, int n) {
 // pathological mesh gets here; it keeps every query finite).
 constexpr int kMaxFeelerCrossings = 4096;
 
+// The packet path polls for cancellation between runs of this many rays or
+// feelers (a few milliseconds of work).
+constexpr std::size_t kPollRays = 4096;
+
 }  // namespace
 
 WhittedIntegrator::WhittedIntegrator(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays,
@@ -271,6 +275,7 @@ struct WhittedIntegrator::HitSurface {
 
 // The buffers of one batch, reused from batch to batch.
 struct WhittedIntegrator::Batch {
+  const TraceRequest* request = nullptr;  // what the batches belong to
   std::vector<PathRay> paths;  // the batch's rays
   std::vector<Ray> rays;
   std::vector<RayScene::Hit> hits;
@@ -317,19 +322,24 @@ void WhittedIntegrator::trace(const TraceRequest& request, const TraceResult& re
   for (std::size_t i = 0; i < n; ++i)
     pending[0].push_back({request.rays[i], Rgb(1.0f), static_cast<std::uint32_t>(i), request.depth, request.cone});
   Batch batch;
+  batch.request = &request;
   bool first = true;  // the input batch: the only one whose hits set result.hit
   while (!pending.empty()) {
     // Deep recursion can make one call slow: cancellation takes effect
-    // between batches.
-    if (request.stop && request.stop->should_stop()) return;
+    // between batches, and within a batch every few thousand rays (a tile's
+    // primary rays at 16 samples with area lights make 100,000s of feelers).
+    if (stopped(batch)) return;
     batch.paths = std::move(pending.back());
     pending.pop_back();
     nearest_hits(request, first, batch);
-    shade_batch(first, batch, result);
-    trace_feelers(request.coherence, batch, result);
+    if (!shade_batch(first, batch, result) || !trace_feelers(request.coherence, batch, result)) return;
     push_children(batch.children, pending);
     first = false;
   }
+}
+
+bool WhittedIntegrator::stopped(const Batch& batch) {
+  return batch.request->stop && batch.request->stop->should_stop();
 }
 
 void WhittedIntegrator::nearest_hits(const TraceRequest& request, bool first, Batch& batch) const {
@@ -346,7 +356,9 @@ void WhittedIntegrator::nearest_hits(const TraceRequest& request, bool first, Ba
   for (std::size_t k = 0; k < n; ++k) batch.rays[k] = batch.paths[k].ray;
   const bool coherent = request.coherence == RayCoherence::coherent;
   if (queries_ == RayQueries::packets)
-    rays_.intersect_packets(batch.rays, batch.order, batch.hits, coherent);
+    for (std::size_t begin = 0; begin < n && !stopped(batch); begin += kPollRays)
+      rays_.intersect_packets(batch.rays, std::span<const std::uint32_t>(batch.order).subspan(begin, std::min(kPollRays, n - begin)),
+                              batch.hits, coherent);
   else
     rays_.intersect(batch.rays, batch.hits, 0.0f, std::numeric_limits<float>::infinity(), coherent);
   if (first && request.kept == KeptHits::store)
@@ -375,13 +387,14 @@ void WhittedIntegrator::packet_order(const TraceRequest& request, bool first, Ba
   for (std::size_t k = 0; k < n; ++k) batch.order[start[octant(k)]++] = static_cast<std::uint32_t>(k);
 }
 
-void WhittedIntegrator::shade_batch(bool first, Batch& batch, const TraceResult& result) const {
+bool WhittedIntegrator::shade_batch(bool first, Batch& batch, const TraceResult& result) const {
   batch.segments.clear();
   batch.feelers.clear();
   batch.children.clear();
   batch.feeler_begin.resize(batch.paths.size() + 1);
   for (std::size_t k = 0; k < batch.paths.size(); ++k) {
     batch.feeler_begin[k] = static_cast<std::uint32_t>(batch.segments.size());
+    if (k % kPollRays == kPollRays - 1 && stopped(batch)) return false;
     const PathRay& path = batch.paths[k];
     const RayScene::Hit& hit = batch.hits[k];
     Rgb& out = result.radiance[path.sample];
@@ -390,24 +403,29 @@ void WhittedIntegrator::shade_batch(bool first, Batch& batch, const TraceResult&
       continue;
     }
     if (first) result.hit[path.sample] = 1;
-    const HitSurface surface = hit_surface(path, hit, batch.scratch);
+    const HitSurface surface = hit_surface(path, hit, batch);
     add_local(path, surface, out, batch);
     // Secondary rays have depth + 1; past max_depth they contribute black.
     if (path.depth < scene_.render.max_depth) add_secondary(path, surface, batch.children, result.counts);
   }
   batch.feeler_begin[batch.paths.size()] = static_cast<std::uint32_t>(batch.segments.size());
+  return true;
 }
 
 WhittedIntegrator::HitSurface WhittedIntegrator::hit_surface(const PathRay& path, const RayScene::Hit& hit,
-                                                              TexturedMaterial& scratch) const {
+                                                              Batch& batch) const {
   const std::uint32_t tri = hit.triangle;
   const std::uint32_t mi = geometry_.triangle_material[tri];
   const glm::vec3& ng = geometry_.face_normals[tri];
   const Material* m = &scene_.materials[mi];
   if (textures_.textured(mi)) {
-    const TextureFootprint f = cone_footprint(MaterialTextures::triangle_map(scene_, geometry_, tri), hit.u, hit.v,
-                                              path.ray.direction, path.cone.width_at(hit.t));
-    m = &textures_.at(scene_.materials, mi, f, scratch);
+    const TriangleUvMap map = MaterialTextures::triangle_map(scene_, geometry_, tri);
+    const TraceRequest& request = *batch.request;
+    const TextureFootprint f =
+        request.camera && path.depth == request.depth
+            ? camera_ray_footprint(*request.camera, request.samples_per_axis, map, hit.u, hit.v, path.ray)
+            : cone_footprint(map, hit.u, hit.v, path.ray.direction, path.cone.width_at(hit.t));
+    m = &textures_.at(scene_.materials, mi, f, batch.scratch);
   }
   // Inside from outside by the geometric normal: a front face is entered.
   return {m, hit_position(geometry_, hit), ng, shading_normal(geometry_, hit), glm::dot(path.ray.direction, ng) < 0.0f,
@@ -463,10 +481,10 @@ void WhittedIntegrator::add_secondary(const PathRay& path, const HitSurface& s, 
   }
 }
 
-void WhittedIntegrator::trace_feelers(RayCoherence coherence, Batch& batch, const TraceResult& result) const {
+bool WhittedIntegrator::trace_feelers(RayCoherence coherence, Batch& batch, const TraceResult& result) const {
   // The batch's shadow feelers as one stream, or in packets.
   const std::size_t n = batch.segments.size();
-  if (n == 0) return;
+  if (n == 0) return true;
   result.counts.shadow += n;
   batch.blocked.resize(n);
   batch.crossed.resize(n);
@@ -476,8 +494,13 @@ void WhittedIntegrator::trace_feelers(RayCoherence coherence, Batch& batch, cons
   const bool packets = queries_ == RayQueries::packets;
   if (packets) {
     order_feelers(batch);
-    rays_.occluded_packets(batch.segments, batch.feeler_order, batch.blocked, pass, batch.crossed, coherent);
-    if (any_transmissive_) walk_packets(coherent, batch, result.counts);
+    for (std::size_t begin = 0; begin < n; begin += kPollRays) {
+      if (stopped(batch)) return false;
+      rays_.occluded_packets(batch.segments,
+                             std::span<const std::uint32_t>(batch.feeler_order).subspan(begin, std::min(kPollRays, n - begin)),
+                             batch.blocked, pass, batch.crossed, coherent);
+    }
+    if (any_transmissive_ && !walk_packets(coherent, batch, result.counts)) return false;
   } else {
     rays_.occluded(batch.segments, batch.blocked, pass, batch.crossed, coherent);
   }
@@ -493,6 +516,7 @@ void WhittedIntegrator::trace_feelers(RayCoherence coherence, Batch& batch, cons
       out += batch.feelers[f].contribution;
     }
   }
+  return true;
 }
 
 void WhittedIntegrator::order_feelers(Batch& batch) const {
@@ -508,7 +532,7 @@ void WhittedIntegrator::order_feelers(Batch& batch) const {
       batch.feeler_order[start[batch.feelers[f].slot]++] = f;
 }
 
-void WhittedIntegrator::walk_packets(bool coherent, Batch& batch, RayCounts& counts) const {
+bool WhittedIntegrator::walk_packets(bool coherent, Batch& batch, RayCounts& counts) const {
   // Every unblocked feeler that crossed a transmissive surface walks through
   // them all at once, one crossing per round (walk_transmissive's steps).
   batch.walked.resize(batch.segments.size());
@@ -523,6 +547,7 @@ void WhittedIntegrator::walk_packets(bool coherent, Batch& batch, RayCounts& cou
   std::vector<std::uint32_t> active(batch.walkers.size());
   for (std::uint32_t w = 0; w < active.size(); ++w) active[w] = w;
   for (int crossing = 0; crossing < kMaxFeelerCrossings && !active.empty(); ++crossing) {
+    if (stopped(batch)) return false;
     const std::size_t m = active.size();
     counts.shadow += m;
     batch.walk_segments.resize(m);
@@ -542,6 +567,7 @@ void WhittedIntegrator::walk_packets(bool coherent, Batch& batch, RayCounts& cou
   }
   for (std::uint32_t w : active) batch.walkers[w].t = Rgb(0.0f);  // crossed too many surfaces
   for (std::size_t w = 0; w < batch.walkers.size(); ++w) batch.walked[batch.walking[w]] = batch.walkers[w].t;
+  return true;
 }
 
 void WhittedIntegrator::push_children(const std::vector<PathRay>& children,
@@ -656,6 +682,8 @@ bool RayTracer::render_tile(Frame& frame, std::size_t index, std::span<glm::vec4
   request.rays = primary;
   request.packet_order = blocks;
   request.cone = frame.cone;
+  request.camera = &frame.camera;
+  request.samples_per_axis = frame.grid.nx;
   request.coherence = RayCoherence::coherent;
   request.stop = &frame.progress;
   if (kept) {

@@ -130,6 +130,11 @@ struct TraceRequest {
   // The rays' cone (texture footprints): RayCone::primary for a camera's
   // rays; each secondary ray's is its parent's bounced at the hit.
   RayCone cone;
+  // The camera the rays come from, when they are its primary rays (with
+  // samples_per_axis = SampleGrid::nx): their footprints are then its ray
+  // differentials (camera_ray_footprint), exact on a plane, not the cone's.
+  const CameraModel* camera = nullptr;
+  int samples_per_axis = 1;
   // RayQueries::packets: how the rays are grouped into packets, a
   // permutation of their indices (e.g. small pixel blocks); empty for as
   // given.
@@ -187,21 +192,24 @@ class WhittedIntegrator {
   // or the kept ones), each hit's local term, feelers and secondary rays,
   // the feelers traced, the secondary rays queued as new batches.
   void nearest_hits(const TraceRequest& request, bool first, Batch& batch) const;
-  void shade_batch(bool first, Batch& batch, const TraceResult& result) const;
+  // shade_batch, trace_feelers and walk_packets return false once the
+  // request's stop says so (stopped).
+  bool shade_batch(bool first, Batch& batch, const TraceResult& result) const;
   // The hit's geometry and its material, textured at the ray cone's
   // footprint (`scratch` holds a textured material).
-  HitSurface hit_surface(const PathRay& path, const RayScene::Hit& hit, TexturedMaterial& scratch) const;
+  HitSurface hit_surface(const PathRay& path, const RayScene::Hit& hit, Batch& batch) const;
   void add_local(const PathRay& path, const HitSurface& surface, Rgb& out, Batch& batch) const;
   void add_secondary(const PathRay& path, const HitSurface& surface, std::vector<PathRay>& children,
                      RayCounts& counts) const;
-  void trace_feelers(RayCoherence coherence, Batch& batch, const TraceResult& result) const;
+  bool trace_feelers(RayCoherence coherence, Batch& batch, const TraceResult& result) const;
+  static bool stopped(const Batch& batch);
   static void push_children(const std::vector<PathRay>& children, std::vector<std::vector<PathRay>>& pending);
   // The packet path's: the batch's rays grouped into packets (batch.order),
   // its feelers grouped by light (batch.feeler_order), and the feelers that
   // crossed transmissive surfaces walked through them in packets.
   static void packet_order(const TraceRequest& request, bool first, Batch& batch);
   void order_feelers(Batch& batch) const;
-  void walk_packets(bool coherent, Batch& batch, RayCounts& counts) const;
+  bool walk_packets(bool coherent, Batch& batch, RayCounts& counts) const;
   // One crossing of a feeler's walk: false once the walk is over (w.t is
   // then its transmittance).
   bool walk_step(Walker& w, const RayScene::Hit& hit) const;

@@ -741,13 +741,12 @@ TEST(RayTracer, PacketPathIsBitIdenticalToStreams) {
 }
 
 // Textures through the ray tracer (issue 14): the checkerboard floor to the
-// horizon, looked up at each primary ray's cone footprint, against the same
-// floor rendered 8 x 8 times finer and box-filtered down (the converged
-// pixel means; a regression net against aliasing, as the rasterizer's
-// TextureFiltering test): within 2/255 on average (measured 1.58/255: a
-// cone's footprint is a stretched circle, a little wider across the view
-// than the rasterizer's ray differentials, 0.88/255), while point sampling
-// (one fine sample per pixel) is off by more than 3/255 (measured 5.43).
+// horizon, looked up at each primary ray's footprint (its ray
+// differentials), against the same floor rendered 8 x 8 times finer and
+// box-filtered down (the converged pixel means; a regression net against
+// aliasing, as the rasterizer's TextureFiltering test): within 1/255 on
+// average, while point sampling (one fine sample per pixel) is off by more
+// than 3/255.
 TEST(RayTracer, TexturedCheckerboardMatchesASupersampledRender) {
   constexpr int kWidth = 240, kHeight = 135, kFactor = 8;
   const std::filesystem::path texture =
@@ -773,7 +772,7 @@ TEST(RayTracer, TexturedCheckerboardMatchesASupersampledRender) {
   aliased_error /= 3.0 * kWidth * kHeight;
   std::printf("mean difference from the supersampled render: filtered %.3f/255, point sampled %.3f/255\n",
               filtered_error * 255.0, aliased_error * 255.0);
-  EXPECT_LT(filtered_error, 2.0 / 255.0);
+  EXPECT_LT(filtered_error, 1.0 / 255.0);
   EXPECT_GT(aliased_error, 3.0 / 255.0);
 }
 
