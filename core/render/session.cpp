@@ -137,21 +137,20 @@ void Session::invalidate(SceneChange change) {
     if (r) r->invalidate(change);
 }
 
-std::size_t Session::add_material(Material material) {
+template <class Item>
+std::size_t Session::append(std::vector<Item> Scene::*items, Item item, SceneChange change) {
   const Hold hold(*this, Access::edit);
-  validate_without_objects(scene_, [&](Scene& s) { s.materials.push_back(material); });
-  scene_.materials.push_back(std::move(material));
-  invalidate(SceneChange::materials);
-  return scene_.materials.size() - 1;
+  validate_without_objects(scene_, [&](Scene& s) { (s.*items).push_back(item); });
+  (scene_.*items).push_back(std::move(item));
+  invalidate(change);
+  return (scene_.*items).size() - 1;
 }
 
-std::size_t Session::add_light(Light light) {
-  const Hold hold(*this, Access::edit);
-  validate_without_objects(scene_, [&](Scene& s) { s.lights.push_back(light); });
-  scene_.lights.push_back(std::move(light));
-  invalidate(SceneChange::lights);
-  return scene_.lights.size() - 1;
+std::size_t Session::add_material(Material material) {
+  return append(&Scene::materials, std::move(material), SceneChange::materials);
 }
+
+std::size_t Session::add_light(Light light) { return append(&Scene::lights, std::move(light), SceneChange::lights); }
 
 std::size_t Session::add_object(Object object) {
   const Hold hold(*this, Access::edit);

@@ -168,6 +168,9 @@ class Session {
 
   Renderer& renderer_for(Method method);
   void invalidate(SceneChange change);
+  // add_material and add_light: checked, appended, invalidated.
+  template <class Item>
+  std::size_t append(std::vector<Item> Scene::*items, Item item, SceneChange change);
   const SceneGeometry& current_geometry(Progress* progress);
   Image render_held(const RenderOverrides& overrides, Progress& progress, const ImageSizeCheck& check);
 
