@@ -432,12 +432,22 @@ WhittedIntegrator::HitSurface WhittedIntegrator::hit_surface(const PathRay& path
           hit.t};
 }
 
+glm::vec3 WhittedIntegrator::lit_normal(const HitSurface& s, const glm::vec3& d) const {
+  // Phong's model (the POV-Ray references): the shading normal turned
+  // towards the eye, as POV-Ray does (trace.cpp: if Ns . D > 0, Ns = -Ns),
+  // which also decides back faces; where interpolation tilts it away from
+  // the eye at a grazing front-face hit, the point is lit from behind, i.e.
+  // unlit, as in POV-Ray. The OpenGL model keeps OpenGL's rule: the front
+  // normal, reversed on back faces with two-sided lighting.
+  if (illumination_.model_kind() == Model::phong) return glm::dot(s.ns, d) < 0.0f ? s.ns : -s.ns;
+  return !s.front && illumination_.reverses_back_faces() ? -s.ns : s.ns;
+}
+
 void WhittedIntegrator::add_local(const PathRay& path, const HitSurface& s, Rgb& out, Batch& batch) const {
   // The unshadowed part now, each light's direct part once its feeler is
   // traced.
   const Material& m = *s.material;
-  const bool reverse = !s.front && illumination_.reverses_back_faces();
-  const SurfacePoint sp{s.position, reverse ? -s.ns : s.ns, -path.ray.direction};
+  const SurfacePoint sp{s.position, lit_normal(s, path.ray.direction), -path.ray.direction};
   out += path.factor * illumination_.unshadowed(sp, m);
   const std::vector<PreparedLight>& lights = illumination_.lights();
   for (std::size_t i = 0; i < lights.size(); ++i) {

@@ -19,9 +19,13 @@
 //   crossing, which for a slab is exactly the refracted path's (1 - F)^2. A
 //   closed glass object therefore weakens a feeler twice, once at each
 //   surface, just as it weakens a transmission ray passing through it.
-// - Back faces (decided by the geometric normal against the ray direction)
-//   are lit with the reversed normal when Illumination::reverses_back_faces,
-//   else with the front one. The shading normal is the renormalized
+// - Phong's model lights with the shading normal turned towards the eye
+//   (as POV-Ray does: reversed where it faces away from the viewer, so back
+//   faces are lit from their side, and a front-face hit whose interpolated
+//   normal tilts away at a grazing angle is lit from behind). The OpenGL
+//   model lights back faces (decided by the geometric normal against the
+//   ray direction) with the reversed normal with two_sided lighting, else
+//   with the front one, as OpenGL does. The shading normal is the renormalized
 //   barycentric interpolation of the vertex normals (the geometric normal
 //   where it vanishes); offsets and inside/outside use the geometric normal.
 // - The reflection ray leaves in the direction of perfect specular
@@ -198,6 +202,8 @@ class WhittedIntegrator {
   // The hit's geometry and its material, textured at the ray cone's
   // footprint (`scratch` holds a textured material).
   HitSurface hit_surface(const PathRay& path, const RayScene::Hit& hit, Batch& batch) const;
+  // The normal local illumination uses at `surface` for a ray along `d`.
+  glm::vec3 lit_normal(const HitSurface& surface, const glm::vec3& d) const;
   void add_local(const PathRay& path, const HitSurface& surface, Rgb& out, Batch& batch) const;
   void add_secondary(const PathRay& path, const HitSurface& surface, std::vector<PathRay>& children,
                      RayCounts& counts) const;
