@@ -4,11 +4,12 @@ xvfb-run blender --factory-startup --python test_viewport.py).
 
 Opens a 100,000-triangle scene, switches the 3D viewport to Rendered with the
 Illum engine, changes a material's kd from a timer, and checks from
-screenshots that the drawn pixels change the way kd says: away from
-highlights every term of Phong's model that kd enters (Ia kd and Ip kd cos/d)
-scales with it, so once the screenshot's sRGB encoding is undone the colour
-scales per channel by kd_after / kd_before. Prints the time from the kd change to the redrawn viewport
-(median over several changes; target 50 ms or less at 1280x720)."""
+screenshots that the drawn pixels change the way kd says: with ks = 0 every
+term of Phong's model (Ia kd and Ip kd cos/d) scales with kd, so once the
+screenshot's sRGB encoding is undone each lit pixel's colour scales per
+channel by exactly kd_after / kd_before. The time from the kd change to the
+redrawn viewport is written to viewport.json (latency_ms_median): a
+benchmark figure, reported by tests/bench/viewport_latency.sh, not a check."""
 import json
 import os
 import statistics
@@ -46,6 +47,8 @@ def build():
     mat = T.principled("Paint", (0.2, 0.6, 0.6), roughness=0.4)
     ball.data.materials.append(mat)
     mat.illum.kd = KD_BEFORE
+    # No highlight: the image is then kd times a light factor per pixel.
+    mat.illum.ks = (0.0, 0.0, 0.0)
     scene.illum.shading = "PHONG"
     return scene, ball, mat
 
@@ -188,14 +191,25 @@ class Steps:
         h, w = a.shape[:2]
         ca = srgb_to_linear(a[h * 2 // 5:h * 3 // 5, w * 2 // 5:w * 3 // 5, :3].reshape(-1, 3))
         cb = srgb_to_linear(b[h * 2 // 5:h * 3 // 5, w * 2 // 5:w * 3 // 5, :3].reshape(-1, 3))
-        lit = (ca.min(axis=1) > 0.02) & (cb.min(axis=1) > 0.02)
+        # Pixels bright enough that one 8-bit sRGB step (the screenshot's
+        # rounding, and Blender's display dither of up to one step) is under
+        # 4 % of the value, and nowhere near the clamp at 1.
+        lit = ((ca.min(axis=1) > 0.05) & (cb.min(axis=1) > 0.05) & (ca.max(axis=1) < 0.95) &
+               (cb.max(axis=1) < 0.95))
         ratio = np.median(cb[lit] / ca[lit], axis=0)
         expected = np.array(KD_AFTER) / np.array(KD_BEFORE)
-        self.results["ratio_measured"] = [round(float(v), 3) for v in ratio]
-        self.results["ratio_expected"] = [round(float(v), 3) for v in expected]
-        print("on-screen colour ratio after/before %s, kd ratio %s" % (ratio, expected))
-        # 8-bit screenshots and a few highlight pixels: 15% of the ratio.
-        if not np.all(np.abs(ratio - expected) <= 0.15 * expected):
+        self.results["ratio_measured"] = [round(float(v), 4) for v in ratio]
+        self.results["ratio_expected"] = [round(float(v), 4) for v in expected]
+        self.results["ratio_pixels"] = int(lit.sum())
+        print("on-screen colour ratio after/before %s over %d pixels, kd ratio %s" % (ratio, lit.sum(), expected))
+        # The exact ratio up to the rounding above: measured within 1.0 % (R)
+        # and 0.9 % (G, B) over about 28,600 pixels (tests/bench/
+        # viewport_latency.sh prints it), so 2 %. A stale kd misses it by
+        # 50 %, a kd applied to the diffuse term but not the ambient one by
+        # the ambient share of each pixel (several %).
+        if lit.sum() < 1000:
+            self.fail("only %d lit pixels of the ball to compare" % lit.sum())
+        elif not np.all(np.abs(ratio - expected) <= 0.02 * expected):
             self.fail("the drawn colour should scale by kd_after/kd_before = %s, scaled by %s" % (expected, ratio))
 
     def finish(self):
@@ -203,12 +217,7 @@ class Steps:
             self.results["latency_ms_median"] = 1e3 * statistics.median(self.latencies)
             self.results["latency_ms"] = [round(1e3 * x, 1) for x in self.latencies]
             self.results["breakdown_ms"] = self.breakdown
-            print("BENCH viewport kd change -> redrawn, %s px, %d triangles: median %.1f ms (all: %s); "
-                  "target <= 50 ms at 1280x720"
-                  % ("x".join(map(str, self.results.get("region", []))), 100352,
-                     self.results["latency_ms_median"], self.results["latency_ms"]))
-            print("  per redraw (ms; to_update: edit to view_update, to_draw: view_update to view_draw; "
-                  "a redraw during the edits is a quick half-resolution one): %s" % self.breakdown)
+            self.results["triangles"] = 100352
         self.results["failures"] = self.failures
         with open(os.path.join(OUT, "viewport.json"), "w") as f:
             json.dump(self.results, f, indent=2)
