@@ -321,6 +321,21 @@ void pass_through_filter(const RTCFilterFunctionNArguments* args) {
   }
 }
 
+// The context of many occlusion queries at once: `pass_through` triangles
+// (none when empty) are skipped, crossings flagged by ray id once
+// crossed_by_id is set.
+PassThroughContext stream_context(std::span<const std::uint8_t> pass_through, bool coherent) {
+  PassThroughContext context;
+  rtcInitIntersectContext(&context.base);
+  context.base.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  if (!pass_through.empty()) context.base.filter = pass_through_filter;
+  context.pass_through = pass_through.data();
+  context.count = pass_through.size();
+  context.crossed = false;
+  context.crossed_by_id = nullptr;
+  return context;
+}
+
 }  // namespace
 
 bool RayScene::occluded(const glm::vec3& origin, const glm::vec3& direction, float t_max,
@@ -351,13 +366,7 @@ void RayScene::occluded(std::span<const Segment> segments, std::span<std::uint8_
     if (filtered) std::fill_n(crossed.begin(), segments.size(), std::uint8_t{0});
     return;
   }
-  PassThroughContext context;
-  rtcInitIntersectContext(&context.base);
-  context.base.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-  if (filtered) context.base.filter = pass_through_filter;
-  context.pass_through = pass_through.data();
-  context.count = pass_through.size();
-  context.crossed = false;
+  PassThroughContext context = stream_context(pass_through, coherent);
   constexpr std::size_t kChunk = 256;
   alignas(64) RTCRay staging[kChunk];
   for (std::size_t begin = 0; begin < segments.size(); begin += kChunk) {
@@ -409,30 +418,19 @@ void RayScene::intersect(std::span<const Ray> rays, std::span<Hit> hits, float t
 
 namespace {
 
-// Embree's packet types and calls of width K.
-template <int K>
-struct Packet;
-template <>
-struct Packet<16> {
-  using RayHit = RTCRayHit16;
-  using Ray = RTCRay16;
-  static void intersect(const int* v, RTCScene s, RTCIntersectContext* c, RayHit* r) { rtcIntersect16(v, s, c, r); }
-  static void occluded(const int* v, RTCScene s, RTCIntersectContext* c, Ray* r) { rtcOccluded16(v, s, c, r); }
+// Embree's packet types and calls of one width.
+template <int K, class RayHitK, class RayK, void (*Intersect)(const int*, RTCScene, RTCIntersectContext*, RayHitK*),
+          void (*Occluded)(const int*, RTCScene, RTCIntersectContext*, RayK*)>
+struct Packet {
+  static constexpr int width = K;
+  using RayHit = RayHitK;
+  using Ray = RayK;
+  static void intersect(const int* v, RTCScene s, RTCIntersectContext* c, RayHit* r) { Intersect(v, s, c, r); }
+  static void occluded(const int* v, RTCScene s, RTCIntersectContext* c, Ray* r) { Occluded(v, s, c, r); }
 };
-template <>
-struct Packet<8> {
-  using RayHit = RTCRayHit8;
-  using Ray = RTCRay8;
-  static void intersect(const int* v, RTCScene s, RTCIntersectContext* c, RayHit* r) { rtcIntersect8(v, s, c, r); }
-  static void occluded(const int* v, RTCScene s, RTCIntersectContext* c, Ray* r) { rtcOccluded8(v, s, c, r); }
-};
-template <>
-struct Packet<4> {
-  using RayHit = RTCRayHit4;
-  using Ray = RTCRay4;
-  static void intersect(const int* v, RTCScene s, RTCIntersectContext* c, RayHit* r) { rtcIntersect4(v, s, c, r); }
-  static void occluded(const int* v, RTCScene s, RTCIntersectContext* c, Ray* r) { rtcOccluded4(v, s, c, r); }
-};
+using Packet16 = Packet<16, RTCRayHit16, RTCRay16, rtcIntersect16, rtcOccluded16>;
+using Packet8 = Packet<8, RTCRayHit8, RTCRay8, rtcIntersect8, rtcOccluded8>;
+using Packet4 = Packet<4, RTCRayHit4, RTCRay4, rtcIntersect4, rtcOccluded4>;
 
 // Lane k of a packet: what set_ray does for one RTCRay.
 template <class R>
@@ -467,11 +465,11 @@ void for_each_packet(std::span<const std::uint32_t> order, Fill fill, Query quer
   }
 }
 
-template <int K, class RayAt>
+template <class Calls, class RayAt>
 void intersect_k(RTCScene scene, RTCIntersectContext* context, std::span<const std::uint32_t> order, RayAt ray_at,
                  std::span<RayScene::Hit> hits) {
-  using P = typename Packet<K>::RayHit;
-  for_each_packet<K, P>(
+  using P = typename Calls::RayHit;
+  for_each_packet<Calls::width, P>(
       order,
       [&](std::uint32_t i, P& p, int k) {
         const RayScene::Segment s = ray_at(i);
@@ -480,7 +478,7 @@ void intersect_k(RTCScene scene, RTCIntersectContext* context, std::span<const s
         p.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
         p.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
       },
-      [&](const int* valid, P& p) { Packet<K>::intersect(valid, scene, context, &p); },
+      [&](const int* valid, P& p) { Calls::intersect(valid, scene, context, &p); },
       [&](std::uint32_t i, const P& p, int k) {
         RayScene::Hit h;
         if (p.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID) {
@@ -493,16 +491,16 @@ void intersect_k(RTCScene scene, RTCIntersectContext* context, std::span<const s
       });
 }
 
-template <int K>
+template <class Calls>
 void occluded_k(RTCScene scene, RTCIntersectContext* context, std::span<const std::uint32_t> order,
                 std::span<const RayScene::Segment> segments, std::span<std::uint8_t> blocked) {
-  using P = typename Packet<K>::Ray;
-  for_each_packet<K, P>(
+  using P = typename Calls::Ray;
+  for_each_packet<Calls::width, P>(
       order,
       [&](std::uint32_t i, P& p, int k) {
         set_lane(p, k, segments[i].origin, segments[i].direction, segments[i].t_max, i);
       },
-      [&](const int* valid, P& p) { Packet<K>::occluded(valid, scene, context, &p); },
+      [&](const int* valid, P& p) { Calls::occluded(valid, scene, context, &p); },
       // Embree marks an occluded lane by setting its tfar to -infinity.
       [&](std::uint32_t i, const P& p, int k) { blocked[i] = p.tfar[k] < 0.0f ? 1 : 0; });
 }
@@ -511,9 +509,9 @@ void occluded_k(RTCScene scene, RTCIntersectContext* context, std::span<const st
 template <class Query>
 void at_width(int width, Query query) {
   switch (width) {
-    case 16: query(std::integral_constant<int, 16>{}); return;
-    case 8: query(std::integral_constant<int, 8>{}); return;
-    default: query(std::integral_constant<int, 4>{}); return;
+    case 16: query(std::type_identity<Packet16>{}); return;
+    case 8: query(std::type_identity<Packet8>{}); return;
+    default: query(std::type_identity<Packet4>{}); return;
   }
 }
 
@@ -534,7 +532,7 @@ void RayScene::intersect_packets(std::span<const Ray> rays, std::span<const std:
     return Segment{rays[i].origin, rays[i].direction, std::numeric_limits<float>::infinity()};
   };
   at_width(packet_width_, [&](auto k) {
-    intersect_k<decltype(k)::value>(static_cast<RTCScene>(scene_), &context, order, ray_at, hits);
+    intersect_k<typename decltype(k)::type>(static_cast<RTCScene>(scene_), &context, order, ray_at, hits);
   });
 }
 
@@ -551,7 +549,7 @@ void RayScene::intersect_packets(std::span<const Segment> segments, std::span<co
   context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
   const auto ray_at = [&](std::uint32_t i) { return segments[i]; };
   at_width(packet_width_, [&](auto k) {
-    intersect_k<decltype(k)::value>(static_cast<RTCScene>(scene_), &context, order, ray_at, hits);
+    intersect_k<typename decltype(k)::type>(static_cast<RTCScene>(scene_), &context, order, ray_at, hits);
   });
 }
 
@@ -572,19 +570,13 @@ void RayScene::occluded_packets(std::span<const Segment> segments, std::span<con
     }
     return;
   }
-  PassThroughContext context;
-  rtcInitIntersectContext(&context.base);
-  context.base.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-  if (filtered) context.base.filter = pass_through_filter;
-  context.pass_through = pass_through.data();
-  context.count = pass_through.size();
-  context.crossed = false;
+  PassThroughContext context = stream_context(pass_through, coherent);
   // The filter flags crossings by ray id, which is the segment's index.
   context.crossed_by_id = filtered ? crossed.data() : nullptr;
   if (filtered)
     for (std::uint32_t i : order) crossed[i] = 0;
   at_width(packet_width_, [&](auto k) {
-    occluded_k<decltype(k)::value>(static_cast<RTCScene>(scene_), &context.base, order, segments, blocked);
+    occluded_k<typename decltype(k)::type>(static_cast<RTCScene>(scene_), &context.base, order, segments, blocked);
   });
 }
 

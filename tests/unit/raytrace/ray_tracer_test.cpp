@@ -627,7 +627,9 @@ TEST(RayTracer, SamplesAreTheSampleGridAveragedAfterClamping) {
 
 // A scene with shadows, reflection and refraction renders bit-identically on
 // 1, 2 and 3 threads.
-TEST(RayTracer, OutputIsBitIdenticalForAnyThreadCount) {
+// A Fresnel glass sphere before a mirror on a floor, under a point and a
+// directional light.
+Scene glass_mirror_floor_scene() {
   Scene s;
   s.ambient = Rgb(0.1f);
   s.background = Rgb(0.05f, 0.1f, 0.2f);
@@ -646,6 +648,11 @@ TEST(RayTracer, OutputIsBitIdenticalForAnyThreadCount) {
   s.lights.push_back(directional({-0.3f, 0.2f, -1.0f}, Rgb(0.3f)));
   perspective_camera(s, {6, -5, 3}, {0, 0, 0}, {0, 0, 1}, 96, 64);
   s.camera.fov_y = 45.0f;
+  return s;
+}
+
+TEST(RayTracer, OutputIsBitIdenticalForAnyThreadCount) {
+  Scene s = glass_mirror_floor_scene();
   s.render.samples = 2;
   const Image one = render(s, 1);
   for (int threads : {2, 3}) {
@@ -658,17 +665,11 @@ TEST(RayTracer, OutputIsBitIdenticalForAnyThreadCount) {
 }
 
 // The reflection, refraction, shadow, area-light and spot-light cases at
-// once: a Fresnel glass sphere and a tessellated matte sphere before a
-// mirror on a floor, under a point, a spot, a directional and a disk light.
+// once: glass_mirror_floor_scene with a tessellated matte sphere, its point
+// light dimmed, and a spot and a disk light added.
 Scene everything_scene() {
-  Scene s;
-  s.ambient = Rgb(0.1f);
-  s.background = Rgb(0.05f, 0.1f, 0.2f);
-  Material glass = black_with(0.1f, 0.9f, 1.5f, Rgb(0.9f, 1.0f, 0.9f));
-  glass.fresnel = true;
-  glass.ks = Rgb(0.5f);
-  glass.n = 50.0f;
-  add_object(s, make_uv_sphere(48, 24, 1.0f), add_material(s, glass));
+  Scene s = glass_mirror_floor_scene();
+  s.lights[0].color = Rgb(0.5f);
   Material clay = matte(Rgb(0.6f, 0.4f, 0.3f));
   clay.ks = Rgb(0.3f);
   clay.n = 20.0f;
@@ -678,14 +679,6 @@ Scene everything_scene() {
   ball.mesh = make_uv_sphere(96, 48, 0.8f);
   ball.world_from_object[3] = glm::vec4(-1.2f, 1.8f, -0.2f, 1.0f);
   s.objects.push_back(ball);
-  Object mirror;
-  mirror.name = "mirror";
-  mirror.materials = {static_cast<std::uint32_t>(add_material(s, black_with(0.8f, 0.0f)))};
-  mirror.mesh = facing_x(-3.0f, -4.0f, 4.0f, true);
-  s.objects.push_back(mirror);
-  add_object(s, facing_z(-1.0f, -6.0f, 6.0f, true), add_material(s, matte(Rgb(0.7f, 0.6f, 0.5f))));
-  s.lights.push_back(point({2, 3, 5}, Rgb(0.5f)));
-  s.lights.push_back(directional({-0.3f, 0.2f, -1.0f}, Rgb(0.3f)));
   Light spot;
   spot.kind = SpotLight{{3, -2, 4}, glm::normalize(glm::vec3(-3, 2, -5)), 25.0f, 2.0f};
   spot.color = Rgb(0.6f, 0.5f, 0.4f);
@@ -694,8 +687,8 @@ Scene everything_scene() {
   disk.area = LightArea{LightArea::Shape::disk, {1.0f, 0.0f, 0.0f}, {0.0f, 1.0f, 0.0f}};
   s.lights.push_back(disk);
   s.render.area_samples = 3;
-  perspective_camera(s, {6, -5, 3}, {0, 0, 0}, {0, 0, 1}, 120, 80);
-  s.camera.fov_y = 45.0f;
+  s.camera.width = 120;
+  s.camera.height = 80;
   s.render.max_depth = 6;
   return s;
 }
