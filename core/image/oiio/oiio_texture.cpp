@@ -83,8 +83,11 @@ class OiioTextures final : public TextureBackend {
     system_->attribute("gray_to_rgb", 1);
     system_->attribute("max_memory_MB", 1024.0f);
   }
+  // The TextureSystem lives as long as the process (this object is a
+  // static, destroyed at exit): it is not destroyed, because OpenImageIO
+  // 2.4's TextureSystem::destroy deletes through a pointer of the wrong
+  // type (ASan: new-delete-type-mismatch); the process's end frees it.
   ~OiioTextures() override {
-    OIIO::TextureSystem::destroy(system_);
     std::error_code ec;
     if (!folder_.empty()) fs::remove_all(folder_, ec);
   }
