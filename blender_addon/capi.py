@@ -25,6 +25,7 @@ STATUS_CANCELLED = 5
 STATUS_UNSUPPORTED = 6
 STATUS_INTERNAL = 7
 STATUS_INVALID_HANDLE = 8
+STATUS_NOT_CONVERGED = 9  # the radiosity solve stopped at its iteration limit; the result is written
 
 STATUS_NAMES = {
     0: "ok",
@@ -36,6 +37,7 @@ STATUS_NAMES = {
     6: "unsupported",
     7: "internal error",
     8: "invalid handle",
+    9: "not converged",
 }
 
 METHOD_DEFAULT, METHOD_RASTER, METHOD_RAYTRACE, METHOD_RADIOSITY = -1, 0, 1, 2
@@ -50,6 +52,8 @@ PNG_SRGB, PNG_LINEAR = 0, 1
 METHODS = {"RASTER": METHOD_RASTER, "RAYTRACE": METHOD_RAYTRACE, "RADIOSITY": METHOD_RADIOSITY}
 MODELS = {"PHONG": MODEL_PHONG, "OPENGL": MODEL_OPENGL}
 SHADINGS = {"FLAT": SHADING_FLAT, "GOURAUD": SHADING_GOURAUD, "PHONG": SHADING_PHONG}
+RADIOSITY_TWO_PASS, RADIOSITY_GOURAUD = 0, 1
+RADIOSITY_DISPLAYS = {"TWO_PASS": RADIOSITY_TWO_PASS, "GOURAUD": RADIOSITY_GOURAUD}
 
 # ---- structs (field for field as in illum.h) --------------------------------
 
@@ -171,6 +175,8 @@ class RenderSettings(ctypes.Structure):
         ("radiosity_max_patch_size", ctypes.c_float),
         ("radiosity_tolerance", ctypes.c_float),
         ("area_samples", ctypes.c_uint32),
+        ("radiosity_display", ctypes.c_int32),
+        ("radiosity_max_iterations", ctypes.c_uint32),
     ]
 
 

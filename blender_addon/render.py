@@ -40,7 +40,7 @@ class RenderFailed(Exception):
 
 def render_pixels(exported, width, height, test_break=lambda: False, on_progress=None,
                   row_order=capi.ROWS_BOTTOM_UP, poll_seconds=0.02, out=None, threaded=True, region=None,
-                  **overrides):
+                  warnings=None, **overrides):
     """Renders an exported scene into a flat float32 RGBA buffer (`out` when
     it has the right size, else a new one).
 
@@ -51,7 +51,11 @@ def render_pixels(exported, width, height, test_break=lambda: False, on_progress
     threaded: runs the library on a worker thread while this thread polls
     test_break() and reports on_progress(fraction). Otherwise (the viewport's
     quick re-renders) the call is made directly, without the polling delay.
-    Raises capi.IllumError (status CANCELLED when test_break stopped it)."""
+    Raises capi.IllumError (status CANCELLED when test_break stopped it).
+    A radiosity solve that stopped before its tolerance (status
+    NOT_CONVERGED) still gives the image: its message is appended to
+    `warnings` (a list) and the pixels are returned; without a list it is
+    raised like any other status."""
     size = (region[2] * region[3] if region else width * height) * 4
     if out is not None and out.size == size and out.dtype == np.float32:
         pixels = out
@@ -76,7 +80,7 @@ def render_pixels(exported, width, height, test_break=lambda: False, on_progress
         setattr(options, key, value)
 
     if not threaded:
-        exported.scene.render(pixels, options)
+        _render_keeping_warnings(exported, pixels, options, warnings)
         del callback
         return pixels
 
@@ -84,7 +88,7 @@ def render_pixels(exported, width, height, test_break=lambda: False, on_progress
 
     def work():
         try:
-            exported.scene.render(pixels, options)
+            _render_keeping_warnings(exported, pixels, options, warnings)
         except BaseException as e:  # handed to the polling thread
             failure.append(e)
 
@@ -102,6 +106,15 @@ def render_pixels(exported, width, height, test_break=lambda: False, on_progress
     if failure:
         raise failure[0]
     return pixels
+
+
+def _render_keeping_warnings(exported, pixels, options, warnings):
+    try:
+        exported.scene.render(pixels, options)
+    except capi.IllumError as e:
+        if e.status != capi.STATUS_NOT_CONVERGED or warnings is None:
+            raise
+        warnings.append(str(e))
 
 
 def to_blender_alpha(pixels, background, transparent):
@@ -325,14 +338,17 @@ def _render_in_process(engine, exported, size, region, transparent, stats, t0, t
         engine.update_progress(f)
         engine.update_stats("", "%s | rendering %d%%" % (stats, int(f * 100)))
 
+    warnings = []
     try:
-        pixels = render_pixels(exported, width, height, engine.test_break, on_progress, region=region)
+        pixels = render_pixels(exported, width, height, engine.test_break, on_progress, region=region,
+                               warnings=warnings)
     except capi.IllumError as e:
         last_stats["status"] = e.status
         if not e.cancelled:
             fail(engine, "Illum render failed: %s" % exported.name_material_paths(str(e)))
         return
     t2 = time.perf_counter()
+    report_warnings(engine, warnings)
     w, h = (region[2], region[3]) if region else (width, height)
     to_blender_alpha(pixels, exported.background, transparent)
     write_result(engine, pixels, w, h)
@@ -340,6 +356,16 @@ def _render_in_process(engine, exported, size, region, transparent, stats, t0, t
     last_stats.update(export=t1 - t0, render=t2 - t1, result=t3 - t2, total=t3 - t0,
                       triangles=exported.triangle_count, width=w, height=h)
     engine.update_stats("", "%s | render %.2f s" % (stats, t2 - t1))
+
+
+def report_warnings(engine, warnings):
+    """A render that completed with a warning (a radiosity solve stopped at
+    its iteration limit) shows it in the render's report and keeps it in
+    last_stats["warnings"]."""
+    if warnings:
+        last_stats["warnings"] = list(warnings)
+    for w in warnings:
+        engine.report({"WARNING"}, "Illum: %s" % w)
 
 
 def find_cli():
@@ -365,9 +391,16 @@ def find_cli():
     raise RenderFailed("the illum command line tool was not found (set ILLUM_CLI or the add-on preference)")
 
 
-def run_cli(args, test_break=lambda: False, poll_seconds=0.02):
+# `illum render`'s exit status when the radiosity solve stopped at its
+# iteration limit: the image is written, the warning is on stderr.
+CLI_NOT_CONVERGED = 8
+
+
+def run_cli(args, test_break=lambda: False, poll_seconds=0.02, warnings=None):
     """Runs `illum ARGS`; returns its stdout. Raises RenderFailed with the
-    tool's own message, or capi.IllumError(CANCELLED) when test_break stopped it."""
+    tool's own message, or capi.IllumError(CANCELLED) when test_break stopped it.
+    With a `warnings` list, exit status CLI_NOT_CONVERGED is not a failure:
+    the tool's warning lines are appended to it."""
     cli = find_cli()
     proc = subprocess.Popen([cli] + list(args), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     out_chunks, err_chunks = [], []
@@ -393,6 +426,9 @@ def run_cli(args, test_break=lambda: False, poll_seconds=0.02):
     for r in readers:
         r.join(1.0)
     err = b"".join(err_chunks).decode("utf-8", "replace").strip()
+    if proc.returncode == CLI_NOT_CONVERGED and warnings is not None:
+        warnings.extend(line.strip() for line in err.splitlines() if "warning" in line.lower() or "radiosity" in line)
+        return b"".join(out_chunks).decode("utf-8", "replace")
     if proc.returncode != 0:
         if proc.returncode < 0:
             raise RenderFailed("the illum process died with signal %d%s" % (-proc.returncode,
@@ -409,10 +445,12 @@ def _render_subprocess(engine, exported, width, height, stats, transparent, regi
         exported.scene.save(scene_path, binary_buffers=True)
         engine.update_stats("", stats + " | rendering in a separate process")
         t1 = time.perf_counter()
+        warnings = []
         try:
             run_cli(["render", scene_path, "-o", image_path, "--quiet", "--transparent",
                      "--width", str(width), "--height", str(height)] +
-                    (["--region", ",".join(map(str, region))] if region else []), engine.test_break)
+                    (["--region", ",".join(map(str, region))] if region else []), engine.test_break,
+                    warnings=warnings)
         except capi.IllumError as e:
             if e.cancelled:
                 return
@@ -421,6 +459,7 @@ def _render_subprocess(engine, exported, width, height, stats, transparent, regi
             fail(engine, "Illum render failed: %s" % exported.name_material_paths(str(e)))
             return
         t2 = time.perf_counter()
+        report_warnings(engine, warnings)
         w, h = (region[2], region[3]) if region else (width, height)
         pixels = to_blender_alpha(load_exr(image_path, w, h), exported.background, transparent)
         write_result(engine, pixels, w, h)

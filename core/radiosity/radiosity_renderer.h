@@ -109,6 +109,8 @@ class RadiosityRenderer final : public Renderer {
   // max_iterations) before its tolerance T: error bound B" when the last
   // solve did not converge, else empty.
   std::string warning() const override;
+  // How that warning starts (the C ABI's ILLUM_STATUS_NOT_CONVERGED keys on it).
+  static constexpr const char* kNotConverged = "radiosity: the solve stopped after";
 
   const RadiosityStats& stats() const { return stats_; }
   const RadiosityOptions& options() const { return options_; }

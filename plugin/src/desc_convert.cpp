@@ -250,6 +250,11 @@ RenderSettings settings_from_desc(const IllumRenderSettings& d, const RenderSett
   s.radiosity.max_patch_size = d.radiosity_max_patch_size;
   s.radiosity.tolerance = d.radiosity_tolerance;
   s.area_samples = checked_int(d.area_samples, "settings.area_samples");
+  if (d.radiosity_display != 0 && d.radiosity_display != 1)
+    throw Error(Status::invalid_argument, "settings.radiosity_display",
+                std::to_string(d.radiosity_display) + " is not one of 0 (two-pass), 1 (Gouraud)");
+  s.radiosity.display = d.radiosity_display == 1 ? RadiosityDisplay::gouraud : RadiosityDisplay::two_pass;
+  s.radiosity.max_iterations = checked_int(d.radiosity_max_iterations, "settings.radiosity_max_iterations");
   return s;
 }
 
@@ -265,6 +270,8 @@ void desc_from_settings(const RenderSettings& s, IllumRenderSettings& d) {
   d.radiosity_max_patch_size = s.radiosity.max_patch_size;
   d.radiosity_tolerance = s.radiosity.tolerance;
   d.area_samples = static_cast<uint32_t>(s.area_samples);
+  d.radiosity_display = s.radiosity.display == RadiosityDisplay::gouraud ? 1 : 0;
+  d.radiosity_max_iterations = static_cast<uint32_t>(s.radiosity.max_iterations);
 }
 
 }  // namespace illum::abi

@@ -10,6 +10,7 @@
 
 #include "abi_support.h"
 #include "core/image/image.h"
+#include "core/radiosity/radiosity_renderer.h"
 #include "desc_convert.h"
 
 using namespace illum;
@@ -18,6 +19,15 @@ using namespace illum::abi;
 static_assert(sizeof(glm::vec4) == 4 * sizeof(float), "pixels are copied as RGBA floats");
 
 namespace {
+
+// A radiosity solve that stopped at max_iterations: the result is written,
+// the status says so and the last error carries the warning (illum.h,
+// ILLUM_STATUS_NOT_CONVERGED). Only radiosity's result can be incomplete;
+// other renderers' warnings are notes on a complete image.
+void report_not_converged(const Session& session) {
+  const std::string warning = session.last_warning();
+  if (warning.rfind(RadiosityRenderer::kNotConverged, 0) == 0) throw AbiError(ILLUM_STATUS_NOT_CONVERGED, warning);
+}
 
 // The caller's cancel flag is a plain volatile int that any thread may set;
 // Progress polls a std::atomic. This thread copies the one into the other
@@ -131,6 +141,7 @@ ILLUM_API IllumStatus illum_render_image(IllumScene scene, const IllumRenderOpti
       const std::size_t source_row = bottom_up ? height - 1 - y : y;
       std::memcpy(rgba + y * width * 4, &image.pixels[source_row * width], width * sizeof(glm::vec4));
     }
+    report_not_converged(object->session);
   });
 }
 
@@ -150,6 +161,7 @@ ILLUM_API IllumStatus illum_get_vertex_radiosity(IllumScene scene, uint32_t mesh
     const std::vector<Rgb> brightness = object->session.vertex_radiosity(mesh_index, progress, check_buffer);
     static_assert(sizeof(Rgb) == 3 * sizeof(float), "brightness is copied as RGB floats");
     std::memcpy(rgb, brightness.data(), brightness.size() * sizeof(Rgb));
+    report_not_converged(object->session);
   });
 }
 

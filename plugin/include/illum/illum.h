@@ -59,7 +59,13 @@ typedef enum IllumStatus {
   ILLUM_STATUS_CANCELLED = 5,        /* the progress callback or cancel flag stopped it */
   ILLUM_STATUS_UNSUPPORTED = 6,      /* valid, but not available in this build or method */
   ILLUM_STATUS_INTERNAL = 7,         /* a bug in Illum; please report the message */
-  ILLUM_STATUS_INVALID_HANDLE = 8    /* a handle that is null, released or never created */
+  ILLUM_STATUS_INVALID_HANDLE = 8,   /* a handle that is null, released or never created */
+  /* appended (issue 13): a radiosity solve stopped at
+   * radiosity_max_iterations before its tolerance. Not a failure of the
+   * call: illum_render_image's buffer and illum_get_vertex_radiosity's
+   * values are written and valid; the last error holds the warning, with
+   * the error bound (or, where no bound exists, the residual) reached. */
+  ILLUM_STATUS_NOT_CONVERGED = 9
 } IllumStatus;
 
 typedef enum IllumMethod {
@@ -244,6 +250,12 @@ typedef struct IllumRenderSettings {
   float radiosity_max_patch_size; /* world units; 0 = derived from the scene (default) */
   float radiosity_tolerance;      /* residual bound. Default 1e-3 */
   uint32_t area_samples;          /* appended (issue 14): shadow feelers per axis of an area light, [1, 64]. Default 4 */
+  /* appended (issue 13): how a radiosity image shows the solution: 0 two-pass
+   * (the lamps' direct light per pixel with shadow feelers, as the ray
+   * tracer's diffuse term, plus the solution's indirect light; default),
+   * 1 Gouraud (the whole solution interpolated from the vertices) */
+  int32_t radiosity_display;
+  uint32_t radiosity_max_iterations; /* >= 1: the solver stops here at the latest. Default 1000 */
 } IllumRenderSettings;
 
 typedef struct IllumSceneInfo {
