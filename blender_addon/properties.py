@@ -122,6 +122,18 @@ class IllumSceneSettings(bpy.types.PropertyGroup):
         name="Tolerance", description="Radiosity: the residual at which the solver stops", min=1e-7,
         max=1.0, default=1e-3, precision=5, update=tag_update,
     )
+    radiosity_max_iterations: IntProperty(
+        name="Max Iterations", description="Radiosity: the solver stops here at the latest (the render then "
+        "reports a warning with the bound it reached)", min=1, soft_max=10000, default=1000, update=tag_update,
+    )
+    radiosity_display: EnumProperty(
+        name="Display", description="Radiosity: how the image shows the solution",
+        items=[("TWO_PASS", "Two-Pass", "The lamps' direct light per pixel with shadow feelers (as the ray "
+                "tracer), plus the solution's indirect light: sharp shadows and spot edges"),
+               ("GOURAUD", "Gouraud", "The seed's display: the whole solution averaged at the vertices and "
+                "interpolated")],
+        default="TWO_PASS", update=tag_update,
+    )
 
 
 class IllumMaterialSettings(bpy.types.PropertyGroup):

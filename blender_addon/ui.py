@@ -83,6 +83,8 @@ class ILLUM_PT_radiosity(IllumPanel, bpy.types.Panel):
         layout.active = s.method == "RADIOSITY"
         layout.prop(s, "radiosity_max_patch_size")
         layout.prop(s, "radiosity_tolerance")
+        layout.prop(s, "radiosity_max_iterations")
+        layout.prop(s, "radiosity_display")
         layout.operator("illum.bake_radiosity", icon="RENDER_STILL")
 
 

@@ -49,6 +49,8 @@ def render_settings(scene_props, for_viewport):
     s.radiosity_max_patch_size = scene_props.radiosity_max_patch_size
     s.radiosity_tolerance = scene_props.radiosity_tolerance
     s.area_samples = scene_props.area_samples
+    s.radiosity_display = capi.RADIOSITY_DISPLAYS[scene_props.radiosity_display]
+    s.radiosity_max_iterations = scene_props.radiosity_max_iterations
     return s
 
 
