@@ -4,6 +4,7 @@
 #include <atomic>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <variant>
 
 #include "core/geometry/camera_model.h"
@@ -83,11 +84,19 @@ struct ShadeContext {
   const glm::vec3* vertex_back_added;
 };
 
-// The (u, v) footprint of a sample at image position (px, py) on triangle
-// `map`: ray differentials to the next sample to the right and below.
+// Which sample of which pixel is being shaded: its image position is only
+// worked out for a textured material's footprint.
+struct SamplePos {
+  int x, y;  // the pixel
+  int i, j;  // the sample within it (SampleGrid)
+};
+
+// The (u, v) footprint of sample `at` on triangle `map`: ray differentials
+// to the next sample to the right and below.
 TextureFootprint sample_footprint(const ShadeContext& ctx, const TriangleUvMap& map, const VisibilitySample& s,
-                                  float px, float py) {
+                                  SamplePos at) {
   const SampleGrid& grid = ctx.visibility.grid();
+  const float px = static_cast<float>(at.x) + grid.offset_x(at.i), py = static_cast<float>(at.y) + grid.offset_y(at.j);
   const float step_x = 1.0f / static_cast<float>(grid.nx), step_y = 1.0f / static_cast<float>(grid.ny);
   return differential_footprint(map, s.b1, s.b2, ctx.camera.primary_ray(px, py),
                                 ctx.camera.primary_ray(px + step_x, py), ctx.camera.primary_ray(px, py + step_y),
@@ -97,7 +106,9 @@ TextureFootprint sample_footprint(const ShadeContext& ctx, const TriangleUvMap& 
 // Per-sample colour for one shading method. Flat keeps the colour of the
 // last triangle it shaded and Gouraud its three corner colours: samples come
 // in runs on one triangle, so each run looks the triangle up once.
-template <class M, Shading S>
+// `Textured`: some material of the scene has a texture (false compiles the
+// texturing out of the untextured scenes' per-sample loop).
+template <class M, Shading S, bool Textured>
 struct SampleShader {
   const ShadeContext& ctx;
   const M& model;
@@ -115,6 +126,8 @@ struct SampleShader {
   TriangleUvMap map;
   TexturedMaterial scratch;
 
+  bool textured(std::uint32_t material) const { return Textured && ctx.textures.textured(material); }
+
   // The clamped colour of `m` at a point (flat, Gouraud: the fixed
   // pipeline clamps vertex colours, OpenGL 2.1 section 2.14.8).
   Rgb lit(const glm::vec3& p, const glm::vec3& n, const Material& m) const {
@@ -123,14 +136,14 @@ struct SampleShader {
 
   Rgb corner_colour(std::uint32_t v, bool back, std::uint32_t material, Rgb& added) const {
     if (ctx.vertex_material[v] == material) {
-      if (cached_textured) added = back ? ctx.vertex_back_added[v] : ctx.vertex_front_added[v];
+      if (Textured && cached_textured) added = back ? ctx.vertex_back_added[v] : ctx.vertex_front_added[v];
       return back ? ctx.vertex_back[v] : ctx.vertex_front[v];
     }
     // A vertex on a material boundary: its cached colours are for another
     // material, so light this corner here.
     const glm::vec3& p = ctx.geometry.positions[v];
     const glm::vec3 n = back ? -ctx.geometry.normals[v] : ctx.geometry.normals[v];
-    if (!cached_textured) return lit(p, n, ctx.materials[material]);
+    if (!(Textured && cached_textured)) return lit(p, n, ctx.materials[material]);
     added = lit(p, n, ctx.split.added[material]);
     return lit(p, n, ctx.split.modulated[material]);
   }
@@ -145,31 +158,32 @@ struct SampleShader {
 
   // GL_MODULATE then the separate specular colour: the kd texture times the
   // interpolated primary colour, plus the secondary one.
-  Rgb modulate(const VisibilitySample& s, float px, float py, const Rgb& primary, const Rgb& added) {
+  Rgb modulate(const VisibilitySample& s, SamplePos at, const Rgb& primary, const Rgb& added) {
     const std::uint32_t id = s.triangle;
-    const Rgb t = ctx.textures.kd_factor(ctx.geometry.triangle_material[id], sample_footprint(ctx, uv_map(id), s, px, py));
+    const Rgb t = ctx.textures.kd_factor(ctx.geometry.triangle_material[id], sample_footprint(ctx, uv_map(id), s, at));
     return clamp01(t * primary + added);
   }
 
-  Rgb operator()(const VisibilitySample& s, std::size_t index, float px, float py) {
+  Rgb operator()(const VisibilitySample& s, std::size_t index, SamplePos at) {
     const SceneGeometry& g = ctx.geometry;
     const std::uint32_t id = s.triangle;
     if constexpr (S == Shading::flat) {
-      if (id == cached_triangle) return cached_textured ? modulate(s, px, py, cached_colour, cached_added) : cached_colour;
+      if (id == cached_triangle)
+        return Textured && cached_textured ? modulate(s, at, cached_colour, cached_added) : cached_colour;
     } else if constexpr (S == Shading::gouraud) {
       if (id != cached_triangle) {
         const glm::uvec3 tri = g.triangles[id];
         const std::uint32_t material = g.triangle_material[id];
         const bool back = !front_facing(ctx.camera, g.face_normals[id], g.positions[tri.x]) && ctx.reverses_back_faces;
-        cached_textured = ctx.textures.textured(material);
+        cached_textured = textured(material);
         for (int k = 0; k < 3; ++k) cached_corners[k] = corner_colour(tri[k], back, material, cached_added_corners[k]);
         cached_triangle = id;
       }
       const float b0 = 1.0f - s.b1 - s.b2;
       const Rgb primary = b0 * cached_corners[0] + s.b1 * cached_corners[1] + s.b2 * cached_corners[2];
-      if (!cached_textured) return clamp01(primary);
+      if (!(Textured && cached_textured)) return clamp01(primary);
       const Rgb added = b0 * cached_added_corners[0] + s.b1 * cached_added_corners[1] + s.b2 * cached_added_corners[2];
-      return modulate(s, px, py, primary, added);
+      return modulate(s, at, primary, added);
     }
     const glm::uvec3 tri = g.triangles[id];
     const std::uint32_t material = g.triangle_material[id];
@@ -181,11 +195,11 @@ struct SampleShader {
       const glm::vec3 centroid = (p0 + g.positions[tri.y] + g.positions[tri.z]) * (1.0f / 3.0f);
       const glm::vec3 n = back ? -face_normal : face_normal;
       cached_triangle = id;
-      cached_textured = ctx.textures.textured(material);
-      if (!cached_textured) return cached_colour = lit(centroid, n, ctx.materials[material]);
+      cached_textured = textured(material);
+      if (!(Textured && cached_textured)) return cached_colour = lit(centroid, n, ctx.materials[material]);
       cached_colour = lit(centroid, n, ctx.split.modulated[material]);
       cached_added = lit(centroid, n, ctx.split.added[material]);
-      return modulate(s, px, py, cached_colour, cached_added);
+      return modulate(s, at, cached_colour, cached_added);
     } else {
       const glm::vec3 p = b0 * p0 + s.b1 * g.positions[tri.y] + s.b2 * g.positions[tri.z];
       const glm::vec3 ni = b0 * g.normals[tri.x] + s.b1 * g.normals[tri.y] + s.b2 * g.normals[tri.z];
@@ -194,8 +208,8 @@ struct SampleShader {
       if (back) n = -n;
       const SurfacePoint point{p, n, ctx.camera.to_eye(p)};
       const Material& m =
-          ctx.textures.textured(material)
-              ? ctx.textures.at(ctx.materials, material, sample_footprint(ctx, uv_map(id), s, px, py), scratch)
+          textured(material)
+              ? ctx.textures.at(ctx.materials, material, sample_footprint(ctx, uv_map(id), s, at), scratch)
               : ctx.materials[material];
       if (!keep_factors) return clamp01(shade_point(model, ctx.lights, point, m));
       // shade_point taken apart, keeping the material-independent parts for
@@ -243,10 +257,9 @@ template <class M>
   return clamp01(sum);
 }
 
-// Box-filters tile t into the image: `sample_colour(i, px, py, colour)`
-// lights sample i of the visibility buffer's order, at image position
-// (px, py), and says whether a triangle covers it (else the background is
-// taken).
+// Box-filters tile t into the image: `sample_colour(i, at, colour)` lights
+// sample i of the visibility buffer's order, sample `at` of the image, and
+// says whether a triangle covers it (else the background is taken).
 template <class SampleColour>
 [[gnu::always_inline]] inline void resolve_tile(const ShadeContext& ctx, int t, SampleColour&& sample_colour) {
   const VisibilityBuffer& vis = ctx.visibility;
@@ -254,7 +267,6 @@ template <class SampleColour>
   const std::size_t block = static_cast<std::size_t>(t) * vis.tile_capacity();
   const int nx = vis.grid().nx, ny = vis.grid().ny, stride = vis.tile_sample_width();
   const float inv_count = 1.0f / static_cast<float>(nx * ny);
-  const SampleGrid& grid = vis.grid();
   for (int y = tile.y0; y < tile.y1; ++y) {
     for (int x = tile.x0; x < tile.x1; ++x) {
       const std::size_t first =
@@ -264,8 +276,7 @@ template <class SampleColour>
       for (int j = 0; j < ny; ++j) {
         for (int i = 0; i < nx; ++i) {
           Rgb colour;
-          const float px = static_cast<float>(x) + grid.offset_x(i), py = static_cast<float>(y) + grid.offset_y(j);
-          if (sample_colour(first + static_cast<std::size_t>(j) * stride + i, px, py, colour)) {
+          if (sample_colour(first + static_cast<std::size_t>(j) * stride + i, SamplePos{x, y, i, j}, colour)) {
             sum += colour;
             ++covered;
           } else {
@@ -278,17 +289,17 @@ template <class SampleColour>
   }
 }
 
-template <class M, Shading S>
+template <class M, Shading S, bool Textured>
 void shade_tile(const ShadeContext& ctx, const M& model, int t, bool keep_factors) {
   const VisibilitySample* samples = ctx.visibility.data();
-  SampleShader<M, S> shader{ctx, model, keep_factors};
-  resolve_tile(ctx, t, [&](std::size_t i, float px, float py, Rgb& colour) {
+  SampleShader<M, S, Textured> shader{ctx, model, keep_factors};
+  resolve_tile(ctx, t, [&](std::size_t i, SamplePos at, Rgb& colour) {
     const VisibilitySample& s = samples[i];
     if (s.triangle == no_triangle) {
       if (keep_factors) ctx.factors.materials()[i] = LightFactorBuffer::no_material;
       return false;
     }
-    colour = shader(s, i, px, py);
+    colour = shader(s, i, at);
     return true;
   });
 }
@@ -296,7 +307,7 @@ void shade_tile(const ShadeContext& ctx, const M& model, int t, bool keep_factor
 template <class M>
 void shade_tile_from_factors(const ShadeContext& ctx, const M& model, int t) {
   const std::uint32_t* materials = ctx.factors.materials();
-  resolve_tile(ctx, t, [&](std::size_t i, float, float, Rgb& colour) {
+  resolve_tile(ctx, t, [&](std::size_t i, SamplePos, Rgb& colour) {
     const std::uint32_t material = materials[i];
     if (material == LightFactorBuffer::no_material) return false;
     colour = shade_from_factors(model, ctx.lights, ctx.factors, i, ctx.materials[material]);
@@ -528,17 +539,19 @@ Image RasterRenderer::shade_image(const Scene& scene, const SceneGeometry& geome
           using M = std::decay_t<decltype(model)>;
           const int tile = static_cast<int>(t);
           if (kept.use) return shade_tile_from_factors<M>(ctx, model, tile);
-          switch (shading) {
-            case Shading::flat:
-              shade_tile<M, Shading::flat>(ctx, model, tile, false);
-              break;
-            case Shading::gouraud:
-              shade_tile<M, Shading::gouraud>(ctx, model, tile, false);
-              break;
-            case Shading::phong:
-              shade_tile<M, Shading::phong>(ctx, model, tile, kept.keep);
-              break;
-          }
+          const auto run = [&](auto textured) {
+            constexpr bool T = decltype(textured)::value;
+            switch (shading) {
+              case Shading::flat:
+                return shade_tile<M, Shading::flat, T>(ctx, model, tile, false);
+              case Shading::gouraud:
+                return shade_tile<M, Shading::gouraud, T>(ctx, model, tile, false);
+              case Shading::phong:
+                return shade_tile<M, Shading::phong, T>(ctx, model, tile, kept.keep);
+            }
+          };
+          if (textures.any()) return run(std::true_type{});
+          run(std::false_type{});
         },
         illumination.model());
   });
