@@ -7,7 +7,13 @@
 //      (radiosity_solver.h, direct_light.h),
 //   4. vertex brightness and Gouraud / bilinear interpolation for a view
 //      (vertex_brightness.h), primary visibility per pixel through the same
-//      Embree scene as the ray tracer (CameraModel::primary_ray).
+//      Embree scene as the ray tracer (CameraModel::primary_ray). With
+//      render.radiosity.display "two_pass" (the default) the lamps' direct
+//      light is not interpolated but evaluated per pixel with shadow feelers
+//      by the ray tracer's own integrator (LampDisplay, direct_light.h), and
+//      the interpolated part is B - rho H, the emission and interreflected
+//      light: the classic two-pass display, with sharp shadows and spot
+//      edges whatever the mesh; "gouraud" interpolates B itself (the seed's).
 //
 // The solution is view-independent and kept between renders; what is rebuilt
 // depends on what changed (Renderer::invalidate):
