@@ -23,11 +23,20 @@
 // split by normal group first, so a cluster's patches face one way, and
 // seen through 24 normal cones and a bounded kernel.
 //
+// A receiver takes a cluster within cluster_distance whole when its
+// transfer is small (near_cluster_share): a scanned mesh's own small
+// triangles then gather from a few clusters instead of from every patch
+// near them, and are not split further (min_area). The refinement oracle
+// assumes one reflectance for every surface (not kd), so a kd edit keeps
+// links a fresh render would build too.
+//
 // Known limits (tests/unit/radiosity/radiosity_furnace_test.cpp and
 // radiosity_cycles_test.cpp give the figures): partly hidden links take
 // their visibility from 4-16 rays; a cluster's brightness is not
-// direction-dependent; the Cornell box's indirectly lit ceiling reads about
-// 9 % darker than Cycles'.
+// direction-dependent, and clusters do not receive (every base patch is a
+// receiver with its own links, so link counts grow with the input mesh);
+// the Cornell box's indirectly lit ceiling reads about 11 % darker than
+// Cycles'.
 #include <cstdint>
 #include <vector>
 
