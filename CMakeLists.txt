@@ -22,12 +22,16 @@ elseif(ILLUM_SANITIZE STREQUAL "thread")
   add_link_options(-fsanitize=thread)
 endif()
 
-# Release optimization: -O2, appended after CMake's Release -O3 (GCC and
-# Clang obey the last -O), so the compile lines and every ccache entry stay
-# as they were. -O2 vs -O3 is not settled by a measurement yet: configure a
-# second build with -DILLUM_RELEASE_OPTIMIZATION=-O3 and run tests/bench's
-# raster_bench and raytrace_bench from both in the same go to decide.
-set(ILLUM_RELEASE_OPTIMIZATION "-O2" CACHE STRING "Optimization flag of Release builds (-O2 or -O3)")
+# Release optimization: -O3, CMake's own Release level (the flag is
+# appended after CMAKE_CXX_FLAGS_RELEASE; GCC and Clang obey the last -O).
+# Measured, builds of the same tree at -O2 and -O3, two interleaved rounds
+# at load 8-11 on 2 cores, process CPU (tests/bench): raytrace_bench
+# BM_RaytraceRender 6.47 -> 7.05 and 8.44 -> 9.14 M rays per CPU second
+# (+8 % in both rounds); raster_bench Phong 144/156 -> 139/161 ms, Gouraud
+# 110/106 -> 101/99 ms, Flat 113/105 -> 135/92 ms (within the noise);
+# session_bench EditPhong, EditRaytrace/4 within the noise. -O3 wins where
+# the difference is above the noise and loses nowhere, so it is the default.
+set(ILLUM_RELEASE_OPTIMIZATION "-O3" CACHE STRING "Optimization flag of Release builds (-O2 or -O3)")
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(${ILLUM_RELEASE_OPTIMIZATION})
 endif()
