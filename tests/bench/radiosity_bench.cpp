@@ -153,8 +153,8 @@ Scene bunny_room() {
   return s;
 }
 
-void BM_BunnyRoomEndToEnd(benchmark::State& state) {
-  const Scene scene = bunny_room();
+// A large scene end to end, once: geometry, meshing, links, solve, image.
+void run_scene(benchmark::State& state, const Scene& scene, const char* image_name) {
   RadiosityStats last;
   std::size_t triangles = 0;
   for (auto _ : state) {
@@ -165,32 +165,19 @@ void BM_BunnyRoomEndToEnd(benchmark::State& state) {
     Image image = renderer.render(scene, geometry, progress);
     benchmark::DoNotOptimize(image.pixels.data());
     last = renderer.stats();
-    save("bunny_room", image);
+    save(image_name, image);
   }
   report(state, last);
   state.counters["triangles"] = static_cast<double>(triangles);
   state.counters["mesh_s"] = last.mesh_seconds;
   state.counters["solve_s"] = last.solve_seconds;
 }
+
+void BM_BunnyRoomEndToEnd(benchmark::State& state) { run_scene(state, bunny_room(), "bunny_room"); }
 BENCHMARK(BM_BunnyRoomEndToEnd)->Unit(benchmark::kSecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(1);
 
 void run_big(benchmark::State& state, int segments, int rings) {
-  const Scene scene = spheres_in_the_box(segments, rings);
-  RadiosityStats last;
-  std::size_t triangles = 0;
-  for (auto _ : state) {
-    const SceneGeometry geometry = build_scene_geometry(scene, NormalWeighting::equal);
-    triangles = geometry.triangles.size();
-    RadiosityRenderer renderer;
-    Progress progress;
-    Image image = renderer.render(scene, geometry, progress);
-    benchmark::DoNotOptimize(image.pixels.data());
-    last = renderer.stats();
-  }
-  report(state, last);
-  state.counters["triangles"] = static_cast<double>(triangles);
-  state.counters["mesh_s"] = last.mesh_seconds;
-  state.counters["solve_s"] = last.solve_seconds;
+  run_scene(state, spheres_in_the_box(segments, rings), ("spheres_" + std::to_string(segments)).c_str());
 }
 
 // 25 spheres of 64 x 32 (about 100,000 triangles in all).

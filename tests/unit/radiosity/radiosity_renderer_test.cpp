@@ -20,6 +20,7 @@
 #include "core/scene/scene_io.h"
 #include "core/util/error.h"
 #include "core/util/memory_limit.h"
+#include "tests/unit/radiosity/radiosity_test_scenes.h"
 
 namespace illum {
 namespace {
@@ -30,17 +31,6 @@ std::size_t object_index(const Scene& s, const std::string& name) {
   for (std::size_t i = 0; i < s.objects.size(); ++i)
     if (s.objects[i].name == name) return i;
   throw std::runtime_error("no object " + name);
-}
-
-// A quad (p0, p1, p2, p3 counter-clockwise from its front) as one object.
-Object quad_object(const std::string& name, std::uint32_t material, glm::vec3 p0, glm::vec3 p1, glm::vec3 p2,
-                   glm::vec3 p3) {
-  Object o;
-  o.name = name;
-  o.materials = {material};
-  o.mesh.positions = {p0, p1, p2, p3};
-  o.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
-  return o;
 }
 
 // The unit cube seen from inside: floor (z = 0), ceiling, four walls, each

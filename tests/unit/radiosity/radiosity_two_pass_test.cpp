@@ -13,18 +13,10 @@
 #include "core/raytrace/ray_tracer.h"
 #include "core/scene/look_at.h"
 #include "core/scene/primitives.h"
+#include "tests/unit/radiosity/radiosity_test_scenes.h"
 
 namespace illum {
 namespace {
-
-Object quad(const std::string& name, std::uint32_t material, glm::vec3 p0, glm::vec3 p1, glm::vec3 p2, glm::vec3 p3) {
-  Object o;
-  o.name = name;
-  o.materials = {material};
-  o.mesh.positions = {p0, p1, p2, p3};
-  o.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
-  return o;
-}
 
 // A floor (kd 0.7, the only non-black surface), a black box and a black
 // back wall casting shadows on it, lit by a point lamp, a spotlight and a
@@ -38,8 +30,8 @@ Scene floor_only_scene() {
   black.name = "black";
   black.kd = Rgb(0.0f);
   s.materials = {floor, black};
-  s.objects.push_back(quad("floor", 0, {-2, 0, -2}, {-2, 0, 2}, {2, 0, 2}, {2, 0, -2}));
-  s.objects.push_back(quad("back", 1, {-2, 0, -2}, {2, 0, -2}, {2, 2, -2}, {-2, 2, -2}));
+  s.objects.push_back(quad_object("floor", 0, {-2, 0, -2}, {-2, 0, 2}, {2, 0, 2}, {2, 0, -2}));
+  s.objects.push_back(quad_object("back", 1, {-2, 0, -2}, {2, 0, -2}, {2, 2, -2}, {-2, 2, -2}));
   Object box;
   box.name = "box";
   box.materials = {1};
