@@ -215,11 +215,15 @@ def _drop_kept():
 
 
 def _values(desc):
-    """A ctypes desc's field values, comparable between frames (pointers left out)."""
+    """A ctypes desc's field values, comparable between frames (pointers left
+    out, nested structs such as a material's texture descs compared by value:
+    ctypes compares struct instances by identity)."""
     out = []
     for name, _type in desc._fields_:
         v = getattr(desc, name)
-        if hasattr(v, "_length_"):
+        if hasattr(v, "_fields_"):
+            v = _values(v)
+        elif hasattr(v, "_length_"):
             v = tuple(v)
         elif hasattr(v, "contents") or callable(v):
             continue
