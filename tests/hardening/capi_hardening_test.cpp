@@ -56,6 +56,21 @@ struct Scene {
 const float quad_positions[12] = {-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0};
 const uint32_t quad_triangles[6] = {0, 1, 2, 0, 2, 3};
 
+// A two-triangle quad mesh desc over `positions` (4 vertices) with one
+// material slot; tests change the counts they lie about.
+IllumMeshDesc quad_mesh(const char* name, const float* positions, const uint32_t* material) {
+  IllumMeshDesc mesh;
+  illum_init_mesh_desc(&mesh);
+  mesh.name = name;
+  mesh.positions = positions;
+  mesh.vertex_count = 4;
+  mesh.triangles = quad_triangles;
+  mesh.triangle_count = 2;
+  mesh.materials = material;
+  mesh.material_count = 1;
+  return mesh;
+}
+
 // A lit quad in front of the camera, `size` pixels square, rendered by `method`.
 void build_scene(IllumScene scene, uint32_t size = 48, int32_t method = ILLUM_METHOD_RASTER) {
   IllumCameraDesc camera;
@@ -74,15 +89,7 @@ void build_scene(IllumScene scene, uint32_t size = 48, int32_t method = ILLUM_ME
   illum_init_light_desc(&light);
   light.position[0] = 0.5f, light.position[1] = 1.0f, light.position[2] = 2.0f;
   ASSERT_EQ(illum_add_light(scene, &light, nullptr), ILLUM_STATUS_OK) << last_error();
-  IllumMeshDesc mesh;
-  illum_init_mesh_desc(&mesh);
-  mesh.name = "quad";
-  mesh.positions = quad_positions;
-  mesh.vertex_count = 4;
-  mesh.triangles = quad_triangles;
-  mesh.triangle_count = 2;
-  mesh.materials = &index;
-  mesh.material_count = 1;
+  const IllumMeshDesc mesh = quad_mesh("quad", quad_positions, &index);
   ASSERT_EQ(illum_add_mesh(scene, &mesh, nullptr), ILLUM_STATUS_OK) << last_error();
   IllumRenderSettings settings;
   illum_init_render_settings(&settings);
@@ -454,16 +461,8 @@ TEST(HardeningCApi, EverySceneFunctionRefusesAReleasedHandle) {
   illum_init_light_desc(&light);
   IllumRenderSettings settings;
   illum_init_render_settings(&settings);
-  IllumMeshDesc mesh;
-  illum_init_mesh_desc(&mesh);
   uint32_t material_index = 0;
-  mesh.name = "q";
-  mesh.positions = quad_positions;
-  mesh.vertex_count = 4;
-  mesh.triangles = quad_triangles;
-  mesh.triangle_count = 2;
-  mesh.materials = &material_index;
-  mesh.material_count = 1;
+  IllumMeshDesc mesh = quad_mesh("q", quad_positions, &material_index);
   const float identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
   std::vector<float> rgba(48 * 48 * 4);
   const fs::path file = scratch("released") / "scene.json";
@@ -495,15 +494,8 @@ TEST(HardeningCApi, VertexCountBeyondMemoryIsRefusedBeforeThePositionsAreRead) {
   Scene s;
   build_scene(s.handle);
   uint32_t material_index = 0;
-  IllumMeshDesc mesh;
-  illum_init_mesh_desc(&mesh);
-  mesh.name = "liar";
-  mesh.positions = quad_positions;  // 4 vertices, but the count claims 2^32 - 1
-  mesh.vertex_count = 0xffffffffu;
-  mesh.triangles = quad_triangles;
-  mesh.triangle_count = 2;
-  mesh.materials = &material_index;
-  mesh.material_count = 1;
+  IllumMeshDesc mesh = quad_mesh("liar", quad_positions, &material_index);
+  mesh.vertex_count = 0xffffffffu;  // 4 vertices, but the count claims 2^32 - 1
   // Reading 2^32 positions from a 12-float array would be caught by ASan; the
   // cap (8 GiB by default, 48 GiB needed) refuses first.
   expect_error(illum_add_mesh(s.handle, &mesh, nullptr), ILLUM_STATUS_OUT_OF_MEMORY,
@@ -517,15 +509,8 @@ TEST(HardeningCApi, TriangleCountBeyondTheCapIsRefusedBeforeTheIndicesAreRead) {
   ASSERT_EQ(illum_get_memory_limit(&saved), ILLUM_STATUS_OK);
   ASSERT_EQ(illum_set_memory_limit(64u << 20), ILLUM_STATUS_OK);
   uint32_t material_index = 0;
-  IllumMeshDesc mesh;
-  illum_init_mesh_desc(&mesh);
-  mesh.name = "liar";
-  mesh.positions = quad_positions;
-  mesh.vertex_count = 4;
-  mesh.triangles = quad_triangles;  // 2 triangles, but the count claims 2^31
-  mesh.triangle_count = 0x80000000u;
-  mesh.materials = &material_index;
-  mesh.material_count = 1;
+  IllumMeshDesc mesh = quad_mesh("liar", quad_positions, &material_index);
+  mesh.triangle_count = 0x80000000u;  // 2 triangles, but the count claims 2^31
   expect_error(illum_add_mesh(s.handle, &mesh, nullptr), ILLUM_STATUS_OUT_OF_MEMORY,
                {"illum_add_mesh", "desc.triangles", "memory limit of 64.0 MiB"});
   ASSERT_EQ(illum_set_memory_limit(saved), ILLUM_STATUS_OK);
@@ -667,15 +652,7 @@ const float occluder_positions[12] = {-0.3f, -0.3f, 1, 0.3f, -0.3f, 1, 0.3f, 0.3
 void build_shadow_scene(IllumScene scene, float side, uint32_t samples) {
   build_scene(scene, 48, ILLUM_METHOD_RAYTRACE);
   uint32_t material = 0;
-  IllumMeshDesc mesh;
-  illum_init_mesh_desc(&mesh);
-  mesh.name = "occluder";
-  mesh.positions = occluder_positions;
-  mesh.vertex_count = 4;
-  mesh.triangles = quad_triangles;
-  mesh.triangle_count = 2;
-  mesh.materials = &material;
-  mesh.material_count = 1;
+  const IllumMeshDesc mesh = quad_mesh("occluder", occluder_positions, &material);
   ASSERT_EQ(illum_add_mesh(scene, &mesh, nullptr), ILLUM_STATUS_OK) << last_error();
   IllumLightDesc light;
   illum_init_light_desc(&light);
@@ -722,6 +699,8 @@ TEST(HardeningCApi, AreaLightEditsGiveTheImageOfAFreshScene) {
     ASSERT_EQ(illum_set_render_settings(kept.handle, &settings), ILLUM_STATUS_OK) << last_error();
     const std::vector<float> edited = render(kept.handle, 48), expected = render(fresh.handle, 48);
     EXPECT_EQ(edited, expected) << "side " << step.side << ", " << step.samples << " samples";
-    if (step.side > 0) EXPECT_NE(edited, point) << "side " << step.side << ": no soft shadow";
+    if (step.side > 0) {
+      EXPECT_NE(edited, point) << "side " << step.side << ": no soft shadow";
+    }
   }
 }
