@@ -1,5 +1,6 @@
 #include "core/geometry/scene_geometry.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <string>
@@ -107,6 +108,12 @@ SceneGeometry build_scene_geometry(const Scene& scene, NormalWeighting weighting
   g.triangle_object.reserve(triangle_count);
   g.triangle_source.reserve(triangle_count);
   g.object_first_vertex.reserve(scene.objects.size() + 1);
+  const bool any_uvs =
+      std::any_of(scene.objects.begin(), scene.objects.end(), [](const Object& o) { return !o.mesh.uvs.empty(); });
+  if (any_uvs) {
+    check_memory(triangle_count, 3 * sizeof(glm::vec2), "objects", "texture coordinates");
+    g.corner_uvs.reserve(3 * triangle_count);
+  }
 
   std::size_t first = 0;
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
@@ -133,6 +140,10 @@ SceneGeometry build_scene_geometry(const Scene& scene, NormalWeighting weighting
       g.triangle_material.push_back(object.materials.at(slot));
       g.triangle_object.push_back(static_cast<std::uint32_t>(i));
       g.triangle_source.push_back(static_cast<std::uint32_t>(t));
+      if (any_uvs) {
+        for (std::size_t k = 0; k < 3; ++k)
+          g.corner_uvs.push_back(mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[3 * t + k]);
+      }
     }
     first += mesh.positions.size();
   }

@@ -21,6 +21,11 @@ struct SceneGeometry {
   std::vector<std::uint32_t> triangle_material;  // index into Scene::materials
   std::vector<std::uint32_t> triangle_object;    // index into Scene::objects
   std::vector<std::uint32_t> triangle_source;    // index of the triangle in its object's mesh
+  // Texture coordinates per corner, 3 per triangle in `triangles` order
+  // (zero for a mesh without uvs); empty when no object has uvs. Carried
+  // here so every renderer (and a renderer's stripped copy of the scene)
+  // finds a triangle's uvs from the geometry alone.
+  std::vector<glm::vec2> corner_uvs;
   std::vector<std::uint32_t> object_first_vertex;  // per object, + one past the end
   std::size_t degenerate_triangles = 0;  // skipped, reported as a warning
   glm::vec3 bounds_min{0.0f}, bounds_max{0.0f};

@@ -35,12 +35,9 @@ Rgb lamp_irradiance(const Illumination& illumination, const RayScene& scene, con
 namespace illum {
 
 Scene LampDisplay::diffuse_only(const Scene& scene) {
-  // The integrator takes the geometry from the SceneGeometry, materials,
-  // lamps and settings from the scene; the objects only for a kd texture's
-  // UV coordinates, so they are copied only when a material has one.
+  // The integrator takes the geometry (uvs included) from the SceneGeometry,
+  // materials, lamps and settings from the scene: the objects are not copied.
   Scene s;
-  if (std::any_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.kd_texture; }))
-    s.objects = scene.objects;
   s.version = scene.version;
   s.camera = scene.camera;
   s.background = scene.background;

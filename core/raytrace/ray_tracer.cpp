@@ -419,7 +419,7 @@ WhittedIntegrator::HitSurface WhittedIntegrator::hit_surface(const PathRay& path
   const glm::vec3& ng = geometry_.face_normals[tri];
   const Material* m = &scene_.materials[mi];
   if (textures_.textured(mi)) {
-    const TriangleUvMap map = MaterialTextures::triangle_map(scene_, geometry_, tri);
+    const TriangleUvMap map = MaterialTextures::triangle_map(geometry_, tri);
     const TraceRequest& request = *batch.request;
     const TextureFootprint f =
         request.camera && path.depth == request.depth

@@ -47,16 +47,11 @@ MaterialTextures::MaterialTextures(const Scene& scene) : modulate_emission_(scen
   }
 }
 
-TriangleUvMap MaterialTextures::triangle_map(const Scene& scene, const SceneGeometry& g, std::uint32_t t) {
+TriangleUvMap MaterialTextures::triangle_map(const SceneGeometry& g, std::uint32_t t) {
   const glm::uvec3 tri = g.triangles[t];
   glm::vec2 uv[3] = {glm::vec2(0.0f), glm::vec2(0.0f), glm::vec2(0.0f)};
-  // A scene without the geometry's objects (a copy holding materials and
-  // lights only) has no uvs to give: every (u, v) is 0 then.
-  const std::uint32_t object = g.triangle_object[t];
-  const Mesh* mesh = object < scene.objects.size() ? &scene.objects[object].mesh : nullptr;
-  const std::size_t first = static_cast<std::size_t>(g.triangle_source[t]) * 3;
-  if (mesh != nullptr && first + 2 < mesh->uvs.size())
-    for (int k = 0; k < 3; ++k) uv[k] = mesh->uvs[first + k];
+  if (!g.corner_uvs.empty())
+    for (std::size_t k = 0; k < 3; ++k) uv[k] = g.corner_uvs[3 * static_cast<std::size_t>(t) + k];
   return TriangleUvMap(g.positions[tri.x], g.positions[tri.y], g.positions[tri.z], uv[0], uv[1], uv[2]);
 }
 

@@ -43,9 +43,8 @@ class MaterialTextures {
   bool has_kd(std::uint32_t material) const { return textured(material) && slots_[material].kd.texture != nullptr; }
 
   // The (u, v) map of geometry triangle t: its world positions and its
-  // corners' uvs from the scene's mesh (zero when the mesh has none, or the
-  // scene does not hold the geometry's objects).
-  static TriangleUvMap triangle_map(const Scene& scene, const SceneGeometry& geometry, std::uint32_t t);
+  // corners' uvs (SceneGeometry::corner_uvs; zero when no mesh has uvs).
+  static TriangleUvMap triangle_map(const SceneGeometry& geometry, std::uint32_t t);
 
   // scene's material `material` with its textures applied at `f`: the scene's
   // material itself when it has none, else `scratch`'s.
