@@ -4,11 +4,11 @@
 //
 // Why: some libraries start threads of their own (log4cplus, which
 // OpenImageIO's OpenVDB dependency loads when core/image's OpenImageIO
-// module is dlopen'd, starts a thread pool from its static initializer). Their static
-// destructors stop those threads while exit() runs, and LeakSanitizer's
-// exit-time check stops the world and walks every thread's stack and TLS: a
-// thread caught half-way out makes the checker itself crash ("Tracer caught
-// signal 11 ... LeakSanitizer has encountered a fatal error",
+// module is dlopen'd, starts a thread pool from its static initializer).
+// Their static destructors stop those threads while exit() runs, and
+// LeakSanitizer's exit-time check stops the world and walks every thread's
+// stack and TLS: a thread caught half-way out makes the checker itself crash
+// ("Tracer caught signal 11 ... LeakSanitizer has encountered a fatal error",
 // google/sanitizers#1353), failing a test that passed. At the end of the
 // last test every thread is alive and idle, so the check is reliable there;
 // it reports leaks exactly as the exit-time check would, and
