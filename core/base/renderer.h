@@ -47,6 +47,11 @@ class Renderer {
   // Drops whatever depended on `change`. The default keeps nothing.
   virtual void invalidate(SceneChange change) { (void)change; }
 
+  // Whether render() takes a geometry with instances as it is (SceneGeometry
+  // ::instances, drawn from the shared meshes); the others are given its
+  // flattened() copy.
+  virtual bool draws_instances() const { return false; }
+
   // The solution at the vertices of scene.objects[object_index] (same order
   // as its mesh.positions; linear RGB in the units of emission, not
   // clamped), brought up to date first: for a method whose solution lives

@@ -92,10 +92,16 @@ RayScene::RayScene(const SceneGeometry& geometry, Progress* progress)
   try {
     build(geometry, progress);
   } catch (...) {
-    if (scene_) rtcReleaseScene(static_cast<RTCScene>(scene_));
-    scene_ = nullptr;
+    release_scenes();
     throw;
   }
+}
+
+void RayScene::release_scenes() {
+  if (scene_) rtcReleaseScene(static_cast<RTCScene>(scene_));
+  scene_ = nullptr;
+  for (void* s : mesh_scenes_) rtcReleaseScene(static_cast<RTCScene>(s));
+  mesh_scenes_.clear();
 }
 
 namespace {
@@ -130,17 +136,18 @@ void create_device(RayScene::Device& d) {
 
 // Copies positions (padded to 16 bytes) and triangles into the mesh's
 // buffers, refusing triangles that refer past the vertices.
-void fill_mesh_buffers(const SceneGeometry& geometry, float* vertices, std::uint32_t* indices) {
-  for (std::size_t i = 0; i < geometry.positions.size(); ++i) {
-    const glm::vec3& p = geometry.positions[i];
+void fill_mesh_buffers(std::span<const glm::vec3> positions, std::span<const glm::uvec3> triangles, float* vertices,
+                       std::uint32_t* indices) {
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    const glm::vec3& p = positions[i];
     vertices[4 * i + 0] = p.x;
     vertices[4 * i + 1] = p.y;
     vertices[4 * i + 2] = p.z;
     vertices[4 * i + 3] = 0.0f;
   }
-  const std::uint32_t vertex_count = static_cast<std::uint32_t>(geometry.positions.size());
-  for (std::size_t i = 0; i < geometry.triangles.size(); ++i) {
-    const glm::uvec3& t = geometry.triangles[i];
+  const std::uint32_t vertex_count = static_cast<std::uint32_t>(positions.size());
+  for (std::size_t i = 0; i < triangles.size(); ++i) {
+    const glm::uvec3& t = triangles[i];
     if (t.x >= vertex_count || t.y >= vertex_count || t.z >= vertex_count)
       throw Error(Status::internal, kWhere, "triangle " + std::to_string(i) + " refers to a vertex past the end");
     indices[3 * i + 0] = t.x;
@@ -149,24 +156,25 @@ void fill_mesh_buffers(const SceneGeometry& geometry, float* vertices, std::uint
   }
 }
 
-// Every triangle as geometry id 0 of `scene` (the only geometry, so prim
-// ids are triangle indices).
-void attach_triangles(RayScene::Device& d, RTCScene scene, const SceneGeometry& geometry) {
+// The triangles as geometry id 0 of `scene` (its only triangle mesh, so
+// prim ids are triangle indices).
+void attach_triangles(RayScene::Device& d, RTCScene scene, std::span<const glm::vec3> positions,
+                      std::span<const glm::uvec3> triangles) {
   RTCGeometry mesh = rtcNewGeometry(d.device, RTC_GEOMETRY_TYPE_TRIANGLE);
   check_embree(d, "create the triangle mesh");
   // Embree reads vertices with 16-byte loads: rtcSetNewGeometryBuffer pads
   // the buffer's end, and a stride of 16 keeps each vertex aligned.
   auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-      mesh, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 4 * sizeof(float), geometry.positions.size()));
+      mesh, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 4 * sizeof(float), positions.size()));
   auto* indices = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
-      mesh, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), geometry.triangles.size()));
+      mesh, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), triangles.size()));
   if (!vertices || !indices) {
     rtcReleaseGeometry(mesh);
     check_embree(d, "allocate the mesh buffers");
     throw Error(Status::out_of_memory, kWhere, "Embree could not allocate the mesh buffers");
   }
   try {
-    fill_mesh_buffers(geometry, vertices, indices);
+    fill_mesh_buffers(positions, triangles, vertices, indices);
   } catch (...) {
     rtcReleaseGeometry(mesh);
     throw;
@@ -177,6 +185,18 @@ void attach_triangles(RayScene::Device& d, RTCScene scene, const SceneGeometry& 
   check_embree(d, "set up the triangle mesh");
 }
 
+// A new scene with the flags every query relies on: robust (rays through
+// shared edges and vertices never slip between two triangles), context
+// filter functions (occluded(..., pass_through, ...) skips triangles
+// without a filter on every other query).
+RTCScene new_scene(RayScene::Device& d) {
+  RTCScene scene = rtcNewScene(d.device);
+  check_embree(d, "create the scene");
+  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
+  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
+  return scene;
+}
+
 }  // namespace
 
 void RayScene::build(const SceneGeometry& geometry, Progress* progress) {
@@ -184,8 +204,12 @@ void RayScene::build(const SceneGeometry& geometry, Progress* progress) {
   if (geometry.positions.size() > 0xffffffffu || geometry.triangles.size() > 0xffffffffu)
     throw Error(Status::unsupported, kWhere, "more than 2^32 vertices or triangles");
   // Embree's BVH with its triangle copies needs roughly 100 bytes per
-  // triangle on top of the 16-byte vertices and 12-byte indices copied below.
-  check_memory(geometry.triangles.size(), 128, kWhere, "the Embree scene");
+  // triangle on top of the 16-byte vertices and 12-byte indices copied below;
+  // an instance only its transform and a node of the top-level BVH.
+  std::size_t stored = geometry.triangles.size();
+  for (const MeshGeometry& m : geometry.meshes) stored += m.triangles.size();
+  check_memory(stored, 128, kWhere, "the Embree scene");
+  check_memory(geometry.instances.size(), 256, kWhere, "the Embree instances");
 
   const glm::vec3 size = geometry.bounds_max - geometry.bounds_min;
   extent_ = std::max({size.x, size.y, size.z, 0.0f});
@@ -197,14 +221,10 @@ void RayScene::build(const SceneGeometry& geometry, Progress* progress) {
                   : rtcGetDeviceProperty(d.device, RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED) ? 8
                   : rtcGetDeviceProperty(d.device, RTC_DEVICE_PROPERTY_NATIVE_RAY4_SUPPORTED) ? 4
                                                                                               : 1;
-  RTCScene scene = rtcNewScene(d.device);
+  RTCScene scene = new_scene(d);
   scene_ = scene;
-  check_embree(d, "create the scene");
-  // Context filter functions let occluded(..., pass_through, ...) skip
-  // triangles without a filter on every other query.
-  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
-  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
-  if (!geometry.triangles.empty()) attach_triangles(d, scene, geometry);
+  if (!geometry.triangles.empty()) attach_triangles(d, scene, geometry.positions, geometry.triangles);
+  attach_instances(geometry);
 
   d.progress = progress;
   d.owner = std::this_thread::get_id();
@@ -216,21 +236,70 @@ void RayScene::build(const SceneGeometry& geometry, Progress* progress) {
   if (progress) progress->check_cancelled();
 }
 
-RayScene::~RayScene() {
-  if (scene_) rtcReleaseScene(static_cast<RTCScene>(scene_));
+// One Embree scene per shared mesh with instances (its own BVH, built
+// once), and one instance geometry per instance, attached to the top-level
+// scene with id 1 + its index (id 0 is the geometry's own triangles), so a
+// hit's instID[0] - 1 is the instance. Embree applies world_from_object to
+// the mesh (it intersects the ray transformed into object space).
+void RayScene::attach_instances(const SceneGeometry& geometry) {
+  if (geometry.instances.empty()) return;
+  Device& d = *device_;
+  auto ids = std::make_unique<InstanceMaterials>();
+  ids->own_triangles = static_cast<std::uint32_t>(geometry.triangles.size());
+  std::vector<RTCScene> by_mesh(geometry.meshes.size(), nullptr);
+  for (std::size_t k = 0; k < geometry.meshes.size(); ++k) {
+    const MeshGeometry& m = geometry.meshes[k];
+    RTCScene s = new_scene(d);
+    mesh_scenes_.push_back(s);
+    if (!m.triangles.empty()) attach_triangles(d, s, m.positions, m.triangles);
+    rtcCommitScene(s);
+    check_embree(d, "build a shared mesh's BVH");
+    by_mesh[k] = s;
+    ids->slots.push_back(m.triangle_slot);
+  }
+  for (std::size_t i = 0; i < geometry.instances.size(); ++i) {
+    const InstanceGeometry& instance = geometry.instances[i];
+    RTCGeometry g = rtcNewGeometry(d.device, RTC_GEOMETRY_TYPE_INSTANCE);
+    check_embree(d, "create an instance");
+    rtcSetGeometryInstancedScene(g, by_mesh[instance.mesh]);
+    rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &instance.placement.world_from_object[0][0]);
+    rtcCommitGeometry(g);
+    rtcAttachGeometryByID(static_cast<RTCScene>(scene_), g, static_cast<unsigned>(i + 1));
+    rtcReleaseGeometry(g);
+    check_embree(d, "set up an instance");
+    ids->first.push_back(static_cast<std::uint32_t>(ids->materials.size()));
+    ids->mesh.push_back(instance.mesh);
+    ids->materials.insert(ids->materials.end(), instance.materials.begin(), instance.materials.end());
+  }
+  instance_materials_ = std::move(ids);
 }
+
+std::vector<std::uint8_t> RayScene::pass_through_table(const SceneGeometry& geometry,
+                                                       std::span<const std::uint8_t> by_material) {
+  std::vector<std::uint8_t> table(geometry.triangles.size() + (geometry.has_instances() ? by_material.size() : 0));
+  for (std::size_t t = 0; t < geometry.triangles.size(); ++t) table[t] = by_material[geometry.triangle_material[t]];
+  if (geometry.has_instances())
+    std::copy(by_material.begin(), by_material.end(), table.begin() + static_cast<std::ptrdiff_t>(geometry.triangles.size()));
+  return table;
+}
+
+RayScene::~RayScene() { release_scenes(); }
 
 RayScene::RayScene(RayScene&& other) noexcept
     : device_(std::move(other.device_)),
       scene_(std::exchange(other.scene_, nullptr)),
+      mesh_scenes_(std::move(other.mesh_scenes_)),
+      instance_materials_(std::move(other.instance_materials_)),
       triangle_count_(other.triangle_count_),
       extent_(other.extent_),
       packet_width_(other.packet_width_) {}
 
 RayScene& RayScene::operator=(RayScene&& other) noexcept {
   if (this != &other) {
-    if (scene_) rtcReleaseScene(static_cast<RTCScene>(scene_));
+    release_scenes();
     scene_ = std::exchange(other.scene_, nullptr);
+    mesh_scenes_ = std::move(other.mesh_scenes_);
+    instance_materials_ = std::move(other.instance_materials_);
     device_ = std::move(other.device_);
     triangle_count_ = other.triangle_count_;
     extent_ = other.extent_;
@@ -263,6 +332,7 @@ inline RayScene::Hit to_hit(const RTCRayHit& rh) {
   h.triangle = rh.hit.primID;
   h.u = rh.hit.u;
   h.v = rh.hit.v;
+  if (rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID) h.instance = rh.hit.instID[0] - 1;
   return h;
 }
 
@@ -300,6 +370,7 @@ namespace {
 // ray's id) instead of in `crossed`.
 struct PassThroughContext {
   RTCIntersectContext base;
+  const RayScene::InstanceMaterials* ids;  // null without instances
   const std::uint8_t* pass_through;
   std::size_t count;
   bool crossed;
@@ -310,7 +381,11 @@ void pass_through_filter(const RTCFilterFunctionNArguments* args) {
   auto* context = reinterpret_cast<PassThroughContext*>(const_cast<RTCIntersectContext*>(args->context));
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] == 0) continue;
-    const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+    unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+    if (context->ids) {
+      const unsigned inst = RTCHitN_instID(args->hit, args->N, i, 0);
+      prim = context->ids->id(inst == RTC_INVALID_GEOMETRY_ID ? SceneGeometry::kNoInstance : inst - 1, prim);
+    }
     if (prim < context->count && context->pass_through[prim] != 0) {
       args->valid[i] = 0;  // reject: the query goes on past this triangle
       if (context->crossed_by_id)
@@ -321,12 +396,29 @@ void pass_through_filter(const RTCFilterFunctionNArguments* args) {
   }
 }
 
+// A stream of `count` rays traced in chunks, so the staging stays on the
+// stack: fill(i, ray) sets ray i into its slot, trace(begin, n, staging)
+// queries one chunk, read(i, ray) takes ray i's answer.
+template <class R, class Fill, class Trace, class Read>
+void for_each_chunk(std::size_t count, Fill fill, Trace trace, Read read) {
+  constexpr std::size_t kChunk = 256;
+  alignas(64) R staging[kChunk];
+  for (std::size_t begin = 0; begin < count; begin += kChunk) {
+    const std::size_t n = std::min(kChunk, count - begin);
+    for (std::size_t i = 0; i < n; ++i) fill(begin + i, staging[i]);
+    trace(begin, n, staging);
+    for (std::size_t i = 0; i < n; ++i) read(begin + i, staging[i]);
+  }
+}
+
 // The context of many occlusion queries at once: `pass_through` triangles
 // (none when empty) are skipped, crossings flagged by ray id once
 // crossed_by_id is set.
-PassThroughContext stream_context(std::span<const std::uint8_t> pass_through, bool coherent) {
+PassThroughContext stream_context(const RayScene::InstanceMaterials* ids, std::span<const std::uint8_t> pass_through,
+                                  bool coherent) {
   PassThroughContext context;
   rtcInitIntersectContext(&context.base);
+  context.ids = ids;
   context.base.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
   if (!pass_through.empty()) context.base.filter = pass_through_filter;
   context.pass_through = pass_through.data();
@@ -341,13 +433,7 @@ PassThroughContext stream_context(std::span<const std::uint8_t> pass_through, bo
 bool RayScene::occluded(const glm::vec3& origin, const glm::vec3& direction, float t_max,
                         std::span<const std::uint8_t> pass_through, bool& crossed) const {
   if (!scene_) return false;
-  PassThroughContext context;
-  rtcInitIntersectContext(&context.base);
-  context.base.filter = pass_through_filter;
-  context.pass_through = pass_through.data();
-  context.count = pass_through.size();
-  context.crossed = false;
-  context.crossed_by_id = nullptr;
+  PassThroughContext context = stream_context(instance_materials_.get(), pass_through, false);
   RTCRay r;
   set_ray(r, origin, direction, 0.0f, t_max);
   rtcOccluded1(static_cast<RTCScene>(scene_), &context.base, &r);
@@ -366,25 +452,20 @@ void RayScene::occluded(std::span<const Segment> segments, std::span<std::uint8_
     if (filtered) std::fill_n(crossed.begin(), segments.size(), std::uint8_t{0});
     return;
   }
-  PassThroughContext context = stream_context(pass_through, coherent);
-  constexpr std::size_t kChunk = 256;
-  alignas(64) RTCRay staging[kChunk];
-  for (std::size_t begin = 0; begin < segments.size(); begin += kChunk) {
-    const std::size_t n = std::min(kChunk, segments.size() - begin);
-    for (std::size_t i = 0; i < n; ++i) {
-      const Segment& s = segments[begin + i];
-      set_ray(staging[i], s.origin, s.direction, 0.0f, s.t_max);
-      staging[i].id = static_cast<unsigned>(i);
-    }
-    if (filtered) {
-      std::fill_n(crossed.begin() + static_cast<std::ptrdiff_t>(begin), n, std::uint8_t{0});
-      context.crossed_by_id = crossed.data() + begin;
-    } else {
-      context.crossed_by_id = nullptr;
-    }
-    rtcOccluded1M(static_cast<RTCScene>(scene_), &context.base, staging, static_cast<unsigned>(n), sizeof(RTCRay));
-    for (std::size_t i = 0; i < n; ++i) blocked[begin + i] = staging[i].tfar < 0.0f ? 1 : 0;
-  }
+  PassThroughContext context = stream_context(instance_materials_.get(), pass_through, coherent);
+  for_each_chunk<RTCRay>(
+      segments.size(),
+      [&](std::size_t i, RTCRay& r) {
+        set_ray(r, segments[i].origin, segments[i].direction, 0.0f, segments[i].t_max);
+      },
+      [&](std::size_t begin, std::size_t n, RTCRay* staging) {
+        for (std::size_t i = 0; i < n; ++i) staging[i].id = static_cast<unsigned>(i);
+        context.crossed_by_id = filtered ? crossed.data() + begin : nullptr;
+        if (filtered) std::fill_n(crossed.begin() + static_cast<std::ptrdiff_t>(begin), n, std::uint8_t{0});
+        rtcOccluded1M(static_cast<RTCScene>(scene_), &context.base, staging, static_cast<unsigned>(n), sizeof(RTCRay));
+      },
+      // Embree marks an occluded ray by setting tfar to -infinity.
+      [&](std::size_t i, const RTCRay& r) { blocked[i] = r.tfar < 0.0f ? 1 : 0; });
 }
 
 void RayScene::intersect(std::span<const Ray> rays, std::span<Hit> hits, float t_min, float t_max,
@@ -398,22 +479,18 @@ void RayScene::intersect(std::span<const Ray> rays, std::span<Hit> hits, float t
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-  // Streams are traced in chunks so the RTCRayHit staging stays on the stack.
-  constexpr std::size_t kChunk = 256;
-  alignas(64) RTCRayHit staging[kChunk];
-  for (std::size_t begin = 0; begin < rays.size(); begin += kChunk) {
-    const std::size_t n = std::min(kChunk, rays.size() - begin);
-    for (std::size_t i = 0; i < n; ++i) {
-      const Ray& ray = rays[begin + i];
-      set_ray(staging[i].ray, ray.origin, ray.direction, t_min, t_max);
-      staging[i].hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      staging[i].hit.primID = RTC_INVALID_GEOMETRY_ID;
-      staging[i].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    }
-    rtcIntersect1M(static_cast<RTCScene>(scene_), &context, staging, static_cast<unsigned>(n),
-                   sizeof(RTCRayHit));
-    for (std::size_t i = 0; i < n; ++i) hits[begin + i] = to_hit(staging[i]);
-  }
+  for_each_chunk<RTCRayHit>(
+      rays.size(),
+      [&](std::size_t i, RTCRayHit& rh) {
+        set_ray(rh.ray, rays[i].origin, rays[i].direction, t_min, t_max);
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      },
+      [&](std::size_t, std::size_t n, RTCRayHit* staging) {
+        rtcIntersect1M(static_cast<RTCScene>(scene_), &context, staging, static_cast<unsigned>(n), sizeof(RTCRayHit));
+      },
+      [&](std::size_t i, const RTCRayHit& rh) { hits[i] = to_hit(rh); });
 }
 
 namespace {
@@ -486,6 +563,7 @@ void intersect_k(RTCScene scene, RTCIntersectContext* context, std::span<const s
           h.triangle = p.hit.primID[k];
           h.u = p.hit.u[k];
           h.v = p.hit.v[k];
+          if (p.hit.instID[0][k] != RTC_INVALID_GEOMETRY_ID) h.instance = p.hit.instID[0][k] - 1;
         }
         hits[i] = h;
       });
@@ -570,7 +648,7 @@ void RayScene::occluded_packets(std::span<const Segment> segments, std::span<con
     }
     return;
   }
-  PassThroughContext context = stream_context(pass_through, coherent);
+  PassThroughContext context = stream_context(instance_materials_.get(), pass_through, coherent);
   // The filter flags crossings by ray id, which is the segment's index.
   context.crossed_by_id = filtered ? crossed.data() : nullptr;
   if (filtered)

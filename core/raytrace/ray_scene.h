@@ -5,7 +5,11 @@
 // RayTracer::ray_scene and shared_ray_scene in core/raytrace/ray_tracer.h).
 //
 // Triangle indices ("prim ids") are indices into SceneGeometry::triangles, so
-// SceneGeometry::triangle_material[hit.triangle] and friends apply directly.
+// SceneGeometry::triangle_material[hit.triangle] and friends apply directly;
+// for a hit on an instance (hit.instance != SceneGeometry::kNoInstance) they
+// index its shared mesh's triangles (SceneGeometry::world_triangle and
+// friends resolve both kinds). Instances are Embree instances of one BVH
+// per shared mesh (issue 15): nothing is flattened.
 // The scene copies the vertex and index data, so it does not depend on the
 // SceneGeometry staying alive (but it is stale once the geometry changes).
 #include <cstddef>
@@ -13,6 +17,7 @@
 #include <limits>
 #include <memory>
 #include <span>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -34,6 +39,9 @@ class RayScene {
     // Barycentric coordinates of the hit: the point is
     // (1 - u - v) * v0 + u * v1 + v * v2 for triangle (v0, v1, v2).
     float u = 0.0f, v = 0.0f;
+    // Index into SceneGeometry::instances when the triangle belongs to an
+    // instance's shared mesh; SceneGeometry::kNoInstance otherwise.
+    std::uint32_t instance = SceneGeometry::kNoInstance;
 
     bool hit() const { return triangle != kNoTriangle; }
   };
@@ -65,13 +73,21 @@ class RayScene {
                 float t_max = std::numeric_limits<float>::infinity()) const;
 
   // The same with some triangles passing light: those with
-  // pass_through[triangle] != 0 never block the segment; `crossed` is set to
+  // pass_through[id] != 0 never block the segment, id being the triangle's
+  // index for the geometry's own triangles and (for instances) the table's
+  // entry of its material, see pass_through_table; `crossed` is set to
   // true when the segment meets one (and left alone otherwise). Triangles
   // past the end of pass_through block. Lets the ray tracer test opaque
   // occluders with an any-hit query and walk through transmissive surfaces
   // only where the segment actually crosses one.
   bool occluded(const glm::vec3& origin, const glm::vec3& direction, float t_max,
                 std::span<const std::uint8_t> pass_through, bool& crossed) const;
+
+  // The pass_through table of the queries above: one entry per triangle of
+  // the geometry's own arrays (by its material), then one per material (for
+  // the instances' triangles), from by_material (one flag per material).
+  static std::vector<std::uint8_t> pass_through_table(const SceneGeometry& geometry,
+                                                      std::span<const std::uint8_t> by_material);
 
   // A segment origin + t * direction, t in [0, t_max], for batched occlusion.
   struct Segment {
@@ -160,14 +176,31 @@ class RayScene {
 
   // Implementation detail: the RTCDevice and what its callbacks record.
   struct Device;
+  // Implementation detail: each instance's materials, for pass_through ids.
+  struct InstanceMaterials {
+    std::uint32_t own_triangles = 0;          // the geometry's own triangles
+    std::vector<std::uint32_t> first;         // per instance, into materials
+    std::vector<std::uint32_t> mesh;          // per instance, its shared mesh
+    std::vector<std::uint32_t> materials;     // each instance's slot -> material
+    std::vector<std::vector<std::uint32_t>> slots;  // per shared mesh, per triangle
+    // The pass_through id of a hit on `triangle` of `instance`.
+    std::uint32_t id(std::uint32_t instance, std::uint32_t triangle) const {
+      if (instance == SceneGeometry::kNoInstance) return triangle;
+      return own_triangles + materials[first[instance] + slots[mesh[instance]][triangle]];
+    }
+  };
   // The largest side of the scene's bounding box (world units).
   float extent() const { return extent_; }
 
  private:
   void build(const SceneGeometry& geometry, Progress* progress);
+  void attach_instances(const SceneGeometry& geometry);
+  void release_scenes();
 
   std::unique_ptr<Device> device_;
   void* scene_ = nullptr;           // RTCScene, released before the device
+  std::vector<void*> mesh_scenes_;  // RTCScene per shared mesh (instanced by scene_)
+  std::unique_ptr<InstanceMaterials> instance_materials_;
   std::size_t triangle_count_ = 0;
   float extent_ = 0.0f;
   int packet_width_ = 1;

@@ -33,7 +33,7 @@ std::uint64_t hash_bytes(std::uint64_t h, const void* data, std::size_t bytes) {
 
 struct RegistryEntry {
   std::uint64_t hash;
-  std::size_t vertices, triangles;
+  std::size_t vertices, triangles, instances;
   std::weak_ptr<const RayScene> scene;
 };
 
@@ -48,16 +48,28 @@ std::shared_ptr<const RayScene> shared_ray_scene(const SceneGeometry& geometry, 
   h = hash_bytes(h, geometry.triangles.data(), geometry.triangles.size() * sizeof(glm::uvec3));
   h = hash_bytes(h, &geometry.bounds_min, sizeof(glm::vec3));
   h = hash_bytes(h, &geometry.bounds_max, sizeof(glm::vec3));
+  // Instances: each shared mesh and where each instance puts it (the flat
+  // arrays above do not hold them).
+  for (const MeshGeometry& m : geometry.meshes) {
+    h = hash_bytes(h, m.positions.data(), m.positions.size() * sizeof(glm::vec3));
+    h = hash_bytes(h, m.triangles.data(), m.triangles.size() * sizeof(glm::uvec3));
+  }
+  for (const InstanceGeometry& i : geometry.instances) {
+    h = hash_bytes(h, &i.mesh, sizeof i.mesh);
+    h = hash_bytes(h, &i.placement.world_from_object, sizeof i.placement.world_from_object);
+  }
+  const std::size_t instances = geometry.instances.size();
 
   std::lock_guard lock(registry_mutex);
   std::erase_if(registry, [](const RegistryEntry& e) { return e.scene.expired(); });
   for (const RegistryEntry& e : registry) {
-    if (e.hash != h || e.vertices != geometry.positions.size() || e.triangles != geometry.triangles.size())
+    if (e.hash != h || e.vertices != geometry.positions.size() || e.triangles != geometry.triangles.size() ||
+        e.instances != instances)
       continue;
     if (auto scene = e.scene.lock()) return scene;
   }
   auto scene = std::make_shared<const RayScene>(geometry, progress);
-  registry.push_back({h, geometry.positions.size(), geometry.triangles.size(), scene});
+  registry.push_back({h, geometry.positions.size(), geometry.triangles.size(), instances, scene});
   return scene;
 }
 

@@ -28,20 +28,20 @@ float max_component(const Rgb& c) { return std::max({c.r, c.g, c.b}); }
 // triangle's plane to within the rounding of its vertices, which is more
 // accurate than origin + t * direction far from the ray's origin.
 glm::vec3 hit_position(const SceneGeometry& g, const RayScene::Hit& hit) {
-  const glm::uvec3& tri = g.triangles[hit.triangle];
+  const std::array<glm::vec3, 3> p = g.triangle_positions(hit.instance, hit.triangle);
   const float w = 1.0f - hit.u - hit.v;
-  return w * g.positions[tri.x] + hit.u * g.positions[tri.y] + hit.v * g.positions[tri.z];
+  return w * p[0] + hit.u * p[1] + hit.v * p[2];
 }
 
 // The smooth shading normal at a hit: the barycentric interpolation of the
 // vertex normals, renormalized; the geometric normal where there are none
 // or they cancel.
 glm::vec3 shading_normal(const SceneGeometry& g, const RayScene::Hit& hit) {
-  const glm::vec3& ng = g.face_normals[hit.triangle];
-  if (g.normals.size() != g.positions.size()) return ng;
-  const glm::uvec3& t = g.triangles[hit.triangle];
+  const glm::vec3 ng = g.face_normal_of(hit.instance, hit.triangle);
+  if (!g.has_vertex_normals(hit.instance)) return ng;
+  const std::array<glm::vec3, 3> vn = g.triangle_normals(hit.instance, hit.triangle);
   const float w = 1.0f - hit.u - hit.v;
-  const glm::vec3 n = w * g.normals[t.x] + hit.u * g.normals[t.y] + hit.v * g.normals[t.z];
+  const glm::vec3 n = w * vn[0] + hit.u * vn[1] + hit.v * vn[2];
   const float len = glm::length(n);
   return len > 0.0f && std::isfinite(len) ? n / len : ng;
 }
@@ -134,6 +134,8 @@ WhittedIntegrator::WhittedIntegrator(const Scene& scene, const SceneGeometry& ge
       any_transmissive_ = true;
       break;
     }
+  for (const InstanceGeometry& instance : geometry.instances)
+    for (std::uint32_t m : instance.materials) any_transmissive_ = any_transmissive_ || by_material[m] != 0;
   // Area lights in world space (eye-space lights cannot have one), in the
   // order of Illumination::lights(), which follows the scene's.
   area_offsets_.resize(illumination.lights().size());
@@ -147,8 +149,7 @@ WhittedIntegrator::WhittedIntegrator(const Scene& scene, const SceneGeometry& ge
     slots_ += static_cast<std::uint32_t>(std::max<std::size_t>(1, area_offsets_[i].size()));
   }
   if (any_transmissive_) {
-    transmissive_.resize(geometry.triangle_material.size());
-    for (std::size_t i = 0; i < transmissive_.size(); ++i) transmissive_[i] = by_material[geometry.triangle_material[i]];
+    transmissive_ = RayScene::pass_through_table(geometry, by_material);
   }
 }
 
@@ -173,7 +174,7 @@ Rgb WhittedIntegrator::feeler_crossing(const Material& m, const RayScene::Hit& h
   // (F(phi, 1 -> n) = F(phi', n -> 1)), so F is taken on the air side at
   // every crossing, entering or leaving: a slab passes (1 - F)^2, as the
   // eye ray through it does.
-  const glm::vec3& ng = geometry_.face_normals[hit.triangle];
+  const glm::vec3 ng = geometry_.face_normal_of(hit.instance, hit.triangle);
   const bool front = glm::dot(direction, ng) < 0.0f;
   const glm::vec3 n = facing_normal(shading_normal(geometry_, hit), ng, front, direction);
   return pass * (1.0f - fresnel_reflectance(-glm::dot(direction, n), 1.0f, m.ior));
@@ -189,12 +190,12 @@ struct WhittedIntegrator::Walker {
 
 bool WhittedIntegrator::walk_step(Walker& w, const RayScene::Hit& hit) const {
   if (!hit.hit()) return false;
-  const Material& m = scene_.materials[geometry_.triangle_material[hit.triangle]];
+  const Material& m = scene_.materials[geometry_.triangle_material_of(hit.instance, hit.triangle)];
   if (!(m.transmit > 0.0f)) {
     w.t = Rgb(0.0f);
     return false;
   }
-  const glm::vec3& ng = geometry_.face_normals[hit.triangle];
+  const glm::vec3 ng = geometry_.face_normal_of(hit.instance, hit.triangle);
   w.t *= feeler_crossing(m, hit, w.direction);
   if (max_component(w.t) <= 0.0f) {
     w.t = Rgb(0.0f);
@@ -415,11 +416,13 @@ bool WhittedIntegrator::shade_batch(bool first, Batch& batch, const TraceResult&
 WhittedIntegrator::HitSurface WhittedIntegrator::hit_surface(const PathRay& path, const RayScene::Hit& hit,
                                                               Batch& batch) const {
   const std::uint32_t tri = hit.triangle;
-  const std::uint32_t mi = geometry_.triangle_material[tri];
-  const glm::vec3& ng = geometry_.face_normals[tri];
+  const std::uint32_t mi = geometry_.triangle_material_of(hit.instance, tri);
+  const glm::vec3 ng = geometry_.face_normal_of(hit.instance, tri);
   const Material* m = &scene_.materials[mi];
   if (textures_.textured(mi)) {
-    const TriangleUvMap map = MaterialTextures::triangle_map(geometry_, tri);
+    const std::array<glm::vec3, 3> p = geometry_.triangle_positions(hit.instance, tri);
+    const std::array<glm::vec2, 3> uv = geometry_.triangle_uvs(hit.instance, tri);
+    const TriangleUvMap map(p[0], p[1], p[2], uv[0], uv[1], uv[2]);
     const TraceRequest& request = *batch.request;
     const TextureFootprint f =
         request.camera && path.depth == request.depth

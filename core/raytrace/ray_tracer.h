@@ -265,6 +265,8 @@ class RayTracer final : public Renderer {
   explicit RayTracer(RayQueries queries) : queries_(queries) {}
 
   Image render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) override;
+  // Instances are Embree instances of one BVH per shared mesh (RayScene).
+  bool draws_instances() const override { return true; }
   // Drops the RayScene on SceneChange::geometry only: materials, lights,
   // camera and settings do not touch the Embree scene. The kept primary hits
   // (below) are dropped on camera, settings and geometry changes; material

@@ -16,6 +16,12 @@
 namespace illum {
 namespace {
 
+// What `renderer` is given of the geometry: instances as they are when it
+// draws them itself (issue 15), else the flattened copy.
+const SceneGeometry& geometry_for(const Renderer& renderer, const SceneGeometry& geometry) {
+  return renderer.draws_instances() ? geometry : geometry.flattened();
+}
+
 std::unique_ptr<Renderer> make_renderer(Method method) {
   switch (method) {
     case Method::raster: return std::make_unique<RasterRenderer>();
@@ -318,7 +324,7 @@ Image Session::render_held(const RenderOverrides& overrides, Progress& progress,
   if (check) check(region ? region->width : scene_.camera.width, region ? region->height : scene_.camera.height);
   Renderer& renderer = renderer_for(scene_.render.method);
   progress.set_stage(0.0, 0.05);
-  const SceneGeometry& g = current_geometry(&progress);
+  const SceneGeometry& g = geometry_for(renderer, current_geometry(&progress));
   progress.set_stage(0.05, 1.0);
   Image image = renderer.render(scene_, g, progress);
   last_warning_ = renderer.warning();
@@ -349,7 +355,7 @@ std::vector<Rgb> Session::vertex_radiosity(std::size_t object_index, Progress& p
   std::vector<Rgb> values;
   try {
     progress.set_stage(0.0, 0.05);
-    const SceneGeometry& g = current_geometry(&progress);
+    const SceneGeometry& g = geometry_for(radiosity, current_geometry(&progress));
     progress.set_stage(0.05, 1.0);
     values = radiosity.vertex_radiosity(scene_, g, object_index, progress);
   } catch (const Error& e) {

@@ -14,10 +14,13 @@ glm::mat4 look_at_matrix(const glm::vec3& position, const glm::vec3& look_at, co
     throw Error(status, "camera.up",
                 up_length > 0.0f ? "is parallel to the viewing direction" : "is the zero vector");
   const glm::vec3 right = glm::normalize(right_raw);
-  const glm::vec3 true_up = glm::cross(back, right);
+  return camera_frame(right, glm::cross(back, right), back, position);
+}
+
+glm::mat4 camera_frame(const glm::vec3& right, const glm::vec3& up, const glm::vec3& back, const glm::vec3& position) {
   glm::mat4 m(1.0f);
   m[0] = glm::vec4(right, 0.0f);
-  m[1] = glm::vec4(true_up, 0.0f);
+  m[1] = glm::vec4(up, 0.0f);
   m[2] = glm::vec4(back, 0.0f);
   m[3] = glm::vec4(position, 1.0f);
   return m;

@@ -17,4 +17,9 @@ namespace illum {
 glm::mat4 look_at_matrix(const glm::vec3& position, const glm::vec3& look_at, const glm::vec3& up,
                          Status status = Status::invalid_argument);
 
+// The camera-to-world matrix whose columns are the camera's axes (+X right,
+// +Y up, +Z back, unit and orthogonal) and its position (w = 1): what both
+// look_at_matrix and rigid_camera_matrix assemble.
+glm::mat4 camera_frame(const glm::vec3& right, const glm::vec3& up, const glm::vec3& back, const glm::vec3& position);
+
 }  // namespace illum

@@ -127,11 +127,22 @@ struct Mesh {
   std::vector<glm::vec2> uvs;
 };
 
+// A mesh that several objects share (extension, issue 15: instancing;
+// tests/scenes/README.md, "Instances"): the file's top-level `meshes`.
+struct SharedMesh {
+  std::string name;  // unique among the shared meshes
+  Mesh mesh;         // object space; material_indices index each instance's own materials
+};
+
 struct Object {
   std::string name;
   std::vector<std::uint32_t> materials;  // indices into Scene::materials (slot 0 when single)
   glm::mat4 world_from_object{1.0f};
-  Mesh mesh;
+  Mesh mesh;  // empty when instance_of is set
+  // An instance (extension): the object is Scene::meshes[*instance_of] placed
+  // by world_from_object, with its own materials (the mesh's material slots
+  // index this object's `materials`, so each instance overrides them).
+  std::optional<std::uint32_t> instance_of;
 };
 
 enum class Method { raster, raytrace, radiosity };
@@ -196,8 +207,15 @@ struct Scene {
   std::vector<Material> materials;
   std::vector<Light> lights;
   std::vector<Object> objects;
+  std::vector<SharedMesh> meshes;  // extension: meshes objects are instances of
   RenderSettings render;
 };
+
+// The mesh an object shows: its own, or the shared one it is an instance of
+// (instance_of must be in range: validate_scene checks it).
+inline const Mesh& object_mesh(const Scene& scene, const Object& object) {
+  return object.instance_of ? scene.meshes[*object.instance_of].mesh : object.mesh;
+}
 
 const char* method_name(Method m);
 const char* model_name(Model m);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/scene/look_at.h"
 #include "core/scene/scene_detail.h"
 #include "core/scene/scene_io.h"
 
@@ -113,13 +114,9 @@ glm::mat4 rigid_camera_matrix(const glm::mat4& world_from_camera, Status status)
   const glm::vec3 back = z / lz;
   const glm::vec3 up_raw = y - glm::dot(y, back) * back;
   const glm::vec3 up = glm::normalize(up_raw);
-  const glm::vec3 right = glm::cross(up, back);
-  glm::mat4 m(1.0f);
-  m[0] = glm::vec4(right, 0.0f);
-  m[1] = glm::vec4(up, 0.0f);
-  m[2] = glm::vec4(back, 0.0f);
-  m[3] = world_from_camera[3];
-  return m;
+  // The last row is [0, 0, 0, 1] (check_affine), so the translation column
+  // keeps its w = 1.
+  return camera_frame(glm::cross(up, back), up, back, glm::vec3(world_from_camera[3]));
 }
 
 }  // namespace illum

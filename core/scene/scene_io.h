@@ -32,7 +32,8 @@ void validate_scene(const Scene& scene);
 
 // What validate_scene checks of objects[index] (its material indices into
 // `materials`, transform and mesh), with the same messages: an edit of one
-// object is checked without walking the others.
+// object is checked without walking the others. For an instance the shared
+// mesh is not at hand: its index is checked when the geometry is built.
 void validate_object(const Object& object, std::size_t index, const std::vector<Material>& materials);
 
 // A copy of the scene without its objects: what an edit of anything but the
@@ -56,7 +57,9 @@ std::string scene_to_json(const Scene& scene);
 
 struct SceneSummary {
   std::size_t objects = 0, materials = 0, lights = 0;
-  std::size_t vertices = 0, triangles = 0;
+  std::size_t vertices = 0, triangles = 0;  // in the picture: each instance counts its mesh's
+  std::size_t instances = 0, shared_meshes = 0;  // extension: objects with instance_of, Scene::meshes
+  std::size_t stored_triangles = 0;              // in the scene: each shared mesh counted once
   glm::vec3 bounds_min{0.0f}, bounds_max{0.0f};  // world space
 };
 SceneSummary summarize_scene(const Scene& scene);

@@ -373,6 +373,8 @@ class SceneReader {
   TextureRef read_texture(const Json& j, const std::string& path);
   Light read_light(const Json& j, const std::string& path);
   Object read_object(const Json& j, const std::string& path);
+  void read_mesh(const Json& j, const std::string& mesh_path, Mesh& out, bool named = false);
+  void read_meshes(const Json& j, Scene& scene);
   RenderSettings read_render(const Json& j);
 
   // A mesh array: inline flat values or a buffer, into `out` (whose element
@@ -395,6 +397,7 @@ class SceneReader {
   fs::path canonical_base_;
   std::map<std::string, std::unique_ptr<std::FILE, FileCloser>> files_;
   std::unordered_map<std::string, std::uint32_t> material_index_;
+  std::unordered_map<std::string, std::uint32_t> mesh_index_;
   std::uint64_t geometry_bytes_ = 0;
 };
 
@@ -407,7 +410,7 @@ Scene SceneReader::read(const Json& root, const std::string& source_name) {
   if (!version) fail("illum", "required but missing (the format version; this build reads version 1)");
   scene.version = int_field(*version, "illum");
   check_version(scene.version, bad);
-  check_keys(root, "", {"illum", "camera", "ambient", "background", "materials", "lights", "objects", "render"});
+  check_keys(root, "", {"illum", "camera", "ambient", "background", "materials", "lights", "objects", "meshes", "render"});
 
   scene.camera = read_camera(require(root, "", "camera"));
   if (const Json* a = find(root, "ambient")) scene.ambient = rgb(*a, "ambient");
@@ -428,6 +431,7 @@ Scene SceneReader::read(const Json& root, const std::string& source_name) {
       scene.lights.push_back(read_light((*lights)[i], element("lights", i)));
   }
 
+  if (const Json* meshes = find(root, "meshes")) read_meshes(*meshes, scene);
   const Json& objects = require(root, "", "objects");
   if (!objects.is_array()) fail("objects", "expected an array of objects, got " + type_phrase(objects));
   scene.objects.reserve(objects.size());
@@ -599,7 +603,7 @@ Light SceneReader::read_light(const Json& j, const std::string& path) {
 
 Object SceneReader::read_object(const Json& j, const std::string& path) {
   expect_object(j, path);
-  check_keys(j, path, {"name", "material", "materials", "transform", "mesh"});
+  check_keys(j, path, {"name", "material", "materials", "transform", "mesh", "instance_of"});
   Object object;
   object.name = string(require(j, path, "name"), child(path, "name"));
 
@@ -626,24 +630,56 @@ Object SceneReader::read_object(const Json& j, const std::string& path) {
 
   if (const Json* t = find(j, "transform")) object.world_from_object = matrix(*t, child(path, "transform"));
 
-  const std::string mesh_path = child(path, "mesh");
-  const Json& mesh = expect_object(require(j, path, "mesh"), mesh_path);
-  check_keys(mesh, mesh_path, {"positions", "triangles", "normals", "material_indices", "uvs"});
-  const std::string positions = child(mesh_path, "positions");
-  read_array<float>(require(mesh, mesh_path, "positions"), positions, object.mesh.positions,
-                    "each vertex has x, y, z");
-  read_array<std::uint32_t>(require(mesh, mesh_path, "triangles"), child(mesh_path, "triangles"),
-                            object.mesh.triangles, "each triangle has three vertex indices");
-  if (const Json* n = find(mesh, "normals"))
-    read_array<float>(*n, child(mesh_path, "normals"), object.mesh.normals, "each normal has x, y, z");
-  if (const Json* uv = find(mesh, "uvs"))
-    read_array<float>(*uv, child(mesh_path, "uvs"), object.mesh.uvs, "each corner has u, v");
-  if (const Json* slots = find(mesh, "material_indices")) {
-    const std::string slots_path = child(mesh_path, "material_indices");
-    if (!materials) fail(slots_path, "needs the object's list of materials (" + child(path, "materials") + ")");
-    read_array<std::uint32_t>(*slots, slots_path, object.mesh.material_indices, "");
+  const Json* instance_of = find(j, "instance_of");
+  const Json* mesh = find(j, "mesh");
+  if (instance_of && mesh) fail(path, "give mesh or instance_of, not both");
+  if (instance_of) {
+    const std::string name_path = child(path, "instance_of");
+    const std::string& text = string(*instance_of, name_path);
+    const auto it = mesh_index_.find(text);
+    if (it == mesh_index_.end()) fail(name_path, "no mesh named \"" + text + "\" (in the top-level meshes)");
+    object.instance_of = it->second;
+    return object;
   }
+  if (!mesh) fail(child(path, "mesh"), "required but missing (or give instance_of, the name of a shared mesh)");
+  const std::string mesh_path = child(path, "mesh");
+  read_mesh(*mesh, mesh_path, object.mesh);
+  if (!materials && !object.mesh.material_indices.empty())
+    fail(child(mesh_path, "material_indices"), "needs the object's list of materials (" + child(path, "materials") + ")");
   return object;
+}
+
+// The arrays of a mesh (an object's `mesh` or a shared one).
+void SceneReader::read_mesh(const Json& j, const std::string& mesh_path, Mesh& out, bool named) {
+  const Json& mesh = expect_object(j, mesh_path);
+  if (named)
+    check_keys(mesh, mesh_path, {"name", "positions", "triangles", "normals", "material_indices", "uvs"});
+  else
+    check_keys(mesh, mesh_path, {"positions", "triangles", "normals", "material_indices", "uvs"});
+  read_array<float>(require(mesh, mesh_path, "positions"), child(mesh_path, "positions"), out.positions,
+                    "each vertex has x, y, z");
+  read_array<std::uint32_t>(require(mesh, mesh_path, "triangles"), child(mesh_path, "triangles"), out.triangles,
+                            "each triangle has three vertex indices");
+  if (const Json* n = find(mesh, "normals"))
+    read_array<float>(*n, child(mesh_path, "normals"), out.normals, "each normal has x, y, z");
+  if (const Json* uv = find(mesh, "uvs"))
+    read_array<float>(*uv, child(mesh_path, "uvs"), out.uvs, "each corner has u, v");
+  if (const Json* slots = find(mesh, "material_indices"))
+    read_array<std::uint32_t>(*slots, child(mesh_path, "material_indices"), out.material_indices, "");
+}
+
+// The top-level `meshes` (extension): shared meshes, named for instance_of.
+void SceneReader::read_meshes(const Json& j, Scene& scene) {
+  if (!j.is_array()) fail("meshes", "expected an array of meshes, got " + type_phrase(j));
+  scene.meshes.resize(j.size());
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    const std::string path = element("meshes", i);
+    SharedMesh& shared = scene.meshes[i];
+    shared.name = string(require(expect_object(j[i], path), path, "name"), child(path, "name"));
+    if (!mesh_index_.emplace(shared.name, static_cast<std::uint32_t>(i)).second)
+      fail(child(path, "name"), "\"" + shared.name + "\" is also the name of an earlier mesh (mesh names must be unique)");
+    read_mesh(j[i], path, shared.mesh, true);
+  }
 }
 
 RenderSettings SceneReader::read_render(const Json& j) {

@@ -16,15 +16,22 @@ SceneSummary summarize_scene(const Scene& scene) {
   s.lights = scene.lights.size();
   constexpr float big = std::numeric_limits<float>::max();
   glm::vec3 lo(big), hi(-big);
+  s.shared_meshes = scene.meshes.size();
+  for (const SharedMesh& shared : scene.meshes) s.stored_triangles += shared.mesh.triangles.size();
   for (const Object& object : scene.objects) {
-    s.vertices += object.mesh.positions.size();
-    s.triangles += object.mesh.triangles.size();
+    const Mesh& mesh = object_mesh(scene, object);
+    s.vertices += mesh.positions.size();
+    s.triangles += mesh.triangles.size();
+    if (object.instance_of)
+      ++s.instances;
+    else
+      s.stored_triangles += mesh.triangles.size();
     // World bounds: every vertex through world_from_object (an affine map, so
     // the w row is not needed).
     const glm::mat4& m = object.world_from_object;
     const glm::mat3 a(m);
     const glm::vec3 t(m[3]);
-    for (const glm::vec3& p : object.mesh.positions) {
+    for (const glm::vec3& p : mesh.positions) {
       const glm::vec3 w = a * p + t;
       lo = glm::min(lo, w);
       hi = glm::max(hi, w);
@@ -48,6 +55,13 @@ std::string format_summary(const SceneSummary& summary) {
   out += "lights:    " + std::to_string(summary.lights) + "\n";
   out += "vertices:  " + std::to_string(summary.vertices) + "\n";
   out += "triangles: " + std::to_string(summary.triangles) + "\n";
+  // Instancing (extension): the triangles above are those in the picture,
+  // every instance counted; the file stores each shared mesh once.
+  if (summary.shared_meshes > 0) {
+    out += "instances: " + std::to_string(summary.instances) + " of " + std::to_string(summary.shared_meshes) +
+           " shared mesh" + (summary.shared_meshes == 1 ? "" : "es") + "\n";
+    out += "stored:    " + std::to_string(summary.stored_triangles) + " triangles\n";
+  }
   out += "bounds:    ";
   out += summary.vertices > 0 ? vec(summary.bounds_min) + " to " + vec(summary.bounds_max) : "(no geometry)";
   out += "\n";

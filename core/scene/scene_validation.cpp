@@ -156,20 +156,17 @@ void check_finite_values(const float* values, std::size_t count, const std::stri
   for (std::size_t i = 0; i < count; ++i) check_finite(values[i], element(path, i), status);
 }
 
-// One (u, v) per corner when given; required when a material of the object
-// has a texture.
-void check_uvs(const Object& object, const std::string& mesh_path, const std::vector<Material>& materials,
-               Status status) {
-  const Mesh& mesh = object.mesh;
+// A material of `object` with a texture, if any (a texture needs uvs).
+const Material* textured_material(const Object& object, const std::vector<Material>& materials) {
+  for (const std::uint32_t m : object.materials)
+    if (m < materials.size() && materials[m].textured()) return &materials[m];
+  return nullptr;
+}
+
+// One (u, v) per corner when given.
+void check_uvs(const Mesh& mesh, const std::string& mesh_path, Status status) {
+  if (mesh.uvs.empty()) return;
   const std::string uvs = child(mesh_path, "uvs");
-  if (mesh.uvs.empty()) {
-    for (const std::uint32_t m : object.materials)
-      if (m < materials.size() && materials[m].textured() && !mesh.triangles.empty())
-        throw Error(status, uvs,
-                    "required but missing: material \"" + materials[m].name +
-                        "\" has a texture, which needs per-corner UV coordinates");
-    return;
-  }
   if (mesh.uvs.size() != mesh.triangles.size() * 3)
     throw Error(status, uvs,
                 std::to_string(mesh.uvs.size() * 2) + " values for " + std::to_string(mesh.triangles.size()) +
@@ -178,26 +175,26 @@ void check_uvs(const Object& object, const std::string& mesh_path, const std::ve
   check_finite_values(reinterpret_cast<const float*>(mesh.uvs.data()), mesh.uvs.size() * 2, uvs, status);
 }
 
-void check_mesh(const Object& object, const std::string& object_path, const std::vector<Material>& materials,
-                Status status) {
-  const Mesh& mesh = object.mesh;
-  const std::string path = child(object_path, "mesh");
-  const std::string positions = child(path, "positions");
-  check_finite_values(reinterpret_cast<const float*>(mesh.positions.data()), mesh.positions.size() * 3, positions, status);
-
+void check_vertex_indices(const Mesh& mesh, const std::string& path, Status status) {
   const std::string triangles = child(path, "triangles");
   const std::uint32_t* indices = reinterpret_cast<const std::uint32_t*>(mesh.triangles.data());
   const std::size_t index_count = mesh.triangles.size() * 3;
   std::uint32_t max_index = 0;
   for (std::size_t i = 0; i < index_count; ++i) max_index = std::max(max_index, indices[i]);
-  if (index_count > 0 && max_index >= mesh.positions.size()) {
-    for (std::size_t i = 0; i < index_count; ++i)
-      if (indices[i] >= mesh.positions.size())
-        throw Error(status, element(triangles, i),
-                    "vertex index " + std::to_string(indices[i]) + " is out of range (the mesh has " +
-                        std::to_string(mesh.positions.size()) + " vertices)");
-  }
+  if (index_count == 0 || max_index < mesh.positions.size()) return;
+  for (std::size_t i = 0; i < index_count; ++i)
+    if (indices[i] >= mesh.positions.size())
+      throw Error(status, element(triangles, i),
+                  "vertex index " + std::to_string(indices[i]) + " is out of range (the mesh has " +
+                      std::to_string(mesh.positions.size()) + " vertices)");
+}
 
+// The mesh's own arrays: finite values, indices in range, lengths that agree.
+// Material slots are the object's business (check_slots).
+void check_mesh_arrays(const Mesh& mesh, const std::string& path, Status status) {
+  check_finite_values(reinterpret_cast<const float*>(mesh.positions.data()), mesh.positions.size() * 3,
+                      child(path, "positions"), status);
+  check_vertex_indices(mesh, path, status);
   if (!mesh.normals.empty()) {
     const std::string normals = child(path, "normals");
     if (mesh.normals.size() != mesh.positions.size())
@@ -207,27 +204,67 @@ void check_mesh(const Object& object, const std::string& object_path, const std:
                       " position values (give one normal per vertex, or none)");
     check_finite_values(reinterpret_cast<const float*>(mesh.normals.data()), mesh.normals.size() * 3, normals, status);
   }
-
-  check_uvs(object, path, materials, status);
-  if (!mesh.material_indices.empty()) {
-    const std::string slots = child(path, "material_indices");
-    if (mesh.material_indices.size() != mesh.triangles.size())
-      throw Error(status, slots,
-                  std::to_string(mesh.material_indices.size()) + " values for " +
-                      std::to_string(mesh.triangles.size()) + " triangles (give one per triangle, or none)");
-    const std::uint32_t max_slot = *std::max_element(mesh.material_indices.begin(), mesh.material_indices.end());
-    if (max_slot >= object.materials.size()) {
-      for (std::size_t i = 0; i < mesh.material_indices.size(); ++i)
-        if (mesh.material_indices[i] >= object.materials.size())
-          throw Error(status, element(slots, i),
-                      "material slot " + std::to_string(mesh.material_indices[i]) +
-                          " is out of range (the object lists " + std::to_string(object.materials.size()) +
-                          " materials)");
-    }
-  }
+  check_uvs(mesh, path, status);
+  if (!mesh.material_indices.empty() && mesh.material_indices.size() != mesh.triangles.size())
+    throw Error(status, child(path, "material_indices"),
+                std::to_string(mesh.material_indices.size()) + " values for " +
+                    std::to_string(mesh.triangles.size()) + " triangles (give one per triangle, or none)");
 }
 
-void check_object(const Object& object, std::size_t index, const std::vector<Material>& materials, Status status) {
+std::uint32_t max_slot(const Mesh& mesh) {
+  return mesh.material_indices.empty() ? 0u
+                                       : *std::max_element(mesh.material_indices.begin(), mesh.material_indices.end());
+}
+
+// The object's own mesh: its arrays, its slots within the object's materials
+// and uvs for a textured material.
+void check_own_mesh(const Object& object, const std::string& object_path, const std::vector<Material>& materials,
+                    Status status) {
+  const Mesh& mesh = object.mesh;
+  const std::string path = child(object_path, "mesh");
+  check_mesh_arrays(mesh, path, status);
+  if (mesh.uvs.empty() && !mesh.triangles.empty())
+    if (const Material* m = textured_material(object, materials))
+      throw Error(status, child(path, "uvs"),
+                  "required but missing: material \"" + m->name +
+                      "\" has a texture, which needs per-corner UV coordinates");
+  if (max_slot(mesh) < object.materials.size()) return;
+  const std::string slots = child(path, "material_indices");
+  for (std::size_t i = 0; i < mesh.material_indices.size(); ++i)
+    if (mesh.material_indices[i] >= object.materials.size())
+      throw Error(status, element(slots, i),
+                  "material slot " + std::to_string(mesh.material_indices[i]) +
+                      " is out of range (the object lists " + std::to_string(object.materials.size()) +
+                      " materials)");
+}
+
+// An instance: a shared mesh in range, no mesh of its own, enough materials
+// for the shared mesh's slots and uvs for a textured one.
+void check_instance(const Object& object, const std::string& path, const std::vector<SharedMesh>* meshes,
+                    const std::vector<Material>& materials, Status status) {
+  const std::uint32_t k = *object.instance_of;
+  if (!object.mesh.positions.empty() || !object.mesh.triangles.empty())
+    throw Error(status, child(path, "mesh"), "is given with instance_of (an instance has no mesh of its own)");
+  if (!meshes) return;  // an edit of one object: the session checks the mesh index
+  if (k >= meshes->size())
+    throw Error(status, child(path, "instance_of"),
+                "mesh index " + std::to_string(k) + " is out of range (the scene has " +
+                    std::to_string(meshes->size()) + " shared meshes)");
+  const SharedMesh& shared = (*meshes)[k];
+  const std::string list = object.materials.size() == 1 ? child(path, "material") : child(path, "materials");
+  if (max_slot(shared.mesh) >= object.materials.size())
+    throw Error(status, list,
+                "mesh \"" + shared.name + "\" uses material slot " + std::to_string(max_slot(shared.mesh)) +
+                    ", but the object lists " + std::to_string(object.materials.size()) + " materials");
+  if (shared.mesh.uvs.empty() && !shared.mesh.triangles.empty())
+    if (const Material* m = textured_material(object, materials))
+      throw Error(status, list,
+                  "material \"" + m->name + "\" has a texture, but mesh \"" + shared.name +
+                      "\" has no per-corner UV coordinates");
+}
+
+void check_object(const Object& object, std::size_t index, const std::vector<Material>& materials,
+                  const std::vector<SharedMesh>* meshes, Status status) {
   const std::string path = element("objects", index);
   if (object.materials.empty())
     throw Error(status, child(path, "material"), "required but missing (every object needs a material)");
@@ -245,11 +282,32 @@ void check_object(const Object& object, std::size_t index, const std::vector<Mat
   // Normals go through the inverse transpose, which needs an inverse.
   if (!(std::fabs(glm::determinant(a)) > 1e-9f * scale))
     throw Error(status, transform, "is singular (its 3x3 part has no inverse, so normals cannot be transformed)");
-  check_mesh(object, path, materials, status);
+  if (object.instance_of)
+    check_instance(object, path, meshes, materials, status);
+  else
+    check_own_mesh(object, path, materials, status);
+}
+
+// Shared meshes: unique non-empty names, arrays checked once for all their
+// instances.
+void check_shared_meshes(const std::vector<SharedMesh>& meshes, Status status) {
+  std::unordered_map<std::string, std::size_t> seen;
+  for (std::size_t i = 0; i < meshes.size(); ++i) {
+    const std::string path = element("meshes", i);
+    if (meshes[i].name.empty()) throw Error(status, child(path, "name"), "is empty (instances name their mesh)");
+    const auto [it, fresh] = seen.emplace(meshes[i].name, i);
+    if (!fresh)
+      throw Error(status, child(path, "name"),
+                  "\"" + meshes[i].name + "\" is also the name of " + element("meshes", it->second) +
+                      " (mesh names must be unique)");
+    check_mesh_arrays(meshes[i].mesh, path, status);
+  }
 }
 
 void check_objects(const Scene& scene, Status status) {
-  for (std::size_t i = 0; i < scene.objects.size(); ++i) check_object(scene.objects[i], i, scene.materials, status);
+  check_shared_meshes(scene.meshes, status);
+  for (std::size_t i = 0; i < scene.objects.size(); ++i)
+    check_object(scene.objects[i], i, scene.materials, &scene.meshes, status);
 }
 
 void check_render(const RenderSettings& render, Status status) {
@@ -319,7 +377,7 @@ void validate_scene(const Scene& scene, Status status) {
 void validate_scene(const Scene& scene) { scene_detail::validate_scene(scene, Status::invalid_argument); }
 
 void validate_object(const Object& object, std::size_t index, const std::vector<Material>& materials) {
-  scene_detail::check_object(object, index, materials, Status::invalid_argument);
+  scene_detail::check_object(object, index, materials, nullptr, Status::invalid_argument);
 }
 
 Scene scene_without_objects(const Scene& scene) {

@@ -116,6 +116,13 @@ class Emitter {
     out_ += name;
     out_ += "\": ";
   }
+  // A key and its value: one call per member of the object `e` has open.
+  void field(const char* name, const char* text) { key(name), string(text); }
+  void field(const char* name, const std::string& text) { key(name), string(text); }
+  void field(const char* name, bool value) { key(name), boolean(value); }
+  void field(const char* name, int value) { key(name), integer(value); }
+  void field(const char* name, float value) { key(name), number(value); }
+  void field(const char* name, const glm::vec3& value) { key(name), vec3(value); }
   void item() { next(); }
 
   void raw(std::string_view text) { out_ += text; }
@@ -190,20 +197,15 @@ class ArraySink {
 
 void emit_camera(Emitter& e, const Camera& c) {
   e.open('{');
-  e.key("type");
-  e.string(projection_name(c.projection));
+  e.field("type", projection_name(c.projection));
   e.key("matrix");
   e.matrix(c.world_from_camera);
-  e.key("fov_y");
-  e.number(c.fov_y);
-  e.key("ortho_height");
-  e.number(c.ortho_height);
+  e.field("fov_y", c.fov_y);
+  e.field("ortho_height", c.ortho_height);
   e.key("resolution");
   e.raw("[" + std::to_string(c.width) + ", " + std::to_string(c.height) + "]");
-  e.key("near");
-  e.number(c.near);
-  e.key("far");
-  e.number(c.far);
+  e.field("near", c.near);
+  e.field("far", c.far);
   e.close('}');
 }
 
@@ -231,33 +233,20 @@ void emit_texture(Emitter& e, const char* key, const std::optional<TextureRef>& 
 
 void emit_material(Emitter& e, const Material& m, const fs::path& folder) {
   e.open('{');
-  e.key("name");
-  e.string(m.name);
-  e.key("kd");
-  e.vec3(m.kd);
-  e.key("ks");
-  e.vec3(m.ks);
-  e.key("n");
-  e.number(m.n);
-  if (m.ka) {
-    e.key("ka");
-    e.vec3(*m.ka);
-  }
-  e.key("emission");
-  e.vec3(m.emission);
-  e.key("reflect");
+  e.field("name", m.name);
+  e.field("kd", m.kd);
+  e.field("ks", m.ks);
+  e.field("n", m.n);
+  if (m.ka) e.field("ka", *m.ka);
+  e.field("emission", m.emission);
   if (m.reflect.r == m.reflect.g && m.reflect.g == m.reflect.b)
-    e.number(m.reflect.r);  // grey: a number, as format 1 without the extension reads it
+    e.field("reflect", m.reflect.r);  // grey: a number, as format 1 without the extension reads it
   else
-    e.vec3(m.reflect);
-  e.key("transmit");
-  e.number(m.transmit);
-  e.key("ior");
-  e.number(m.ior);
-  e.key("tint");
-  e.vec3(m.tint);
-  e.key("fresnel");
-  e.boolean(m.fresnel);
+    e.field("reflect", m.reflect);
+  e.field("transmit", m.transmit);
+  e.field("ior", m.ior);
+  e.field("tint", m.tint);
+  e.field("fresnel", m.fresnel);
   emit_texture(e, "kd_texture", m.kd_texture, folder);
   emit_texture(e, "ks_texture", m.ks_texture, folder);
   emit_texture(e, "n_texture", m.n_texture, folder);
@@ -267,77 +256,37 @@ void emit_material(Emitter& e, const Material& m, const fs::path& folder) {
 
 void emit_light(Emitter& e, const Light& light) {
   e.open('{');
-  e.key("type");
-  e.string(light_type_name(light.kind));
+  e.field("type", light_type_name(light.kind));
   if (const auto* p = std::get_if<PointLight>(&light.kind)) {
-    e.key("position");
-    e.vec3(p->position);
+    e.field("position", p->position);
   } else if (const auto* d = std::get_if<DirectionalLight>(&light.kind)) {
-    e.key("direction");
-    e.vec3(d->direction);
+    e.field("direction", d->direction);
   } else if (const auto* s = std::get_if<SpotLight>(&light.kind)) {
-    e.key("position");
-    e.vec3(s->position);
-    e.key("direction");
-    e.vec3(s->direction);
-    e.key("cutoff");
-    e.number(s->cutoff);
-    e.key("exponent");
-    e.number(s->exponent);
+    e.field("position", s->position);
+    e.field("direction", s->direction);
+    e.field("cutoff", s->cutoff);
+    e.field("exponent", s->exponent);
   }
-  e.key("color");
-  e.vec3(light.color);
-  e.key("ambient");
-  e.vec3(light.ambient);
-  if (light.diffuse) {
-    e.key("diffuse");
-    e.vec3(*light.diffuse);
-  }
-  if (light.specular) {
-    e.key("specular");
-    e.vec3(*light.specular);
-  }
-  e.key("attenuation");
-  e.vec3(light.attenuation);
-  e.key("falloff");
-  e.string(falloff_name(light.falloff));
-  e.key("eye_space");
-  e.boolean(light.eye_space);
+  e.field("color", light.color);
+  e.field("ambient", light.ambient);
+  if (light.diffuse) e.field("diffuse", *light.diffuse);
+  if (light.specular) e.field("specular", *light.specular);
+  e.field("attenuation", light.attenuation);
+  e.field("falloff", falloff_name(light.falloff));
+  e.field("eye_space", light.eye_space);
   if (light.area) {
     e.key("area");
     e.open('{');
-    e.key("shape");
-    e.string(light.area->shape == LightArea::Shape::rectangle ? "rectangle" : "disk");
-    e.key("u");
-    e.vec3(light.area->u);
-    e.key("v");
-    e.vec3(light.area->v);
+    e.field("shape", light.area->shape == LightArea::Shape::rectangle ? "rectangle" : "disk");
+    e.field("u", light.area->u);
+    e.field("v", light.area->v);
     e.close('}');
   }
   e.close('}');
 }
 
-void emit_object(Emitter& e, const Object& object, const Scene& scene, ArraySink& sink) {
-  const Mesh& mesh = object.mesh;
-  e.open('{');
-  e.key("name");
-  e.string(object.name);
-  if (object.materials.size() == 1 && mesh.material_indices.empty()) {
-    e.key("material");
-    e.string(scene.materials[object.materials[0]].name);
-  } else {
-    e.key("materials");
-    e.raw("[");
-    for (std::size_t k = 0; k < object.materials.size(); ++k) {
-      if (k) e.raw(", ");
-      e.string(scene.materials[object.materials[k]].name);
-    }
-    e.raw("]");
-  }
-  e.key("transform");
-  e.matrix(object.world_from_object);
-  e.key("mesh");
-  e.open('{');
+// A mesh's arrays as the members of the object `e` has open.
+void emit_mesh_arrays(Emitter& e, const Mesh& mesh, ArraySink& sink) {
   e.key("positions");
   sink.write(e, reinterpret_cast<const float*>(mesh.positions.data()), mesh.positions.size() * 3);
   e.key("triangles");
@@ -354,54 +303,79 @@ void emit_object(Emitter& e, const Object& object, const Scene& scene, ArraySink
     e.key("uvs");
     sink.write(e, reinterpret_cast<const float*>(mesh.uvs.data()), mesh.uvs.size() * 2);
   }
+}
+
+void emit_object(Emitter& e, const Object& object, const Scene& scene, ArraySink& sink) {
+  const Mesh& mesh = object_mesh(scene, object);
+  e.open('{');
+  e.field("name", object.name);
+  if (object.materials.size() == 1 && mesh.material_indices.empty()) {
+    e.key("material");
+    e.string(scene.materials[object.materials[0]].name);
+  } else {
+    e.key("materials");
+    e.raw("[");
+    for (std::size_t k = 0; k < object.materials.size(); ++k) {
+      if (k) e.raw(", ");
+      e.string(scene.materials[object.materials[k]].name);
+    }
+    e.raw("]");
+  }
+  e.key("transform");
+  e.matrix(object.world_from_object);
+  if (object.instance_of) {
+    e.field("instance_of", scene.meshes[*object.instance_of].name);
+  } else {
+    e.key("mesh");
+    e.open('{');
+    emit_mesh_arrays(e, mesh, sink);
+    e.close('}');
+  }
   e.close('}');
-  e.close('}');
+}
+
+// The shared meshes (extension), only when there are any: a scene without
+// instances is written exactly as format 1 without the extension reads it.
+void emit_shared_meshes(Emitter& e, const Scene& scene, ArraySink& sink) {
+  if (scene.meshes.empty()) return;
+  e.key("meshes");
+  e.open('[');
+  for (const SharedMesh& shared : scene.meshes) {
+    e.item();
+    e.open('{');
+    e.field("name", shared.name);
+    emit_mesh_arrays(e, shared.mesh, sink);
+    e.close('}');
+  }
+  e.close(']');
 }
 
 void emit_render(Emitter& e, const RenderSettings& r) {
   e.open('{');
-  e.key("method");
-  e.string(method_name(r.method));
-  e.key("model");
-  e.string(model_name(r.model));
-  e.key("shading");
-  e.string(shading_name(r.shading));
-  e.key("local_viewer");
-  e.boolean(r.local_viewer);
-  e.key("two_sided");
-  e.boolean(r.two_sided);
-  e.key("samples");
-  e.integer(r.samples);
-  e.key("max_depth");
-  e.integer(r.max_depth);
-  e.key("threads");
-  e.integer(r.threads);
-  e.key("area_samples");
-  e.integer(r.area_samples);
-  e.key("normal_weighting");
-  e.string(normal_weighting_name(r.normal_weighting));
+  e.field("method", method_name(r.method));
+  e.field("model", model_name(r.model));
+  e.field("shading", shading_name(r.shading));
+  e.field("local_viewer", r.local_viewer);
+  e.field("two_sided", r.two_sided);
+  e.field("samples", r.samples);
+  e.field("max_depth", r.max_depth);
+  e.field("threads", r.threads);
+  e.field("area_samples", r.area_samples);
+  e.field("normal_weighting", normal_weighting_name(r.normal_weighting));
   e.key("radiosity");
   e.open('{');
-  e.key("max_patch_size");
-  e.number(r.radiosity.max_patch_size);
-  e.key("tolerance");
-  e.number(r.radiosity.tolerance);
-  e.key("max_iterations");
-  e.integer(r.radiosity.max_iterations);
-  e.key("display");
-  e.string(r.radiosity.display == RadiosityDisplay::gouraud ? "gouraud" : "two_pass");
+  e.field("max_patch_size", r.radiosity.max_patch_size);
+  e.field("tolerance", r.radiosity.tolerance);
+  e.field("max_iterations", r.radiosity.max_iterations);
+  e.field("display", r.radiosity.display == RadiosityDisplay::gouraud ? "gouraud" : "two_pass");
   e.close('}');
   if (r.region) {
     e.key("region");
     e.open('{');
-    e.key("x");
-    e.integer(r.region->x);
-    e.key("y");
-    e.integer(r.region->y);
-    e.key("width");
-    e.integer(r.region->width);
-    e.key("height");
-    e.integer(r.region->height);
+    e.field("x", r.region->x);
+    e.field("y", r.region->y);
+    e.field("width", r.region->width);
+    e.field("height", r.region->height);
     e.close('}');
   }
   e.close('}');
@@ -433,6 +407,7 @@ std::string emit_scene(const Scene& scene, ArraySink& sink, const fs::path& fold
     emit_light(e, light);
   }
   e.close(']');
+  emit_shared_meshes(e, scene, sink);
   e.key("objects");
   e.open('[');
   for (const Object& object : scene.objects) {

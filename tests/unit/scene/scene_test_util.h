@@ -180,6 +180,13 @@ inline void expect_same_scene(const Scene& a, const Scene& b) {
     EXPECT_EQ(x.falloff, y.falloff);
     EXPECT_EQ(x.eye_space, y.eye_space);
   }
+  const auto same_mesh = [](const Mesh& x, const Mesh& y) {
+    EXPECT_TRUE(same_bits(x.positions, y.positions));
+    EXPECT_TRUE(same_bits(x.triangles, y.triangles));
+    EXPECT_TRUE(same_bits(x.normals, y.normals));
+    EXPECT_EQ(x.material_indices, y.material_indices);
+    EXPECT_TRUE(same_bits(x.uvs, y.uvs));
+  };
   ASSERT_EQ(a.objects.size(), b.objects.size());
   for (std::size_t i = 0; i < a.objects.size(); ++i) {
     SCOPED_TRACE("objects[" + std::to_string(i) + "]");
@@ -187,11 +194,14 @@ inline void expect_same_scene(const Scene& a, const Scene& b) {
     EXPECT_EQ(x.name, y.name);
     EXPECT_EQ(x.materials, y.materials);
     EXPECT_TRUE(same_bits(x.world_from_object, y.world_from_object));
-    EXPECT_TRUE(same_bits(x.mesh.positions, y.mesh.positions));
-    EXPECT_TRUE(same_bits(x.mesh.triangles, y.mesh.triangles));
-    EXPECT_TRUE(same_bits(x.mesh.normals, y.mesh.normals));
-    EXPECT_EQ(x.mesh.material_indices, y.mesh.material_indices);
-    EXPECT_TRUE(same_bits(x.mesh.uvs, y.mesh.uvs));
+    EXPECT_EQ(x.instance_of, y.instance_of);
+    same_mesh(x.mesh, y.mesh);
+  }
+  ASSERT_EQ(a.meshes.size(), b.meshes.size());
+  for (std::size_t i = 0; i < a.meshes.size(); ++i) {
+    SCOPED_TRACE("meshes[" + std::to_string(i) + "]");
+    EXPECT_EQ(a.meshes[i].name, b.meshes[i].name);
+    same_mesh(a.meshes[i].mesh, b.meshes[i].mesh);
   }
   const RenderSettings &ra = a.render, &rb = b.render;
   EXPECT_EQ(ra.method, rb.method);
