@@ -10,6 +10,7 @@
 
 #include "core/geometry/camera_model.h"
 #include "core/geometry/sample_grid.h"
+#include "core/raytrace/optics.h"
 #include "core/shading/illumination.h"
 #include "core/util/error.h"
 #include "povray_compare/pov_text.h"
@@ -21,6 +22,7 @@ namespace {
 // model's ka and emission are written divided by kd; a zero channel would
 // divide by zero (issue 6: 1e-6 for zero channels).
 constexpr float kTinyPigment = 1e-6f;
+constexpr double kPi = 3.14159265358979323846;
 
 Rgb pigment_of(const Rgb& kd) { return glm::max(kd, Rgb(kTinyPigment)); }
 
@@ -403,9 +405,8 @@ class SdlBuilder {
       if (!channels_equal(m.reflect) || std::abs(m.reflect.r + m.transmit - 1.0f) > 1e-6f)
         approximate(path + ".fresnel", "POV-Ray's conserve_energy transmits transmit (1 - reflect - F transmit), ours "
                                        "(1 - F) transmit: the same only when reflect + transmit = 1");
-      if (!lights_.empty())
-        approximate(path + ".fresnel", "POV-Ray's shadow rays through a transmitting surface ignore Fresnel; ours pass "
-                                       "(1 - F) transmit tint at each crossing");
+      // Shadow feelers: shadow_caster_texture and meshes() give them our
+      // (1 - F) transmit tint at every crossing.
     } else if (m.reflect != Rgb(0.0f)) {
       // A coloured reflection exactly: POV-Ray's reflection colour is a
       // per-channel weight (its `metallic` keyword would add an angle
@@ -440,6 +441,28 @@ class SdlBuilder {
     return f;
   }
 
+  // A coloured ks exactly (POV-Ray's phong and specular are one number, and
+  // its `metallic` tints them by an empirical angle-dependent blend of its
+  // own, trace.cpp ComputePhongColour): the texture gets a second layer on
+  // top, a pure filter of colour ks / max(ks) that shows nothing itself.
+  // POV-Ray 3.7 (trace.cpp ComputeLightedTexture) multiplies everything the
+  // layer below lights (ambient, emission, diffuse, highlights) by the
+  // filter colours of the layers above it, but not its reflection nor, with
+  // no transmission, anything else; so the highlight is phong max(ks) x
+  // that colour = ks, and the pigment below is divided by the colour to
+  // keep the rest as it was. Not for transmitting or image-textured
+  // materials (the filter would tint what they pass, and an image cannot be
+  // divided): there POV-Ray takes the mean of the three channels.
+  bool ks_filter_layer(const Material& m) const {
+    return !radiosity_ && m.ks != Rgb(0.0f) && !channels_equal(m.ks) && !(m.transmit > 0.0f) && !m.kd_texture;
+  }
+  float highlight_weight(const Material& m) const {
+    return ks_filter_layer(m) ? std::max({m.ks.r, m.ks.g, m.ks.b}) : channel_mean(m.ks);
+  }
+  Rgb ks_filter_colour(const Material& m) const {
+    return glm::max(m.ks / highlight_weight(m), Rgb(kTinyPigment));
+  }
+
   std::string material_finish(const Material& m, std::size_t index, Rgb& pigment, float& transmit) {
     const std::string path = index_path("materials", index);
     pigment = pigment_of(m.kd);
@@ -455,7 +478,7 @@ class SdlBuilder {
       if (m.ks != Rgb(0.0f)) {
         // Blinn's half vector: POV-Ray's specular with exponent 1/roughness
         // (roughness 0 gives exponent 0).
-        f += " specular " + number(channel_mean(m.ks)) + " roughness " + number(m.n > 0.0f ? 1.0 / m.n : 0.0);
+        f += " specular " + number(highlight_weight(m)) + " roughness " + number(m.n > 0.0f ? 1.0 / m.n : 0.0);
         if (!scene_.render.local_viewer)
           approximate("render.local_viewer",
                       "POV-Ray's highlights always use the direction to the eye (the OpenGL local viewer)");
@@ -463,11 +486,13 @@ class SdlBuilder {
       if (m.emission != Rgb(0.0f)) f += " emission rgb " + vec3(m.emission / pigment);
     } else {
       f = "ambient 1 diffuse 1";
-      if (m.ks != Rgb(0.0f)) f += " phong " + number(channel_mean(m.ks)) + " phong_size " + number(m.n);
+      if (m.ks != Rgb(0.0f)) f += " phong " + number(highlight_weight(m)) + " phong_size " + number(m.n);
     }
-    if (m.ks != Rgb(0.0f) && !channels_equal(m.ks))
-      approximate(path + ".ks", "POV-Ray takes one specular value: the mean of the three channels");
+    if (m.ks != Rgb(0.0f) && !channels_equal(m.ks) && !ks_filter_layer(m))
+      approximate(path + ".ks", "POV-Ray takes one specular value on a transmitting or image-textured surface: the "
+                                "mean of the three channels");
     if (raytrace_) f += raytrace_finish(m, path, pigment, transmit);
+    if (ks_filter_layer(m)) pigment = pigment / ks_filter_colour(m);
     return f;
   }
 
@@ -516,6 +541,7 @@ class SdlBuilder {
 
   void textures() {
     texture_names_.assign(scene_.materials.size(), std::string());
+    shadow_names_.assign(scene_.materials.size(), std::string());
     textured_.assign(scene_.materials.size(), false);
     for (std::uint32_t k : used_materials_) {
       const Material& m = scene_.materials[k];
@@ -539,8 +565,47 @@ class SdlBuilder {
                             : "rgb " + vec3(pigment);
       sdl_ += "#declare " + name + " = texture {  // material " + std::to_string(k) + " \"" +
               comment_text(m.name) + "\"\n  pigment { " + pig + " }\n  finish { " + finish + " }\n}\n";
+      if (ks_filter_layer(lit))
+        sdl_ += "  texture {  // ks's colour (ks_filter_layer)\n  pigment { rgbf <" + number(ks_filter_colour(lit).r) +
+                ", " + number(ks_filter_colour(lit).g) + ", " + number(ks_filter_colour(lit).b) +
+                ", 1> }\n  finish { ambient 0 diffuse 0 }\n}\n";
+      if (raytrace_ && !lights_.empty() && m.fresnel && m.transmit > 0.0f) {
+        shadow_names_[k] = identifier("S", m.name, k);
+        sdl_ += "#declare " + shadow_names_[k] + " = " + shadow_caster_texture(m) + "\n";
+      }
     }
     sdl_ += "\n";
+  }
+
+  // What our shadow feelers keep at each crossing of a Fresnel glass
+  // (WhittedIntegrator::feeler_crossing: transmit tint (1 - F), F on the air
+  // side at the feeler's angle, entering or leaving), as a POV-Ray texture
+  // for a copy of the glass's mesh that only shadow rays see (meshes():
+  // no_image and no_reflection hide it from every ray that starts at the
+  // camera, refracted or reflected, POV-Ray 3.7 trace.h
+  // NoSomethingFlagRayObjectCondition with Ray::IsImageRay; the glass
+  // itself is no_shadow). POV-Ray's shadow rays ignore Fresnel: at each
+  // surface they keep the pigment's filter x colour + transmit (trace.cpp
+  // ComputeShadowTexture), with the pigment evaluated for the shadow ray
+  // and a normal turned to face its origin (ComputeShadowColour). The aoi
+  // pattern is the angle between that normal and the ray over pi, in
+  // [1/2, 1] there, so a colour_map over it gives the crossing our weight:
+  // 256 entries (POV-Ray's most, frame.h MAX_BLEND_MAP_ENTRIES) evenly in
+  // angle, linearly interpolated, are within 0.05/255 of 1 - F for n = 1.45.
+  std::string shadow_caster_texture(const Material& m) const {
+    constexpr int kEntries = 256;
+    std::string map;
+    map.reserve(64 * kEntries);
+    for (int i = 0; i < kEntries; ++i) {
+      const double aoi = 0.5 + 0.5 * i / (kEntries - 1);
+      const float cos_i = static_cast<float>(-std::cos(kPi * aoi));
+      const Rgb pass = m.transmit * m.tint * (1.0f - fresnel_reflectance(cos_i, 1.0f, m.ior));
+      map += "\n    [" + number(aoi) + " rgbf <" + number(pass.r) + ", " + number(pass.g) + ", " + number(pass.b) +
+             ", 1>]";
+    }
+    return "texture {  // shadow feelers through material \"" + comment_text(m.name) +
+           "\" (shadow_caster_texture)\n  pigment { aoi colour_map {" + map +
+           "\n  } }\n  finish { ambient 0 diffuse 0 }\n}\n";
   }
 
   // The id pass's texture for material slot `slot` of object `object`.
@@ -580,20 +645,8 @@ class SdlBuilder {
       if (tris.empty()) continue;
       const Object& object = scene_.objects[o];
       const std::uint32_t first = geometry_.object_first_vertex[o];
-      const std::uint32_t end = geometry_.object_first_vertex[o + 1];
-      std::string s;
-      s.reserve(64 * (end - first) + 48 * tris.size());
-      s += "mesh2 {  // object " + std::to_string(o) + " \"" + comment_text(object.name) + "\"\n";
-      s += "  vertex_vectors {\n    " + std::to_string(end - first);
-      for (std::uint32_t v = first; v < end; ++v) s += ",\n    " + vec3(geometry_.positions[v]);
-      s += "\n  }\n";
-      const bool smooth = !radiosity_ && !id_pass_ &&
-                          (raytrace_ || (raster_ && scene_.render.shading == Shading::phong));
-      if (smooth) {
-        s += "  normal_vectors {\n    " + std::to_string(end - first);
-        for (std::uint32_t v = first; v < end; ++v) s += ",\n    " + vec3(geometry_.normals[v]);
-        s += "\n  }\n";
-      }
+      const std::string points = mesh_points(first, geometry_.object_first_vertex[o + 1]);
+      std::string s = "mesh2 {  // object " + std::to_string(o) + " \"" + comment_text(object.name) + "\"\n" + points;
       // Material slots of this object, in order of first use.
       std::vector<std::uint32_t> slots;
       std::vector<std::uint32_t> slot_of(tris.size());
@@ -606,36 +659,74 @@ class SdlBuilder {
         }
         slot_of[i] = static_cast<std::uint32_t>(it - slots.begin());
       }
+      std::string caster;
       if (baked_ && !id_pass_) {
         s += baked_textures(tris, slot_of, slots, first, *illumination, *camera);
       } else {
         std::string uv_indices;
-        s += uv_vectors(object, tris, slots, uv_indices);
-        std::vector<std::string> list;
-        for (std::uint32_t m : slots)
-          list.push_back(id_pass_ ? id_texture(m, id_serial++) : "texture { " + texture_names_[m] + " }");
-        if (list.size() > 1) {
-          s += "  texture_list {\n    " + std::to_string(list.size());
-          for (const std::string& t : list) s += ",\n    " + t;
-          s += "\n  }\n";
+        const std::string uvs = uv_vectors(object, tris, slots, uv_indices);
+        std::vector<std::string> list, shadows;
+        bool fresnel = false;
+        for (std::uint32_t m : slots) {
+          if (id_pass_) {
+            list.push_back(id_texture(m, id_serial++));
+            continue;
+          }
+          list.push_back("texture { " + texture_names_[m] + " }");
+          fresnel = fresnel || !shadow_names_[m].empty();
+          shadows.push_back("texture { " + (shadow_names_[m].empty() ? texture_names_[m] : shadow_names_[m]) + " }");
         }
-        std::string faces = "  face_indices {\n    " + std::to_string(tris.size());
-        for (std::size_t i = 0; i < tris.size(); ++i) {
-          const glm::uvec3 t = geometry_.triangles[tris[i]] - glm::uvec3(first);
-          faces += ",\n    <" + std::to_string(t.x) + ", " + std::to_string(t.y) + ", " + std::to_string(t.z) + ">";
-          if (list.size() > 1) faces += ", " + std::to_string(slot_of[i]);
-        }
-        faces += "\n  }\n";
-        s += faces + uv_indices;
-        if (list.size() == 1) s += "  " + list[0] + "\n";
+        s += uvs + textured_faces(tris, first, slot_of, list, uv_indices);
+        if (fresnel)
+          caster = "mesh2 {  // object " + std::to_string(o) + "'s shadow feelers (shadow_caster_texture)\n" +
+                   points + uvs + textured_faces(tris, first, slot_of, shadows, uv_indices) +
+                   "  no_image\n  no_reflection\n}\n\n";
       }
       if (raytrace_) s += interior(o, slots);
       // Neither the rasterizer nor radiosity's final gather casts shadow
-      // feelers from lights (issue 6: never `shadowless` lights).
-      if (!raytrace_) s += "  no_shadow\n";
-      s += "}\n\n";
-      sdl_ += s;
+      // feelers from lights (issue 6: never `shadowless` lights); a Fresnel
+      // glass casts its shadow through its caster copy.
+      if (!raytrace_ || !caster.empty()) s += "  no_shadow\n";
+      sdl_ += s + "}\n\n" + caster;
     }
+  }
+
+  // vertex_vectors, and normal_vectors where we shade with interpolated
+  // normals, of the geometry's vertices [first, end).
+  std::string mesh_points(std::uint32_t first, std::uint32_t end) const {
+    std::string s;
+    s.reserve(128 * (end - first));
+    s += "  vertex_vectors {\n    " + std::to_string(end - first);
+    for (std::uint32_t v = first; v < end; ++v) s += ",\n    " + vec3(geometry_.positions[v]);
+    s += "\n  }\n";
+    const bool smooth = !radiosity_ && !id_pass_ && (raytrace_ || (raster_ && scene_.render.shading == Shading::phong));
+    if (!smooth) return s;
+    s += "  normal_vectors {\n    " + std::to_string(end - first);
+    for (std::uint32_t v = first; v < end; ++v) s += ",\n    " + vec3(geometry_.normals[v]);
+    return s + "\n  }\n";
+  }
+
+  // face_indices of `tris` with their textures (a texture_list indexed per
+  // face when there are several, else the one texture for the whole mesh,
+  // which as a modifier follows the `uv_indices`).
+  std::string textured_faces(const std::vector<std::uint32_t>& tris, std::uint32_t first,
+                             const std::vector<std::uint32_t>& slot_of, const std::vector<std::string>& list,
+                             const std::string& uv_indices) const {
+    std::string s;
+    if (list.size() > 1) {
+      s += "  texture_list {\n    " + std::to_string(list.size());
+      for (const std::string& t : list) s += ",\n    " + t;
+      s += "\n  }\n";
+    }
+    s += "  face_indices {\n    " + std::to_string(tris.size());
+    for (std::size_t i = 0; i < tris.size(); ++i) {
+      const glm::uvec3 t = geometry_.triangles[tris[i]] - glm::uvec3(first);
+      s += ",\n    <" + std::to_string(t.x) + ", " + std::to_string(t.y) + ", " + std::to_string(t.z) + ">";
+      if (list.size() > 1) s += ", " + std::to_string(slot_of[i]);
+    }
+    s += "\n  }\n" + uv_indices;
+    if (list.size() == 1) s += "  " + list[0] + "\n";
+    return s;
   }
 
   // Per-corner uv_vectors and one uv_indices entry per face, when a
@@ -758,6 +849,7 @@ class SdlBuilder {
   double radius_ = 1.0;
   std::vector<std::uint32_t> used_materials_;
   std::vector<std::string> texture_names_;
+  std::vector<std::string> shadow_names_;  // per material: its shadow_caster_texture, if it has one
   std::vector<bool> textured_;  // per material: exported with an image_map
   float filter_ = 0.0f;  // the filter channel of the last material_finish's pigment
 

@@ -58,6 +58,9 @@ Imf::Header exr_header(const Image& image, const ImageWriteOptions& options) {
   header.compression() = exr_compression(options.exr_compression);
   const Imf::PixelType type = options.exr_half ? Imf::HALF : Imf::FLOAT;
   for (const char* name : {"R", "G", "B", "A"}) header.channels().insert(name, Imf::Channel(type));
+  for (const ImageWriteOptions::Layer& layer : options.layers)
+    for (const std::string& channel : layer.channels)
+      header.channels().insert(layer.name + "." + channel, Imf::Channel(Imf::FLOAT));
   header.insert("illum:encoding", Imf::StringAttribute("linear"));
   header.insert("oiio:ColorSpace", Imf::StringAttribute("linear"));
   header.insert("Software", Imf::StringAttribute("Illum"));
@@ -94,6 +97,20 @@ Imf::FrameBuffer exr_frame_buffer(const void* pixels, Imf::PixelType type, int w
   return frame;
 }
 
+// The layers' slices, interleaved floats of their own channel count each.
+void insert_layer_slices(const ImageWriteOptions& options, int width, const Imath::Box2i& data_window,
+                         Imf::FrameBuffer& frame) {
+  for (const ImageWriteOptions::Layer& layer : options.layers) {
+    const std::ptrdiff_t x_stride = static_cast<std::ptrdiff_t>(layer.channels.size() * sizeof(float));
+    const std::ptrdiff_t y_stride = x_stride * width;
+    char* base = reinterpret_cast<char*>(const_cast<float*>(layer.values)) - data_window.min.x * x_stride -
+                 data_window.min.y * y_stride;
+    for (std::size_t c = 0; c < layer.channels.size(); ++c)
+      frame.insert(layer.name + "." + layer.channels[c],
+                   Imf::Slice(Imf::FLOAT, base + static_cast<std::ptrdiff_t>(c * sizeof(float)), x_stride, y_stride));
+  }
+}
+
 }  // namespace
 
 void write_exr_file(const std::filesystem::path& file, const std::string& subject, const Image& image,
@@ -109,7 +126,9 @@ void write_exr_file(const std::filesystem::path& file, const std::string& subjec
     }
     const void* pixels = options.exr_half ? static_cast<const void*>(halves.data()) : image.pixels.data();
     const Imf::PixelType type = options.exr_half ? Imf::HALF : Imf::FLOAT;
-    out.setFrameBuffer(exr_frame_buffer(pixels, type, image.width, header.dataWindow()));
+    Imf::FrameBuffer frame = exr_frame_buffer(pixels, type, image.width, header.dataWindow());
+    insert_layer_slices(options, image.width, header.dataWindow(), frame);
+    out.setFrameBuffer(frame);
     out.writePixels(image.height);
   } catch (const std::exception& e) {
     throw Error(Status::io_error, subject, std::string("cannot write: ") + e.what());

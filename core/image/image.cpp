@@ -176,6 +176,10 @@ void write_image(const fs::path& path, const Image& image, const ImageWriteOptio
   check_image_size(path, image);
   const Writer writer = writer_for(path);
   if (writer == Writer::oiio) check_writable_by_oiio(path);
+  if (!options.layers.empty() && writer != Writer::exr)
+    throw Error(Status::invalid_argument, quoted(path),
+                "layers (render passes) can be written only to a multi-layer .exr file, not a " +
+                    path.extension().string() + " file");
 
   TemporaryFile temporary(path);
   switch (writer) {

@@ -62,6 +62,18 @@ struct ImageWriteOptions {
   std::optional<Window> window;
   // String metadata written into the file as they are (name, value).
   std::vector<std::pair<std::string, std::string>> attributes;
+  // EXR only (write_image refuses them for other formats): more layers
+  // beside the image's RGBA, each channel stored as "<name>.<channel>", the
+  // multi-layer convention OpenImageIO and Blender read ("diffuse.R"), as
+  // 32-bit floats whatever exr_half says (depth and indices need them).
+  // `values` holds width x height x channels.size() interleaved floats,
+  // the image's size, and must outlive the write.
+  struct Layer {
+    std::string name;
+    std::vector<std::string> channels;
+    const float* values = nullptr;
+  };
+  std::vector<Layer> layers;
 };
 
 // Reading options. decode_srgb = false gives integer files' stored values

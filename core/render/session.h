@@ -35,6 +35,16 @@ struct RenderOverrides {
   // Render only this crop window of the (overridden) resolution; replaces
   // the scene's render.region. The image is region->width x height.
   std::optional<PixelRegion> region;
+  // Render passes to fill besides the image (core/base/render_passes.h):
+  // Session::render_with_passes returns them; each must be one of the
+  // method's (Error(invalid_argument, "passes") names one that is not).
+  PassSet passes;
+};
+
+// An image and its passes (region-sized like the image).
+struct RenderResult {
+  Image image;
+  PassBuffers passes;
 };
 
 // Applies the overrides to a camera and settings (Error names the bad one).
@@ -115,6 +125,9 @@ class Session {
   // Renders with the overrides (checked with the scene's camera and
   // settings: the scene itself was validated by the edits).
   Image render(const RenderOverrides& overrides, Progress& progress, const ImageSizeCheck& check = {});
+  // The same with overrides.passes filled.
+  RenderResult render_with_passes(const RenderOverrides& overrides, Progress& progress,
+                                  const ImageSizeCheck& check = {});
 
   // A progressive render: first the quick image of `preview_divisor`
   // (handed to on_preview on this thread as soon as it is done), then the
@@ -172,7 +185,7 @@ class Session {
   template <class Item>
   std::size_t append(std::vector<Item> Scene::*items, Item item, SceneChange change);
   const SceneGeometry& current_geometry(Progress* progress);
-  Image render_held(const RenderOverrides& overrides, Progress& progress, const ImageSizeCheck& check);
+  RenderResult render_held(const RenderOverrides& overrides, Progress& progress, const ImageSizeCheck& check);
 
   std::mutex mutex_;
   std::condition_variable edited_;  // an edit released the lock

@@ -70,6 +70,19 @@ Rgb Illumination::direct(std::size_t i, const SurfacePoint& p, const Material& m
   return std::visit([&](const auto& model) { return model.direct(lights_[i], p, m); }, model_);
 }
 
+Illumination::DirectTerms Illumination::direct_terms(std::size_t i, const SurfacePoint& p, const Material& m) const {
+  return std::visit(
+      [&](const auto& model) {
+        const LightFactors f = model.light_factors(lights_[i], p);
+        return DirectTerms{model.direct_from(f, lights_[i], m), model.specular_from(f, lights_[i], m)};
+      },
+      model_);
+}
+
+Rgb Illumination::emission(const Material& m) const {
+  return std::visit([&](const auto& model) { return model.emission(m); }, model_);
+}
+
 Rgb Illumination::shade(const SurfacePoint& p, const Material& m) const {
   return std::visit([&](const auto& model) { return shade_point(model, lights_, p, m); }, model_);
 }

@@ -122,6 +122,14 @@ class PhongModel {
     return direct_from(light_factors(light, p), light, m);
   }
 
+  // The render passes' split of the terms above: direct_from's specular
+  // part, and unshadowed's emission part (none in Phong's model).
+  Rgb specular_from(const LightFactors& f, const PreparedLight& light, const Material& m) const {
+    if (f.specular_scale == 0.0f) return Rgb(0.0f);
+    return light.color * (m.ks * specular_power(f, m));
+  }
+  Rgb emission(const Material&) const { return Rgb(0.0f); }
+
  private:
   Rgb ambient_;
 };
@@ -200,6 +208,13 @@ class OpenGLModel {
     return direct_from(light_factors(light, p), light, m);
   }
 
+  // The render passes' split: direct_from's specular part, unshadowed's e.
+  Rgb specular_from(const LightFactors& f, const PreparedLight& light, const Material& m) const {
+    if (f.specular_scale == 0.0f) return Rgb(0.0f);
+    return specular_power(f, m) * m.ks * light.specular;
+  }
+  Rgb emission(const Material& m) const { return m.emission; }
+
  private:
   glm::vec3 local_eye_direction(const glm::vec3& position) const {
     const glm::vec3 d = camera_position_ - position;
@@ -247,6 +262,18 @@ class Illumination {
   Rgb direct(std::size_t i, const SurfacePoint& p, const Material& m) const;
   // unshadowed + every light's direct term; not clamped.
   Rgb shade(const SurfacePoint& p, const Material& m) const;
+
+  // For render passes (core/base/render_passes.h): light i's direct term
+  // exactly as direct() gives it, and its specular part (the diffuse part
+  // is the difference, so the two passes add up to the term).
+  struct DirectTerms {
+    Rgb direct;
+    Rgb specular;
+  };
+  DirectTerms direct_terms(std::size_t i, const SurfacePoint& p, const Material& m) const;
+  // The emission part of unshadowed() (the OpenGL model's e; none in
+  // Phong's); the rest of it is the ambient pass.
+  Rgb emission(const Material& m) const;
 
  private:
   std::vector<PreparedLight> lights_;

@@ -27,11 +27,11 @@ struct RenderArgs {
   std::string method, model, shading, samples, threads, width, height, memory_limit;
   std::string png_encoding = "srgb";
   std::string exr_compression = "piz";
-  std::string tile, region;
+  std::string tile, region, passes;
   bool quiet = false;
   bool transparent = false;
   CLI::Option *method_opt, *model_opt, *shading_opt, *samples_opt, *threads_opt, *width_opt, *height_opt,
-      *memory_opt, *tile_opt, *region_opt;
+      *memory_opt, *tile_opt, *region_opt, *passes_opt;
 };
 
 // The crop window asked for by --tile or --region (or the scene's
@@ -65,6 +65,18 @@ bool is_exr(const std::string& path) {
   return ext == ".exr";
 }
 
+// --passes writes layers of a multi-layer EXR: refused, before anything is
+// read, for any other output and for a farm tile (`illum merge` merges RGBA).
+void check_passes_flag(const RenderArgs& a) {
+  if (!*a.passes_opt) return;
+  if (!is_exr(a.output))
+    throw Error(Status::invalid_argument, "--passes",
+                "passes are written as the layers of a multi-layer .exr file; the output " + a.output +
+                    " is not .exr");
+  if (*a.tile_opt)
+    throw Error(Status::invalid_argument, "--passes", "cannot be combined with --tile (illum merge merges RGBA only)");
+}
+
 void run_render(const RenderArgs& a) {
   output().quiet = a.quiet;
 
@@ -89,6 +101,7 @@ void run_render(const RenderArgs& a) {
   if (*a.tile_opt && !is_exr(a.output))
     throw Error(Status::invalid_argument, "--output",
                 "a tile must be written to an .exr file (it records where the tile belongs), not " + a.output);
+  check_passes_flag(a);
 
   const auto start = std::chrono::steady_clock::now();
   Session session(a.scene.empty() ? make_default_scene() : read_scene_file(a.scene));
@@ -96,14 +109,17 @@ void run_render(const RenderArgs& a) {
   overrides.region = requested_region(a, session.scene(), overrides, &tile);
   const int full_width = overrides.width.value_or(session.scene().camera.width);
   const int full_height = overrides.height.value_or(session.scene().camera.height);
-  Image image;
+  if (*a.passes_opt)
+    overrides.passes = parse_pass_list(a.passes, overrides.method.value_or(session.scene().render.method), "--passes");
+  RenderResult result;
+  Image& image = result.image;
   {
     ProgressBar bar("rendering");
     const SceneGeometry& geometry = session.geometry(&bar.progress());
     if (geometry.degenerate_triangles > 0)
       print_warning("skipped " + std::to_string(geometry.degenerate_triangles) +
                     " degenerate (zero-area) triangle" + (geometry.degenerate_triangles == 1 ? "" : "s"));
-    image = session.render(overrides, bar.progress());
+    result = session.render_with_passes(overrides, bar.progress());
   }
   // The scene's background is a colour like any other, so files are opaque
   // (as POV-Ray writes them) unless coverage is asked for.
@@ -121,6 +137,7 @@ void run_render(const RenderArgs& a) {
                                (a.transparent ? " | transparent" : "");
     write_options = tile_write_options(write_options, *overrides.region, full_width, full_height, tile, render);
   }
+  write_options.layers = pass_layers(result.passes);
   write_image(a.output, image, write_options);
 
   if (!a.quiet) {
@@ -172,6 +189,11 @@ void add_render_command(CLI::App& app) {
   args->region_opt = cmd->add_option("--region", args->region,
                                      "Render only X,Y,WIDTH,HEIGHT (pixels from the top-left; default the scene's "
                                      "render.region, else the whole image); an .exr records where it belongs");
+  args->passes_opt = cmd->add_option(
+      "--passes", args->passes,
+      "Render passes as layers of the .exr output (channels diffuse.R ...): all, or a comma-separated list of "
+      "emission, ambient, diffuse, specular, reflection, transmission, background, direct, indirect, depth, normal, "
+      "object_index, material_index (the method's; the summed ones add up to the image before clamping)");
   cmd->add_flag("-q,--quiet", args->quiet, "No progress bar, no warnings, no summary line");
   cmd->add_flag("--transparent", args->transparent,
                 "Keep coverage in the alpha channel (0 on background); by default images are opaque");

@@ -9,8 +9,11 @@ Principled gold ball and a floor under a square area light.
   wrote) through the add-on's Compare with POV-Ray operator, i.e. `illum
   compare` without --thresholds: no approximation reported, and the default
   exact thresholds pass (at most 0.1 % of pixels over 1/255, none over 5/255
-  away from silhouettes). Met with the balls made Principled plastic (the
-  area light alone); with the glass and the gold not yet (see below).
+  away from silhouettes), with the glass and the gold, and with the balls
+  made Principled plastic (the area light alone). The gold's tinted
+  highlight goes to POV-Ray as a filter layer over its texture, the glass's
+  Fresnel-weighted shadow as a copy of its mesh that only shadow rays see
+  (povray_compare/README.md says how and why).
 
 The floor is plain here; test_area_light_scene_textured.py runs the same
 tests with the issue's textured floor (a checkerboard PNG file through an
@@ -165,15 +168,9 @@ class MustShowScene(unittest.TestCase):
     def test_radiosity_f12_equals_cli(self):
         self.check_f12_equals_cli("radiosity", "RADIOSITY")
 
-    # NOT MET yet (issue 14): POV-Ray export still approximates two things
-    # that are not the area light's (povray_compare's sdl_writer says so):
-    # POV-Ray's shadow rays through glass ignore Fresnel while ours pass
-    # (1 - F) at each crossing (the glass ball's shadow, and what sees it:
-    # 4 % of pixels over 5/255, max 54/255, 2026-12-17), and POV-Ray takes
-    # one specular value where the gold's ks is coloured. Marked an expected
-    # failure so that the day both are exact it reports an unexpected
-    # success (which fails the run): then remove this mark.
-    @unittest.expectedFailure
+    # 2026-12-17: 0.0057 % of pixels over 1/255 (2), none over 5/255, max
+    # 4.4/255 away from silhouettes; before the ks filter layer and the
+    # shadow caster: 5.3 % over 1/255, max 54/255.
     def test_raytraced_export_matches_povray_exactly(self):
         self.compare_with_povray("compare")
 

@@ -5,7 +5,7 @@ ray-traced export against POV-Ray at the exact thresholds) with the floor's
 Base Colour an Image Texture of a PNG file on its UV map. A separate ctest so
 that a failure of the textured path does not hide the plain scene's results.
 F12 equals `illum render` with every method; both POV-Ray comparisons are
-expected failures today (see below and test_area_light_scene.py).
+expected failures (POV-Ray does not filter textures: see below).
 Run by ctest inside Blender (see CMakeLists.txt)."""
 import os
 import sys
@@ -21,15 +21,25 @@ S.OUT = T.out_dir("area_light_scene_textured")
 
 
 class TexturedMustShowScene(S.MustShowScene):
-    # NOT MET yet (issue 14): with the checkerboard floor even the opaque
-    # balls' comparison has 0.19 % of pixels over 1/255 (max 4.9/255, none
-    # over 5/255; 2026-12-17), on the far floor where the texture is
-    # minified: Illum's filtered lookups against POV-Ray's image_map
-    # (textures are TEX's). An unexpected success fails the run: then drop
-    # this override.
+    # NOT MET (issue 14): POV-Ray 3.7's image_map has no MIP-mapping nor any
+    # footprint: it point-samples the image (bilinear between texels) at
+    # each ray, so it aliases wherever the texture is minified, while ours
+    # filters with the pixel's footprint (the texture_filtering test holds
+    # that against a supersampled render, the reference for filtering).
+    # With the checkerboard floor the two differ where it is minified: the
+    # far floor, and the floor seen refracted through the glass ball (a
+    # ball lens shrinks it, and secondary rays carry a widened footprint).
+    # 2026-12-17: plastic balls 0.136 % of pixels over 1/255 (max 4.2/255,
+    # none over 5/255); glass and gold 0.85 % over 1/255, 135 over 5/255
+    # (max 31.9/255), all of it inside the glass ball and on the far floor.
+    # An unexpected success fails the run: then drop these overrides.
     @unittest.expectedFailure
     def test_area_light_alone_matches_povray_exactly(self):
         super().test_area_light_alone_matches_povray_exactly()
+
+    @unittest.expectedFailure
+    def test_raytraced_export_matches_povray_exactly(self):
+        super().test_raytraced_export_matches_povray_exactly()
 
 
 if __name__ == "__main__":

@@ -96,38 +96,50 @@ void expect_pixel(const Image& image, int x, int y, const glm::dvec3& expected, 
 
 const int kPixels[][2] = {{3, 4}, {20, 10}, {32, 24}, {45, 30}, {60, 44}, {10, 40}};
 
-TEST(SdlWriter, PhongModelPointLightMatchesTheSeedsFormula) {
+// The seed's Phong model at pixel (x, y) of the quad z = 0 seen from
+// (0, 0, 5), one point light at distance factor 1:
+// Ij = Iaj kdj + Ipj (kdj cos(phi) + ksj cos^n(theta)).
+glm::dvec3 seed_phong(const Camera& c, int x, int y, const glm::dvec3& light, const glm::dvec3& ip,
+                      const glm::dvec3& ia, const glm::dvec3& kd, const glm::dvec3& ks, double n) {
+  const glm::dvec3 p = hit_plane(c, x, y);
+  const glm::dvec3 normal(0, 0, 1);
+  const glm::dvec3 L = glm::normalize(light - p);
+  const glm::dvec3 V = glm::normalize(glm::dvec3(0, 0, 5) - p);
+  const glm::dvec3 R = 2.0 * glm::dot(normal, L) * normal - L;
+  const double cos_phi = glm::dot(normal, L), cos_theta = std::max(glm::dot(R, V), 0.0);
+  return ia * kd + ip * (kd * cos_phi + ks * std::pow(cos_theta, n));
+}
+
+// A quad of material `m` under one point light at `light`, seen from (0, 0, 5).
+Scene lit_quad_scene(const Material& m, const glm::vec3& light, const glm::vec3& ambient) {
   Scene scene;
   scene.camera = test_camera({0, 0, 5}, 64, 48);
-  scene.ambient = {0.1f, 0.2f, 0.05f};
+  scene.ambient = ambient;
+  scene.materials = {m};
+  Light l;
+  l.kind = PointLight{light};
+  scene.lights = {l};
+  scene.objects = {quad(4.0f, 0)};
+  return scene;
+}
+
+TEST(SdlWriter, PhongModelPointLightMatchesTheSeedsFormula) {
   Material m;
   m.name = "clay";
   m.kd = {0.6f, 0.4f, 0.0f};  // a zero channel: exported as 1e-6
   m.ks = {0.5f, 0.5f, 0.5f};
   m.n = 12.0f;
-  scene.materials = {m};
-  Light l;
-  l.kind = PointLight{{1.0f, 0.8f, 2.0f}};
-  l.color = {1.0f, 0.9f, 0.7f};
-  scene.lights = {l};
-  scene.objects = {quad(4.0f, 0)};
+  Scene scene = lit_quad_scene(m, {1.0f, 0.8f, 2.0f}, {0.1f, 0.2f, 0.05f});
+  scene.lights[0].color = {1.0f, 0.9f, 0.7f};
   scene.render.method = Method::raster;
   scene.render.shading = Shading::phong;
   const Image image = render_pov(scene, "phong_point");
   ASSERT_EQ(image.width, 64);
   ASSERT_EQ(image.height, 48);
-  for (const auto& px : kPixels) {
-    const glm::dvec3 p = hit_plane(scene.camera, px[0], px[1]);
-    const glm::dvec3 n(0, 0, 1);
-    const glm::dvec3 L = glm::normalize(glm::dvec3(1.0, 0.8, 2.0) - p);
-    const glm::dvec3 V = glm::normalize(glm::dvec3(0, 0, 5) - p);
-    const glm::dvec3 R = 2.0 * glm::dot(n, L) * n - L;
-    const double cos_phi = glm::dot(n, L), cos_theta = std::max(glm::dot(R, V), 0.0);
-    const glm::dvec3 kd(0.6, 0.4, 0.0), ip(1.0, 0.9, 0.7), ia(0.1, 0.2, 0.05);
-    // Ij = Iaj kdj + Ipj (kdj cos(phi) + ksj cos^n(theta)), d = 1.
-    const glm::dvec3 expected = ia * kd + ip * (kd * cos_phi + 0.5 * std::pow(cos_theta, 12.0));
-    expect_pixel(image, px[0], px[1], expected);
-  }
+  for (const auto& px : kPixels)
+    expect_pixel(image, px[0], px[1],
+                 seed_phong(scene.camera, px[0], px[1], {1.0, 0.8, 2.0}, {1.0, 0.9, 0.7}, {0.1, 0.2, 0.05},
+                            {0.6, 0.4, 0.0}, glm::dvec3(0.5), 12.0));
 }
 
 TEST(SdlWriter, PhongLinearFalloffDividesDiffuseByDistance) {
@@ -432,13 +444,86 @@ TEST(SdlWriter, KdTextureIsAUvMappedImageMap) {
   EXPECT_GE(checked, 10);
 }
 
+// A coloured ks (a Principled metal's highlight) through the filter layer
+// (sdl_writer.cpp ks_filter_layer): the seed's formula per channel.
+TEST(SdlWriter, ColouredKsIsExactThroughAFilterLayer) {
+  Material m;
+  m.name = "gold";
+  m.kd = {0.3f, 0.2f, 0.05f};
+  m.ks = {0.9f, 0.6f, 0.2f};
+  m.n = 12.0f;
+  Scene scene = lit_quad_scene(m, {1.0f, 0.8f, 2.0f}, {0.1f, 0.2f, 0.05f});
+  scene.render.method = Method::raytrace;
+  pov::SdlExport e;
+  const Image image = render_pov(scene, "coloured_ks", pov::Pass::beauty, &e);
+  EXPECT_TRUE(e.approximations.empty());
+  for (const auto& px : kPixels)
+    expect_pixel(image, px[0], px[1],
+                 seed_phong(scene.camera, px[0], px[1], {1.0, 0.8, 2.0}, glm::dvec3(1.0), {0.1, 0.2, 0.05},
+                            {0.3, 0.2, 0.05}, {0.9, 0.6, 0.2}, 12.0));
+}
+
+// Our shadow feelers through Fresnel glass keep transmit tint (1 - F) per
+// crossing (POV-Ray's own shadow rays would keep transmit tint): a glass
+// pane between a point light and a matte floor, the floor's pixels whose
+// eye rays miss the pane against Fresnel's formula (Born & Wolf 1.5.2,
+// written out here).
+TEST(SdlWriter, ShadowThroughFresnelGlassKeepsOneMinusF) {
+  Scene scene;
+  scene.camera = test_camera({0, 0, 5}, 64, 48);
+  Material floor, glass;
+  floor.name = "floor";
+  floor.kd = {0.8f, 0.8f, 0.8f};
+  floor.ks = Rgb(0.0f);
+  glass.name = "glass";
+  glass.kd = Rgb(0.0f);
+  glass.ks = Rgb(0.0f);
+  glass.transmit = 1.0f;
+  glass.fresnel = true;
+  glass.ior = 1.5f;
+  glass.tint = {1.0f, 0.9f, 0.8f};
+  scene.materials = {floor, glass};
+  const glm::dvec3 light(-6.0, 0.0, 2.0);
+  Light l;
+  l.kind = PointLight{glm::vec3(light)};
+  scene.lights = {l};
+  Object pane = quad(0.8f, 1, "pane");
+  for (glm::vec3& v : pane.mesh.positions) v = glm::vec3(v.x - 3.0f, v.y, 1.0f);
+  scene.objects = {quad(4.0f, 0), pane};
+  scene.render.method = Method::raytrace;
+  pov::SdlExport e;
+  const Image image = render_pov(scene, "fresnel_shadow", pov::Pass::beauty, &e);
+  EXPECT_TRUE(e.approximations.empty());
+  int checked = 0;
+  for (int y = 0; y < 48; y += 3)
+    for (int x = 0; x < 64; x += 3) {
+      const glm::dvec3 p = hit_plane(scene.camera, x, y);
+      const glm::dvec3 to_light = light - p;
+      const glm::dvec3 at_pane = p + to_light * ((1.0 - p.z) / to_light.z);
+      const glm::dvec3 eye_at_pane = glm::mix(glm::dvec3(0, 0, 5), p, 4.0 / 5.0);
+      const auto inside = [](const glm::dvec3& q, double margin) {
+        return std::abs(q.x + 3.0) < 0.8 - margin && std::abs(q.y) < 0.8 - margin;
+      };
+      if (!inside(at_pane, 0.05) || inside(eye_at_pane, -0.05) || std::abs(p.x) > 3.9 || std::abs(p.y) > 3.9) continue;
+      const glm::dvec3 L = glm::normalize(to_light);
+      const double c = L.z, n2 = 1.5;
+      const double sin_t = std::sqrt(1.0 - c * c) / n2, cos_t = std::sqrt(1.0 - sin_t * sin_t);
+      const double rs = (c - n2 * cos_t) / (c + n2 * cos_t), rp = (cos_t - n2 * c) / (cos_t + n2 * c);
+      const double f = 0.5 * (rs * rs + rp * rp);
+      expect_pixel(image, x, y, glm::dvec3(0.8 * c * (1.0 - f)) * glm::dvec3(1.0, 0.9, 0.8));
+      ++checked;
+    }
+  EXPECT_GE(checked, 10);
+}
+
 TEST(SdlWriter, StrictRefusesWhatPovRayCannotRepresent) {
   Scene scene;
   scene.camera = test_camera({0, 0, 5}, 16, 12);
   scene.render.shading = Shading::phong;
   Material m;
   m.name = "odd";
-  m.ks = {0.9f, 0.1f, 0.1f};  // per-channel ks
+  m.ks = {0.9f, 0.1f, 0.1f};  // per-channel ks on a transmitting surface
+  m.transmit = 0.5f;
   scene.materials = {m};
   scene.objects = {quad(1.0f, 0)};
   const SceneGeometry g = build_scene_geometry(scene, scene.render.normal_weighting);
