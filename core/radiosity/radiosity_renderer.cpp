@@ -27,6 +27,16 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// Shadow feelers per emitting patch and sample of the two-pass display.
+constexpr int kEmitterFeelers = 16;
+
+std::vector<Rgb> material_emissions(const Scene& scene) {
+  std::vector<Rgb> out;
+  out.reserve(scene.materials.size());
+  for (const Material& m : scene.materials) out.push_back(m.emission);
+  return out;
+}
+
 bool has_eye_space_lights(const Scene& scene) {
   return std::any_of(scene.lights.begin(), scene.lights.end(), [](const Light& l) { return l.eye_space; });
 }
@@ -67,7 +77,9 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
   if (!mesh_ || mesh_patch_size_ != scene.render.radiosity.max_patch_size) build_mesh(scene, geometry, progress);
   // The lamps' irradiance H of the leaves.
   stages.enter(0.7, 0.85);
-  if (!lit_ || (has_eye_space_lights(scene) && lit_camera_ != scene.camera.world_from_camera)) light_leaves(scene, progress);
+  if (!lit_ || (has_eye_space_lights(scene) && lit_camera_ != scene.camera.world_from_camera) ||
+      lit_emission_ != material_emissions(scene))
+    light_leaves(scene, progress);
   // Step 3.
   stages.enter(0.85, 1.0);
   std::vector<std::pair<Rgb, Rgb>> radiosity_materials;  // (rho, E) per material
@@ -118,57 +130,83 @@ void RadiosityRenderer::build_mesh(const Scene& scene, const SceneGeometry& geom
   stats_.remeshed = true;
 }
 
-// Shadow feelers from each leaf's four sample points to every lamp.
+// Shadow feelers from each leaf's four sample points to every lamp and to
+// every emitter gathered as an area light.
 void RadiosityRenderer::light_leaves(const Scene& scene, Progress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t n = mesh_->hierarchy.element_count();
-  check_memory(n, sizeof(Rgb), "radiosity", "the lamp irradiance");
+  check_memory(n, 2 * sizeof(Rgb), "radiosity", "the lamp irradiance");
   irradiance_.assign(n, Rgb(0.0f));
+  emitters_ = EmitterLight(mesh_->patches, scene.materials, kEmitterFeelers);
+  emitter_irradiance_.assign(emitters_.empty() ? 0 : n, Rgb(0.0f));
   const Illumination illumination(scene);
   const std::size_t leaves = mesh_->leaves.size();
   const std::size_t chunk = 256;
   std::vector<std::uint64_t> rays((leaves + chunk - 1) / chunk, 0);
-  if (!illumination.lights().empty()) {
+  if (!illumination.lights().empty() || !emitters_.empty()) {
     parallel_for(rays.size(), scene.render.threads, progress, [&](std::size_t c) {
-      std::vector<glm::dvec3> points;
-      for (std::size_t i = c * chunk; i < std::min(leaves, (c + 1) * chunk); ++i) {
-        const std::uint32_t e = mesh_->leaves[i];
-        const Cell& cell = mesh_->element_cell[e];
-        const PatchRoot& root = mesh_->patches.roots[cell.root];
-        points.clear();
-        cell_sample_points(root, cell, 1, points);
-        Rgb sum(0.0f);
-        for (const glm::dvec3& p : points) sum += lamp_irradiance(illumination, *rays_, glm::vec3(p), root.normal, rays[c]);
-        irradiance_[e] = sum / static_cast<float>(points.size());
-      }
+      light_chunk(illumination, c * chunk, std::min(leaves, (c + 1) * chunk), rays[c]);
     });
   }
   stats_.lamp_rays = 0;
   for (std::uint64_t r : rays) stats_.lamp_rays += r;
   lit_ = true;
   lit_camera_ = scene.camera.world_from_camera;
+  lit_emission_ = material_emissions(scene);
   solved_ = indirect_valid_ = false;
   stats_.lamp_seconds = seconds_since(t0);
   stats_.relit = true;
+}
+
+// Leaves [begin, end): the mean over each one's sample points of the lamps'
+// irradiance, and the gathered emitters' mean irradiance over the leaf.
+void RadiosityRenderer::light_chunk(const Illumination& illumination, std::size_t begin, std::size_t end,
+                                    std::uint64_t& rays) {
+  std::vector<glm::dvec3> points;
+  std::array<glm::dvec3, 4> polygon;
+  for (std::size_t i = begin; i < end; ++i) {
+    const std::uint32_t e = mesh_->leaves[i];
+    const Cell& cell = mesh_->element_cell[e];
+    const PatchRoot& root = mesh_->patches.roots[cell.root];
+    points.clear();
+    cell_sample_points(root, cell, 1, points);
+    Rgb sum(0.0f);
+    for (const glm::dvec3& p : points) sum += lamp_irradiance(illumination, *rays_, glm::vec3(p), root.normal, rays);
+    irradiance_[e] = sum / static_cast<float>(points.size());
+    if (emitters_.empty()) continue;
+    const int sides = cell_polygon(root, cell, polygon);
+    emitter_irradiance_[e] = emitters_.polygon_irradiance(*rays_, std::span(polygon.data(), sides), root.normal,
+                                                          cell.root, points, rays);
+  }
 }
 
 void RadiosityRenderer::solve_brightness(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   const RadiosityHierarchy& h = mesh_->hierarchy;
   const std::size_t n = h.element_count();
-  std::vector<Rgb> emission(n, Rgb(0.0f));
+  emission_.assign(n, Rgb(0.0f));
   rho_.assign(n, Rgb(0.0f));
   for (std::size_t e = 0; e < n; ++e) {
     if (h.is_cluster[e]) continue;
     const Material& m = scene.materials.at(mesh_->patches.roots[mesh_->element_cell[e].root].material);
     rho_[e] = m.kd;
-    emission[e] = m.emission;
+    emission_[e] = m.emission;
   }
   SolverSettings s;
   s.tolerance = scene.render.radiosity.tolerance;
   s.max_iterations = scene.render.radiosity.max_iterations;
   s.threads = scene.render.threads;
-  stats_.solve = solve_radiosity(h, rho_, emission, irradiance_, s, brightness_, progress);
+  if (emitters_.empty()) {
+    stats_.solve = solve_radiosity(h, rho_, emission_, irradiance_, s, brightness_, progress);
+  } else {
+    // The gathered emitters' direct light is in the irradiance, so the links
+    // carry only what the emitters reflect.
+    std::vector<Rgb> irradiance(n), unlinked(n, Rgb(0.0f));
+    for (std::size_t e = 0; e < n; ++e) irradiance[e] = irradiance_[e] + emitter_irradiance_[e];
+    for (std::uint32_t e : mesh_->leaves)
+      if (emitters_.gathers(mesh_->element_cell[e].root)) unlinked[e] = emission_[e];
+    stats_.solve = solve_radiosity(h, rho_, emission_, irradiance, s, brightness_, progress, unlinked);
+  }
   solved_settings_ = scene.render.radiosity;
   if (!vertex_layout_) {
     vertex_brightness_ = VertexBrightness(*mesh_, geometry.positions.size(), progress);
@@ -183,11 +221,16 @@ void RadiosityRenderer::solve_brightness(const Scene& scene, const SceneGeometry
 
 const VertexBrightness& RadiosityRenderer::indirect_brightness() {
   if (indirect_valid_) return indirect_;
-  // B - rho H at the leaves: the emission and the interreflected light,
-  // without the lamps' direct light, which the two-pass display adds per
-  // pixel (exactly 0 where nothing but a lamp lights a patch).
+  // B - rho H at the leaves: the interreflected light, without the lamps'
+  // direct light, which the two-pass display adds per pixel (exactly 0 where
+  // nothing but a lamp lights a patch). With emitters gathered as area
+  // lights, also without the emission and the emitters' direct light, which
+  // the display adds per pixel too.
   std::vector<Rgb> indirect(brightness_.size(), Rgb(0.0f));
-  for (std::uint32_t e : mesh_->leaves) indirect[e] = brightness_[e] - rho_[e] * irradiance_[e];
+  for (std::uint32_t e : mesh_->leaves) {
+    indirect[e] = brightness_[e] - rho_[e] * irradiance_[e];
+    if (!emitters_.empty()) indirect[e] -= emission_[e] + rho_[e] * emitter_irradiance_[e];
+  }
   indirect_ = vertex_brightness_;  // the same layout
   indirect_.update(*mesh_, indirect);
   indirect_valid_ = true;
@@ -214,6 +257,7 @@ RadiosityRenderer::KeptSamples::View* RadiosityRenderer::view_for(const Scene& s
 // What the tiles of one render share.
 struct RadiosityRenderer::Frame {
   const SceneGeometry& geometry;
+  std::span<const Material> materials;
   const CameraModel camera;
   const SampleGrid grid;
   const std::vector<Tile> tiles;
@@ -221,6 +265,7 @@ struct RadiosityRenderer::Frame {
   const glm::vec4 background;
   const VertexBrightness& shown;     // B (gouraud) or B - rho H (two-pass)
   const LampDisplay* lamps;          // the two-pass display's first pass; null for gouraud or no lamps
+  const EmitterLight* emitters;      // the same for emitting patches; null for gouraud or none gathered
   Progress& progress;
   std::vector<std::uint64_t> rays, located;  // per tile
   std::vector<RayCounts> feelers;            // per tile
@@ -234,14 +279,17 @@ Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometr
   stages.enter(0.95, 1.0);
   const int width = scene.camera.width, height = scene.camera.height;
   Image image(width, height, Image::Uninitialized{});  // the tiles cover every pixel
-  const bool two_pass = scene.render.radiosity.display == RadiosityDisplay::two_pass && !scene.lights.empty();
-  std::unique_ptr<LampDisplay> lamps = two_pass ? std::make_unique<LampDisplay>(scene, geometry, *rays_) : nullptr;
+  const bool two_pass = scene.render.radiosity.display == RadiosityDisplay::two_pass &&
+                        (!scene.lights.empty() || !emitters_.empty());
+  std::unique_ptr<LampDisplay> lamps =
+      two_pass && !scene.lights.empty() ? std::make_unique<LampDisplay>(scene, geometry, *rays_) : nullptr;
+  const EmitterLight* emitters = two_pass && !emitters_.empty() ? &emitters_ : nullptr;
   const SampleGrid grid(std::max(1, scene.render.samples));
   std::vector<Tile> tiles = make_tiles(width, height, kTileSize);
   KeptSamples::View* kept = view_for(scene, geometry, tiles, grid.count());
-  Frame frame{geometry, CameraModel(scene.camera, width, height), grid, std::move(tiles), kept,
+  Frame frame{geometry, scene.materials, CameraModel(scene.camera, width, height), grid, std::move(tiles), kept,
               glm::vec4(scene.background, 0.0f), two_pass ? indirect_brightness() : vertex_brightness_, lamps.get(),
-              progress, {}, {}, {}};
+              emitters, progress, {}, {}, {}};
   frame.rays.assign(frame.tiles.size(), 0);
   frame.located.assign(frame.tiles.size(), 0);
   frame.feelers.assign(frame.tiles.size(), RayCounts{});
@@ -249,7 +297,7 @@ Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometr
   // are not kept.
   check_memory(static_cast<std::uint64_t>(kTileSize) * kTileSize * static_cast<std::uint64_t>(grid.count()) *
                    static_cast<std::uint64_t>(resolve_thread_count(scene.render.threads)),
-               sizeof(Ray) + (kept ? 0 : kSampleBytes) + (lamps ? sizeof(Rgb) : 0), "render.samples",
+               sizeof(Ray) + (kept ? 0 : kSampleBytes) + (two_pass ? sizeof(Rgb) : 0), "render.samples",
                "the radiosity image's per-tile buffers");
   const std::vector<std::size_t> needed = tiles_to_render(frame.tiles, scene);  // the render region's
   render_tiles(frame.tiles, needed, grid.count(), scene.render.threads, progress, image,
@@ -284,7 +332,7 @@ bool RadiosityRenderer::render_tile(Frame& frame, std::size_t ti, std::span<glm:
     where = own_locations;
   }
   std::vector<Ray> primary;
-  if (!(state & kTraced) || frame.lamps) primary = tile_primary_rays(frame.camera, t, frame.grid);
+  if (!(state & kTraced) || frame.lamps || frame.emitters) primary = tile_primary_rays(frame.camera, t, frame.grid);
   if (!(state & kTraced)) {
     // The tile's primary rays as one coherent stream.
     rays_->intersect(primary, hits, 0.0f, std::numeric_limits<float>::infinity(), true);
@@ -296,11 +344,12 @@ bool RadiosityRenderer::render_tile(Frame& frame, std::size_t ti, std::span<glm:
   }
   if (kept) kept->tile_state[ti] = kTraced | kLocated;
   std::vector<Rgb> direct;
+  if (frame.lamps || frame.emitters) direct.assign(count, Rgb(0.0f));
   if (frame.lamps) {
-    direct.resize(count);
     frame.lamps->shade(primary, hits, direct, frame.feelers[ti], frame.progress);
     if (frame.progress.should_stop()) return false;  // parallel_for throws Status::cancelled
   }
+  if (frame.emitters) add_emitter_light(frame, ti, primary, hits, direct);
   shade_samples(frame, where, direct, values);
   return true;
 }
@@ -317,6 +366,25 @@ void RadiosityRenderer::locate_samples(const SceneGeometry& geometry, std::span<
     const glm::vec3 p = (1.0f - hit.u - hit.v) * geometry.positions[tri.x] + hit.u * geometry.positions[tri.y] +
                         hit.v * geometry.positions[tri.z];
     where[k] = vertex_brightness_.locate(*mesh_, mesh_->patches.triangle_root[hit.triangle], p);
+  }
+}
+
+// The emitting patches' part of the two-pass display's first pass: each
+// sample's emission plus rho times the light the emitters send it directly.
+void RadiosityRenderer::add_emitter_light(Frame& frame, std::size_t tile, std::span<const Ray> primary,
+                                          std::span<const RayScene::Hit> hits, std::span<Rgb> direct) const {
+  std::vector<EmitterLight::Receiver> receivers(hits.size());
+  for (std::size_t k = 0; k < hits.size(); ++k) {
+    if (!hits[k].hit()) continue;
+    const std::uint32_t root = mesh_->patches.triangle_root[hits[k].triangle];
+    receivers[k] = {primary[k].origin + hits[k].t * primary[k].direction, mesh_->patches.roots[root].normal, root};
+  }
+  std::vector<Rgb> light(hits.size());
+  emitters_.irradiance(*rays_, receivers, light, frame.feelers[tile].shadow);
+  for (std::size_t k = 0; k < hits.size(); ++k) {
+    if (receivers[k].root == kNoIndex) continue;
+    const Material& m = frame.materials[mesh_->patches.roots[receivers[k].root].material];
+    direct[k] += m.emission + m.kd * light[k];
   }
 }
 

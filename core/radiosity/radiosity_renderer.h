@@ -10,16 +10,21 @@
 //      Embree scene as the ray tracer (CameraModel::primary_ray). With
 //      render.radiosity.display "two_pass" (the default) the lamps' direct
 //      light is not interpolated but evaluated per pixel with shadow feelers
-//      by the ray tracer's own integrator (LampDisplay, direct_light.h), and
-//      the interpolated part is B - rho H, the emission and interreflected
-//      light: the classic two-pass display, with sharp shadows and spot
-//      edges whatever the mesh; "gouraud" interpolates B itself (the seed's).
+//      by the ray tracer's own integrator (LampDisplay, direct_light.h);
+//      emitting patches (up to EmitterLight::kMaxEmitters of them) are
+//      gathered per pixel as area lights (emitter_light.h), and in the solve
+//      too, per leaf, so that the links carry only reflected light; the
+//      interpolated part is B - E - rho H, the interreflected light: the
+//      classic two-pass display, with sharp shadows and spot edges whatever
+//      the mesh; "gouraud" interpolates B itself (the seed's).
 //
 // The solution is view-independent and kept between renders; what is rebuilt
 // depends on what changed (Renderer::invalidate):
 //   camera    -> re-render only (lamps with eye_space also re-light);
 //   materials -> re-solve only, from the previous solution, and only when a
-//                kd changed (a ks or n edit keeps the solution): no rays are
+//                kd or an emission changed (a ks or n edit keeps the
+//                solution; an emission edit also re-gathers the emitters'
+//                direct light, with rays): after a kd edit no rays are
 //                cast for meshing, links or lamps, nor for the image
 //                (below). The refinement does not depend on kd, so after
 //                a kd edit the image is a fresh render's; it does follow
@@ -50,6 +55,7 @@
 #include <vector>
 
 #include "core/radiosity/direct_light.h"
+#include "core/radiosity/emitter_light.h"
 #include "core/film/kept_views.h"
 #include "core/radiosity/radiosity_mesh.h"
 #include "core/radiosity/radiosity_solver.h"
@@ -64,7 +70,7 @@ namespace illum {
 struct RadiosityStats {
   RadiosityMeshStats mesh;        // patches, elements, links, rays of meshing and linking
   SolveReport solve;              // iterations, residual, error bound, converged
-  std::uint64_t lamp_rays = 0;    // shadow feelers of the last lamp pass
+  std::uint64_t lamp_rays = 0;    // shadow feelers of the last lamp pass (lamps and emitters, at the leaves)
   std::uint64_t render_rays = 0;  // primary rays traced by the last render (kept hits are not traced)
   std::uint64_t render_located = 0;  // samples of the last render located in the mesh (not kept)
   std::uint64_t render_feelers = 0;  // the two-pass display's shadow feelers in the last render
@@ -146,6 +152,7 @@ class RadiosityRenderer final : public Renderer {
   void check_solve_input(const Scene& scene) const;
   void build_mesh(const Scene& scene, const SceneGeometry& geometry, Progress& progress);
   void light_leaves(const Scene& scene, Progress& progress);
+  void light_chunk(const Illumination& illumination, std::size_t begin, std::size_t end, std::uint64_t& rays);
   void solve_brightness(const Scene& scene, const SceneGeometry& geometry, Progress& progress);
   // B - rho H interpolated like B (the two-pass display's second pass),
   // brought up to date with the solution on first use.
@@ -157,6 +164,8 @@ class RadiosityRenderer final : public Renderer {
   bool render_tile(Frame& frame, std::size_t tile, std::span<glm::vec4> values) const;
   void locate_samples(const SceneGeometry& geometry, std::span<const RayScene::Hit> hits,
                       std::span<VertexBrightness::Location> where) const;
+  void add_emitter_light(Frame& frame, std::size_t tile, std::span<const Ray> primary,
+                         std::span<const RayScene::Hit> hits, std::span<Rgb> direct) const;
   void shade_samples(const Frame& frame, std::span<const VertexBrightness::Location> where,
                      std::span<const Rgb> direct, std::span<glm::vec4> values) const;
   void record_render_stats(const Frame& frame);
@@ -169,10 +178,14 @@ class RadiosityRenderer final : public Renderer {
   std::uint64_t mesh_generation_ = 0;    // counts the meshes built, to key the kept locations
   KeptSamples views_;
   std::vector<Rgb> irradiance_;          // lamps' H per element (leaves)
+  std::vector<Rgb> emitter_irradiance_;  // the gathered emitters' H per element (leaves; empty: none)
   bool lit_ = false;
+  std::vector<Rgb> lit_emission_;        // each material's emission the emitters were gathered for
   glm::mat4 lit_camera_{0.0f};           // for eye_space lamps
   std::vector<Rgb> brightness_;          // B per element
   std::vector<Rgb> rho_;                 // rho per element (leaves), as solved for
+  std::vector<Rgb> emission_;            // E per element (leaves), as solved for
+  EmitterLight emitters_;                // the emitting roots gathered as area lights (leaves and pixels)
   bool solved_ = false;
   RadiositySettings solved_settings_{};
   std::vector<std::pair<Rgb, Rgb>> solved_materials_;  // each material's (kd, emission) the solution is for

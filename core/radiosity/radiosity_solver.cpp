@@ -57,11 +57,14 @@ struct Solver {
   // same, in the same order, so the result is bit for bit that of gathering
   // from b.
   std::vector<WideRgb> wide;
+  // What the links do not carry of each element's brightness, pulled like
+  // it (empty: nothing): wide holds b - unlinked.
+  std::vector<Rgb> unlinked;
   float change = 0.0f;  // largest |B_new - B_old| of a leaf in the current sweep
 
   void set(std::uint32_t e, const Rgb& v) {
     b[e] = v;
-    wide[e] = widen(v);
+    wide[e] = widen(unlinked.empty() ? v : v - unlinked[e]);
   }
 
   Rgb gathered(std::uint32_t e) const {
@@ -134,10 +137,7 @@ struct Solver {
   }
 
   void pull_ancestors(std::uint32_t e) {
-    for (std::uint32_t a = h.parent[e]; a != RadiosityHierarchy::kNone; a = h.parent[a]) {
-      Rgb sum(0.0f);
-      set(a, children_mean(h, b, a));
-    }
+    for (std::uint32_t a = h.parent[e]; a != RadiosityHierarchy::kNone; a = h.parent[a]) set(a, children_mean(h, b, a));
   }
 };
 
@@ -226,25 +226,34 @@ void sweep(Solver& s, Progress& progress) {
   }
 }
 
+// Every element's value from its leaves' (top-level elements pull their trees).
+void pull_forest(const RadiosityHierarchy& h, std::vector<Rgb>& b) {
+  for (std::uint32_t e = 0; e < h.element_count(); ++e)
+    if (h.parent[e] == RadiosityHierarchy::kNone) pull_all(h, b, e);
+}
+
 }  // namespace
 
 SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const Rgb> reflectance,
                             std::span<const Rgb> emission, std::span<const Rgb> irradiance,
                             const SolverSettings& settings, std::vector<Rgb>& brightness,
-                            Progress& progress) {
+                            Progress& progress, std::span<const Rgb> unlinked) {
   const std::size_t n = hierarchy.element_count();
   if (reflectance.size() != n || emission.size() != n || irradiance.size() != n ||
-      hierarchy.link_begin.size() != n + 1)
+      hierarchy.link_begin.size() != n + 1 || (!unlinked.empty() && unlinked.size() != n))
     throw Error(Status::internal, "solve_radiosity", "per-element arrays disagree in length");
   const bool warm = brightness.size() == n;
   if (!warm) {
     brightness.assign(emission.begin(), emission.end());
-    for (std::uint32_t e = 0; e < n; ++e)
-      if (hierarchy.parent[e] == RadiosityHierarchy::kNone) pull_all(hierarchy, brightness, e);
+    pull_forest(hierarchy, brightness);
   }
-  check_memory(n, sizeof(WideRgb), "radiosity", "the solver's brightness");
-  Solver s{hierarchy, reflectance, emission, irradiance, brightness, std::vector<WideRgb>(n)};
-  for (std::size_t e = 0; e < n; ++e) s.wide[e] = widen(brightness[e]);
+  check_memory(n, sizeof(WideRgb) + (unlinked.empty() ? 0 : sizeof(Rgb)), "radiosity", "the solver's brightness");
+  Solver s{hierarchy, reflectance, emission, irradiance, brightness, std::vector<WideRgb>(n), {}};
+  if (!unlinked.empty()) {
+    s.unlinked.assign(unlinked.begin(), unlinked.end());
+    pull_forest(hierarchy, s.unlinked);
+  }
+  for (std::uint32_t e = 0; e < n; ++e) s.set(e, brightness[e]);
   SolveReport report;
   report_row_sums(s, hierarchy, reflectance, report);
   const StoppingRule rule{1.0 - report.m_norm, settings.tolerance};

@@ -100,10 +100,13 @@ struct SolveReport {
 // `irradiance` is the light arriving directly from the scene's lamps, per unit
 // area. `brightness` is the starting guess when it has one entry per element
 // (a previous solution speeds up a re-solve), otherwise it is reset to E.
-// Throws Error(cancelled) through `progress`.
+// `unlinked` (per element, read at leaves; empty: none) is emission the
+// links do not carry, because `irradiance` already holds the light it sends
+// directly (emitting patches gathered per point, as area lights: the links
+// then carry B - unlinked). Throws Error(cancelled) through `progress`.
 SolveReport solve_radiosity(const RadiosityHierarchy& hierarchy, std::span<const Rgb> reflectance,
                             std::span<const Rgb> emission, std::span<const Rgb> irradiance,
                             const SolverSettings& settings, std::vector<Rgb>& brightness,
-                            Progress& progress);
+                            Progress& progress, std::span<const Rgb> unlinked = {});
 
 }  // namespace illum

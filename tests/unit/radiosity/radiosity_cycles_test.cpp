@@ -6,8 +6,14 @@
 // denoising, a 1-pixel box filter, linear EXR). Illum's radiosity image at
 // the scene's own settings (render.samples raised to match the box filter)
 // is compared by relative RMS over 4 x 4-pixel blocks, the ceiling's
-// blocks on their own included (the issue's target is 2 %; see the limits). Both images are clamped to [0, 1] per pixel
-// first, as Illum's are (only the lamp exceeds 1). The reference's own noise
+// blocks on their own included (the issue's target is 2 %; see the limits).
+// Both images are clamped to [0, 1] per pixel first, as Illum's are. Blocks
+// holding a pixel of the lamp itself (a reference pixel above 1 in every
+// channel: only the emitter exceeds 1) are left out: the emitter's own
+// brightness is the input E, and a pixel the lamp's edge crosses is clamped
+// after the pixel filter in Cycles' image (17 x coverage, 1 for any cover
+// over 6 %) but sample by sample in Illum's, so those blocks measured the
+// clamp (up to 79 % apart) rather than the light. The reference's own noise
 // over such blocks has not been measured yet (the two seeds' renders were
 // averaged; comparing them is the way to do it).
 #include <algorithm>
@@ -44,7 +50,7 @@ bool sees_ceiling(const Scene& scene, int x, int y) {
 
 struct BlockError {
   double rms = 0.0, ceiling_rms = 0.0, worst = 0.0, ceiling_bias = 0.0;
-  int blocks = 0, ceiling_blocks = 0;
+  int blocks = 0, ceiling_blocks = 0, lamp_blocks = 0;
 };
 
 // Relative RMS over 4 x 4 blocks and channels of `a` against `reference`.
@@ -55,13 +61,18 @@ BlockError block_error(const Scene& scene, const Image& a, const Image& referenc
   for (int by = 0; by + kBlock <= a.height; by += kBlock)
     for (int bx = 0; bx + kBlock <= a.width; bx += kBlock) {
       glm::dvec3 ma(0.0), mr(0.0);
-      bool ceiling = true;
+      bool ceiling = true, lamp = false;
       for (int y = by; y < by + kBlock; ++y)
         for (int x = bx; x < bx + kBlock; ++x) {
           ma += glm::dvec3(glm::clamp(glm::vec3(a.at(x, y)), 0.0f, 1.0f));
           mr += glm::dvec3(glm::clamp(glm::vec3(reference.at(x, y)), 0.0f, 1.0f));
           ceiling = ceiling && sees_ceiling(scene, x, y);
+          lamp = lamp || glm::all(glm::greaterThan(glm::vec3(reference.at(x, y)), glm::vec3(1.0f)));
         }
+      if (lamp) {
+        ++out.lamp_blocks;
+        continue;
+      }
       for (int c = 0; c < 3; ++c) {
         if (mr[c] < 0.005 * kBlock * kBlock) continue;  // the black outside of the box
         const double e = ma[c] / mr[c] - 1.0;
@@ -98,18 +109,23 @@ TEST(RadiosityCycles, CornellBoxWithinTwoPercentOfCycles) {
   const Image image = renderer.render(scene, geometry, progress);
   if (const char* out = std::getenv("ILLUM_RADIOSITY_CYCLES_IMAGE")) write_image(out, image);
   const BlockError e = block_error(scene, image, reference);
-  std::printf("Cornell box vs Cycles: relative RMS %.2f%% over %d blocks (worst %.1f%%), ceiling %.2f%% (mean %+.2f%%) over %d "
-              "blocks; %zu leaves, %zu links, %.2f s mesh + %.2f s solve\n",
-              100.0 * e.rms, e.blocks, 100.0 * e.worst, 100.0 * e.ceiling_rms, 100.0 * e.ceiling_bias, e.ceiling_blocks,
+  std::printf("Cornell box vs Cycles: relative RMS %.2f%% over %d blocks (worst %.1f%%; %d lamp blocks left out), ceiling "
+              "%.2f%% (mean %+.2f%%) over %d blocks; %zu leaves, %zu links, %.2f s mesh + %.2f s solve\n",
+              100.0 * e.rms, e.blocks, 100.0 * e.worst, e.lamp_blocks, 100.0 * e.ceiling_rms, 100.0 * e.ceiling_bias,
+              e.ceiling_blocks,
               renderer.stats().mesh.leaves, renderer.stats().mesh.links, renderer.stats().mesh_seconds,
               renderer.stats().solve_seconds);
   EXPECT_GT(e.ceiling_blocks, 40);
   // The issue asks for 2 % on both. Not reached yet: these limits hold what
-  // is reached (a regression net; the ceiling, lit only indirectly, reads
-  // about 9 % dark, the rest of the error sits along edges).
+  // is reached (a regression net). With the emitter's direct light gathered
+  // per pixel (emitter_light.h) the floor's and blocks' lit faces are within
+  // 1-3 %; what is left is indirect light: the ceiling, lit only
+  // indirectly, reads about 5-7 % dark, the walls' and floor's front edges
+  // (beside the box's open side) 7-17 % bright, the tall block's foot 20 %
+  // dark.
   std::printf("  NOT AT THE ISSUE'S TARGET (2 %%): held at what is reached\n");
-  EXPECT_LT(e.rms, 0.13);
-  EXPECT_LT(e.ceiling_rms, 0.23);
+  EXPECT_LT(e.rms, 0.065);
+  EXPECT_LT(e.ceiling_rms, 0.08);
 }
 
 }  // namespace
