@@ -219,6 +219,23 @@ class RenderOptions(ctypes.Structure):
     ]
 
 
+# ---- instances (illum.h "instances"; issue 15) ----------------------------------
+
+
+class InstanceDesc(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", ctypes.c_uint32),
+        ("name", ctypes.c_char_p),
+        ("shared_mesh", ctypes.c_uint32),
+        ("world_from_object", _f16),
+        ("materials", _u32p),
+        ("material_count", ctypes.c_uint32),
+    ]
+
+
+# ---- end of instances -----------------------------------------------------------
+
+
 # ---- errors -----------------------------------------------------------------
 
 
@@ -324,6 +341,10 @@ def declarations():
         "illum_render_image": (S, [H, c.POINTER(RenderOptions), c.POINTER(c.c_float), c.c_size_t]),
         "illum_get_vertex_radiosity": (S, [H, c.c_uint32, c.POINTER(c.c_float), c.c_size_t]),
         "illum_write_image": (S, [c.c_char_p, c.POINTER(c.c_float), c.c_uint32, c.c_uint32, c.c_int32]),
+        # instances
+        "illum_add_shared_mesh": (S, [H, c.POINTER(MeshDesc), c.POINTER(c.c_uint32)]),
+        "illum_init_instance_desc": (None, [c.POINTER(InstanceDesc)]),
+        "illum_add_instances": (S, [H, c.POINTER(InstanceDesc), c.c_uint32, c.POINTER(c.c_uint32)]),
     }
 
 
@@ -456,6 +477,10 @@ def light_desc():
 
 def mesh_desc():
     return _new_desc(MeshDesc, "illum_init_mesh_desc")
+
+
+def instance_desc():
+    return _new_desc(InstanceDesc, "illum_init_instance_desc")
 
 
 def render_settings():
@@ -592,6 +617,20 @@ class Scene:
         i = ctypes.c_uint32()
         _call("illum_add_mesh", self.handle, ctypes.byref(desc), ctypes.byref(i))
         return i.value
+
+    def add_shared_mesh(self, desc):
+        """A mesh that instances show (illum_add_shared_mesh): desc's name and
+        arrays; its transform and materials are not used. Returns its index."""
+        i = ctypes.c_uint32()
+        _call("illum_add_shared_mesh", self.handle, ctypes.byref(desc), ctypes.byref(i))
+        return i.value
+
+    def add_instances(self, descs):
+        """Adds the InstanceDesc array `descs` (a ctypes array) in one call;
+        returns the object index of the first."""
+        first = ctypes.c_uint32()
+        _call("illum_add_instances", self.handle, descs, len(descs), ctypes.byref(first))
+        return first.value
 
     def set_mesh_transform(self, index, matrix16):
         m = (ctypes.c_float * 16)(*matrix16)

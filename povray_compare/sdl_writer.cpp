@@ -72,7 +72,9 @@ class SdlBuilder {
  public:
   SdlBuilder(const Scene& scene, const SceneGeometry& geometry, const ExportOptions& options, SdlExport& out)
       : scene_(scene),
-        geometry_(geometry),
+        // Instances as copies of their shared mesh (issue 15): the mesh2 per
+        // object below is the geometry the renderers shade, bit for bit.
+        geometry_(geometry.flattened()),
         options_(options),
         out_(out),
         lights_(prepare_lights(scene)),

@@ -11,6 +11,7 @@ The result keeps the maps from Blender's datablocks to the library's indices,
 so the viewport can send edits (a material, a light, a transform) without
 exporting again.
 """
+import ctypes
 import os
 import re
 import time
@@ -141,11 +142,15 @@ class ExportedScene:
 
     # -- meshes --
 
+    def _slot_indices(self, slot_materials):
+        """The library indices of an object's slot materials (the default
+        material for an object without slots)."""
+        return np.array([self.material(m) for m in slot_materials] or [self.material(None)], dtype=np.uint32)
+
     def _mesh_desc(self, name, arrays, slot_materials, matrix):
         """The IllumMeshDesc of one mesh; the returned materials array must
         live until the library call that copies it."""
-        materials = np.array([self.material(m) for m in slot_materials] or [self.material(None)],
-                             dtype=np.uint32)
+        materials = self._slot_indices(slot_materials)
         d = capi.mesh_desc()
         d.name = name.encode("utf-8")
         d.world_from_object[:] = camera_export.matrix16(matrix)
@@ -165,6 +170,38 @@ class ExportedScene:
                 arrays.uvs = np.zeros(arrays.triangle_count * 6, dtype=np.float32)
             d.uvs = capi.float_ptr(arrays.uvs)
         return d, materials
+
+    def add_instances(self, mesh_name, arrays, uses):
+        """One shared mesh for `arrays` (illum_add_shared_mesh) and one
+        instance of it per use, (name, owner, slot_materials, matrix,
+        is_instance), added in one call (illum_add_instances): the library
+        keeps the mesh once, however many objects show it (issue 15)."""
+        textured = [m for use in uses for m in use[2] if material_export.has_texture(m)]
+        d, _materials = self._mesh_desc(mesh_name, arrays, textured[:1] or uses[0][2], uses[0][3])
+        try:
+            shared = self.scene.add_shared_mesh(d)
+        except capi.IllumError as e:
+            raise ExportError("Object '%s': %s" % (uses[0][0], self.name_material_paths(str(e)))) from e
+        descs = (capi.InstanceDesc * len(uses))()
+        keep = []  # the arrays the descs point into, alive until the call
+        for desc, (name, _owner, slot_materials, matrix, _is_instance) in zip(descs, uses):
+            materials = self._slot_indices(slot_materials)
+            keep.append(materials)
+            desc.struct_size = ctypes.sizeof(capi.InstanceDesc)
+            desc.name = name.encode("utf-8")
+            desc.shared_mesh = shared
+            desc.world_from_object[:] = camera_export.matrix16(matrix)
+            desc.materials = capi.uint32_ptr(materials)
+            desc.material_count = len(materials)
+        try:
+            first = self.scene.add_instances(descs)
+        except capi.IllumError as e:
+            raise ExportError("Object '%s': %s" % (mesh_name, self.name_material_paths(str(e)))) from e
+        for i, (_name, owner, _slots, _matrix, is_instance) in enumerate(uses):
+            self.object_meshes.setdefault(owner, []).append((first + i, is_instance))
+            self.mesh_objects.append((owner, arrays))
+        self.triangle_count += arrays.triangle_count * len(uses)
+        self.vertex_count += arrays.vertex_count * len(uses)
 
     def add_mesh(self, name, owner, arrays, slot_materials, matrix, is_instance):
         d, _materials = self._mesh_desc(name, arrays, slot_materials, matrix)
@@ -300,6 +337,7 @@ def export_depsgraph(depsgraph, camera_desc=None, for_viewport=False, test_break
         out.set_world(bscene.world)
 
         cache = {} if mesh_cache is None else mesh_cache
+        uses = {}  # mesh key -> the objects that show it, in depsgraph order
         used = set()
         count = 0
         for inst in depsgraph.object_instances:
@@ -333,7 +371,9 @@ def export_depsgraph(depsgraph, camera_desc=None, for_viewport=False, test_break
                 owner = inst.parent.original.name
             else:
                 name, owner = obj.name, obj.name
-            out.add_mesh(name, owner, arrays, _slot_materials(obj), inst.matrix_world.copy(), inst.is_instance)
+            uses.setdefault(key, []).append((name, owner, _slot_materials(obj), inst.matrix_world.copy(),
+                                             inst.is_instance))
+        _add_meshes(out, cache, uses)
         for key in [k for k in cache if k not in used]:
             del cache[key]  # objects no longer in the scene
     except BaseException:
@@ -341,6 +381,18 @@ def export_depsgraph(depsgraph, camera_desc=None, for_viewport=False, test_break
         raise
     out.seconds = time.perf_counter() - start
     return out
+
+
+def _add_meshes(out, cache, uses):
+    """Each mesh once: a mesh shown by one object is that object's own; one
+    shown by several (collection instances, particles, Geometry Nodes
+    instances) is a shared mesh with an instance per object."""
+    for k, (key, objects) in enumerate(uses.items()):
+        arrays = cache[key]
+        if len(objects) == 1:
+            out.add_mesh(objects[0][0], objects[0][1], arrays, objects[0][2], objects[0][3], objects[0][4])
+        else:
+            out.add_instances("%s/%s#%d" % (key[0], key[1], k), arrays, objects)
 
 
 def save_scene_file(depsgraph, path, binary_buffers=True):

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <string>
+#include <tuple>
 
 #include "core/geometry/normals.h"
 #include "core/util/error.h"
@@ -317,10 +318,9 @@ namespace {
 // triangles placed where its object's vertices go, in object order.
 SceneGeometry flatten(const SceneGeometry& g) {
   SceneGeometry f;
-  f.generation = g.generation;
-  f.degenerate_triangles = g.degenerate_triangles;
-  f.bounds_min = g.bounds_min;
-  f.bounds_max = g.bounds_max;
+  // The same geometry: the same key for renderers' caches, counts and bounds.
+  std::tie(f.generation, f.degenerate_triangles, f.bounds_min, f.bounds_max) =
+      std::tie(g.generation, g.degenerate_triangles, g.bounds_min, g.bounds_max);
   const std::size_t objects = g.object_first_vertex.empty() ? 0 : g.object_first_vertex.size() - 1;
   std::vector<std::uint32_t> instance_of_object(objects, SceneGeometry::kNoInstance);
   for (std::size_t i = 0; i < g.instances.size(); ++i) instance_of_object[g.instances[i].object] = static_cast<std::uint32_t>(i);

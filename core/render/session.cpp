@@ -166,6 +166,24 @@ std::size_t Session::add_object(Object object) {
   return scene_.objects.size() - 1;
 }
 
+std::size_t Session::add_shared_mesh(SharedMesh mesh) {
+  const Hold hold(*this, Access::edit);
+  validate_shared_mesh(mesh, scene_.meshes.size(), scene_.meshes);
+  scene_.meshes.push_back(std::move(mesh));
+  return scene_.meshes.size() - 1;  // nothing shows it until an instance does
+}
+
+std::size_t Session::add_objects(std::vector<Object> objects) {
+  const Hold hold(*this, Access::edit);
+  const std::size_t first = scene_.objects.size();
+  for (std::size_t i = 0; i < objects.size(); ++i)
+    validate_object(objects[i], first + i, scene_.materials, scene_.meshes);
+  scene_.objects.insert(scene_.objects.end(), std::make_move_iterator(objects.begin()),
+                        std::make_move_iterator(objects.end()));
+  invalidate(SceneChange::geometry);
+  return first;
+}
+
 void Session::set_material(std::size_t index, Material material) {
   const Hold hold(*this, Access::edit);
   check_item_index(index, scene_.materials.size(), "materials");

@@ -102,6 +102,11 @@ class Session {
   std::size_t add_material(Material material);
   std::size_t add_light(Light light);
   std::size_t add_object(Object object);
+  // Instancing (extension, issue 15): a shared mesh, checked as meshes[k] of
+  // a file would be, and objects that are instances of the shared meshes
+  // (or have their own), checked with them; returns the first new index.
+  std::size_t add_shared_mesh(SharedMesh mesh);
+  std::size_t add_objects(std::vector<Object> objects);
 
   void set_material(std::size_t index, Material material);
   void set_light(std::size_t index, Light light);

@@ -35,6 +35,13 @@ void validate_scene(const Scene& scene);
 // object is checked without walking the others. For an instance the shared
 // mesh is not at hand: its index is checked when the geometry is built.
 void validate_object(const Object& object, std::size_t index, const std::vector<Material>& materials);
+// The same with the scene's shared meshes at hand: an instance's mesh index,
+// slots and uvs are checked too.
+void validate_object(const Object& object, std::size_t index, const std::vector<Material>& materials,
+                     const std::vector<SharedMesh>& meshes);
+// What validate_scene checks of a shared mesh that would be meshes[index]
+// after `meshes` (its arrays, a unique non-empty name).
+void validate_shared_mesh(const SharedMesh& mesh, std::size_t index, const std::vector<SharedMesh>& meshes);
 
 // A copy of the scene without its objects: what an edit of anything but the
 // meshes needs validated, without copying or walking every triangle.

@@ -288,20 +288,23 @@ void check_object(const Object& object, std::size_t index, const std::vector<Mat
     check_own_mesh(object, path, materials, status);
 }
 
-// Shared meshes: unique non-empty names, arrays checked once for all their
-// instances.
+// A shared mesh: a non-empty name, `earlier` (its index in `seen`) not
+// taken, arrays checked once for all its instances.
+void check_shared_mesh(const SharedMesh& mesh, std::size_t index,
+                       std::unordered_map<std::string, std::size_t>& seen, Status status) {
+  const std::string path = element("meshes", index);
+  if (mesh.name.empty()) throw Error(status, child(path, "name"), "is empty (instances name their mesh)");
+  const auto [it, fresh] = seen.emplace(mesh.name, index);
+  if (!fresh)
+    throw Error(status, child(path, "name"),
+                "\"" + mesh.name + "\" is also the name of " + element("meshes", it->second) +
+                    " (mesh names must be unique)");
+  check_mesh_arrays(mesh.mesh, path, status);
+}
+
 void check_shared_meshes(const std::vector<SharedMesh>& meshes, Status status) {
   std::unordered_map<std::string, std::size_t> seen;
-  for (std::size_t i = 0; i < meshes.size(); ++i) {
-    const std::string path = element("meshes", i);
-    if (meshes[i].name.empty()) throw Error(status, child(path, "name"), "is empty (instances name their mesh)");
-    const auto [it, fresh] = seen.emplace(meshes[i].name, i);
-    if (!fresh)
-      throw Error(status, child(path, "name"),
-                  "\"" + meshes[i].name + "\" is also the name of " + element("meshes", it->second) +
-                      " (mesh names must be unique)");
-    check_mesh_arrays(meshes[i].mesh, path, status);
-  }
+  for (std::size_t i = 0; i < meshes.size(); ++i) check_shared_mesh(meshes[i], i, seen, status);
 }
 
 void check_objects(const Scene& scene, Status status) {
@@ -378,6 +381,17 @@ void validate_scene(const Scene& scene) { scene_detail::validate_scene(scene, St
 
 void validate_object(const Object& object, std::size_t index, const std::vector<Material>& materials) {
   scene_detail::check_object(object, index, materials, nullptr, Status::invalid_argument);
+}
+
+void validate_object(const Object& object, std::size_t index, const std::vector<Material>& materials,
+                     const std::vector<SharedMesh>& meshes) {
+  scene_detail::check_object(object, index, materials, &meshes, Status::invalid_argument);
+}
+
+void validate_shared_mesh(const SharedMesh& mesh, std::size_t index, const std::vector<SharedMesh>& meshes) {
+  std::unordered_map<std::string, std::size_t> seen;
+  for (std::size_t i = 0; i < meshes.size(); ++i) seen.emplace(meshes[i].name, i);
+  scene_detail::check_shared_mesh(mesh, index, seen, Status::invalid_argument);
 }
 
 Scene scene_without_objects(const Scene& scene) {

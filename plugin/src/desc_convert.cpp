@@ -202,27 +202,20 @@ void desc_from_light(const Light& l, IllumLightDesc& d) {
   store_vec3(l.area ? l.area->v : glm::vec3(0.0f), d.area_v);
 }
 
-Object object_from_desc(const IllumMeshDesc& d) {
-  require_pointer(d.name, "desc.name");
+namespace {
+
+// The arrays of a mesh desc, copied (the Session checks their values).
+Mesh mesh_from_desc(const IllumMeshDesc& d) {
   const std::size_t nv = d.vertex_count, nt = d.triangle_count;
   if (nv > 0 && d.positions == nullptr)
     throw Error(Status::invalid_argument, "desc.positions", "is NULL but desc.vertex_count is " + std::to_string(nv));
   if (nt > 0 && d.triangles == nullptr)
     throw Error(Status::invalid_argument, "desc.triangles",
                 "is NULL but desc.triangle_count is " + std::to_string(nt));
-  if (d.material_count == 0)
-    throw Error(Status::invalid_argument, "desc.material_count", "must be at least 1");
-  require_pointer(d.materials, "desc.materials");
-
-  Object o;
-  o.name = d.name;
-  o.world_from_object = matrix_from_rows(d.world_from_object, "desc.world_from_object");
-  o.materials.assign(d.materials, d.materials + d.material_count);
-
   check_memory(nv, sizeof(glm::vec3) * (d.normals ? 2 : 1), "desc.positions", "copying the mesh's vertices");
   check_memory(nt, sizeof(glm::uvec3) + (d.material_indices ? sizeof(std::uint32_t) : 0), "desc.triangles",
                "copying the mesh's triangles");
-  Mesh& mesh = o.mesh;
+  Mesh mesh;
   mesh.positions.resize(nv);
   for (std::size_t v = 0; v < nv; ++v) mesh.positions[v] = vec3_from(d.positions + 3 * v);
   if (d.normals) {
@@ -234,6 +227,39 @@ Object object_from_desc(const IllumMeshDesc& d) {
     mesh.triangles[t] = glm::uvec3(d.triangles[3 * t], d.triangles[3 * t + 1], d.triangles[3 * t + 2]);
   if (d.material_indices) mesh.material_indices.assign(d.material_indices, d.material_indices + nt);
   uvs_from_desc(d, mesh);
+  return mesh;
+}
+
+// An object's name, transform and materials (`prefix` names the desc).
+void place_object(Object& o, const char* name, const float* world_from_object, const std::uint32_t* materials,
+                  std::uint32_t material_count, const std::string& prefix) {
+  require_pointer(name, (prefix + ".name").c_str());
+  if (material_count == 0)
+    throw Error(Status::invalid_argument, prefix + ".material_count", "must be at least 1");
+  require_pointer(materials, (prefix + ".materials").c_str());
+  o.name = name;
+  o.world_from_object = matrix_from_rows(world_from_object, prefix + ".world_from_object");
+  o.materials.assign(materials, materials + material_count);
+}
+
+}  // namespace
+
+Object object_from_desc(const IllumMeshDesc& d) {
+  Object o;
+  place_object(o, d.name, d.world_from_object, d.materials, d.material_count, "desc");
+  o.mesh = mesh_from_desc(d);
+  return o;
+}
+
+SharedMesh shared_mesh_from_desc(const IllumMeshDesc& d) {
+  require_pointer(d.name, "desc.name");
+  return {d.name, mesh_from_desc(d)};
+}
+
+Object instance_from_desc(const IllumInstanceDesc& d, const std::string& path) {
+  Object o;
+  place_object(o, d.name, d.world_from_object, d.materials, d.material_count, path);
+  o.instance_of = d.shared_mesh;
   return o;
 }
 

@@ -26,6 +26,10 @@ void desc_from_light(const Light& light, IllumLightDesc& desc);
 // The arrays copied as they are: the Session's add_object / set_object_mesh
 // check their values (indices, finiteness) with the scene format's messages.
 Object object_from_desc(const IllumMeshDesc& desc);
+// Instancing: the mesh of a desc (name and arrays) as a shared mesh, and an
+// instance desc as an object (`path` names it in messages: "descs[3]").
+SharedMesh shared_mesh_from_desc(const IllumMeshDesc& desc);
+Object instance_from_desc(const IllumInstanceDesc& desc, const std::string& path);
 
 // Keeps the fields of `current` that the struct does not carry.
 RenderSettings settings_from_desc(const IllumRenderSettings& desc, const RenderSettings& current);

@@ -1,6 +1,7 @@
 // Scenes: creation, loading, saving, the description structs, additions and
 // edits. Every entry point runs inside guarded(): see abi_support.h.
 #include <string>
+#include <vector>
 
 #include "abi_support.h"
 #include "core/scene/default_scene.h"
@@ -227,6 +228,35 @@ ILLUM_API IllumStatus illum_set_mesh(IllumScene scene, uint32_t index, const Ill
       if (named.name == nullptr) named.name = s.scene().objects[index].name.c_str();
       s.set_object_mesh(index, object_from_desc(named));
     });
+  });
+}
+
+ILLUM_API IllumStatus illum_add_shared_mesh(IllumScene scene, const IllumMeshDesc* desc, uint32_t* out_index) {
+  return guarded("illum_add_shared_mesh", [&] {
+    check_desc(desc, "IllumMeshDesc", "desc", "illum_init_mesh_desc");
+    const std::size_t index = find_scene(scene)->session.add_shared_mesh(shared_mesh_from_desc(*desc));
+    if (out_index) *out_index = static_cast<uint32_t>(index);
+  });
+}
+
+ILLUM_API void illum_init_instance_desc(IllumInstanceDesc* desc) {
+  if (!start_desc(desc)) return;
+  rows_from_matrix(Object{}.world_from_object, desc->world_from_object);
+}
+
+ILLUM_API IllumStatus illum_add_instances(IllumScene scene, const IllumInstanceDesc* descs, uint32_t count,
+                                          uint32_t* out_first_index) {
+  return guarded("illum_add_instances", [&] {
+    if (count > 0) require_pointer(descs, "descs");
+    std::vector<Object> objects;
+    objects.reserve(count);
+    for (uint32_t i = 0; i < count; ++i) {
+      const std::string path = "descs[" + std::to_string(i) + "]";
+      check_desc(&descs[i], "IllumInstanceDesc", path.c_str(), "illum_init_instance_desc");
+      objects.push_back(instance_from_desc(descs[i], path));
+    }
+    const std::size_t first = find_scene(scene)->session.add_objects(std::move(objects));
+    if (out_first_index) *out_first_index = static_cast<uint32_t>(first);
   });
 }
 

@@ -34,6 +34,8 @@ STRUCTS = {
     "IllumRenderSettings": capi.RenderSettings,
     "IllumSceneInfo": capi.SceneInfo,
     "IllumRenderOptions": capi.RenderOptions,
+    # instances
+    "IllumInstanceDesc": capi.InstanceDesc,
 }
 INITS = {
     capi.CameraDesc: "illum_init_camera_desc",
@@ -44,6 +46,7 @@ INITS = {
     capi.RenderSettings: "illum_init_render_settings",
     capi.RenderOptions: "illum_init_render_options",
     capi.SceneInfo: "illum_init_scene_info",
+    capi.InstanceDesc: "illum_init_instance_desc",
 }
 
 

@@ -40,6 +40,13 @@ def matrix_of(value):
     return [list(row) for row in value]
 
 
+def mesh_of(doc, obj):
+    """An object's mesh in the file: its own, or the shared one it is an instance of."""
+    if "instance_of" in obj:
+        return next(m for m in doc["meshes"] if m["name"] == obj["instance_of"])
+    return obj["mesh"]
+
+
 class Export(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -122,6 +129,17 @@ class Export(unittest.TestCase):
         self.assertTrue(np.allclose(red["ks"], (0.35, 0.35, 0.35), atol=1e-6))
         self.assertAlmostEqual(red["n"], 2.0 / 0.3 ** 4 - 2.0, places=2)
 
+    def test_collection_instances_share_one_mesh(self):
+        # The collection instanced twice is one shared mesh (the Ico's
+        # triangles, once) and two instances of it with their own transforms
+        # and materials (issue 15).
+        instances = [o for o in self.doc["objects"] if o["name"].startswith("PropsInstance")]
+        self.assertEqual(len(self.doc.get("meshes", [])), 1, self.doc.get("meshes"))
+        shared = self.doc["meshes"][0]
+        self.assertTrue(all(o.get("instance_of") == shared["name"] and "mesh" not in o for o in instances))
+        self.assertEqual(len(shared["triangles"]) // 3, len(bpy.data.objects["Ico"].data.polygons))  # all triangles
+        self.assertTrue(all(o["material"] == "Red" for o in instances), instances)
+
     def test_round_trip(self):
         scene = capi.Scene.load(self.path)
         again = os.path.join(OUT, "again.json")
@@ -131,7 +149,8 @@ class Export(unittest.TestCase):
         info = scene.info()
         self.assertEqual(info.object_count, len(self.doc["objects"]))
         self.assertEqual(info.light_count, 3)
-        self.assertEqual(info.triangle_count, sum(len(o["mesh"]["triangles"]) // 3 for o in self.doc["objects"]))
+        self.assertEqual(info.triangle_count,
+                         sum(len(mesh_of(self.doc, o)["triangles"]) // 3 for o in self.doc["objects"]))
         scene.close()
 
     def test_binary_buffers(self):

@@ -27,3 +27,8 @@ target_compile_definitions(capi_cli_test PRIVATE ILLUM_CLI="$<TARGET_FILE:illum_
 target_include_directories(capi_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(capi_cli_test illum_cli)
 gtest_discover_tests(capi_cli_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS capi)
+
+# Instances through the ABI (issue 15).
+add_executable(capi_instances_test instances_test.cpp)
+target_link_libraries(capi_instances_test PRIVATE illum illum_gtest_main)
+gtest_discover_tests(capi_instances_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS capi)

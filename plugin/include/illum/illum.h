@@ -411,6 +411,44 @@ ILLUM_API IllumStatus illum_get_vertex_radiosity(IllumScene scene, uint32_t mesh
 ILLUM_API IllumStatus illum_write_image(const char* path, const float* rgba, uint32_t width,
                                         uint32_t height, int32_t png_encoding);
 
+/* ---- instances (issue 15) ---------------------------------------------
+ * One mesh shown by many objects (Blender's collection instances,
+ * particles, Geometry Nodes scatter): the mesh is added once as a shared
+ * mesh, then each instance is an object (an index in the same list as
+ * illum_add_mesh's, so illum_set_mesh_transform and illum_set_mesh apply)
+ * with its own transform and materials. The ray tracer traces an instance
+ * from the shared mesh (Embree instances: memory grows with the shared
+ * meshes, not the instances); every method draws it exactly as a copy of
+ * the mesh added with illum_add_mesh. Scene files: the top-level `meshes`
+ * and objects' `instance_of` (tests/scenes/README.md, "Instances"). */
+
+/* Adds a shared mesh from desc's name (unique among shared meshes),
+ * positions, triangles, normals, material_indices and uvs (copied, checked
+ * as illum_add_mesh checks them); desc's world_from_object, materials and
+ * material_count are not used (each instance gives its own). Nothing shows
+ * it until an instance does. `out_index` receives its index (for
+ * IllumInstanceDesc.shared_mesh). */
+ILLUM_API IllumStatus illum_add_shared_mesh(IllumScene scene, const IllumMeshDesc* desc, uint32_t* out_index);
+
+typedef struct IllumInstanceDesc {
+  uint32_t struct_size;
+  const char* name;             /* copied */
+  uint32_t shared_mesh;         /* index from illum_add_shared_mesh */
+  float world_from_object[16];  /* rows, as IllumMeshDesc's; default identity */
+  const uint32_t* materials;    /* material_count indices from illum_add_material; the shared mesh's
+                                   material_indices pick from this list */
+  uint32_t material_count;      /* >= 1, and above the shared mesh's highest material index */
+} IllumInstanceDesc;
+
+ILLUM_API void illum_init_instance_desc(IllumInstanceDesc* desc);
+/* Adds `count` instances at once (all checked before any is added: on an
+ * error none is, and the message names descs[i], or the object index
+ * descs[i] would have had: "objects[4].instance_of: ..."); `out_first_index`
+ * receives the object index of descs[0], the others follow in order. */
+ILLUM_API IllumStatus illum_add_instances(IllumScene scene, const IllumInstanceDesc* descs, uint32_t count,
+                                          uint32_t* out_first_index);
+/* ---- end of instances ------------------------------------------------- */
+
 #ifdef __cplusplus
 }
 #endif
