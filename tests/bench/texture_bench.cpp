@@ -22,6 +22,17 @@
 // tracing). Fewer taps trade the filtering Must show away
 // (oiio_texture.cpp: 8 taps 1.0 us but 1.66/255; trilinear 0.24 us but
 // 2.9/255 from the supersampled render, over the 1/255 bound).
+//
+// Later the same day, 32 taps against 16 (oiio_texture.cpp
+// kAnisotropicTaps: the fewest within the filtering bound, 0.925/255) in
+// one go, load average 11, wall-clock medians: raster Gouraud 3384 -> 2392
+// ms textured (plain 84 ms; share 97.5 -> 96.5 %), raster Phong 3342 ->
+// 2512 ms (plain 220-256; 92.3 -> 91.2 %), ray tracing 3984 -> 2355 ms
+// (plain 471-624; 84.3 -> 80.0 %); BM_Lookup 3.1 -> 2.3 us CPU. perf on
+// BM_Lookup: 65 % of a lookup in OpenImageIO's sample_bilinear (the taps),
+// 8 % in its ellipse set-up. Still NOT met: 25 % would need lookups of about
+// 10 ns (raster) or 0.1 us (ray tracing) each, below OpenImageIO's
+// trilinear mode (0.24 us, which fails the filtering test).
 #include <unistd.h>
 
 #include <algorithm>

@@ -43,6 +43,18 @@ using OpenTexture = TextureBackend::Texture;
 
 constexpr float kFootprintWidth = 0.7f;
 
+// At most this many anisotropic taps along a footprint's major axis (each a
+// bilinear sample on two MIP levels: perf shows 65 % of a lookup in
+// OpenImageIO's sample_bilinear, 8 % in its ellipse set-up). Measured
+// 2026-12-17 at load 9-11, one run each: texture_filtering_test's mean
+// difference from the supersampled render and texture_bench BM_Lookup's CPU
+// time per lookup: 32 taps (OpenImageIO's default) 0.882/255, 3.1 us; 16
+// taps 0.925/255, 2.3 us; 12: 1.17-1.76/255; 8: 1.66/255, 1.4 us (the
+// minor axis is widened to major / taps: blurrier); conservative_filter
+// off aliases instead (8 taps 3.4/255); narrower widths alias too (8 taps
+// at 0.5: 3.2/255). 16 is the fewest that keeps the bound of 1/255.
+constexpr int kAnisotropicTaps = 16;
+
 float srgb_to_linear(float c) {
   return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
 }
@@ -146,10 +158,7 @@ class OiioTextures final : public TextureBackend {
     // difference 2.96/255 at width 1, 0.88 at 0.7, 2.06 at 0.5) and still
     // shows no moire at the horizon.
     opt.swidth = opt.twidth = kFootprintWidth;
-    // The cost (texture_bench BM_Lookup, one thread, a 1 x 32 sliver): about
-    // 2.4 us with OpenImageIO's default 32 anisotropic taps, 1.0 us with 8
-    // (texture_filtering_test 1.66/255: blurrier), 0.24 us trilinear
-    // (2.9/255). Quality first: the default.
+    opt.anisotropic = kAnisotropicTaps;
     if (!system_->texture(texture->handle, system_->get_perthread_info(), opt,
                           q.s, q.t, q.dsdx, q.dtdx, q.dsdy, q.dtdy, 3, rgb)) {
       rgb[0] = rgb[1] = rgb[2] = 0.0f;
