@@ -35,6 +35,12 @@ does nothing) becomes the material's kd_texture, with the colour's numbers
 then white (kd = (1 - metallic)(1 - transmission), tint and reflect colour
 white: the image is the colour), its colour space "srgb" unless the image is
 Non-Color/Raw/Linear data, its extension Repeat/Extend/Mirror as the wrap.
+Likewise an image into Specular (Specular IOR Level) becomes the
+ks_texture, with ks = (1 - roughness) in white (the image is the Specular
+value; only for metallic 0, where ks is specular * (1 - roughness)), and an
+image into Emission (Emission Color) the emission_texture, with emission =
+the strength in white. Roughness is not followed: the shininess
+2/r^4 - 2 is no multiple of an image, which is what an n_texture is.
 Every export follows the node tree again (the texture is not a stored
 value). An image file on disk is referenced where it is; a packed or
 generated image (or one with unsaved edits) is written out as a PNG into
@@ -304,42 +310,43 @@ def _follow_vector(image_node, warn):
     return True
 
 
+# The Principled inputs followed through an Image Texture node (Blender 3.x
+# and 4.x names), and the Illum texture each becomes.
+_TEXTURE_INPUTS = (("Base Color", "kd"), ("Specular", "ks"), ("Specular IOR Level", "ks"),
+                   ("Emission", "emission"), ("Emission Color", "emission"))
+
+
+def _principled(material):
+    node = _surface_node(material) if material is not None else None
+    return node if node is not None and node.type == "BSDF_PRINCIPLED" else None
+
+
+def _image_links(node):
+    """(socket, Illum slot, Image Texture node) for each followed input linked from an Image Texture."""
+    out = []
+    for name, slot in _TEXTURE_INPUTS:
+        sock = node.inputs.get(name)
+        if sock is not None and sock.is_linked and sock.links[0].from_node.type == "TEX_IMAGE":
+            out.append((sock, slot, sock.links[0].from_node))
+    return out
+
+
 def has_texture(material):
-    """Whether an Image Texture node feeds the material's Principled Base Color."""
-    node = _surface_node(material) if material is not None else None
-    if node is None or node.type != "BSDF_PRINCIPLED":
-        return False
-    base = node.inputs.get("Base Color")
-    return base is not None and base.is_linked and base.links[0].from_node.type == "TEX_IMAGE"
+    """Whether an Image Texture node feeds one of the Principled inputs Illum follows."""
+    node = _principled(material)
+    return node is not None and bool(_image_links(node))
 
 
-def texture_of(material, warnings):
-    """The (file, color space, wrap) of the image linked into the Principled
-    Base Color, or None; warnings (strings naming the material) for what is
-    not followed."""
-    node = _surface_node(material) if material is not None else None
-    if node is None or node.type != "BSDF_PRINCIPLED":
-        return None
-
-    def warn(text):
-        if warnings is not None:
-            warnings.append("Material '%s': %s" % (material.name, text))
-
-    for sock in node.inputs:
-        if sock.is_linked and sock.name != "Base Color" and sock.name != "Normal":
-            warn("its %s input is linked to '%s', which Illum does not follow: the socket's own value is used"
-                 % (sock.name, sock.links[0].from_node.name))
-    base = node.inputs.get("Base Color")
-    if base is None or not base.is_linked:
-        return None
-    image_node = base.links[0].from_node
-    if image_node.type != "TEX_IMAGE":
-        warn("its Base Color comes from a '%s' node, which Illum cannot follow (only an Image Texture node): "
-             "the socket's own colour is used" % image_node.name)
-        return None
+def _image_texture(image_node, sock, warn):
+    """The (file, color space, wrap) of an Image Texture node feeding `sock`,
+    or None (warned) when it cannot be used."""
     if image_node.image is None:
-        warn("its Image Texture node '%s' has no image: the socket's own colour is used" % image_node.name)
+        warn("its Image Texture node '%s' has no image: the %s socket's own value is used"
+             % (image_node.name, sock.name))
         return None
+    if sock.links[0].from_socket.name != "Color":
+        warn("its %s takes the %s output of '%s': Illum uses the image's colour"
+             % (sock.name, sock.links[0].from_socket.name, image_node.name))
     if image_node.projection != "FLAT":
         warn("its Image Texture node '%s' uses %s projection: Illum maps images by UV (flat)"
              % (image_node.name, image_node.projection.lower()))
@@ -350,8 +357,8 @@ def texture_of(material, warnings):
     image = image_node.image
     path, linear = image_file(image)
     if path is None:
-        warn("the image '%s' has no pixels Blender can save (a missing file?): the socket's own colour is used"
-             % image.name)
+        warn("the image '%s' has no pixels Blender can save (a missing file?): the %s socket's own value is used"
+             % (image.name, sock.name))
         return None
     space = image.colorspace_settings.name
     # A float image's pixels written here are linear (Blender decoded them on
@@ -363,11 +370,53 @@ def texture_of(material, warnings):
     return path, color_space, _WRAPS.get(image_node.extension, capi.WRAP_REPEAT)
 
 
+def textures_of(material, warnings):
+    """{Illum slot ("kd", "ks", "emission"): (file, color space, wrap)} for
+    the images linked into the Principled inputs Illum follows; warnings
+    (strings naming the material) for every link it does not follow."""
+    node = _principled(material)
+    if node is None:
+        return {}
+
+    def warn(text):
+        if warnings is not None:
+            warnings.append("Material '%s': %s" % (material.name, text))
+
+    followed = {name for name, _slot in _TEXTURE_INPUTS}
+    for sock in node.inputs:
+        if not sock.is_linked or sock.name == "Normal":
+            continue
+        source = sock.links[0].from_node
+        if sock.name not in followed:
+            why = (" (shininess is 2/r^4 - 2 of it, not a multiple of an image)" if sock.name == "Roughness" else "")
+            warn("its %s input is linked to '%s', which Illum does not follow%s: the socket's own value is used"
+                 % (sock.name, source.name, why))
+        elif source.type != "TEX_IMAGE":
+            warn("its %s comes from a '%s' node, which Illum cannot follow (only an Image Texture node): "
+                 "the socket's own value is used" % (sock.name, source.name))
+    out = {}
+    for sock, slot, image_node in _image_links(node):
+        if slot == "ks" and _clamp01(_input(node, "Metallic", default=0.0)) > 0.0:
+            warn("its %s texture would scale a metal's base-coloured highlight too (ks is one colour): the "
+                 "socket's own value is used" % sock.name)
+            continue
+        texture = _image_texture(image_node, sock, warn)
+        if texture is not None:
+            out[slot] = texture
+    return out
+
+
+def texture_of(material, warnings):
+    """The (file, color space, wrap) of the image linked into the Principled
+    Base Color, or None."""
+    return textures_of(material, warnings).get("kd")
+
+
 def diffuse_weight(material):
     """(1 - metallic)(1 - transmission) of the material's Principled BSDF:
     kd over the base colour."""
-    node = _surface_node(material) if material is not None else None
-    if node is None or node.type != "BSDF_PRINCIPLED":
+    node = _principled(material)
+    if node is None:
         return 1.0
     metallic = _clamp01(_input(node, "Metallic", default=0.0))
     transmission = _clamp01(_input(node, "Transmission", "Transmission Weight", default=0.0))
@@ -389,16 +438,28 @@ def with_texture(values, weight):
     return out
 
 
+def with_textures(material, values, textures):
+    """The values with each followed image standing for its socket: kd as
+    with_texture; ks = (1 - roughness) in white for a Specular map (the
+    image is the Specular value, metallic 0); emission = the strength in
+    white for an Emission Color map."""
+    out = with_texture(values, diffuse_weight(material)) if "kd" in textures else dict(values)
+    node = _principled(material)
+    if "ks" in textures:
+        out["ks"] = (1.0 - _clamp01(_input(node, "Roughness", default=0.5)),) * 3
+    if "emission" in textures:
+        out["emission"] = (max(float(_input(node, "Emission Strength", default=1.0)), 0.0),) * 3
+    return out
+
+
 def export_material(material, warnings=None):
     name = material.name if material is not None else DEFAULT_NAME
-    texture = texture_of(material, warnings)
-    values = material_values(material)
-    if texture is not None:
-        values = with_texture(values, diffuse_weight(material))
+    textures = textures_of(material, warnings)
+    values = with_textures(material, material_values(material), textures)
     d = material_desc(name, values)
-    if texture is not None:
-        path, color_space, wrap = texture
-        d.kd_texture.file = path.encode("utf-8")
-        d.kd_texture.color_space = color_space
-        d.kd_texture.wrap = wrap
+    for slot, (path, color_space, wrap) in textures.items():
+        desc = getattr(d, slot + "_texture")
+        desc.file = path.encode("utf-8")
+        desc.color_space = color_space
+        desc.wrap = wrap
     return d

@@ -171,6 +171,68 @@ class TextureExport(unittest.TestCase):
         self.assertTrue(any("Material 'Mapped'" in w and "Mapping" in w for w in warnings), warnings)
 
 
+def link_image(mat, image, socket):
+    """An Image Texture node of `image` linked into the Principled `socket`."""
+    tree = mat.node_tree
+    tex = tree.nodes.new("ShaderNodeTexImage")
+    tex.image = image
+    tex.interpolation = "Closest"
+    tree.links.new(tex.outputs["Color"], tree.nodes["Principled BSDF"].inputs[socket])
+    return tex
+
+
+def emitting_material(name, roughness=0.25, strength=3.0):
+    """Black plastic whose Specular and Emission Color are images."""
+    mat = T.principled(name, (0.0, 0.0, 0.0), roughness=roughness, specular=0.5)
+    mat.node_tree.nodes["Principled BSDF"].inputs["Emission Strength"].default_value = strength
+    link_image(mat, quadrant_image(name + "_specular", colorspace="Non-Color"), "Specular")
+    link_image(mat, quadrant_image(name + "_emission"), "Emission")
+    return mat
+
+
+class TextureSlots(unittest.TestCase):
+    """Images into Specular and Emission Color (issue 14: ks and emission
+    textures; Roughness is warned about, see material.py)."""
+
+    def setUp(self):
+        T.clear_scene()
+
+    def test_specular_and_emission_images_become_ks_and_emission_textures(self):
+        plane_scene(emitting_material("Glow"))
+        _, doc = export("slots")
+        (m,) = doc["materials"]
+        self.assertNotIn("kd_texture", m)
+        self.assertEqual(m["ks_texture"]["color_space"], "raw")  # Non-Color data
+        self.assertEqual(m["emission_texture"]["color_space"], "srgb")
+        # The image is the Specular value: ks = 1 x (1 - roughness); the
+        # emission colour is the image, times the strength.
+        self.assertTrue(np.allclose(m["ks"], [0.75] * 3, atol=1e-6), m["ks"])
+        self.assertTrue(np.allclose(m["emission"], [3.0] * 3, atol=1e-6), m["emission"])
+        self.assertIn("uvs", doc["objects"][0]["mesh"])  # UVs without a kd texture too
+
+    def test_specular_image_on_a_metal_warns_naming_the_material(self):
+        mat = T.principled("Brushed", (0.9, 0.6, 0.3), metallic=1.0, roughness=0.3)
+        link_image(mat, quadrant_image("brushed", colorspace="Non-Color"), "Specular")
+        plane_scene(mat)
+        warnings = export_warnings()
+        self.assertTrue(any("Material 'Brushed'" in w and "Specular" in w and "metal" in w for w in warnings),
+                        warnings)
+        _, doc = export("brushed")
+        self.assertNotIn("ks_texture", doc["materials"][0])
+
+    def test_f12_shows_the_emission_image_times_its_strength(self):
+        plane_scene(emitting_material("Lamp", strength=0.5))
+        bpy.context.scene.world.color = (0.0, 0.0, 0.0)  # no ambient: black kd, no lights, only emission
+        s = bpy.context.scene.illum
+        s.method, s.model, s.shading = "RASTER", "OPENGL", "PHONG"
+        f12 = T.render_f12(os.path.join(OUT, "emission_f12.exr"))  # rows bottom-up
+        for (x, y), rgb in (((16, 16), BOTTOM_LEFT), ((47, 16), BOTTOM_RIGHT), ((16, 47), TOP_LEFT),
+                            ((47, 47), TOP_RIGHT)):
+            got = f12[y, x, :3]
+            self.assertTrue(np.allclose(got, np.array(rgb) * 0.5, atol=0.02),
+                            "pixel %d,%d: %s, expected %s x 0.5" % (x, y, got, rgb))
+
+
 class TextureRender(unittest.TestCase):
     def setUp(self):
         T.clear_scene()
@@ -197,4 +259,4 @@ class TextureRender(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    T.run([TextureExport, TextureRender])
+    T.run([TextureExport, TextureSlots, TextureRender])
