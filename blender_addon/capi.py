@@ -219,6 +219,34 @@ class RenderOptions(ctypes.Structure):
     ]
 
 
+# ---- passes (illum.h "passes"; issue 15) --------------------------------------
+
+(PASS_EMISSION, PASS_AMBIENT, PASS_DIFFUSE, PASS_SPECULAR, PASS_REFLECTION, PASS_TRANSMISSION, PASS_BACKGROUND,
+ PASS_DIRECT, PASS_INDIRECT, PASS_DEPTH, PASS_NORMAL, PASS_OBJECT_INDEX, PASS_MATERIAL_INDEX) = range(13)
+PASS_COUNT = 13
+
+
+class PassInfo(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", ctypes.c_uint32),
+        ("channels", ctypes.c_uint32),
+        ("methods", ctypes.c_uint32),
+        ("name", ctypes.c_char_p),
+    ]
+
+
+class PassBuffer(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", ctypes.c_uint32),
+        ("pass", ctypes.c_int32),
+        ("values", ctypes.POINTER(ctypes.c_float)),
+        ("float_count", ctypes.c_size_t),
+    ]
+
+
+# ---- end of passes --------------------------------------------------------------
+
+
 # ---- instances (illum.h "instances"; issue 15) ----------------------------------
 
 
@@ -341,6 +369,11 @@ def declarations():
         "illum_render_image": (S, [H, c.POINTER(RenderOptions), c.POINTER(c.c_float), c.c_size_t]),
         "illum_get_vertex_radiosity": (S, [H, c.c_uint32, c.POINTER(c.c_float), c.c_size_t]),
         "illum_write_image": (S, [c.c_char_p, c.POINTER(c.c_float), c.c_uint32, c.c_uint32, c.c_int32]),
+        # passes
+        "illum_get_pass_info": (S, [c.c_int32, c.POINTER(PassInfo)]),
+        "illum_init_pass_buffer": (None, [c.POINTER(PassBuffer)]),
+        "illum_render_passes": (S, [H, c.POINTER(RenderOptions), c.POINTER(c.c_float), c.c_size_t,
+                                    c.POINTER(PassBuffer), c.c_uint32]),
         # instances
         "illum_add_shared_mesh": (S, [H, c.POINTER(MeshDesc), c.POINTER(c.c_uint32)]),
         "illum_init_instance_desc": (None, [c.POINTER(InstanceDesc)]),
@@ -652,10 +685,31 @@ class Scene:
         width*height*4 values, which the library writes directly."""
         _call("illum_render_image", self.handle, ctypes.byref(options), float_ptr(rgba), rgba.size)
 
+    def render_passes(self, rgba, options, passes):
+        """render() and, in the same render, the passes of `passes`, a dict
+        {IllumPass: float32 numpy array of width*height*channels values}
+        (pass_info gives the channels), which the library writes directly."""
+        buffers = (PassBuffer * max(1, len(passes)))()
+        for i, (pass_id, values) in enumerate(passes.items()):
+            library().illum_init_pass_buffer(ctypes.byref(buffers[i]))
+            buffers[i].values = float_ptr(values)
+            buffers[i].float_count = values.size
+            setattr(buffers[i], "pass", pass_id)
+        _call("illum_render_passes", self.handle, ctypes.byref(options), float_ptr(rgba), rgba.size, buffers,
+              len(passes))
+
 
 def write_image(path, rgba, width, height, png_encoding=PNG_SRGB):
     """rgba: top-down float32 numpy array of width*height*4 values."""
     _call("illum_write_image", os.fsencode(path), float_ptr(rgba), width, height, png_encoding)
+
+
+def pass_info(pass_id):
+    """(name, channels, methods bit set) of an IllumPass (illum_get_pass_info)."""
+    info = PassInfo()
+    info.struct_size = ctypes.sizeof(PassInfo)
+    _call("illum_get_pass_info", pass_id, ctypes.byref(info))
+    return info.name.decode(), info.channels, info.methods
 
 
 # ---- radiosity results --------------------------------------------------------

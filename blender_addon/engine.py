@@ -3,6 +3,7 @@
 render.py and the Rendered viewport to viewport.py."""
 import bpy
 
+from . import passes
 from . import preferences
 from . import render
 from . import viewport
@@ -32,6 +33,12 @@ class IllumRenderEngine(bpy.types.RenderEngine):
             render.render_final(self, depsgraph, use_subprocess=preferences.use_subprocess() and not self.is_preview)
         except Exception as e:  # the last line of defence: a report, never a traceback
             render.fail(self, "Illum: unexpected error: %s: %s" % (type(e).__name__, e))
+
+    def update_render_passes(self, scene=None, renderlayer=None):
+        try:
+            passes.register_passes(self, scene, renderlayer)
+        except Exception as e:
+            self.report({"ERROR"}, "Illum passes: %s: %s" % (type(e).__name__, e))
 
     def view_update(self, context, depsgraph):
         try:

@@ -16,6 +16,8 @@ from bpy.props import (
     PointerProperty,
 )
 
+from . import passes
+
 
 def tag_update(self, context):
     """Tags the datablock that owns the property, so the depsgraph (and the
@@ -133,6 +135,12 @@ class IllumSceneSettings(bpy.types.PropertyGroup):
                ("GOURAUD", "Gouraud", "The seed's display: the whole solution averaged at the vertices and "
                 "interpolated")],
         default="TWO_PASS", update=tag_update,
+    )
+    # passes (issue 15; blender_addon/passes.py): the final render's render passes
+    passes: EnumProperty(
+        name="Passes", options={"ENUM_FLAG"}, items=passes.PROPERTY_ITEMS, default=set(), update=passes.on_change,
+        description="Render passes of a final render, for the compositor (the ray tracer's terms of the image; "
+        "the other methods have none yet)",
     )
 
 

@@ -23,6 +23,7 @@ import time
 import numpy as np
 
 from . import capi
+from . import passes as render_passes
 from .export import camera as camera_export
 from .export import light as light_export
 from .export import material as material_export
@@ -40,7 +41,7 @@ class RenderFailed(Exception):
 
 def render_pixels(exported, width, height, test_break=lambda: False, on_progress=None,
                   row_order=capi.ROWS_BOTTOM_UP, poll_seconds=0.02, out=None, threaded=True, region=None,
-                  warnings=None, **overrides):
+                  warnings=None, passes=None, **overrides):
     """Renders an exported scene into a flat float32 RGBA buffer (`out` when
     it has the right size, else a new one).
 
@@ -55,7 +56,9 @@ def render_pixels(exported, width, height, test_break=lambda: False, on_progress
     A radiosity solve that stopped before its tolerance (status
     NOT_CONVERGED) still gives the image: its message is appended to
     `warnings` (a list) and the pixels are returned; without a list it is
-    raised like any other status."""
+    raised like any other status.
+    passes: None, or {IllumPass: float32 array} filled in the same render
+    (illum_render_passes, in the same row order)."""
     size = (region[2] * region[3] if region else width * height) * 4
     if out is not None and out.size == size and out.dtype == np.float32:
         pixels = out
@@ -80,7 +83,7 @@ def render_pixels(exported, width, height, test_break=lambda: False, on_progress
         setattr(options, key, value)
 
     if not threaded:
-        _render_keeping_warnings(exported, pixels, options, warnings)
+        _render_keeping_warnings(exported, pixels, options, warnings, passes)
         del callback
         return pixels
 
@@ -88,7 +91,7 @@ def render_pixels(exported, width, height, test_break=lambda: False, on_progress
 
     def work():
         try:
-            _render_keeping_warnings(exported, pixels, options, warnings)
+            _render_keeping_warnings(exported, pixels, options, warnings, passes)
         except BaseException as e:  # handed to the polling thread
             failure.append(e)
 
@@ -108,9 +111,12 @@ def render_pixels(exported, width, height, test_break=lambda: False, on_progress
     return pixels
 
 
-def _render_keeping_warnings(exported, pixels, options, warnings):
+def _render_keeping_warnings(exported, pixels, options, warnings, passes=None):
     try:
-        exported.scene.render(pixels, options)
+        if passes:
+            exported.scene.render_passes(pixels, options, passes)
+        else:
+            exported.scene.render(pixels, options)
     except capi.IllumError as e:
         if e.status != capi.STATUS_NOT_CONVERGED or warnings is None:
             raise
@@ -133,8 +139,11 @@ def to_blender_alpha(pixels, background, transparent):
     return pixels
 
 
-def write_result(engine, pixels, width, height):
+def write_result(engine, pixels, width, height, pass_rows=(), pass_values=None):
+    """Combined, and the render passes of `pass_rows` (passes.TABLE rows)
+    from `pass_values` ({IllumPass: array}, bottom-up like the pixels)."""
     t0 = time.perf_counter()
+    render_passes.add_to_result(engine, pass_rows)
     result = engine.begin_result(0, 0, width, height)
     layer = result.layers[0]
     t1 = time.perf_counter()
@@ -142,6 +151,7 @@ def write_result(engine, pixels, width, height):
         layer.passes.foreach_set("rect", pixels)
     else:
         layer.passes["Combined"].rect.foreach_set(pixels.reshape(-1, 4))
+        render_passes.write(layer, pass_rows, pass_values)
     t2 = time.perf_counter()
     engine.end_result(result)
     t3 = time.perf_counter()
@@ -325,17 +335,24 @@ def render_final(engine, depsgraph, use_subprocess=False):
     stats = "Illum | %d objects, %d triangles | %s %.2f s" % (
         len(exported.mesh_objects), exported.triangle_count, "camera update" if reused else "export", t1 - t0)
     try:
+        pass_rows = render_passes.chosen(scene) if not engine.is_preview else []
         if use_subprocess:
+            if pass_rows:
+                engine.report({"WARNING"}, "Illum: render passes are made only in-process (preference "
+                              "\"Render in a Separate Process\" is on): Combined only")
             _render_subprocess(engine, exported, width, height, stats, scene.render.film_transparent, region)
             return
-        _render_in_process(engine, exported, (width, height), region, scene.render.film_transparent, stats, t0, t1)
+        _render_in_process(engine, exported, (width, height), region, scene.render.film_transparent, stats, t0, t1,
+                           pass_rows)
     finally:
         if _kept is None or _kept[1] is not exported:
             exported.close()
 
 
-def _render_in_process(engine, exported, size, region, transparent, stats, t0, t1):
+def _render_in_process(engine, exported, size, region, transparent, stats, t0, t1, pass_rows=()):
     width, height = size
+    w, h = (region[2], region[3]) if region else (width, height)
+    pass_values = render_passes.buffers(pass_rows, w * h)
     engine.update_stats("", stats + " | rendering")
 
     def on_progress(f):
@@ -345,7 +362,7 @@ def _render_in_process(engine, exported, size, region, transparent, stats, t0, t
     warnings = []
     try:
         pixels = render_pixels(exported, width, height, engine.test_break, on_progress, region=region,
-                               warnings=warnings)
+                               warnings=warnings, passes=pass_values)
     except capi.IllumError as e:
         last_stats["status"] = e.status
         if not e.cancelled:
@@ -353,9 +370,8 @@ def _render_in_process(engine, exported, size, region, transparent, stats, t0, t
         return
     t2 = time.perf_counter()
     report_warnings(engine, warnings)
-    w, h = (region[2], region[3]) if region else (width, height)
     to_blender_alpha(pixels, exported.background, transparent)
-    write_result(engine, pixels, w, h)
+    write_result(engine, pixels, w, h, pass_rows, pass_values)
     t3 = time.perf_counter()
     last_stats.update(export=t1 - t0, render=t2 - t1, result=t3 - t2, total=t3 - t0,
                       triangles=exported.triangle_count, width=w, height=h)

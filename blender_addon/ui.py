@@ -88,6 +88,20 @@ class ILLUM_PT_radiosity(IllumPanel, bpy.types.Panel):
         layout.operator("illum.bake_radiosity", icon="RENDER_STILL")
 
 
+class ILLUM_PT_passes(IllumPanel, bpy.types.Panel):
+    """Render passes (blender_addon/passes.py), where Blender keeps passes."""
+    bl_label = "Illum Passes"
+    bl_context = "view_layer"
+
+    def draw(self, context):
+        layout = self.layout
+        s = context.scene.illum
+        layout.active = s.method == "RAYTRACE"
+        layout.column().prop(s, "passes")
+        if s.method != "RAYTRACE":
+            layout.label(text="Only ray tracing makes passes so far", icon="INFO")
+
+
 class ILLUM_PT_tools(IllumPanel, bpy.types.Panel):
     bl_label = "Compare and Export"
     bl_context = "render"
@@ -199,7 +213,7 @@ def menu_export(self, context):
     self.layout.operator("export_scene.illum", text="Illum Scene (.json)")
 
 
-classes = (ILLUM_PT_render, ILLUM_PT_radiosity, ILLUM_PT_tools, ILLUM_PT_material, ILLUM_PT_light, ILLUM_PT_world)
+classes = (ILLUM_PT_render, ILLUM_PT_radiosity, ILLUM_PT_passes, ILLUM_PT_tools, ILLUM_PT_material, ILLUM_PT_light, ILLUM_PT_world)
 
 
 def register():

@@ -50,23 +50,17 @@ std::vector<Pass> PassSet::list() const {
 }
 
 PassSet method_passes(Method method) {
-  PassSet set{Pass::emission, Pass::background, Pass::depth, Pass::normal, Pass::object_index, Pass::material_index};
-  if (method == Method::radiosity) {
-    set.insert(Pass::direct);
-    set.insert(Pass::indirect);
-    return set;
-  }
-  for (Pass p : {Pass::ambient, Pass::diffuse, Pass::specular}) set.insert(p);
-  if (method == Method::raytrace) {
-    set.insert(Pass::reflection);
-    set.insert(Pass::transmission);
-  }
-  return set;
+  if (method != Method::raytrace) return {};
+  return {Pass::emission,   Pass::ambient,    Pass::diffuse, Pass::specular,     Pass::reflection,    Pass::transmission,
+          Pass::background, Pass::depth,      Pass::normal,  Pass::object_index, Pass::material_index};
 }
 
 PassSet parse_pass_list(const std::string& text, Method method, const std::string& subject) {
   const PassSet available = method_passes(method);
-  if (text == "all") return available;
+  if (text == "all") {
+    check_method_passes(available.empty() ? PassSet{Pass::depth} : available, method, subject);
+    return available;
+  }
   PassSet set;
   std::size_t begin = 0;
   while (begin <= text.size()) {
@@ -87,11 +81,16 @@ PassSet parse_pass_list(const std::string& text, Method method, const std::strin
 
 void check_method_passes(PassSet passes, Method method, const std::string& subject) {
   const PassSet available = method_passes(method);
-  for (Pass p : passes.list())
-    if (!available.contains(p))
+  for (Pass p : passes.list()) {
+    if (available.contains(p)) continue;
+    if (available.empty())
       throw Error(Status::invalid_argument, subject,
                   std::string("'") + pass_name(p) + "' is not a pass of the " + method_name(method) +
-                      " method (it has no such term); its passes are: " + pass_names_of(available));
+                      " method: it has no passes yet (the raytrace method has them)");
+    throw Error(Status::invalid_argument, subject,
+                std::string("'") + pass_name(p) + "' is not a pass of the " + method_name(method) +
+                    " method (it has no such term); its passes are: " + pass_names_of(available));
+  }
 }
 
 PassBuffers::PassBuffers(PassSet passes, int w, int h) : width(w), height(h) {

@@ -85,11 +85,14 @@ class PassSet {
   std::uint32_t bits_ = 0;
 };
 
-// The passes `method` produces (its summed terms and the utility passes):
-//   raytrace: emission ambient diffuse specular reflection transmission background
-//   raster:   emission ambient diffuse specular background
-//   radiosity: emission direct indirect background
-// and depth normal object_index material_index for each.
+// The passes `method` produces: for raytrace its summed terms (emission
+// ambient diffuse specular reflection transmission background) and the
+// utility passes (depth normal object_index material_index). The raster
+// methods (emission ambient diffuse specular background) and radiosity
+// (emission direct indirect background) have none yet: their renderers do
+// not split their terms (issue 15 part 1, left for the raster renderer's
+// and radiosity's owners), so they produce an empty set and a request for
+// any pass is refused naming the method.
 PassSet method_passes(Method method);
 
 // "all" (the method's passes) or a comma-separated list of pass names.

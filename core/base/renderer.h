@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/base/render_passes.h"
 #include "core/geometry/scene_geometry.h"
 #include "core/image/image.h"
 #include "core/scene/scene.h"
@@ -43,6 +44,22 @@ class Renderer {
   // be set (each exactly as without a region); the Session crops to it.
   // Throws Error (cancelled, out_of_memory, ...).
   virtual Image render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) = 0;
+
+  // The same image, and the passes of request.passes (core/base/
+  // render_passes.h) written into `passes` (sized to the camera's width x
+  // height; inside a region only the region's pixels need be set). The
+  // default renders the image and refuses any pass with
+  // Error(Status::unsupported) naming it: a method that has passes
+  // overrides this.
+  virtual Image render_passes(const Scene& scene, const SceneGeometry& geometry, const RenderRequest& request,
+                              PassBuffers& passes, Progress& progress) {
+    (void)passes;
+    if (!request.passes.empty())
+      throw Error(Status::unsupported, "passes",
+                  std::string("'") + pass_name(request.passes.list().front()) + "' is not produced by the " +
+                      method_name(scene.render.method) + " method yet");
+    return render(scene, geometry, progress);
+  }
 
   // Drops whatever depended on `change`. The default keeps nothing.
   virtual void invalidate(SceneChange change) { (void)change; }

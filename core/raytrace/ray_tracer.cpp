@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -226,6 +227,11 @@ struct WhittedIntegrator::PathRay {
   std::uint32_t sample;
   int depth;
   RayCone cone;
+  // For passes: the term of its sample this ray's light goes to, the
+  // input ray's reflection or transmission term, or kLocalTerms for the
+  // input ray itself (its local light is split into several).
+  std::uint8_t branch = kLocalTerms;
+  static constexpr std::uint8_t kLocalTerms = 0xff;
 };
 
 // A shadow feeler with what it carries: factor * Illumination::direct.
@@ -235,31 +241,22 @@ struct WhittedIntegrator::Feeler {
   std::uint32_t slot;  // which light (and sample point of an area light) it goes to
 };
 
-void WhittedIntegrator::add_feeler(const PreparedLight& light, const glm::vec3& p, const glm::vec3& ng,
-                                   const Feeler& feeler, std::vector<RayScene::Segment>& segments,
-                                   std::vector<Feeler>& feelers) const {
-  const LightSample s = sample_light(light, p);
-  const RayScene::Side light_side = glm::dot(s.to_light, ng) >= 0.0f ? RayScene::Side::front : RayScene::Side::back;
-  segments.push_back({rays_.offset_ray_origin(p, ng, light_side), s.to_light, s.distance});
-  feelers.push_back(feeler);
-}
-
 void WhittedIntegrator::add_area_feelers(std::size_t i, const SurfacePoint& sp, const Material& m,
-                                         const glm::vec3& ng, const Rgb& factor, std::uint32_t sample,
-                                         std::vector<RayScene::Segment>& segments,
-                                         std::vector<Feeler>& feelers) const {
+                                         const glm::vec3& ng, const PathRay& path, Batch& batch) const {
   // Shaded from the centre, as POV-Ray's area_light does: the area
   // softens the shadow only (the highlight stays the point light's).
-  const Rgb direct = illumination_.direct(i, sp, m);
-  if (direct == Rgb(0.0f)) return;
+  const Illumination::DirectTerms terms = direct_terms(i, sp, m, batch);
+  if (terms.direct == Rgb(0.0f)) return;
   const std::vector<glm::vec3>& offsets = area_offsets_[i];
-  const Rgb carried = factor * (direct / static_cast<float>(offsets.size()));
+  const float count = static_cast<float>(offsets.size());
+  const Rgb carried = path.factor * (terms.direct / count);
+  const Rgb specular = path.factor * (terms.specular / count);
   PreparedLight point = illumination_.lights()[i];
   const glm::vec3 centre = point.position;
   std::uint32_t slot = slot_base_[i];
   for (const glm::vec3& offset : offsets) {
     point.position = centre + offset;
-    add_feeler(point, sp.position, ng, {carried, sample, slot++}, segments, feelers);
+    add_feeler(point, sp.position, ng, {carried, path.sample, slot++}, specular, path, batch);
   }
 }
 
@@ -295,7 +292,71 @@ struct WhittedIntegrator::Batch {
   std::vector<RayScene::Segment> walk_segments;
   std::vector<RayScene::Hit> walk_hits;
   std::vector<Rgb> walked;
+  // With passes (TraceResult::passes): per feeler, the specular part of
+  // its contribution and its ray's branch.
+  PassSamples* passes = nullptr;
+  struct FeelerTerms {
+    Rgb specular;
+    std::uint8_t branch;
+  };
+  std::vector<FeelerTerms> feeler_terms;
 };
+
+void WhittedIntegrator::add_feeler(const PreparedLight& light, const glm::vec3& p, const glm::vec3& ng,
+                                   const Feeler& feeler, const Rgb& specular, const PathRay& path,
+                                   Batch& batch) const {
+  const LightSample s = sample_light(light, p);
+  const RayScene::Side light_side = glm::dot(s.to_light, ng) >= 0.0f ? RayScene::Side::front : RayScene::Side::back;
+  batch.segments.push_back({rays_.offset_ray_origin(p, ng, light_side), s.to_light, s.distance});
+  batch.feelers.push_back(feeler);
+  if (batch.passes) batch.feeler_terms.push_back({specular, path.branch});
+}
+
+Illumination::DirectTerms WhittedIntegrator::direct_terms(std::size_t i, const SurfacePoint& sp, const Material& m,
+                                                          const Batch& batch) const {
+  if (batch.passes) return illumination_.direct_terms(i, sp, m);
+  return {illumination_.direct(i, sp, m), Rgb(0.0f)};
+}
+
+void WhittedIntegrator::add_miss_terms(const PathRay& path, const Rgb& value, Batch& batch) const {
+  const Pass term = path.branch == PathRay::kLocalTerms ? Pass::background : static_cast<Pass>(path.branch);
+  batch.passes->term(path.sample, term) += value;
+}
+
+void WhittedIntegrator::add_surface_sample(const PathRay& path, const RayScene::Hit& hit, const HitSurface& s,
+                                           Batch& batch) const {
+  // Depth along the view axis: the camera's rays' t times their cosine to
+  // it; rays that come from no camera give their distance.
+  const CameraModel* camera = batch.request->camera;
+  const float depth = camera ? hit.t * -glm::dot(path.ray.direction, camera->backward()) : hit.t;
+  batch.passes->surfaces[path.sample] = {depth, lit_normal(s, path.ray.direction),
+                                         geometry_.triangle_object_of(hit.instance, hit.triangle) + 1,
+                                         geometry_.triangle_material_of(hit.instance, hit.triangle) + 1};
+}
+
+void WhittedIntegrator::add_unshadowed_terms(const PathRay& path, const Material& m, const Rgb& value,
+                                             Batch& batch) const {
+  if (path.branch != PathRay::kLocalTerms) {
+    batch.passes->term(path.sample, static_cast<Pass>(path.branch)) += value;
+    return;
+  }
+  const Rgb emission = path.factor * illumination_.emission(m);
+  batch.passes->term(path.sample, Pass::emission) += emission;
+  batch.passes->term(path.sample, Pass::ambient) += value - emission;
+}
+
+void WhittedIntegrator::add_feeler_terms(std::size_t f, const Rgb& transmittance, const Rgb& value,
+                                         Batch& batch) const {
+  const Batch::FeelerTerms& t = batch.feeler_terms[f];
+  const std::uint32_t sample = batch.feelers[f].sample;
+  if (t.branch != PathRay::kLocalTerms) {
+    batch.passes->term(sample, static_cast<Pass>(t.branch)) += value;
+    return;
+  }
+  const Rgb specular = t.specular * transmittance;
+  batch.passes->term(sample, Pass::specular) += specular;
+  batch.passes->term(sample, Pass::diffuse) += value - specular;
+}
 
 
 Rgb WhittedIntegrator::trace(const Ray& ray, int depth, RayCounts& counts) const {
@@ -324,6 +385,7 @@ void WhittedIntegrator::trace(const TraceRequest& request, const TraceResult& re
     pending[0].push_back({request.rays[i], Rgb(1.0f), static_cast<std::uint32_t>(i), request.depth, request.cone});
   Batch batch;
   batch.request = &request;
+  batch.passes = result.passes;
   bool first = true;  // the input batch: the only one whose hits set result.hit
   while (!pending.empty()) {
     // Deep recursion can make one call slow: cancellation takes effect
@@ -391,6 +453,7 @@ void WhittedIntegrator::packet_order(const TraceRequest& request, bool first, Ba
 bool WhittedIntegrator::shade_batch(bool first, Batch& batch, const TraceResult& result) const {
   batch.segments.clear();
   batch.feelers.clear();
+  batch.feeler_terms.clear();
   batch.children.clear();
   batch.feeler_begin.resize(batch.paths.size() + 1);
   for (std::size_t k = 0; k < batch.paths.size(); ++k) {
@@ -401,10 +464,12 @@ bool WhittedIntegrator::shade_batch(bool first, Batch& batch, const TraceResult&
     Rgb& out = result.radiance[path.sample];
     if (!hit.hit()) {  // the ray leaves the scene
       out += path.factor * scene_.background;
+      if (batch.passes) add_miss_terms(path, path.factor * scene_.background, batch);
       continue;
     }
     if (first) result.hit[path.sample] = 1;
     const HitSurface surface = hit_surface(path, hit, batch);
+    if (first && batch.passes) add_surface_sample(path, hit, surface, batch);
     add_local(path, surface, out, batch);
     // Secondary rays have depth + 1; past max_depth they contribute black.
     if (path.depth < scene_.render.max_depth) add_secondary(path, surface, batch.children, result.counts);
@@ -451,18 +516,32 @@ void WhittedIntegrator::add_local(const PathRay& path, const HitSurface& s, Rgb&
   // traced.
   const Material& m = *s.material;
   const SurfacePoint sp{s.position, lit_normal(s, path.ray.direction), -path.ray.direction};
-  out += path.factor * illumination_.unshadowed(sp, m);
+  const Rgb unshadowed = path.factor * illumination_.unshadowed(sp, m);
+  out += unshadowed;
+  if (batch.passes) add_unshadowed_terms(path, m, unshadowed, batch);
   const std::vector<PreparedLight>& lights = illumination_.lights();
   for (std::size_t i = 0; i < lights.size(); ++i) {
     if (!area_offsets_[i].empty()) {
-      add_area_feelers(i, sp, m, s.ng, path.factor, path.sample, batch.segments, batch.feelers);
+      add_area_feelers(i, sp, m, s.ng, path, batch);
       continue;
     }
-    const Rgb direct = illumination_.direct(i, sp, m);
-    if (direct == Rgb(0.0f)) continue;  // nothing a feeler could block
-    add_feeler(lights[i], s.position, s.ng, {path.factor * direct, path.sample, slot_base_[i]}, batch.segments, batch.feelers);
+    const Illumination::DirectTerms terms = direct_terms(i, sp, m, batch);
+    if (terms.direct == Rgb(0.0f)) continue;  // nothing a feeler could block
+    add_feeler(lights[i], s.position, s.ng, {path.factor * terms.direct, path.sample, slot_base_[i]},
+               path.factor * terms.specular, path, batch);
   }
 }
+
+namespace {
+
+// The term a secondary ray's light goes to: the input ray's `kind` term, or
+// its parent's.
+template <class PathRay>
+std::uint8_t child_branch(const PathRay& parent, Pass kind) {
+  return parent.branch == PathRay::kLocalTerms ? static_cast<std::uint8_t>(kind) : parent.branch;
+}
+
+}  // namespace
 
 void WhittedIntegrator::add_secondary(const PathRay& path, const HitSurface& s, std::vector<PathRay>& children,
                                       RayCounts& counts) const {
@@ -479,7 +558,8 @@ void WhittedIntegrator::add_secondary(const PathRay& path, const HitSurface& s, 
     const RayScene::Side side = s.front ? RayScene::Side::front : RayScene::Side::back;
     const glm::vec3 dir = glm::normalize(reflect_direction(ray.direction, n));
     children.push_back({{rays_.offset_ray_origin(s.position, s.ng, side), dir}, path.factor * w.reflect,
-                        path.sample, path.depth + 1, path.cone.bounced(s.t)});
+                        path.sample, path.depth + 1, path.cone.bounced(s.t),
+                        child_branch(path, Pass::reflection)});
     ++counts.reflection;
   }
   if (w.transmit > 0.0f && refracted) {
@@ -488,7 +568,7 @@ void WhittedIntegrator::add_secondary(const PathRay& path, const HitSurface& s, 
       const RayScene::Side side = s.front ? RayScene::Side::back : RayScene::Side::front;
       const glm::vec3 dir = glm::normalize(*refracted);
       children.push_back({{rays_.offset_ray_origin(s.position, s.ng, side), dir}, factor, path.sample,
-                          path.depth + 1, path.cone.bounced(s.t)});
+                          path.depth + 1, path.cone.bounced(s.t), child_branch(path, Pass::transmission)});
       ++counts.transmission;
     }
   }
@@ -521,13 +601,16 @@ bool WhittedIntegrator::trace_feelers(RayCoherence coherence, Batch& batch, cons
   for (std::size_t f = 0; f < n; ++f) {
     if (batch.blocked[f]) continue;
     Rgb& out = result.radiance[batch.feelers[f].sample];
+    Rgb transmittance(1.0f);
+    Rgb value = batch.feelers[f].contribution;
     if (any_transmissive_ && batch.crossed[f]) {
       const RayScene::Segment& seg = batch.segments[f];
-      out += batch.feelers[f].contribution *
-             (packets ? batch.walked[f] : walk_transmissive(seg.origin, seg.direction, seg.t_max, result.counts));
-    } else {
-      out += batch.feelers[f].contribution;
+      transmittance =
+          packets ? batch.walked[f] : walk_transmissive(seg.origin, seg.direction, seg.t_max, result.counts);
+      value = batch.feelers[f].contribution * transmittance;
     }
+    out += value;
+    if (batch.passes) add_feeler_terms(f, transmittance, value, batch);
   }
   return true;
 }
@@ -681,6 +764,7 @@ struct RayTracer::Frame {
   Progress& progress;
   std::vector<RayCounts> tile_counts;
   std::vector<std::uint8_t> tile_reused;
+  PassBuffers* passes = nullptr;  // the passes asked for, none if null
 };
 
 bool RayTracer::render_tile(Frame& frame, std::size_t index, std::span<glm::vec4> values) const {
@@ -706,8 +790,11 @@ bool RayTracer::render_tile(Frame& frame, std::size_t index, std::span<glm::vec4
   if (request.kept != KeptHits::reuse) counts.primary += primary.size();
   std::vector<Rgb> radiance(primary.size());
   std::vector<std::uint8_t> hit(primary.size());
-  frame.integrator.trace(request, {radiance, hit, counts});
+  std::optional<PassSamples> passes;
+  if (frame.passes) passes.emplace(primary.size());
+  frame.integrator.trace(request, {radiance, hit, counts, passes ? &*passes : nullptr});
   if (frame.progress.should_stop()) return false;  // parallel_for throws Status::cancelled
+  if (passes) filter_pass_tile(tile, frame.grid.count(), *passes, *frame.passes);
   if (kept) kept->tile_state[index] = 1;
   frame.tile_reused[index] = request.kept == KeptHits::reuse;
   for (std::size_t k = 0; k < primary.size(); ++k) values[k] = glm::vec4(radiance[k], hit[k] ? 1.0f : 0.0f);
@@ -715,8 +802,15 @@ bool RayTracer::render_tile(Frame& frame, std::size_t index, std::span<glm::vec4
 }
 
 Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
+  PassBuffers none;
+  return render_passes(scene, geometry, {}, none, progress);
+}
+
+Image RayTracer::render_passes(const Scene& scene, const SceneGeometry& geometry, const RenderRequest& request,
+                               PassBuffers& passes, Progress& progress) {
   progress.check_cancelled();
   check_render_input(scene, geometry);
+  check_method_passes(request.passes, Method::raytrace, "passes");
   const int width = scene.camera.width, height = scene.camera.height;
   const std::shared_ptr<const RayScene> rays = ray_scene(geometry, &progress);
   const CameraModel camera(scene.camera, width, height);
@@ -731,6 +825,10 @@ Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progr
   Frame frame{camera, grid,     RayCone::primary(camera, grid.nx),    integrator,
               tiles,  kept,     progress,                             std::vector<RayCounts>(tiles.size()),
               std::vector<std::uint8_t>(tiles.size(), 0)};
+  if (!request.passes.empty()) {
+    passes = PassBuffers(request.passes, width, height);
+    frame.passes = &passes;
+  }
   render_tiles(tiles, tiles_to_render(tiles, scene), grid.count(), scene.render.threads, progress, image,
                [&](std::size_t index, const Tile&, std::span<glm::vec4> values) {
                  return render_tile(frame, index, values);

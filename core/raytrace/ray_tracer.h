@@ -65,6 +65,7 @@
 #include "core/image/image.h"
 #include "core/raytrace/ray_scene.h"
 #include "core/raytrace/ray_scene_registry.h"
+#include "core/base/render_passes.h"
 #include "core/base/renderer.h"
 #include "core/scene/scene.h"
 #include "core/shading/illumination.h"
@@ -147,11 +148,18 @@ struct TraceRequest {
 
 // Where a trace puts its results: one radiance and one hit flag per ray (at
 // least as many slots as rays); secondary rays and feelers are added to
-// `counts`.
+// `counts`. With `passes` (one sample per ray), each ray's radiance is also
+// split into the render passes' terms (core/base/render_passes.h): what
+// arrives through the input ray's reflection ray is its reflection term,
+// through its transmission ray its transmission term, and its own hit's
+// local light is split into emission, ambient, diffuse and specular; where
+// it hits nothing, the background term. The terms add up to the radiance.
+// The input rays' first hits go to passes->surfaces.
 struct TraceResult {
   std::span<Rgb> radiance;
   std::span<std::uint8_t> hit;
   RayCounts& counts;
+  PassSamples* passes = nullptr;
 };
 
 // One Whitted evaluation of a scene: the recursion above, evaluated breadth
@@ -205,6 +213,14 @@ class WhittedIntegrator {
   // The normal local illumination uses at `surface` for a ray along `d`.
   glm::vec3 lit_normal(const HitSurface& surface, const glm::vec3& d) const;
   void add_local(const PathRay& path, const HitSurface& surface, Rgb& out, Batch& batch) const;
+  // The render passes' share of shade_batch: a miss's background, a hit's
+  // surface sample (first batch only) and its unshadowed terms.
+  void add_miss_terms(const PathRay& path, const Rgb& value, Batch& batch) const;
+  void add_surface_sample(const PathRay& path, const RayScene::Hit& hit, const HitSurface& surface,
+                          Batch& batch) const;
+  void add_unshadowed_terms(const PathRay& path, const Material& m, const Rgb& value, Batch& batch) const;
+  // A traced feeler's terms: `value` is what it added to its ray's radiance.
+  void add_feeler_terms(std::size_t f, const Rgb& transmittance, const Rgb& value, Batch& batch) const;
   void add_secondary(const PathRay& path, const HitSurface& surface, std::vector<PathRay>& children,
                      RayCounts& counts) const;
   bool trace_feelers(RayCoherence coherence, Batch& batch, const TraceResult& result) const;
@@ -225,14 +241,17 @@ class WhittedIntegrator {
   // What a feeler along `direction` keeps crossing the transmissive surface
   // of `hit` (material `m`): transmit * tint, times 1 - F with fresnel.
   Rgb feeler_crossing(const Material& m, const RayScene::Hit& hit, const glm::vec3& direction) const;
-  // A feeler from p (geometric normal ng) to `light`, carrying `feeler`.
+  // A feeler from p (geometric normal ng) to `light`, carrying `feeler`
+  // (and, with passes, the specular part of it, for path's terms).
   void add_feeler(const PreparedLight& light, const glm::vec3& p, const glm::vec3& ng, const Feeler& feeler,
-                  std::vector<RayScene::Segment>& segments, std::vector<Feeler>& feelers) const;
+                  const Rgb& specular, const PathRay& path, Batch& batch) const;
   // The area_samples^2 feelers of area light i, each carrying its share of
   // the direct term lit from its own sample point.
   void add_area_feelers(std::size_t i, const SurfacePoint& sp, const Material& m, const glm::vec3& ng,
-                        const Rgb& factor, std::uint32_t sample, std::vector<RayScene::Segment>& segments,
-                        std::vector<Feeler>& feelers) const;
+                        const PathRay& path, Batch& batch) const;
+  // Light i's direct term at sp, and with passes its specular part.
+  Illumination::DirectTerms direct_terms(std::size_t i, const SurfacePoint& sp, const Material& m,
+                                         const Batch& batch) const;
 
   const Scene& scene_;
   const SceneGeometry& geometry_;
@@ -294,6 +313,12 @@ class RayTracer final : public Renderer {
   // the next one.
   using PrimaryHits = KeptViews<RayScene::Hit>;
   static constexpr std::size_t kKeptViews = PrimaryHits::kKeptViews;
+
+  // The image with the passes of request (method_passes(Method::raytrace)):
+  // each tile's samples split by TraceResult::passes, filtered by
+  // filter_pass_tile. Without passes exactly render().
+  Image render_passes(const Scene& scene, const SceneGeometry& geometry, const RenderRequest& request,
+                      PassBuffers& passes, Progress& progress) override;
 
  private:
   // One tile of a render: its primary rays traced, its pixels resolved.

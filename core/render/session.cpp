@@ -307,6 +307,11 @@ Renderer& Session::renderer_for(Method method) {
 }
 
 Image Session::render(const RenderOverrides& overrides, Progress& progress, const ImageSizeCheck& check) {
+  return render_with_passes(overrides, progress, check).image;
+}
+
+RenderResult Session::render_with_passes(const RenderOverrides& overrides, Progress& progress,
+                                         const ImageSizeCheck& check) {
   const Hold hold(*this, Access::render);
   progress.set_interrupt_flag(&edits_pending_);
   try {
@@ -316,7 +321,7 @@ Image Session::render(const RenderOverrides& overrides, Progress& progress, cons
   }
 }
 
-Image Session::render_held(const RenderOverrides& overrides, Progress& progress, const ImageSizeCheck& check) {
+RenderResult Session::render_held(const RenderOverrides& overrides, Progress& progress, const ImageSizeCheck& check) {
   progress.check_cancelled();
   // The overrides apply to this render only: they are swapped into the scene
   // and back out, so the (possibly large) meshes are never copied.
@@ -340,14 +345,17 @@ Image Session::render_held(const RenderOverrides& overrides, Progress& progress,
   validate_scene(overridden);
   const std::optional<PixelRegion>& region = scene_.render.region;
   if (check) check(region ? region->width : scene_.camera.width, region ? region->height : scene_.camera.height);
+  check_method_passes(overrides.passes, scene_.render.method, "passes");
   Renderer& renderer = renderer_for(scene_.render.method);
   progress.set_stage(0.0, 0.05);
   const SceneGeometry& g = geometry_for(renderer, current_geometry(&progress));
   progress.set_stage(0.05, 1.0);
-  Image image = renderer.render(scene_, g, progress);
+  RenderResult out;
+  out.image = renderer.render_passes(scene_, g, {overrides.passes}, out.passes, progress);
   last_warning_ = renderer.warning();
-  if (region) return crop_to_region(image, *region);
-  return image;
+  if (!region) return out;
+  return {crop_to_region(out.image, *region),
+          out.passes.buffers.empty() ? PassBuffers() : out.passes.cropped(region->x, region->y, region->width, region->height)};
 }
 
 Image Session::render_progressive(const RenderOverrides& overrides, Progress& progress,

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "abi_support.h"
+#include "core/base/render_passes.h"
 #include "core/image/image.h"
 #include "core/radiosity/radiosity_renderer.h"
 #include "desc_convert.h"
@@ -84,6 +85,51 @@ RenderOverrides overrides_from(const IllumRenderOptions& o) {
   return r;
 }
 
+// The caller's pass buffers, checked (each pass once, known, of the
+// method: the Session checks that) as the RenderOverrides' PassSet.
+PassSet pass_set_from(const IllumPassBuffer* passes, std::uint32_t count) {
+  PassSet set;
+  if (count > 0) require_pointer(passes, "passes");
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const std::string name = "passes[" + std::to_string(i) + "]";
+    check_desc(&passes[i], "IllumPassBuffer", name.c_str(), "illum_init_pass_buffer");
+    if (passes[i].pass < 0 || passes[i].pass >= static_cast<std::int32_t>(kPassCount))
+      throw Error(Status::invalid_argument, name + ".pass",
+                  std::to_string(passes[i].pass) + " is not an IllumPass (0 to " + std::to_string(kPassCount - 1) + ")");
+    const Pass pass = static_cast<Pass>(passes[i].pass);
+    if (set.contains(pass)) throw Error(Status::invalid_argument, name + ".pass", std::string(pass_name(pass)) + " is asked for twice");
+    set.insert(pass);
+  }
+  return set;
+}
+
+// Each pass buffer holds width x height x channels floats.
+void check_pass_buffers(const IllumPassBuffer* passes, std::uint32_t count, std::size_t pixels) {
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const std::string name = "passes[" + std::to_string(i) + "]";
+    const Pass pass = static_cast<Pass>(passes[i].pass);
+    const std::size_t needed = pixels * static_cast<std::size_t>(pass_channels(pass));
+    require_pointer(passes[i].values, (name + ".values").c_str());
+    if (passes[i].float_count < needed)
+      throw Error(Status::invalid_argument, name + ".float_count",
+                  std::to_string(passes[i].float_count) + " floats is too short for the " + pass_name(pass) +
+                      " pass (" + std::to_string(needed) + " floats)");
+  }
+}
+
+// `values` (rows top-down, `row_floats` per row) into `out` in the caller's
+// row order.
+void copy_rows(const float* values, std::size_t height, std::size_t row_floats, bool bottom_up, float* out) {
+  for (std::size_t y = 0; y < height; ++y) {
+    const std::size_t source_row = bottom_up ? height - 1 - y : y;
+    std::memcpy(out + y * row_floats, values + source_row * row_floats, row_floats * sizeof(float));
+  }
+}
+
+IllumStatus render_with_buffers(const char* function, IllumScene scene, const IllumRenderOptions* options,
+                                float* rgba, size_t float_count, const IllumPassBuffer* passes,
+                                std::uint32_t pass_count);
+
 }  // namespace
 
 extern "C" {
@@ -98,7 +144,39 @@ ILLUM_API void illum_init_render_options(IllumRenderOptions* options) {
 
 ILLUM_API IllumStatus illum_render_image(IllumScene scene, const IllumRenderOptions* options, float* rgba,
                                          size_t float_count) {
-  return guarded("illum_render_image", [&] {
+  return render_with_buffers("illum_render_image", scene, options, rgba, float_count, nullptr, 0);
+}
+
+ILLUM_API IllumStatus illum_render_passes(IllumScene scene, const IllumRenderOptions* options, float* rgba,
+                                          size_t float_count, const IllumPassBuffer* passes, uint32_t pass_count) {
+  return render_with_buffers("illum_render_passes", scene, options, rgba, float_count, passes, pass_count);
+}
+
+ILLUM_API void illum_init_pass_buffer(IllumPassBuffer* buffer) { start_desc(buffer); }
+
+ILLUM_API IllumStatus illum_get_pass_info(int32_t pass, IllumPassInfo* info) {
+  return guarded("illum_get_pass_info", [&] {
+    check_desc(info, "IllumPassInfo", "info", "sizeof(IllumPassInfo) in struct_size");
+    if (pass < 0 || pass >= static_cast<std::int32_t>(kPassCount))
+      throw Error(Status::invalid_argument, "pass",
+                  std::to_string(pass) + " is not an IllumPass (0 to " + std::to_string(kPassCount - 1) + ")");
+    const Pass p = static_cast<Pass>(pass);
+    info->channels = static_cast<std::uint32_t>(pass_channels(p));
+    info->name = pass_name(p);
+    info->methods = 0;
+    for (Method m : {Method::raster, Method::raytrace, Method::radiosity})
+      if (method_passes(m).contains(p)) info->methods |= 1u << static_cast<unsigned>(m);
+  });
+}
+
+}  // extern "C"
+
+namespace {
+
+IllumStatus render_with_buffers(const char* function, IllumScene scene, const IllumRenderOptions* options,
+                                float* rgba, size_t float_count, const IllumPassBuffer* passes,
+                                std::uint32_t pass_count) {
+  return guarded(function, [&] {
     IllumRenderOptions defaults;
     illum_init_render_options(&defaults);
     if (options) check_desc(options, "IllumRenderOptions", "options", "illum_init_render_options");
@@ -106,7 +184,8 @@ ILLUM_API IllumStatus illum_render_image(IllumScene scene, const IllumRenderOpti
     if (o.row_order != ILLUM_ROWS_TOP_DOWN && o.row_order != ILLUM_ROWS_BOTTOM_UP)
       throw Error(Status::invalid_argument, "options.row_order",
                   std::to_string(o.row_order) + " is not one of 0 (top-down), 1 (bottom-up)");
-    const RenderOverrides overrides = overrides_from(o);
+    RenderOverrides overrides = overrides_from(o);
+    overrides.passes = pass_set_from(passes, pass_count);
 
     const std::shared_ptr<IllumSceneObject> object = find_scene(scene);
     CancelWatch watch(o.cancel_flag);
@@ -129,21 +208,31 @@ ILLUM_API IllumStatus illum_render_image(IllumScene scene, const IllumRenderOpti
         throw Error(Status::invalid_argument, "float_count",
                     std::to_string(float_count) + " floats is too short for a " + std::to_string(width) + " x " +
                         std::to_string(height) + " RGBA image (" + std::to_string(needed) + " floats)");
+      check_pass_buffers(passes, pass_count, width * height);
     };
-    const Image image = object->session.render(overrides, progress, check_buffer);
+    const RenderResult result = object->session.render_with_passes(overrides, progress, check_buffer);
+    const Image& image = result.image;
     if (static_cast<std::size_t>(image.width) != width || static_cast<std::size_t>(image.height) != height)
       throw Error(Status::internal, "illum_render_image",
                   "the renderer returned " + std::to_string(image.width) + " x " + std::to_string(image.height) +
                       " pixels instead of " + std::to_string(width) + " x " + std::to_string(height));
 
     const bool bottom_up = o.row_order == ILLUM_ROWS_BOTTOM_UP;
-    for (std::size_t y = 0; y < height; ++y) {
-      const std::size_t source_row = bottom_up ? height - 1 - y : y;
-      std::memcpy(rgba + y * width * 4, &image.pixels[source_row * width], width * sizeof(glm::vec4));
+    copy_rows(&image.pixels[0][0], height, width * 4, bottom_up, rgba);
+    for (std::uint32_t i = 0; i < pass_count; ++i) {
+      const Pass pass = static_cast<Pass>(passes[i].pass);
+      const PassBuffer* buffer = result.passes.find(pass);
+      if (!buffer) throw Error(Status::internal, function, std::string("the ") + pass_name(pass) + " pass was not made");
+      copy_rows(buffer->values.data(), height, width * static_cast<std::size_t>(pass_channels(pass)), bottom_up,
+                passes[i].values);
     }
     report_not_converged(object->session);
   });
 }
+
+}  // namespace
+
+extern "C" {
 
 ILLUM_API IllumStatus illum_get_vertex_radiosity(IllumScene scene, uint32_t mesh_index, float* rgb,
                                                  size_t float_count) {

@@ -34,6 +34,9 @@ STRUCTS = {
     "IllumRenderSettings": capi.RenderSettings,
     "IllumSceneInfo": capi.SceneInfo,
     "IllumRenderOptions": capi.RenderOptions,
+    # passes
+    "IllumPassInfo": capi.PassInfo,
+    "IllumPassBuffer": capi.PassBuffer,
     # instances
     "IllumInstanceDesc": capi.InstanceDesc,
 }
@@ -46,6 +49,7 @@ INITS = {
     capi.RenderSettings: "illum_init_render_settings",
     capi.RenderOptions: "illum_init_render_options",
     capi.SceneInfo: "illum_init_scene_info",
+    capi.PassBuffer: "illum_init_pass_buffer",
     capi.InstanceDesc: "illum_init_instance_desc",
 }
 

@@ -28,6 +28,16 @@ target_include_directories(capi_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(capi_cli_test illum_cli)
 gtest_discover_tests(capi_cli_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS capi)
 
+# Render passes through the ABI and the CLI's multi-layer EXR (read back
+# with OpenEXR's reader).
+add_executable(capi_passes_test passes_test.cpp)
+# OpenEXR through the image backends target (its find_package is in core/image).
+target_link_libraries(capi_passes_test PRIVATE illum illum_gtest_main illum_image_backends)
+target_compile_definitions(capi_passes_test PRIVATE ILLUM_CLI="$<TARGET_FILE:illum_cli>"
+                           ILLUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(capi_passes_test illum_cli)
+gtest_discover_tests(capi_passes_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS capi)
+
 # Instances through the ABI (issue 15).
 add_executable(capi_instances_test instances_test.cpp)
 target_link_libraries(capi_instances_test PRIVATE illum illum_gtest_main)

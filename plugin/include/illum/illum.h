@@ -411,6 +411,72 @@ ILLUM_API IllumStatus illum_get_vertex_radiosity(IllumScene scene, uint32_t mesh
 ILLUM_API IllumStatus illum_write_image(const char* path, const float* rgba, uint32_t width,
                                         uint32_t height, int32_t png_encoding);
 
+/* ---- passes (issue 15) ------------------------------------------------
+ * Render passes: the image split into the terms of the illumination
+ * equation I = I_local + rho_rg I_reflect + rho_tg I_xmit, with I_local =
+ * ambient + sum over lights (diffuse + specular) (+ emission in the OpenGL
+ * model), plus utility passes. The summed passes (ILLUM_PASS_EMISSION ..
+ * ILLUM_PASS_INDIRECT) are linear RGB, not clamped, in the units of the
+ * image: per pixel they add up to the image before its display clamp (with
+ * one sample exactly the clamped image; with several, the image is the mean
+ * of clamped samples, the passes the mean of unclamped ones). A method
+ * produces only its own terms (IllumPassInfo.methods); asking for another
+ * is ILLUM_STATUS_INVALID_ARGUMENT naming it. In this version only the ray
+ * tracer produces passes (every one but DIRECT and INDIRECT); the raster
+ * methods and radiosity produce none yet. The values are fixed forever. */
+typedef enum IllumPass {
+  ILLUM_PASS_EMISSION = 0,       /* RGB: the OpenGL model's material emission e */
+  ILLUM_PASS_AMBIENT = 1,        /* RGB: Phong Ia kd; OpenGL a_cm (a_cs + lights' ambient) */
+  ILLUM_PASS_DIFFUSE = 2,        /* RGB: sum over lights of the diffuse term, shadowed */
+  ILLUM_PASS_SPECULAR = 3,       /* RGB: sum over lights of the specular term, shadowed */
+  ILLUM_PASS_REFLECTION = 4,     /* RGB: rho_rg I_reflect (Fresnel and total internal reflection included) */
+  ILLUM_PASS_TRANSMISSION = 5,   /* RGB: rho_tg tint I_xmit */
+  ILLUM_PASS_BACKGROUND = 6,     /* RGB: the background where the eye sees no surface */
+  ILLUM_PASS_DIRECT = 7,         /* RGB: radiosity's light from the lamps */
+  ILLUM_PASS_INDIRECT = 8,       /* RGB: radiosity's interreflected light */
+  ILLUM_PASS_DEPTH = 9,          /* 1 float: distance from the eye along the view axis, scene units; 1e10 on background */
+  ILLUM_PASS_NORMAL = 10,        /* 3 floats: world-space unit normal the lighting used, in [-1,1]; 0 on background */
+  ILLUM_PASS_OBJECT_INDEX = 11,  /* 1 float: object index (order of illum_add_mesh) + 1; 0 on background */
+  ILLUM_PASS_MATERIAL_INDEX = 12 /* 1 float: material index + 1; 0 on background */
+} IllumPass;
+
+#define ILLUM_PASS_COUNT 13
+
+/* What a pass is. `methods` has bit (1 << IllumMethod) set for each method
+ * that produces it. `name` is static ("diffuse", "object_index", ...: the
+ * CLI's --passes names and the EXR layer names). */
+typedef struct IllumPassInfo {
+  uint32_t struct_size;
+  uint32_t channels; /* floats per pixel: 3 or 1 */
+  uint32_t methods;
+  const char* name;
+} IllumPassInfo;
+
+/* Fills `info` (its struct_size set by the caller to sizeof(IllumPassInfo))
+ * for pass `pass`; an unknown pass is ILLUM_STATUS_INVALID_ARGUMENT. */
+ILLUM_API IllumStatus illum_get_pass_info(int32_t pass, IllumPassInfo* info);
+
+/* One buffer a render fills with one pass: width*height*channels floats,
+ * rows in IllumRenderOptions.row_order, `float_count` being its length. */
+typedef struct IllumPassBuffer {
+  uint32_t struct_size;
+  int32_t pass;     /* IllumPass */
+  float* values;
+  size_t float_count;
+} IllumPassBuffer;
+
+ILLUM_API void illum_init_pass_buffer(IllumPassBuffer* buffer);
+
+/* illum_render_image, and in the same render the passes of `passes`
+ * (`pass_count` of them, each pass at most once) written to their buffers.
+ * Sizes are checked before any work: a buffer too short, a repeated or
+ * unknown pass, or a pass the method does not produce is
+ * ILLUM_STATUS_INVALID_ARGUMENT naming passes[i]. With pass_count 0 it is
+ * exactly illum_render_image. */
+ILLUM_API IllumStatus illum_render_passes(IllumScene scene, const IllumRenderOptions* options, float* rgba,
+                                          size_t float_count, const IllumPassBuffer* passes, uint32_t pass_count);
+/* ---- end of passes ---------------------------------------------------- */
+
 /* ---- instances (issue 15) ---------------------------------------------
  * One mesh shown by many objects (Blender's collection instances,
  * particles, Geometry Nodes scatter): the mesh is added once as a shared

@@ -228,7 +228,8 @@ TEST(RenderPasses, RegionCropsThePassesWithTheImage) {
 TEST(RenderPasses, PassListsAreParsedWithMessagesNamingTheBadName) {
   EXPECT_EQ(parse_pass_list("diffuse,specular", Method::raytrace, "--passes"),
             (PassSet{Pass::diffuse, Pass::specular}));
-  EXPECT_EQ(parse_pass_list("all", Method::raster, "--passes"), method_passes(Method::raster));
+  EXPECT_EQ(parse_pass_list("all", Method::raytrace, "--passes"), method_passes(Method::raytrace));
+  EXPECT_THROW(parse_pass_list("all", Method::raster, "--passes"), Error);  // none yet
   try {
     parse_pass_list("diffuse,glossy", Method::raytrace, "--passes");
     FAIL() << "no error";

@@ -1,0 +1,88 @@
+# SPDX-License-Identifier: MIT
+"""Takes blender_addon/docs/passes.png: a ray-traced F12 of the test scene
+with every Illum pass, the compositor showing the Render Layers node's pass
+sockets with the Reflection pass in the backdrop (through a Viewer node),
+and an Image Editor on the Render Result (Combined; its pass menu lists
+the passes). Run:
+  xvfb-run -s "-screen 0 1600x900x24" blender --factory-startup \
+      --python tests/blender/make_passes_screenshot.py -- blender_addon/docs/passes.png
+"""
+import os
+import sys
+
+import bpy
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import illum_blender_test as T  # noqa: E402
+
+bpy.context.preferences.view.show_splash = False
+T.enable_addon()
+passes = T.submodule("passes")
+TARGET = os.path.abspath(sys.argv[sys.argv.index("--") + 1] if "--" in sys.argv else "passes.png")
+
+
+def scene_with_passes():
+    scene = T.build_scene()
+    scene.render.resolution_x, scene.render.resolution_y = 640, 480
+    s = scene.illum
+    s.method, s.samples, s.max_depth = "RAYTRACE", 4, 4
+    s.passes = {row[0] for row in passes.TABLE}
+    # A polished metal floor, so the Reflection pass shows something.
+    bsdf = bpy.data.materials["Grey"].node_tree.nodes["Principled BSDF"]
+    bsdf.inputs["Metallic"].default_value = 0.6
+    bsdf.inputs["Roughness"].default_value = 0.0
+    scene.view_settings.view_transform = "Standard"
+    scene.use_nodes = True
+    tree = scene.node_tree
+    for node in list(tree.nodes):
+        tree.nodes.remove(node)
+    layers = tree.nodes.new("CompositorNodeRLayers")
+    layers.location = (-900, 300)
+    viewer = tree.nodes.new("CompositorNodeViewer")
+    viewer.location = (-600, 300)
+    composite = tree.nodes.new("CompositorNodeComposite")
+    composite.location = (-600, 50)
+    scene.view_layers[0].update_render_passes()
+    tree.links.new(layers.outputs["Reflection"], viewer.inputs[0])
+    tree.links.new(layers.outputs["Image"], composite.inputs[0])
+    return scene
+
+
+def setup():
+    scene_with_passes()
+    bpy.ops.render.render()
+    areas = bpy.context.window.screen.areas
+    for area in areas:
+        if area.type == "VIEW_3D":
+            area.type = "NODE_EDITOR"
+            space = area.spaces.active
+            space.tree_type = "CompositorNodeTree"
+            space.show_backdrop = True
+        elif area.type == "PROPERTIES":
+            area.type = "IMAGE_EDITOR"
+            space = area.spaces.active
+            space.image = bpy.data.images["Render Result"]
+    return 1.5
+
+
+def arrange():
+    for area in bpy.context.window.screen.areas:
+        if area.type == "NODE_EDITOR":
+            with bpy.context.temp_override(area=area, region=area.regions[-1]):
+                bpy.ops.node.view_all()
+    return None
+
+
+def shoot():
+    os.makedirs(os.path.dirname(TARGET), exist_ok=True)
+    window = bpy.context.window_manager.windows[0]
+    with bpy.context.temp_override(window=window):
+        bpy.ops.screen.screenshot(filepath=TARGET)
+    print("screenshot written to", TARGET)
+    sys.stdout.flush()
+    os._exit(0)
+
+
+bpy.app.timers.register(setup, first_interval=1.0)
+bpy.app.timers.register(arrange, first_interval=6.0)
+bpy.app.timers.register(shoot, first_interval=8.0)
