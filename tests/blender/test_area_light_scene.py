@@ -39,6 +39,7 @@ TOLERANCE = 1e-3  # EXR half floats round by 2^-12 in [0, 1]; see test_render.py
 
 GOLD = (1.0, 0.766, 0.336)  # Blender's gold preset base colour
 TEXTURED_FLOOR = False  # test_area_light_scene_textured.py sets it
+CHECKER_TEXELS = 64  # the floor image's size in texels (8 x 8 squares); ditto
 
 
 def principled(name, base, metallic=0.0, roughness=0.5, transmission=0.0, ior=1.45):
@@ -71,7 +72,7 @@ def textured_floor(material):
     plane's UV map (the primitive's UVs span the texture once)."""
     tree = material.node_tree
     tex = tree.nodes.new("ShaderNodeTexImage")
-    tex.image = bpy.data.images.load(checker_file(os.path.join(OUT, "checker.png")))
+    tex.image = bpy.data.images.load(checker_file(os.path.join(OUT, "checker.png"), size=CHECKER_TEXELS))
     tree.links.new(tex.outputs["Color"], tree.nodes["Principled BSDF"].inputs["Base Color"])
 
 
