@@ -37,11 +37,11 @@ def scene_with_passes():
     for node in list(tree.nodes):
         tree.nodes.remove(node)
     layers = tree.nodes.new("CompositorNodeRLayers")
-    layers.location = (-900, 300)
+    layers.location = (-300, 200)
     viewer = tree.nodes.new("CompositorNodeViewer")
-    viewer.location = (-600, 300)
+    viewer.location = (200, 200)
     composite = tree.nodes.new("CompositorNodeComposite")
-    composite.location = (-600, 50)
+    composite.location = (200, -100)
     scene.view_layers[0].update_render_passes()
     tree.links.new(layers.outputs["Reflection"], viewer.inputs[0])
     tree.links.new(layers.outputs["Image"], composite.inputs[0])
@@ -65,14 +65,6 @@ def setup():
     return 1.5
 
 
-def arrange():
-    for area in bpy.context.window.screen.areas:
-        if area.type == "NODE_EDITOR":
-            with bpy.context.temp_override(area=area, region=area.regions[-1]):
-                bpy.ops.node.view_all()
-    return None
-
-
 def shoot():
     os.makedirs(os.path.dirname(TARGET), exist_ok=True)
     window = bpy.context.window_manager.windows[0]
@@ -84,5 +76,4 @@ def shoot():
 
 
 bpy.app.timers.register(setup, first_interval=1.0)
-bpy.app.timers.register(arrange, first_interval=6.0)
 bpy.app.timers.register(shoot, first_interval=8.0)
