@@ -68,8 +68,13 @@ struct RadiosityOptions {
   // transfer to the receiver is below near_cluster_share times the link
   // threshold: receivers much smaller than the scene (a scanned mesh's own
   // triangles) then gather from a few clusters rather than from every patch
-  // near them. 0 opens every near cluster.
-  double near_cluster_share = 0.25;
+  // near them. 0 opens every near cluster. Kept small because a cluster's
+  // brightness is direction-blind: a receiver that takes a curved object's
+  // cluster whole sees its lit and its shaded sides alike, so the floor
+  // under the blob of tests/radiosity/cornell_blob.json read up to 4.5 times
+  // Cycles' at 0.25 (35.7 % relative RMS over the image; 14.7 % at 0.05,
+  // 6.3 % at 0.01, 4.0 % at 0 with five times the links).
+  double near_cluster_share = 0.01;
   // Gauss–Legendre points per direction on the receiver for patch-to-patch
   // form factors (the inner integral is exact): at least quadrature_order,
   // more for receivers large beside their distance to the source, up to

@@ -11,6 +11,12 @@
 #   blender -b --factory-startup --python-exit-code 1 -P tests/radiosity/cycles_reference.py -- \
 #       tests/scenes/cornell_box.json out.exr --samples 4096 --seed 0 [--resolution 128 128]
 #
+# The committed references, 128 x 128, each the mean of two seeds' renders:
+#   cornell_box_cycles_8192spp.exr: tests/scenes/cornell_box.json, --samples 4096, seeds 0 and 1;
+#   cornell_blob_cycles_4096spp.exr: cornell_blob.json (make_cornell_blob.py), --samples 2048,
+#       seeds 0 and 1 (27 and 12 minutes on the shared 2-core machine), averaged with
+#       oiiotool blob_seed0.exr blob_seed1.exr --add --mulc 0.5 -d float --compression zip -o ...
+#
 # Only what the radiosity references need is read: inline or buffer meshes,
 # object transforms, materials' kd and emission, a perspective camera given
 # by position/look_at/up or matrix. Lamps are not translated (the references

@@ -94,10 +94,18 @@ BlockError block_error(const Scene& scene, const Image& a, const Image& referenc
   return out;
 }
 
-TEST(RadiosityCycles, CornellBoxWithinTwoPercentOfCycles) {
+struct Comparison {
+  BlockError error;
+  RadiosityStats stats;
+};
+
+// Illum's radiosity image of `scene_file` at the reference's resolution
+// against the reference, both under ILLUM_SOURCE_DIR; printed under `name`.
+// ILLUM_RADIOSITY_CYCLES_IMAGE=<folder> writes Illum's image there.
+Comparison compare_with_cycles(const char* name, const std::string& scene_file, const std::string& reference_file) {
   const std::string dir = std::string(ILLUM_SOURCE_DIR);
-  Scene scene = read_scene_file(dir + "/tests/scenes/cornell_box.json");
-  const Image reference = read_image(dir + "/tests/radiosity/cornell_box_cycles_8192spp.exr");
+  Scene scene = read_scene_file(dir + scene_file);
+  const Image reference = read_image(dir + reference_file);
   scene.camera.width = reference.width;
   scene.camera.height = reference.height;
   // Cycles' 1-pixel box filter: the pixel's mean, which 16 stratified
@@ -107,25 +115,55 @@ TEST(RadiosityCycles, CornellBoxWithinTwoPercentOfCycles) {
   RadiosityRenderer renderer;
   Progress progress;
   const Image image = renderer.render(scene, geometry, progress);
-  if (const char* out = std::getenv("ILLUM_RADIOSITY_CYCLES_IMAGE")) write_image(out, image);
+  if (const char* out = std::getenv("ILLUM_RADIOSITY_CYCLES_IMAGE"))
+    write_image(std::string(out) + "/" + name + ".exr", image);
   const BlockError e = block_error(scene, image, reference);
-  std::printf("Cornell box vs Cycles: relative RMS %.2f%% over %d blocks (worst %.1f%%; %d lamp blocks left out), ceiling "
+  const RadiosityStats& st = renderer.stats();
+  std::printf("%s vs Cycles: relative RMS %.2f%% over %d blocks (worst %.1f%%; %d lamp blocks left out), ceiling "
               "%.2f%% (mean %+.2f%%) over %d blocks; %zu leaves, %zu links, %.2f s mesh + %.2f s solve\n",
-              100.0 * e.rms, e.blocks, 100.0 * e.worst, e.lamp_blocks, 100.0 * e.ceiling_rms, 100.0 * e.ceiling_bias,
-              e.ceiling_blocks,
-              renderer.stats().mesh.leaves, renderer.stats().mesh.links, renderer.stats().mesh_seconds,
-              renderer.stats().solve_seconds);
-  EXPECT_GT(e.ceiling_blocks, 40);
+              name, 100.0 * e.rms, e.blocks, 100.0 * e.worst, e.lamp_blocks, 100.0 * e.ceiling_rms,
+              100.0 * e.ceiling_bias, e.ceiling_blocks, st.mesh.leaves, st.mesh.links, st.mesh_seconds,
+              st.solve_seconds);
+  return {e, st};
+}
+
+TEST(RadiosityCycles, CornellBoxWithinTwoPercentOfCycles) {
+  const Comparison c = compare_with_cycles("cornell_box", "/tests/scenes/cornell_box.json",
+                                           "/tests/radiosity/cornell_box_cycles_8192spp.exr");
+  EXPECT_GT(c.error.ceiling_blocks, 40);
   // The issue asks for 2 % on both. Not reached yet: these limits hold what
   // is reached (a regression net). With the emitter's direct light gathered
   // per pixel (emitter_light.h) the floor's and blocks' lit faces are within
   // 1-3 %; what is left is indirect light: the ceiling, lit only
-  // indirectly, reads about 5-7 % dark, the walls' and floor's front edges
-  // (beside the box's open side) 7-17 % bright, the tall block's foot 20 %
-  // dark.
+  // indirectly, reads about 3-6 % dark, the walls' and floor's front edges
+  // (beside the box's open side) 7-17 % bright (vertex brightness there is
+  // the edge leaves' mean, not extrapolated), the tall block's foot 20 %
+  // dark. Measured: 5.3 % and 6.0 %.
   std::printf("  NOT AT THE ISSUE'S TARGET (2 %%): held at what is reached\n");
-  EXPECT_LT(e.rms, 0.065);
-  EXPECT_LT(e.ceiling_rms, 0.08);
+  EXPECT_LT(c.error.rms, 0.06);
+  EXPECT_LT(c.error.ceiling_rms, 0.07);
+}
+
+// The second box (issue 13): the Cornell box's walls and lamp with a bumpy
+// 20,480-triangle blob instead of the blocks (tests/radiosity/
+// make_cornell_blob.py), its triangles far smaller than the automatic patch
+// size. Reference: tests/radiosity/cornell_blob_cycles_4096spp.exr, made as
+// the Cornell box's (cycles_reference.py, 128 x 128, seeds 0 and 1 at 2048
+// samples each, averaged); the two seeds' images differ by 0.59 % relative
+// RMS over 4 x 4 blocks, so the average's own noise is about 0.3 %.
+TEST(RadiosityCycles, HighPolygonBoxWithinTwoPercentOfCycles) {
+  const Comparison c = compare_with_cycles("cornell_blob", "/tests/radiosity/cornell_blob.json",
+                                           "/tests/radiosity/cornell_blob_cycles_4096spp.exr");
+  EXPECT_GT(c.error.ceiling_blocks, 40);
+  EXPECT_GT(c.stats.mesh.base_patches, 20000u) << "the blob's triangles are kept, not merged";
+  // Not at the issue's 2 % yet (a regression net at what is reached,
+  // measured 6.3 % and 5.1 %): the contact shadow under the blob and its
+  // underside, lit only indirectly, read up to 66 % bright in the darkest
+  // blocks (direction-blind cluster brightness, RadiosityOptions::
+  // near_cluster_share), the open front edges as in the Cornell box.
+  std::printf("  NOT AT THE ISSUE'S TARGET (2 %%): held at what is reached\n");
+  EXPECT_LT(c.error.rms, 0.07);
+  EXPECT_LT(c.error.ceiling_rms, 0.065);
 }
 
 }  // namespace
