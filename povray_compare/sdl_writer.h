@@ -14,6 +14,12 @@
 //  - flat and Gouraud shading baked (lit as our rasterizer lights them) into
 //    per-triangle and per-vertex textures, which POV-Ray interpolates;
 //  - radiosity as POV-Ray's irradiance caching with emissive surfaces;
+//  - a coloured ks as a filter layer of colour ks / max(ks) over the
+//    material's texture (POV-Ray's highlight is one number);
+//  - the shadow of Fresnel glass, where our feelers keep transmit tint
+//    (1 - F) per crossing and POV-Ray's shadow rays ignore Fresnel, as a
+//    copy of the glass's mesh only shadow rays see, its pigment an aoi
+//    colour_map of that weight (the glass itself no_shadow);
 //  - a kd texture as a pigment { uv_mapping image_map { ... interpolate 2 } }
 //    (bilinear, no MIP-mapping: POV-Ray point samples the image at each
 //    ray, so only a magnified texture compares exactly) with the mesh's
