@@ -87,7 +87,7 @@ class SdlBuilder {
     const glm::vec3 extent = geometry.bounds_max - geometry.bounds_min;
     centre_ = glm::dvec3(geometry.bounds_min + geometry.bounds_max) * 0.5;
     radius_ = 0.5 * glm::length(glm::dvec3(extent)) + 1.0;
-    for (std::size_t t = 0; t < geometry.triangles.size(); ++t) used_materials_.push_back(geometry.triangle_material[t]);
+    for (std::size_t t = 0; t < geometry_.triangles.size(); ++t) used_materials_.push_back(geometry_.triangle_material[t]);
     std::sort(used_materials_.begin(), used_materials_.end());
     used_materials_.erase(std::unique(used_materials_.begin(), used_materials_.end()), used_materials_.end());
   }
@@ -738,13 +738,15 @@ class SdlBuilder {
                          const std::vector<std::uint32_t>& slots, std::string& indices_out) const {
     bool any = false;
     for (std::uint32_t m : slots) any = any || (!id_pass_ && m < textured_.size() && textured_[m]);
-    if (!any || object.mesh.uvs.empty()) return "";
+    // An instance's uvs are its shared mesh's (issue 15).
+    const std::vector<glm::vec2>& uvs = object_mesh(scene_, object).uvs;
+    if (!any || uvs.empty()) return "";
     std::string s = "  uv_vectors {\n    " + std::to_string(3 * tris.size());
     std::string indices = "  uv_indices {\n    " + std::to_string(tris.size());
     for (std::size_t i = 0; i < tris.size(); ++i) {
       const std::size_t source = geometry_.triangle_source[tris[i]];
       for (int k = 0; k < 3; ++k) {
-        const glm::vec2& uv = object.mesh.uvs[3 * source + k];
+        const glm::vec2& uv = uvs[3 * source + k];
         s += ",\n    <" + number(uv.x) + ", " + number(uv.y) + ">";
       }
       indices += ",\n    <" + std::to_string(3 * i) + ", " + std::to_string(3 * i + 1) + ", " +

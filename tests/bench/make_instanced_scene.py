@@ -5,7 +5,9 @@ INSTANCES objects on a grid over a floor, each with its own rotation, scale
 and one of three materials; 1920x1080, ray traced, a point light with
 shadows. With --copies every instance is written as its own copy of the mesh
 instead (the flattened scene, for comparison at small counts).
-Usage: make_instanced_scene.py OUT.json INSTANCES [TRIANGLES] [--copies]"""
+Usage: make_instanced_scene.py OUT.json INSTANCES [TRIANGLES] [--copies]
+       make_instanced_scene.py --reference   (writes tests/scenes/raytrace_instances.json,
+       the small instanced scene of the POV-Ray comparison suite)"""
 import json
 import math
 import os
@@ -57,7 +59,51 @@ def transforms(count):
     return out, cols
 
 
+def reference_scene():
+    """12 instances of a 884-triangle bumpy torus (one mirrored, one scaled
+    non-uniformly) in three materials over a floor, 320x240, ray traced."""
+    pos, tris = bumpy_torus(900)
+    rng = np.random.default_rng(7)
+    objects = [{"name": "floor", "material": "floor",
+                "mesh": {"positions": [-4, -3, 0, 4, -3, 0, 4, 4, 0, -4, 4, 0], "triangles": [0, 1, 2, 0, 2, 3]}}]
+    mats = ["red", "blue", "gold"]
+    for i in range(12):
+        m = np.eye(4)
+        s = [1.0, 1.0, 1.0]
+        if i == 5:
+            s = [1.0, -1.0, 1.0]  # a mirrored instance
+        if i == 7:
+            s = [1.4, 0.8, 1.0]   # non-uniform scale
+        m[:3, :3] = rotation(*rng.uniform(0, 2 * math.pi, 3)) @ np.diag(s) * 1.6
+        m[:3, 3] = [-2.4 + 1.6 * (i % 4), -1.2 + 1.6 * (i // 4), 0.5]
+        objects.append({"name": "torus.%02d" % i, "material": mats[i % 3], "instance_of": "torus",
+                        "transform": [[round(float(v), 6) for v in row] for row in m]})
+    scene = {
+        "illum": 1,
+        "camera": {"position": [0, -6.5, 5.5], "look_at": [0, 0.3, 0.3], "up": [0, 0, 1], "fov_y": 45, "resolution": [320, 240]},
+        "ambient": [0.1, 0.1, 0.1],
+        "materials": [{"name": "floor", "kd": [0.6, 0.6, 0.55]},
+                      {"name": "red", "kd": [0.7, 0.1, 0.1], "ks": [0.4, 0.4, 0.4], "n": 40},
+                      {"name": "blue", "kd": [0.1, 0.2, 0.7], "ks": [0.3, 0.3, 0.3], "n": 20, "reflect": 0.3},
+                      {"name": "gold", "kd": [0.6, 0.45, 0.1], "ks": [0.5, 0.4, 0.2], "n": 80}],
+        "lights": [{"type": "point", "position": [-3, -4, 8], "color": [1, 1, 1]}],
+        "meshes": [{"name": "torus", "positions": [round(float(v), 6) for v in pos.reshape(-1)],
+                    "triangles": [int(v) for v in tris.reshape(-1)]}],
+        "objects": objects,
+        "render": {"method": "raytrace"},
+    }
+    scene["x_about"] = ("Instances (issue 15): one shared mesh (a bumpy torus) shown by 12 objects with their own "
+                        "transforms (one mirrored, one scaled non-uniformly) and materials; the ray tracer traces "
+                        "them as Embree instances, the POV-Ray export writes them as copies.")
+    return scene
+
+
 def main():
+    if "--reference" in sys.argv:
+        out = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scenes", "raytrace_instances.json")
+        with open(out, "w") as f:
+            json.dump(reference_scene(), f, separators=(",", ":"))
+        return
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     copies = "--copies" in sys.argv
     out, instances = args[0], int(args[1])
