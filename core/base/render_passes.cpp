@@ -50,6 +50,7 @@ std::vector<Pass> PassSet::list() const {
 }
 
 PassSet method_passes(Method method) {
+  if (method == Method::radiosity) return {Pass::emission, Pass::direct, Pass::indirect, Pass::background};
   if (method != Method::raytrace) return {};
   return {Pass::emission,   Pass::ambient,    Pass::diffuse, Pass::specular,     Pass::reflection,    Pass::transmission,
           Pass::background, Pass::depth,      Pass::normal,  Pass::object_index, Pass::material_index};

@@ -269,9 +269,21 @@ struct RadiosityRenderer::Frame {
   Progress& progress;
   std::vector<std::uint64_t> rays, located;  // per tile
   std::vector<RayCounts> feelers;            // per tile
+  PassBuffers* passes = nullptr;             // the passes asked for, if any
 };
 
 Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
+  PassBuffers none;
+  return render_passes(scene, geometry, {}, none, progress);
+}
+
+Image RadiosityRenderer::render_passes(const Scene& scene, const SceneGeometry& geometry, const RenderRequest& request,
+                                       PassBuffers& passes, Progress& progress) {
+  check_method_passes(request.passes, Method::radiosity, "passes");
+  if (!request.passes.empty() && scene.render.radiosity.display != RadiosityDisplay::two_pass)
+    throw Error(Status::invalid_argument, "render.radiosity.display",
+                "the radiosity passes need the two_pass display (gouraud interpolates direct and indirect light "
+                "together)");
   ProgressStages stages(progress);
   stages.enter(0.0, 0.95);
   solve(scene, geometry, progress);
@@ -293,6 +305,11 @@ Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometr
   frame.rays.assign(frame.tiles.size(), 0);
   frame.located.assign(frame.tiles.size(), 0);
   frame.feelers.assign(frame.tiles.size(), RayCounts{});
+  if (!request.passes.empty()) {
+    // Every needed tile writes its pixels; a region's others are cropped away.
+    passes = PassBuffers(request.passes, width, height, PassFill::unset);
+    frame.passes = &passes;
+  }
   // Per worker: a tile's primary rays, and its hits and locations when they
   // are not kept.
   check_memory(static_cast<std::uint64_t>(kTileSize) * kTileSize * static_cast<std::uint64_t>(grid.count()) *
@@ -343,15 +360,38 @@ bool RadiosityRenderer::render_tile(Frame& frame, std::size_t ti, std::span<glm:
     frame.located[ti] = count;
   }
   if (kept) kept->tile_state[ti] = kTraced | kLocated;
-  std::vector<Rgb> direct;
+  std::vector<Rgb> direct, emission;
   if (frame.lamps || frame.emitters) direct.assign(count, Rgb(0.0f));
   if (frame.lamps) {
     frame.lamps->shade(primary, hits, direct, frame.feelers[ti], frame.progress);
     if (frame.progress.should_stop()) return false;  // parallel_for throws Status::cancelled
   }
-  if (frame.emitters) add_emitter_light(frame, ti, primary, hits, direct);
-  shade_samples(frame, where, direct, values);
+  if (frame.emitters) {
+    emission.assign(count, Rgb(0.0f));
+    add_emitter_light(frame, ti, primary, hits, direct, emission);
+  }
+  shade_samples(frame, where, direct, emission, values);
+  if (frame.passes) record_passes(frame, ti, where, direct, emission);
   return true;
+}
+
+// The passes of one tile: the first pass's lamps and emitters (direct), the
+// emitters' own E (emission), the interpolated solution (indirect) and the
+// background; per sample they sum to its unclamped value.
+void RadiosityRenderer::record_passes(const Frame& frame, std::size_t ti,
+                                      std::span<const VertexBrightness::Location> where, std::span<const Rgb> direct,
+                                      std::span<const Rgb> emission) const {
+  PassSamples samples(where.size());
+  for (std::size_t k = 0; k < where.size(); ++k) {
+    if (where[k].corners == VertexBrightness::Location::kNone) {
+      samples.term(k, Pass::background) = Rgb(frame.background);
+      continue;
+    }
+    if (!direct.empty()) samples.term(k, Pass::direct) = direct[k];
+    if (!emission.empty()) samples.term(k, Pass::emission) = emission[k];
+    samples.term(k, Pass::indirect) = frame.shown.at(where[k]);
+  }
+  filter_pass_tile(frame.tiles[ti], frame.grid.count(), samples, *frame.passes);
 }
 
 void RadiosityRenderer::locate_samples(const SceneGeometry& geometry, std::span<const RayScene::Hit> hits,
@@ -372,7 +412,8 @@ void RadiosityRenderer::locate_samples(const SceneGeometry& geometry, std::span<
 // The emitting patches' part of the two-pass display's first pass: each
 // sample's emission plus rho times the light the emitters send it directly.
 void RadiosityRenderer::add_emitter_light(Frame& frame, std::size_t tile, std::span<const Ray> primary,
-                                          std::span<const RayScene::Hit> hits, std::span<Rgb> direct) const {
+                                          std::span<const RayScene::Hit> hits, std::span<Rgb> direct,
+                                          std::span<Rgb> emission) const {
   std::vector<EmitterLight::Receiver> receivers(hits.size());
   for (std::size_t k = 0; k < hits.size(); ++k) {
     if (!hits[k].hit()) continue;
@@ -384,21 +425,27 @@ void RadiosityRenderer::add_emitter_light(Frame& frame, std::size_t tile, std::s
   for (std::size_t k = 0; k < hits.size(); ++k) {
     if (receivers[k].root == kNoIndex) continue;
     const Material& m = frame.materials[mesh_->patches.roots[receivers[k].root].material];
-    direct[k] += m.emission + m.kd * light[k];
+    direct[k] += m.kd * light[k];
+    emission[k] = m.emission;
   }
 }
 
-// Each sample's brightness (plus the lamps' direct light for the two-pass
-// display), or the background where it saw no surface; alpha 1 on a surface.
+// Each sample's brightness (plus, for the two-pass display, the lamps' and
+// emitters' direct light and the gathered emitters' own E), or the
+// background where it saw no surface; alpha 1 on a surface.
 void RadiosityRenderer::shade_samples(const Frame& frame, std::span<const VertexBrightness::Location> where,
-                                      std::span<const Rgb> direct, std::span<glm::vec4> values) const {
+                                      std::span<const Rgb> direct, std::span<const Rgb> emission,
+                                      std::span<glm::vec4> values) const {
   for (std::size_t k = 0; k < values.size(); ++k) {
     const VertexBrightness::Location& l = where[k];
     if (l.corners == VertexBrightness::Location::kNone) {
       values[k] = frame.background;
       continue;
     }
-    values[k] = glm::vec4(direct.empty() ? frame.shown.at(l) : direct[k] + frame.shown.at(l), 1.0f);
+    Rgb v = frame.shown.at(l);
+    if (!direct.empty()) v += direct[k];
+    if (!emission.empty()) v += emission[k];
+    values[k] = glm::vec4(v, 1.0f);
   }
 }
 

@@ -86,6 +86,13 @@ class RadiosityRenderer final : public Renderer {
   ~RadiosityRenderer() override;
 
   Image render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) override;
+  // With passes (render_passes.h): emission (the gathered emitters' own E),
+  // direct (the two-pass display's per-pixel lamps and emitters), indirect
+  // (the interpolated solution) and background; they sum to the unclamped
+  // image. Passes need the two_pass display (Error(invalid_argument,
+  // "render.radiosity.display") otherwise).
+  Image render_passes(const Scene& scene, const SceneGeometry& geometry, const RenderRequest& request,
+                      PassBuffers& passes, Progress& progress) override;
   void invalidate(SceneChange change) override;
 
   // Brings the solution up to date without rendering an image (what the C
@@ -165,9 +172,11 @@ class RadiosityRenderer final : public Renderer {
   void locate_samples(const SceneGeometry& geometry, std::span<const RayScene::Hit> hits,
                       std::span<VertexBrightness::Location> where) const;
   void add_emitter_light(Frame& frame, std::size_t tile, std::span<const Ray> primary,
-                         std::span<const RayScene::Hit> hits, std::span<Rgb> direct) const;
+                         std::span<const RayScene::Hit> hits, std::span<Rgb> direct, std::span<Rgb> emission) const;
   void shade_samples(const Frame& frame, std::span<const VertexBrightness::Location> where,
-                     std::span<const Rgb> direct, std::span<glm::vec4> values) const;
+                     std::span<const Rgb> direct, std::span<const Rgb> emission, std::span<glm::vec4> values) const;
+  void record_passes(const Frame& frame, std::size_t tile, std::span<const VertexBrightness::Location> where,
+                     std::span<const Rgb> direct, std::span<const Rgb> emission) const;
   void record_render_stats(const Frame& frame);
 
   RadiosityOptions options_;
