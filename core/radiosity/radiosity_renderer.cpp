@@ -306,8 +306,7 @@ Image RadiosityRenderer::render_passes(const Scene& scene, const SceneGeometry& 
   frame.located.assign(frame.tiles.size(), 0);
   frame.feelers.assign(frame.tiles.size(), RayCounts{});
   if (!request.passes.empty()) {
-    // Every needed tile writes its pixels; a region's others are cropped away.
-    passes = PassBuffers(request.passes, width, height, PassFill::unset);
+    passes = PassBuffers(request.passes, width, height);
     frame.passes = &passes;
   }
   // Per worker: a tile's primary rays, and its hits and locations when they
