@@ -65,18 +65,27 @@ void check_texture(const std::optional<TextureRef>& t, const std::string& path, 
     throw Error(status, child(path, "wrap"), "is not one of \"repeat\", \"clamp\", \"mirror\"");
 }
 
+// A name of `list`[index] (materials, meshes): not empty, not one that
+// `seen` holds (which then holds it).
+using SeenNames = std::unordered_map<std::string, std::size_t>;
+void check_unique_name(const std::string& name, const char* list, std::size_t index, SeenNames& seen,
+                       const char* empty_why, const char* what, Status status) {
+  const std::string path = child(element(list, index), "name");
+  if (name.empty()) throw Error(status, path, std::string("is empty (") + empty_why + ")");
+  const auto [it, fresh] = seen.emplace(name, index);
+  if (!fresh)
+    throw Error(status, path,
+                "\"" + name + "\" is also the name of " + element(list, it->second) + " (" + what +
+                    " names must be unique)");
+}
+
 void check_materials(const std::vector<Material>& materials, Status status) {
-  std::unordered_map<std::string, std::size_t> seen;
+  SeenNames seen;
   seen.reserve(materials.size());
   for (std::size_t i = 0; i < materials.size(); ++i) {
     const Material& m = materials[i];
     const std::string path = element("materials", i);
-    if (m.name.empty()) throw Error(status, child(path, "name"), "is empty (materials are referenced by name)");
-    const auto [it, fresh] = seen.emplace(m.name, i);
-    if (!fresh)
-      throw Error(status, child(path, "name"),
-                  "\"" + m.name + "\" is also the name of " + element("materials", it->second) +
-                      " (material names must be unique)");
+    check_unique_name(m.name, "materials", i, seen, "materials are referenced by name", "material", status);
     check_rgb(m.kd, 0.0f, 1.0f, child(path, "kd"), status);
     check_rgb(m.ks, 0.0f, 1.0f, child(path, "ks"), status);
     check_closed(m.n, 0.0f, inf, child(path, "n"), status);
@@ -288,22 +297,14 @@ void check_object(const Object& object, std::size_t index, const std::vector<Mat
     check_own_mesh(object, path, materials, status);
 }
 
-// A shared mesh: a non-empty name, `earlier` (its index in `seen`) not
-// taken, arrays checked once for all its instances.
-void check_shared_mesh(const SharedMesh& mesh, std::size_t index,
-                       std::unordered_map<std::string, std::size_t>& seen, Status status) {
-  const std::string path = element("meshes", index);
-  if (mesh.name.empty()) throw Error(status, child(path, "name"), "is empty (instances name their mesh)");
-  const auto [it, fresh] = seen.emplace(mesh.name, index);
-  if (!fresh)
-    throw Error(status, child(path, "name"),
-                "\"" + mesh.name + "\" is also the name of " + element("meshes", it->second) +
-                    " (mesh names must be unique)");
-  check_mesh_arrays(mesh.mesh, path, status);
+// A shared mesh: a unique name, arrays checked once for all its instances.
+void check_shared_mesh(const SharedMesh& mesh, std::size_t index, SeenNames& seen, Status status) {
+  check_unique_name(mesh.name, "meshes", index, seen, "instances name their mesh", "mesh", status);
+  check_mesh_arrays(mesh.mesh, element("meshes", index), status);
 }
 
 void check_shared_meshes(const std::vector<SharedMesh>& meshes, Status status) {
-  std::unordered_map<std::string, std::size_t> seen;
+  SeenNames seen;
   for (std::size_t i = 0; i < meshes.size(); ++i) check_shared_mesh(meshes[i], i, seen, status);
 }
 
@@ -389,7 +390,7 @@ void validate_object(const Object& object, std::size_t index, const std::vector<
 }
 
 void validate_shared_mesh(const SharedMesh& mesh, std::size_t index, const std::vector<SharedMesh>& meshes) {
-  std::unordered_map<std::string, std::size_t> seen;
+  scene_detail::SeenNames seen;
   for (std::size_t i = 0; i < meshes.size(); ++i) seen.emplace(meshes[i].name, i);
   scene_detail::check_shared_mesh(mesh, index, seen, Status::invalid_argument);
 }
