@@ -29,11 +29,22 @@ std::size_t count_degenerate_triangles(const Scene& scene, Progress& progress) {
   struct Chunk {
     const Mesh* mesh;
     std::size_t begin, end;
+    std::size_t uses;  // objects that show the mesh (a shared mesh's instances)
   };
   std::vector<Chunk> chunks;
-  for (const Object& object : scene.objects)
-    for (std::size_t t = 0; t < object.mesh.triangles.size(); t += kChunk)
-      chunks.push_back({&object.mesh, t, std::min(t + kChunk, object.mesh.triangles.size())});
+  const auto add = [&](const Mesh& mesh, std::size_t uses) {
+    for (std::size_t t = 0; t < mesh.triangles.size() && uses > 0; t += kChunk)
+      chunks.push_back({&mesh, t, std::min(t + kChunk, mesh.triangles.size()), uses});
+  };
+  std::vector<std::size_t> instances(scene.meshes.size(), 0);
+  for (const Object& object : scene.objects) {
+    if (object.instance_of)
+      ++instances[*object.instance_of];
+    else
+      add(object.mesh, 1);
+  }
+  // A shared mesh is read once and counted for each of its instances.
+  for (std::size_t k = 0; k < scene.meshes.size(); ++k) add(scene.meshes[k].mesh, instances[k]);
   std::vector<std::size_t> counts(chunks.size(), 0);
   parallel_for(chunks.size(), 0, progress, [&](std::size_t i) {
     const Mesh& mesh = *chunks[i].mesh;
@@ -42,7 +53,7 @@ std::size_t count_degenerate_triangles(const Scene& scene, Progress& progress) {
       const glm::uvec3& tri = mesh.triangles[t];
       n += is_degenerate(mesh.positions[tri.x], mesh.positions[tri.y], mesh.positions[tri.z]) ? 1 : 0;
     }
-    counts[i] = n;
+    counts[i] = n * chunks[i].uses;
   });
   return std::accumulate(counts.begin(), counts.end(), std::size_t{0});
 }
