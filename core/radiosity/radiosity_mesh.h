@@ -35,8 +35,10 @@
 // their visibility from 4-16 rays; a cluster's brightness is not
 // direction-dependent, and clusters do not receive (every base patch is a
 // receiver with its own links, so link counts grow with the input mesh);
-// the Cornell box's indirectly lit ceiling reads about 11 % darker than
-// Cycles'.
+// against Cycles the Cornell box's indirectly lit ceiling reads about 3 %
+// darker (5.3 % relative RMS over the image), and the contact shadow under
+// the 20,480-triangle blob of tests/radiosity/cornell_blob.json up to 66 %
+// brighter in its darkest blocks (6.3 % over the image).
 #include <cstdint>
 #include <vector>
 
