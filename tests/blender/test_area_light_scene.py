@@ -16,8 +16,8 @@ Principled gold ball and a floor under a square area light.
   (povray_compare/README.md says how and why).
 
 The floor is plain here; test_area_light_scene_textured.py runs the same
-tests with the issue's textured floor (a checkerboard PNG file through an
-Image Texture node on the plane's UV map).
+tests with the issue's textured floor (a PNG file through an Image Texture
+node on the plane's UV map: a smooth colour image, and checkerboards).
 Run by ctest inside Blender (see CMakeLists.txt)."""
 import json
 import math
@@ -40,6 +40,7 @@ TOLERANCE = 1e-3  # EXR half floats round by 2^-12 in [0, 1]; see test_render.py
 GOLD = (1.0, 0.766, 0.336)  # Blender's gold preset base colour
 TEXTURED_FLOOR = False  # test_area_light_scene_textured.py sets it
 CHECKER_TEXELS = 64  # the floor image's size in texels (8 x 8 squares); ditto
+FLOOR_IMAGE = "checker"  # or "smooth" (smooth_file); ditto
 
 
 def principled(name, base, metallic=0.0, roughness=0.5, transmission=0.0, ior=1.45):
@@ -50,15 +51,15 @@ def principled(name, base, metallic=0.0, roughness=0.5, transmission=0.0, ior=1.
     return mat
 
 
-def checker_file(path, squares=8, size=64):
-    """A checkerboard PNG written to `path` (an image file, as an artist's would be)."""
-    image = bpy.data.images.new("checker_src", size, size, alpha=False)
-    light, dark = (0.85, 0.82, 0.75), (0.25, 0.3, 0.35)
-    cell = size // squares
+def png_file(path, size, colour_at):
+    """A size x size PNG file of colour_at(x, y) written to `path` (an
+    image file, as an artist's would be); the values stored as they are
+    (sRGB-encoded 8-bit, as a painted image's are)."""
+    image = bpy.data.images.new("floor_src", size, size, alpha=False)
     px = []
     for y in range(size):
         for x in range(size):
-            px.extend((*(light if (x // cell + y // cell) % 2 == 0 else dark), 1.0))
+            px.extend((*colour_at(x, y), 1.0))
     image.pixels[:] = px
     image.filepath_raw = path
     image.file_format = "PNG"
@@ -67,12 +68,37 @@ def checker_file(path, squares=8, size=64):
     return path
 
 
+def checker_file(path, squares=8, size=64):
+    """A checkerboard PNG file."""
+    light, dark = (0.85, 0.82, 0.75), (0.25, 0.3, 0.35)
+    cell = size // squares
+    return png_file(path, size, lambda x, y: light if (x // cell + y // cell) % 2 == 0 else dark)
+
+
+def smooth_file(path, size=32):
+    """A smooth colour PNG file: one period of a sine across the image in
+    each channel (red along u, green along v, blue a cosine of u - v; no
+    mirror symmetry, so a flipped export would show), periodic across the
+    repeat wrap and band-limited: a box filter w wide (in uv) scales such a
+    wave by sinc(pi w), 1 - 0.16 % at one texel (w = 1/32), 1 - 2.6 % at
+    four. So our filtered lookup and POV-Ray's point sample agree, which is
+    what comparing with POV-Ray's unfiltered image_map needs."""
+    def colour_at(x, y):
+        u, v = 2 * math.pi * (x + 0.5) / size, 2 * math.pi * (y + 0.5) / size
+        return 0.6 + 0.2 * math.sin(u), 0.55 + 0.2 * math.sin(v), 0.45 + 0.15 * math.cos(u - v)
+    return png_file(path, size, colour_at)
+
+
 def textured_floor(material):
     """The floor's Base Colour from an Image Texture of a PNG file on the
     plane's UV map (the primitive's UVs span the texture once)."""
     tree = material.node_tree
     tex = tree.nodes.new("ShaderNodeTexImage")
-    tex.image = bpy.data.images.load(checker_file(os.path.join(OUT, "checker.png"), size=CHECKER_TEXELS))
+    if FLOOR_IMAGE == "smooth":
+        path = smooth_file(os.path.join(OUT, "smooth.png"), size=CHECKER_TEXELS)
+    else:
+        path = checker_file(os.path.join(OUT, "checker.png"), size=CHECKER_TEXELS)
+    tex.image = bpy.data.images.load(path)
     tree.links.new(tex.outputs["Color"], tree.nodes["Principled BSDF"].inputs["Base Color"])
 
 
@@ -181,7 +207,9 @@ class MustShowScene(unittest.TestCase):
         build_scene(glass_and_gold=False)
         self.compare_with_povray("compare_plastic")
 
-    def compare_with_povray(self, tag):
+    def run_povray_compare(self, tag):
+        """The Compare with POV-Ray operator on the ray-traced scene: its
+        report.json, and the folder holding the report's images."""
         bpy.context.scene.illum.method = "RAYTRACE"
         out = os.path.join(OUT, tag)
         result = bpy.ops.illum.compare_povray(directory=out, open_report=False)
@@ -189,6 +217,10 @@ class MustShowScene(unittest.TestCase):
         with open(os.path.join(out, "report", "report.json"), encoding="utf-8") as f:
             report = json.load(f)
         self.assertEqual(report["approximations"], [], "the export approximates: %s" % report["approximations"])
+        return report, os.path.join(out, "report")
+
+    def compare_with_povray(self, tag):
+        report, _folder = self.run_povray_compare(tag)
         self.assertTrue(report["exact"])
         m = report["metrics"]
         summary = "%.4f %% of pixels over 1/255, %d over 5/255, max %.1f/255" % (
