@@ -94,14 +94,19 @@ void check_method_passes(PassSet passes, Method method, const std::string& subje
   }
 }
 
-PassBuffers::PassBuffers(PassSet passes, int w, int h) : width(w), height(h) {
+PassBuffers::PassBuffers(PassSet passes, int w, int h, PassFill fill) : width(w), height(h) {
   const std::uint64_t pixels = static_cast<std::uint64_t>(w) * static_cast<std::uint64_t>(h);
   std::uint64_t floats = 0;
   for (Pass p : passes.list()) floats += pixels * static_cast<std::uint64_t>(pass_channels(p));
   check_memory(floats, sizeof(float), "passes", "the render passes' buffers");
-  for (Pass p : passes.list())
-    buffers.push_back({p, std::vector<float>(pixels * static_cast<std::uint64_t>(pass_channels(p)),
-                                             p == Pass::depth ? kBackgroundDepth : 0.0f)});
+  for (Pass p : passes.list()) {
+    PassBuffer& b = buffers.emplace_back(PassBuffer{p, {}});
+    const std::uint64_t count = pixels * static_cast<std::uint64_t>(pass_channels(p));
+    if (fill == PassFill::unset)
+      b.values.resize(count);
+    else
+      b.values.assign(count, p == Pass::depth ? kBackgroundDepth : 0.0f);
+  }
 }
 
 PassSet PassBuffers::passes() const {
@@ -119,7 +124,7 @@ PassBuffer* PassBuffers::find(Pass pass) {
 const PassBuffer* PassBuffers::find(Pass pass) const { return const_cast<PassBuffers*>(this)->find(pass); }
 
 PassBuffers PassBuffers::cropped(int x, int y, int w, int h) const {
-  PassBuffers out(passes(), w, h);
+  PassBuffers out(passes(), w, h, PassFill::unset);
   for (std::size_t i = 0; i < buffers.size(); ++i) {
     const auto c = static_cast<std::size_t>(pass_channels(buffers[i].pass));
     for (int row = 0; row < h; ++row) {
@@ -156,25 +161,28 @@ void write_surface(Pass pass, const SurfaceSample& s, float* out) {
 
 void filter_pass_tile(const Tile& tile, int samples, const PassSamples& values, PassBuffers& out) {
   // The same reciprocal as the image's box filter (core/film/tile_loop.cpp).
+  // Pixel by pixel: every term of the pixel's samples summed in one pass
+  // over them (in sample order), then each buffer written.
   const float inv = 1.0f / static_cast<float>(samples);
   const auto per_pixel = static_cast<std::size_t>(samples);
-  for (PassBuffer& buffer : out.buffers) {
-    const auto c = static_cast<std::size_t>(pass_channels(buffer.pass));
-    const auto term = static_cast<std::size_t>(buffer.pass);
-    std::size_t first = 0;  // the pixel's first sample
-    for (int y = tile.y0; y < tile.y1; ++y)
-      for (int x = tile.x0; x < tile.x1; ++x, first += per_pixel) {
-        float* px = &buffer.values[(static_cast<std::size_t>(y) * out.width + x) * c];
+  std::size_t first = 0;  // the pixel's first sample
+  for (int y = tile.y0; y < tile.y1; ++y)
+    for (int x = tile.x0; x < tile.x1; ++x, first += per_pixel) {
+      std::array<Rgb, kSummedPassCount> sum;
+      sum.fill(Rgb(0.0f));
+      for (std::size_t s = first; s < first + per_pixel; ++s)
+        for (std::size_t k = 0; k < kSummedPassCount; ++k) sum[k] += values.terms[s * kSummedPassCount + k];
+      const std::size_t pixel = static_cast<std::size_t>(y) * static_cast<std::size_t>(out.width) + x;
+      for (PassBuffer& buffer : out.buffers) {
+        float* px = &buffer.values[pixel * static_cast<std::size_t>(pass_channels(buffer.pass))];
         if (!is_summed(buffer.pass)) {
           write_surface(buffer.pass, values.surfaces[first], px);
           continue;
         }
-        Rgb sum(0.0f);
-        for (std::size_t s = first; s < first + per_pixel; ++s) sum += values.terms[s * kSummedPassCount + term];
-        sum *= inv;
-        px[0] = sum.r, px[1] = sum.g, px[2] = sum.b;
+        const Rgb mean = sum[static_cast<std::size_t>(buffer.pass)] * inv;
+        px[0] = mean.r, px[1] = mean.g, px[2] = mean.b;
       }
-  }
+    }
 }
 
 }  // namespace illum

@@ -26,6 +26,7 @@
 #include <glm/glm.hpp>
 
 #include "core/image/image.h"
+#include "core/image/pixel_allocator.h"
 #include "core/scene/scene.h"
 #include "core/util/parallel.h"
 
@@ -111,9 +112,18 @@ struct RenderRequest {
 
 // One pass of a rendered image: width x height x pass_channels(pass)
 // floats, pixel by pixel, row 0 at the top; linear, not clamped.
+// PixelAllocator: a renderer that writes every pixel needs no zero fill
+// first (PassFill::unset), which at 1080p with every pass is a serial pass
+// over 220 MB.
 struct PassBuffer {
   Pass pass;
-  std::vector<float> values;
+  std::vector<float, PixelAllocator<float>> values;
+};
+
+// What new pass buffers hold before a render writes them.
+enum class PassFill {
+  background,  // what a pixel that sees nothing holds: 0, depth kBackgroundDepth
+  unset,       // nothing: for a writer that sets every pixel
 };
 
 // The passes of one render, in Pass order.
@@ -122,9 +132,9 @@ struct PassBuffers {
   int height = 0;
   std::vector<PassBuffer> buffers;
 
-  // Buffers for `passes` at width x height, zero (background depth for the
-  // depth pass); checks the memory cap first (Status::out_of_memory).
-  PassBuffers(PassSet passes, int width, int height);
+  // Buffers for `passes` at width x height, filled as `fill` says; checks
+  // the memory cap first (Status::out_of_memory).
+  PassBuffers(PassSet passes, int width, int height, PassFill fill = PassFill::background);
   PassBuffers() = default;
 
   PassSet passes() const;

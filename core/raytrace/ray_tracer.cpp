@@ -826,7 +826,8 @@ Image RayTracer::render_passes(const Scene& scene, const SceneGeometry& geometry
               tiles,  kept,     progress,                             std::vector<RayCounts>(tiles.size()),
               std::vector<std::uint8_t>(tiles.size(), 0)};
   if (!request.passes.empty()) {
-    passes = PassBuffers(request.passes, width, height);
+    // Every needed tile writes its pixels; a region's others are cropped away.
+    passes = PassBuffers(request.passes, width, height, PassFill::unset);
     frame.passes = &passes;
   }
   render_tiles(tiles, tiles_to_render(tiles, scene), grid.count(), scene.render.threads, progress, image,

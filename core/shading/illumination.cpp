@@ -73,8 +73,11 @@ Rgb Illumination::direct(std::size_t i, const SurfacePoint& p, const Material& m
 Illumination::DirectTerms Illumination::direct_terms(std::size_t i, const SurfacePoint& p, const Material& m) const {
   return std::visit(
       [&](const auto& model) {
+        // The specular power once for both (direct_from would take it again).
         const LightFactors f = model.light_factors(lights_[i], p);
-        return DirectTerms{model.direct_from(f, lights_[i], m), model.specular_from(f, lights_[i], m)};
+        if (f.specular_scale == 0.0f) return DirectTerms{Rgb(0.0f), Rgb(0.0f)};
+        const float power = specular_power(f, m);
+        return DirectTerms{model.direct_with(f, power, lights_[i], m), model.specular_with(power, lights_[i], m)};
       },
       model_);
 }

@@ -115,18 +115,21 @@ class PhongModel {
 
   Rgb direct_from(const LightFactors& f, const PreparedLight& light, const Material& m) const {
     if (f.specular_scale == 0.0f) return Rgb(0.0f);
-    return light.color * (m.kd * f.diffuse + m.ks * specular_power(f, m));
+    return direct_with(f, specular_power(f, m), light, m);
+  }
+  // direct_from with specular_power(f, m) given (f.specular_scale != 0).
+  Rgb direct_with(const LightFactors& f, float power, const PreparedLight& light, const Material& m) const {
+    return light.color * (m.kd * f.diffuse + m.ks * power);
   }
 
   Rgb direct(const PreparedLight& light, const SurfacePoint& p, const Material& m) const {
     return direct_from(light_factors(light, p), light, m);
   }
 
-  // The render passes' split of the terms above: direct_from's specular
+  // The render passes' split of the terms above: direct_with's specular
   // part, and unshadowed's emission part (none in Phong's model).
-  Rgb specular_from(const LightFactors& f, const PreparedLight& light, const Material& m) const {
-    if (f.specular_scale == 0.0f) return Rgb(0.0f);
-    return light.color * (m.ks * specular_power(f, m));
+  Rgb specular_with(float power, const PreparedLight& light, const Material& m) const {
+    return light.color * (m.ks * power);
   }
   Rgb emission(const Material&) const { return Rgb(0.0f); }
 
@@ -201,17 +204,20 @@ class OpenGLModel {
   // Diffuse and specular of one light: the part a shadow feeler can block.
   Rgb direct_from(const LightFactors& f, const PreparedLight& light, const Material& m) const {
     if (f.specular_scale == 0.0f) return Rgb(0.0f);
-    return f.diffuse * m.kd * light.diffuse + specular_power(f, m) * m.ks * light.specular;
+    return direct_with(f, specular_power(f, m), light, m);
+  }
+  // direct_from with specular_power(f, m) given (f.specular_scale != 0).
+  Rgb direct_with(const LightFactors& f, float power, const PreparedLight& light, const Material& m) const {
+    return f.diffuse * m.kd * light.diffuse + power * m.ks * light.specular;
   }
 
   Rgb direct(const PreparedLight& light, const SurfacePoint& p, const Material& m) const {
     return direct_from(light_factors(light, p), light, m);
   }
 
-  // The render passes' split: direct_from's specular part, unshadowed's e.
-  Rgb specular_from(const LightFactors& f, const PreparedLight& light, const Material& m) const {
-    if (f.specular_scale == 0.0f) return Rgb(0.0f);
-    return specular_power(f, m) * m.ks * light.specular;
+  // The render passes' split: direct_with's specular part, unshadowed's e.
+  Rgb specular_with(float power, const PreparedLight& light, const Material& m) const {
+    return power * m.ks * light.specular;
   }
   Rgb emission(const Material& m) const { return m.emission; }
 
