@@ -7,7 +7,8 @@ display clamp (with one sample exactly, film opaque). Depth, Normal, IndexOB
 and IndexMA carry Blender's own pass names, so nodes that expect them (Z
 combine, Normal, ID Mask) take them. IndexOB / IndexMA hold the object's /
 material's place in the exported scene plus 1 (0 on background), not the
-Blender pass_index. Only the ray tracer produces passes so far."""
+Blender pass_index. The ray tracer and radiosity produce passes (each its
+own: illum_get_pass_info says which); the raster methods none yet."""
 import numpy as np
 
 from . import capi
@@ -21,6 +22,8 @@ TABLE = (
     ("REFLECTION", capi.PASS_REFLECTION, "Reflection", 3, "RGB", "COLOR", "rho_rg I_reflect: what mirrors show"),
     ("TRANSMISSION", capi.PASS_TRANSMISSION, "Transmission", 3, "RGB", "COLOR", "rho_tg I_xmit: what glass shows"),
     ("BACKGROUND", capi.PASS_BACKGROUND, "Background", 3, "RGB", "COLOR", "The world colour where no surface is"),
+    ("DIRECT", capi.PASS_DIRECT, "Direct", 3, "RGB", "COLOR", "Radiosity: the lamps' and emitters' direct light"),
+    ("INDIRECT", capi.PASS_INDIRECT, "Indirect", 3, "RGB", "COLOR", "Radiosity: interreflected light"),
     ("DEPTH", capi.PASS_DEPTH, "Depth", 1, "Z", "VALUE", "Distance along the view axis; 1e10 on background"),
     ("NORMAL", capi.PASS_NORMAL, "Normal", 3, "XYZ", "VECTOR", "World-space normal the lighting used"),
     ("OBJECT_INDEX", capi.PASS_OBJECT_INDEX, "IndexOB", 1, "X", "VALUE", "Object's place in the export + 1"),

@@ -96,10 +96,10 @@ class ILLUM_PT_passes(IllumPanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         s = context.scene.illum
-        layout.active = s.method == "RAYTRACE"
+        layout.active = s.method != "RASTER"
         layout.column().prop(s, "passes")
-        if s.method != "RAYTRACE":
-            layout.label(text="Only ray tracing makes passes so far", icon="INFO")
+        if s.method == "RASTER":
+            layout.label(text="Ray tracing and radiosity make passes; raster not yet", icon="INFO")
 
 
 class ILLUM_PT_tools(IllumPanel, bpy.types.Panel):

@@ -88,12 +88,11 @@ class PassSet {
 
 // The passes `method` produces: for raytrace its summed terms (emission
 // ambient diffuse specular reflection transmission background) and the
-// utility passes (depth normal object_index material_index). The raster
-// methods (emission ambient diffuse specular background) and radiosity
-// (emission direct indirect background) have none yet: their renderers do
-// not split their terms (issue 15 part 1, left for the raster renderer's
-// and radiosity's owners), so they produce an empty set and a request for
-// any pass is refused naming the method.
+// utility passes (depth normal object_index material_index); for radiosity
+// emission direct indirect background (RadiosityRenderer::render_passes).
+// The raster methods (emission ambient diffuse specular background) have
+// none yet: the rasterizer does not split its terms, so it produces an
+// empty set and a request for any pass is refused naming the method.
 PassSet method_passes(Method method);
 
 // "all" (the method's passes) or a comma-separated list of pass names.

@@ -50,14 +50,14 @@ def through_compositor(scene, layers, composite, socket):
     return T.render_f12(os.path.join(OUT, socket + ".exr"))
 
 
-def abi_passes(scene_path):
+def abi_passes(scene_path, rows):
     """The exported scene's image and passes through illum_render_passes,
     bottom-up as Blender's."""
     lib_scene = capi.Scene.load(scene_path)
     options = capi.render_options()
     options.row_order = capi.ROWS_BOTTOM_UP
     rgba = np.empty(WIDTH * HEIGHT * 4, dtype=np.float32)
-    values = passes.buffers(list(passes.TABLE), WIDTH * HEIGHT)
+    values = passes.buffers(rows, WIDTH * HEIGHT)
     lib_scene.render_passes(rgba, options, values)
     return rgba.reshape(HEIGHT, WIDTH, 4), {k: v.reshape(HEIGHT, WIDTH, -1) for k, v in values.items()}
 
@@ -66,13 +66,15 @@ class PassesInTheCompositor(unittest.TestCase):
     def test_every_pass_reaches_the_compositor_as_the_abi_makes_it(self):
         scene, layers, composite = passes_scene()
         names = [o.name for o in layers.outputs if o.enabled]
-        for row in passes.TABLE:
+        rows = passes.chosen(scene)
+        self.assertEqual(len(rows), 11, "every pass but radiosity's direct and indirect")
+        for row in rows:
             self.assertIn(row[2], names, "Render Layers has no %s socket" % row[2])
         scene_path = os.path.join(OUT, "passes.json")
         self.assertEqual(bpy.ops.export_scene.illum(filepath=scene_path), {"FINISHED"})
-        rgba, expected = abi_passes(scene_path)
+        rgba, expected = abi_passes(scene_path, rows)
         summed = np.zeros((HEIGHT, WIDTH, 3), dtype=np.float32)
-        for row in passes.TABLE:
+        for row in rows:
             got = through_compositor(scene, layers, composite, row[2])
             want = expected[row[1]]
             got = got[..., :3] if row[3] == 3 else got[..., :1]

@@ -421,9 +421,10 @@ ILLUM_API IllumStatus illum_write_image(const char* path, const float* rgba, uin
  * one sample exactly the clamped image; with several, the image is the mean
  * of clamped samples, the passes the mean of unclamped ones). A method
  * produces only its own terms (IllumPassInfo.methods); asking for another
- * is ILLUM_STATUS_INVALID_ARGUMENT naming it. In this version only the ray
- * tracer produces passes (every one but DIRECT and INDIRECT); the raster
- * methods and radiosity produce none yet. The values are fixed forever. */
+ * is ILLUM_STATUS_INVALID_ARGUMENT naming it. In this version the ray
+ * tracer produces every pass but DIRECT and INDIRECT; radiosity EMISSION,
+ * DIRECT, INDIRECT and BACKGROUND; the raster methods none yet. The values
+ * are fixed forever. */
 typedef enum IllumPass {
   ILLUM_PASS_EMISSION = 0,       /* RGB: the OpenGL model's material emission e */
   ILLUM_PASS_AMBIENT = 1,        /* RGB: Phong Ia kd; OpenGL a_cm (a_cs + lights' ambient) */
