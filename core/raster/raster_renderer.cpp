@@ -6,6 +6,7 @@
 #include <string>
 #include <type_traits>
 #include <variant>
+#include <vector>
 
 #include "core/geometry/camera_model.h"
 #include "core/util/progress_stages.h"
@@ -112,19 +113,18 @@ template <class M, Shading S, bool Textured>
 struct SampleShader {
   const ShadeContext& ctx;
   const M& model;
+  TexturedMaterial& scratch;  // the material with its textures applied
   bool keep_factors = false;  // Phong: also store each sample's LightFactors
   std::uint32_t cached_triangle = no_triangle;
   Rgb cached_colour{0.0f};
   Rgb cached_corners[3];
   // Textured materials: the last triangle's (u, v) map, whether its
-  // material is textured, the colours added after the kd texture, and the
-  // material with its textures applied.
+  // material is textured and the colours added after the kd texture.
   bool cached_textured = false;
   Rgb cached_added{0.0f};
   Rgb cached_added_corners[3];
   std::uint32_t map_triangle = no_triangle;
   TriangleUvMap map;
-  TexturedMaterial scratch;
 
   bool textured(std::uint32_t material) const { return Textured && ctx.textures.textured(material); }
 
@@ -146,6 +146,18 @@ struct SampleShader {
     if (!(Textured && cached_textured)) return lit(p, n, ctx.materials[material]);
     added = lit(p, n, ctx.split.added[material]);
     return lit(p, n, ctx.split.modulated[material]);
+  }
+
+  // Gouraud: triangle id's corner colours, looked up once a run. Out of
+  // line so that the per-sample loop around it keeps its state in registers.
+  [[gnu::noinline]] void cache_corners(std::uint32_t id) {
+    const SceneGeometry& g = ctx.geometry;
+    const glm::uvec3 tri = g.triangles[id];
+    const std::uint32_t material = g.triangle_material[id];
+    const bool back = !front_facing(ctx.camera, g.face_normals[id], g.positions[tri.x]) && ctx.reverses_back_faces;
+    cached_textured = textured(material);
+    for (int k = 0; k < 3; ++k) cached_corners[k] = corner_colour(tri[k], back, material, cached_added_corners[k]);
+    cached_triangle = id;
   }
 
   const TriangleUvMap& uv_map(std::uint32_t id) {
@@ -171,14 +183,7 @@ struct SampleShader {
       if (id == cached_triangle)
         return Textured && cached_textured ? modulate(s, at, cached_colour, cached_added) : cached_colour;
     } else if constexpr (S == Shading::gouraud) {
-      if (id != cached_triangle) {
-        const glm::uvec3 tri = g.triangles[id];
-        const std::uint32_t material = g.triangle_material[id];
-        const bool back = !front_facing(ctx.camera, g.face_normals[id], g.positions[tri.x]) && ctx.reverses_back_faces;
-        cached_textured = textured(material);
-        for (int k = 0; k < 3; ++k) cached_corners[k] = corner_colour(tri[k], back, material, cached_added_corners[k]);
-        cached_triangle = id;
-      }
+      if (id != cached_triangle) cache_corners(id);
       const float b0 = 1.0f - s.b1 - s.b2;
       const Rgb primary = b0 * cached_corners[0] + s.b1 * cached_corners[1] + s.b2 * cached_corners[2];
       if (!(Textured && cached_textured)) return clamp01(primary);
@@ -260,31 +265,48 @@ template <class M>
 // Box-filters tile t into the image: `sample_colour(i, at, colour)` lights
 // sample i of the visibility buffer's order, sample `at` of the image, and
 // says whether a triangle covers it (else the background is taken).
+//
+// Two stages per pixel row: every sample of the row is lit into `lit` (in
+// the buffer's order), then each pixel sums its samples in the order it
+// always did (rows j, then columns i), so the sums are bit for bit the same.
+// Why not one loop nest: with the shading inlined in it, GCC kept neither
+// the loop counters nor the sums in registers (about 30 stack loads and
+// stores a pixel at one sample a pixel). Measured by callgrind on
+// session_bench BM_EditGouraud (first render + one edit), the shading loop's
+// data reads / writes: 59.6 M / 23.0 M at 725f6c6, 87.5 M / 34.7 M once
+// texturing came (same instruction count; CPU time +24 %), 57.4 M / 14.2 M
+// with these two stages and cache_corners out of line.
 template <class SampleColour>
 [[gnu::always_inline]] inline void resolve_tile(const ShadeContext& ctx, int t, SampleColour&& sample_colour) {
   const VisibilityBuffer& vis = ctx.visibility;
   const Tile tile = vis.pixel_tile(t);
   const std::size_t block = static_cast<std::size_t>(t) * vis.tile_capacity();
   const int nx = vis.grid().nx, ny = vis.grid().ny, stride = vis.tile_sample_width();
+  const int row = (tile.x1 - tile.x0) * nx;  // samples of one sample row of this tile
   const float inv_count = 1.0f / static_cast<float>(nx * ny);
+  std::vector<Rgb> lit(static_cast<std::size_t>(row) * static_cast<std::size_t>(ny));
+  std::vector<int> covered(static_cast<std::size_t>(tile.x1 - tile.x0));
   for (int y = tile.y0; y < tile.y1; ++y) {
-    for (int x = tile.x0; x < tile.x1; ++x) {
-      const std::size_t first =
-          block + static_cast<std::size_t>((y - tile.y0) * ny) * stride + static_cast<std::size_t>((x - tile.x0) * nx);
-      Rgb sum(0.0f);
-      int covered = 0;
-      for (int j = 0; j < ny; ++j) {
-        for (int i = 0; i < nx; ++i) {
-          Rgb colour;
-          if (sample_colour(first + static_cast<std::size_t>(j) * stride + i, SamplePos{x, y, i, j}, colour)) {
-            sum += colour;
-            ++covered;
-          } else {
-            sum += ctx.background;
-          }
+    std::fill(covered.begin(), covered.end(), 0);
+    for (int j = 0; j < ny; ++j) {
+      std::size_t index = block + static_cast<std::size_t>((y - tile.y0) * ny + j) * stride;
+      Rgb* out = lit.data() + static_cast<std::size_t>(j) * row;
+      for (int x = tile.x0; x < tile.x1; ++x)
+        for (int i = 0; i < nx; ++i, ++index, ++out) {
+          if (sample_colour(index, SamplePos{x, y, i, j}, *out))
+            ++covered[static_cast<std::size_t>(x - tile.x0)];
+          else
+            *out = ctx.background;
         }
+    }
+    for (int x = tile.x0; x < tile.x1; ++x) {
+      Rgb sum(0.0f);
+      for (int j = 0; j < ny; ++j) {
+        const Rgb* in = lit.data() + static_cast<std::size_t>(j) * row + static_cast<std::size_t>((x - tile.x0) * nx);
+        for (int i = 0; i < nx; ++i) sum += in[i];
       }
-      ctx.image.at(x, y) = glm::vec4(sum * inv_count, static_cast<float>(covered) * inv_count);
+      const float coverage = static_cast<float>(covered[static_cast<std::size_t>(x - tile.x0)]) * inv_count;
+      ctx.image.at(x, y) = glm::vec4(sum * inv_count, coverage);
     }
   }
 }
@@ -292,7 +314,8 @@ template <class SampleColour>
 template <class M, Shading S, bool Textured>
 void shade_tile(const ShadeContext& ctx, const M& model, int t, bool keep_factors) {
   const VisibilitySample* samples = ctx.visibility.data();
-  SampleShader<M, S, Textured> shader{ctx, model, keep_factors};
+  TexturedMaterial scratch;
+  SampleShader<M, S, Textured> shader{ctx, model, scratch, keep_factors};
   resolve_tile(ctx, t, [&](std::size_t i, SamplePos at, Rgb& colour) {
     const VisibilitySample& s = samples[i];
     if (s.triangle == no_triangle) {
