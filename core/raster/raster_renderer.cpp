@@ -162,7 +162,7 @@ struct SampleShader {
 
   const TriangleUvMap& uv_map(std::uint32_t id) {
     if (map_triangle != id) {
-      map = MaterialTextures::triangle_map(ctx.geometry, id);
+      map = MaterialTextures::triangle_map(ctx.geometry, SceneGeometry::kNoInstance, id);
       map_triangle = id;
     }
     return map;

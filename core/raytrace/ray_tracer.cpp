@@ -485,9 +485,7 @@ WhittedIntegrator::HitSurface WhittedIntegrator::hit_surface(const PathRay& path
   const glm::vec3 ng = geometry_.face_normal_of(hit.instance, tri);
   const Material* m = &scene_.materials[mi];
   if (textures_.textured(mi)) {
-    const std::array<glm::vec3, 3> p = geometry_.triangle_positions(hit.instance, tri);
-    const std::array<glm::vec2, 3> uv = geometry_.triangle_uvs(hit.instance, tri);
-    const TriangleUvMap map(p[0], p[1], p[2], uv[0], uv[1], uv[2]);
+    const TriangleUvMap map = MaterialTextures::triangle_map(geometry_, hit.instance, tri);
     const TraceRequest& request = *batch.request;
     const TextureFootprint f =
         request.camera && path.depth == request.depth

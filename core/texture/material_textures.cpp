@@ -47,12 +47,10 @@ MaterialTextures::MaterialTextures(const Scene& scene) : modulate_emission_(scen
   }
 }
 
-TriangleUvMap MaterialTextures::triangle_map(const SceneGeometry& g, std::uint32_t t) {
-  const glm::uvec3 tri = g.triangles[t];
-  glm::vec2 uv[3] = {glm::vec2(0.0f), glm::vec2(0.0f), glm::vec2(0.0f)};
-  if (!g.corner_uvs.empty())
-    for (std::size_t k = 0; k < 3; ++k) uv[k] = g.corner_uvs[3 * static_cast<std::size_t>(t) + k];
-  return TriangleUvMap(g.positions[tri.x], g.positions[tri.y], g.positions[tri.z], uv[0], uv[1], uv[2]);
+TriangleUvMap MaterialTextures::triangle_map(const SceneGeometry& g, std::uint32_t instance, std::uint32_t t) {
+  const std::array<glm::vec3, 3> p = g.triangle_positions(instance, t);
+  const std::array<glm::vec2, 3> uv = g.triangle_uvs(instance, t);
+  return TriangleUvMap(p[0], p[1], p[2], uv[0], uv[1], uv[2]);
 }
 
 Rgb MaterialTextures::lookup(const Slot& slot, const TextureFootprint& f) const {

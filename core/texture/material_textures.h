@@ -42,9 +42,11 @@ class MaterialTextures {
   bool textured(std::uint32_t material) const { return material < slots_.size() && slots_[material].any; }
   bool has_kd(std::uint32_t material) const { return textured(material) && slots_[material].kd.texture != nullptr; }
 
-  // The (u, v) map of geometry triangle t: its world positions and its
-  // corners' uvs (SceneGeometry::corner_uvs; zero when no mesh has uvs).
-  static TriangleUvMap triangle_map(const SceneGeometry& geometry, std::uint32_t t);
+  // The (u, v) map of triangle t of `instance` (SceneGeometry::kNoInstance
+  // for the flat arrays): its world positions and its corners' uvs
+  // (SceneGeometry::triangle_positions and triangle_uvs; zero uvs when its
+  // mesh has none).
+  static TriangleUvMap triangle_map(const SceneGeometry& geometry, std::uint32_t instance, std::uint32_t t);
 
   // scene's material `material` with its textures applied at `f`: the scene's
   // material itself when it has none, else `scratch`'s.
