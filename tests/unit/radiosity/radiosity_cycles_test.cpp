@@ -127,7 +127,7 @@ Comparison compare_with_cycles(const char* name, const std::string& scene_file, 
   return {e, st};
 }
 
-TEST(RadiosityCycles, CornellBoxWithinTwoPercentOfCycles) {
+TEST(RadiosityCycles, CornellBoxStaysWithinSixPercentOfCycles) {
   const Comparison c = compare_with_cycles("cornell_box", "/tests/scenes/cornell_box.json",
                                            "/tests/radiosity/cornell_box_cycles_8192spp.exr");
   EXPECT_GT(c.error.ceiling_blocks, 40);
@@ -151,7 +151,7 @@ TEST(RadiosityCycles, CornellBoxWithinTwoPercentOfCycles) {
 // the Cornell box's (cycles_reference.py, 128 x 128, seeds 0 and 1 at 2048
 // samples each, averaged); the two seeds' images differ by 0.59 % relative
 // RMS over 4 x 4 blocks, so the average's own noise is about 0.3 %.
-TEST(RadiosityCycles, HighPolygonBoxWithinTwoPercentOfCycles) {
+TEST(RadiosityCycles, HighPolygonBoxStaysWithinSevenPercentOfCycles) {
   const Comparison c = compare_with_cycles("cornell_blob", "/tests/radiosity/cornell_blob.json",
                                            "/tests/radiosity/cornell_blob_cycles_4096spp.exr");
   EXPECT_GT(c.error.ceiling_blocks, 40);
