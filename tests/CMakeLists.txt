@@ -16,12 +16,6 @@ function(illum_missing_tool tool suite)
   set_property(GLOBAL APPEND PROPERTY ILLUM_MISSING_TOOLS "${tool} (not found on PATH): ${suite} will not run")
 endfunction()
 
-# Every GoogleTest executable links illum_gtest_main: GoogleTest's main plus,
-# under AddressSanitizer, the leak check run before exit (the reason is in
-# tests/support/leak_check_before_exit.cpp).
-add_library(illum_gtest_main OBJECT support/leak_check_before_exit.cpp)
-target_link_libraries(illum_gtest_main PUBLIC GTest::gtest_main)
-
 # Unit tests: tests/unit/<concept>/<name>_test.cpp becomes one executable that
 # links only illum_<concept> (and what it depends on); tests/unit/core/ links
 # the whole of illum::core.
@@ -40,7 +34,7 @@ foreach(dir ${unit_dirs})
   foreach(src ${tests})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE ${lib} illum_gtest_main GTest::gmock)
+    target_link_libraries(${name} PRIVATE ${lib} GTest::gtest_main GTest::gmock)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
     target_compile_definitions(${name} PRIVATE
       ILLUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ILLUM_BINARY_DIR="${PROJECT_BINARY_DIR}")

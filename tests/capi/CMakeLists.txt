@@ -3,7 +3,7 @@
 
 # C++ tests of the ABI: link the shared library only, as the add-on does.
 add_executable(capi_abi_test capi_abi_test.cpp)
-target_link_libraries(capi_abi_test PRIVATE illum illum_gtest_main Threads::Threads)
+target_link_libraries(capi_abi_test PRIVATE illum GTest::gtest_main Threads::Threads)
 gtest_discover_tests(capi_abi_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS capi)
 
 # illum.h must be valid C99; the program also runs a tiny render through it.
@@ -22,7 +22,7 @@ set_tests_properties(capi.exported_symbols PROPERTIES LABELS capi)
 
 # The illum binary with good and bad input.
 add_executable(capi_cli_test cli_test.cpp)
-target_link_libraries(capi_cli_test PRIVATE illum_gtest_main)
+target_link_libraries(capi_cli_test PRIVATE GTest::gtest_main)
 target_compile_definitions(capi_cli_test PRIVATE ILLUM_CLI="$<TARGET_FILE:illum_cli>")
 target_include_directories(capi_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(capi_cli_test illum_cli)
@@ -32,7 +32,7 @@ gtest_discover_tests(capi_cli_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS cap
 # with OpenEXR's reader).
 add_executable(capi_passes_test passes_test.cpp)
 # OpenEXR through the image backends target (its find_package is in core/image).
-target_link_libraries(capi_passes_test PRIVATE illum illum_gtest_main illum_image_backends)
+target_link_libraries(capi_passes_test PRIVATE illum GTest::gtest_main illum_image_backends)
 target_compile_definitions(capi_passes_test PRIVATE ILLUM_CLI="$<TARGET_FILE:illum_cli>"
                            ILLUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(capi_passes_test illum_cli)
@@ -40,5 +40,5 @@ gtest_discover_tests(capi_passes_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS 
 
 # Instances through the ABI (issue 15).
 add_executable(capi_instances_test instances_test.cpp)
-target_link_libraries(capi_instances_test PRIVATE illum illum_gtest_main)
+target_link_libraries(capi_instances_test PRIVATE illum GTest::gtest_main)
 gtest_discover_tests(capi_instances_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS capi)

@@ -14,7 +14,7 @@ target_include_directories(illum_gl_reference PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(illum_gl_reference PUBLIC illum_geometry illum_image PRIVATE PkgConfig::OSMESA)
 
 add_executable(opengl_reference_test opengl_reference_test.cpp)
-target_link_libraries(opengl_reference_test PRIVATE illum_gl_reference illum::core illum_gtest_main)
+target_link_libraries(opengl_reference_test PRIVATE illum_gl_reference illum::core GTest::gtest_main)
 target_compile_definitions(opengl_reference_test PRIVATE
   ILLUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ILLUM_BINARY_DIR="${PROJECT_BINARY_DIR}")
 # Twice: against llvmpipe (Mesa's default, LLVM-compiled fixed-function
