@@ -282,7 +282,11 @@ WorldTriangle SceneGeometry::world_triangle(std::uint32_t instance, std::uint32_
   if (instance == kNoInstance) {
     const glm::uvec3 t = triangles[triangle];
     w.positions = {positions[t.x], positions[t.y], positions[t.z]};
-    w.normals = {normals[t.x], normals[t.y], normals[t.z]};
+    // A stripped copy may have no vertex normals (has_vertex_normals): then
+    // they stay zero and the face normal stands for them.
+    const glm::vec3 zero(0.0f);
+    w.normals = has_vertex_normals(kNoInstance) ? std::array<glm::vec3, 3>{normals[t.x], normals[t.y], normals[t.z]}
+                                                : std::array<glm::vec3, 3>{zero, zero, zero};
     w.face_normal = face_normals[triangle];
     w.material = triangle_material[triangle];
     w.object = triangle_object[triangle];

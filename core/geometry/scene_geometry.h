@@ -102,7 +102,9 @@ struct SceneGeometry {
   bool has_instances() const { return !instances.empty(); }
   static constexpr std::uint32_t kNoInstance = 0xffffffffu;
   // Triangle `triangle` of instances[instance] (or of the arrays above for
-  // kNoInstance) in world space.
+  // kNoInstance) in world space (normals zero where has_vertex_normals is
+  // false). For an instance this transforms the triangle: a renderer
+  // computes it once per hit and reads everything from it.
   WorldTriangle world_triangle(std::uint32_t instance, std::uint32_t triangle) const;
   // Parts of it (the flat arrays' values read directly, an instance's
   // computed as world_triangle does).

@@ -25,26 +25,23 @@ namespace {
 
 float max_component(const Rgb& c) { return std::max({c.r, c.g, c.b}); }
 
-// The barycentric point (1 - u - v) v0 + u v1 + v v2 of a hit: on the
-// triangle's plane to within the rounding of its vertices, which is more
-// accurate than origin + t * direction far from the ray's origin.
-glm::vec3 hit_position(const SceneGeometry& g, const RayScene::Hit& hit) {
-  const std::array<glm::vec3, 3> p = g.triangle_positions(hit.instance, hit.triangle);
-  const float w = 1.0f - hit.u - hit.v;
-  return w * p[0] + hit.u * p[1] + hit.v * p[2];
+// The barycentric point (1 - u - v) v0 + u v1 + v v2 of a hit on triangle
+// w: on the triangle's plane to within the rounding of its vertices, which
+// is more accurate than origin + t * direction far from the ray's origin.
+glm::vec3 hit_position(const WorldTriangle& w, const RayScene::Hit& hit) {
+  const float b0 = 1.0f - hit.u - hit.v;
+  return b0 * w.positions[0] + hit.u * w.positions[1] + hit.v * w.positions[2];
 }
 
-// The smooth shading normal at a hit: the barycentric interpolation of the
-// vertex normals, renormalized; the geometric normal where there are none
-// or they cancel.
-glm::vec3 shading_normal(const SceneGeometry& g, const RayScene::Hit& hit) {
-  const glm::vec3 ng = g.face_normal_of(hit.instance, hit.triangle);
-  if (!g.has_vertex_normals(hit.instance)) return ng;
-  const std::array<glm::vec3, 3> vn = g.triangle_normals(hit.instance, hit.triangle);
-  const float w = 1.0f - hit.u - hit.v;
-  const glm::vec3 n = w * vn[0] + hit.u * vn[1] + hit.v * vn[2];
+// The smooth shading normal at a hit on w: the barycentric interpolation of
+// the vertex normals, renormalized; the geometric normal where there are
+// none (`vertex_normals` false) or they cancel.
+glm::vec3 shading_normal(const WorldTriangle& w, bool vertex_normals, const RayScene::Hit& hit) {
+  if (!vertex_normals) return w.face_normal;
+  const float b0 = 1.0f - hit.u - hit.v;
+  const glm::vec3 n = b0 * w.normals[0] + hit.u * w.normals[1] + hit.v * w.normals[2];
   const float len = glm::length(n);
-  return len > 0.0f && std::isfinite(len) ? n / len : ng;
+  return len > 0.0f && std::isfinite(len) ? n / len : w.face_normal;
 }
 
 // The normal facing a ray travelling along `d` for reflection, refraction
@@ -166,7 +163,8 @@ Rgb WhittedIntegrator::transmittance(glm::vec3 origin, const glm::vec3& directio
   return walk_transmissive(origin, direction, distance, counts);
 }
 
-Rgb WhittedIntegrator::feeler_crossing(const Material& m, const RayScene::Hit& hit, const glm::vec3& direction) const {
+Rgb WhittedIntegrator::feeler_crossing(const Material& m, const WorldTriangle& w, const RayScene::Hit& hit,
+                                       const glm::vec3& direction) const {
   Rgb pass = m.transmit * m.tint;
   if (!m.fresnel) return pass;
   // The feeler is not refracted: it stands for the refracted path between
@@ -175,9 +173,10 @@ Rgb WhittedIntegrator::feeler_crossing(const Material& m, const RayScene::Hit& h
   // (F(phi, 1 -> n) = F(phi', n -> 1)), so F is taken on the air side at
   // every crossing, entering or leaving: a slab passes (1 - F)^2, as the
   // eye ray through it does.
-  const glm::vec3 ng = geometry_.face_normal_of(hit.instance, hit.triangle);
+  const glm::vec3& ng = w.face_normal;
   const bool front = glm::dot(direction, ng) < 0.0f;
-  const glm::vec3 n = facing_normal(shading_normal(geometry_, hit), ng, front, direction);
+  const glm::vec3 n = facing_normal(shading_normal(w, geometry_.has_vertex_normals(hit.instance), hit), ng, front,
+                                    direction);
   return pass * (1.0f - fresnel_reflectance(-glm::dot(direction, n), 1.0f, m.ior));
 }
 
@@ -196,15 +195,17 @@ bool WhittedIntegrator::walk_step(Walker& w, const RayScene::Hit& hit) const {
     w.t = Rgb(0.0f);
     return false;
   }
-  const glm::vec3 ng = geometry_.face_normal_of(hit.instance, hit.triangle);
-  w.t *= feeler_crossing(m, hit, w.direction);
+  // The crossed triangle in world space, once for all that is read of it.
+  const WorldTriangle crossed = geometry_.world_triangle(hit.instance, hit.triangle);
+  const glm::vec3& ng = crossed.face_normal;
+  w.t *= feeler_crossing(m, crossed, hit, w.direction);
   if (max_component(w.t) <= 0.0f) {
     w.t = Rgb(0.0f);
     return false;
   }
   // Continue from just past the crossed surface.
   const RayScene::Side far_side = glm::dot(w.direction, ng) > 0.0f ? RayScene::Side::front : RayScene::Side::back;
-  w.origin = rays_.offset_ray_origin(hit_position(geometry_, hit), ng, far_side);
+  w.origin = rays_.offset_ray_origin(hit_position(crossed, hit), ng, far_side);
   w.remaining -= hit.t;
   return w.remaining > 0.0f;
 }
@@ -480,21 +481,27 @@ bool WhittedIntegrator::shade_batch(bool first, Batch& batch, const TraceResult&
 
 WhittedIntegrator::HitSurface WhittedIntegrator::hit_surface(const PathRay& path, const RayScene::Hit& hit,
                                                               Batch& batch) const {
-  const std::uint32_t tri = hit.triangle;
-  const std::uint32_t mi = geometry_.triangle_material_of(hit.instance, tri);
-  const glm::vec3 ng = geometry_.face_normal_of(hit.instance, tri);
-  const Material* m = &scene_.materials[mi];
-  if (textures_.textured(mi)) {
-    const TriangleUvMap map = MaterialTextures::triangle_map(geometry_, hit.instance, tri);
+  // The hit triangle in world space, computed once: for an instance that is
+  // its three positions and normals transformed, which every value below
+  // reads.
+  const WorldTriangle w = geometry_.world_triangle(hit.instance, hit.triangle);
+  const Material* m = &scene_.materials[w.material];
+  if (textures_.textured(w.material)) {
+    const std::array<glm::vec2, 3> uv = geometry_.triangle_uvs(hit.instance, hit.triangle);
+    const TriangleUvMap map(w.positions[0], w.positions[1], w.positions[2], uv[0], uv[1], uv[2]);
     const TraceRequest& request = *batch.request;
     const TextureFootprint f =
         request.camera && path.depth == request.depth
             ? camera_ray_footprint(*request.camera, request.samples_per_axis, map, hit.u, hit.v, path.ray)
             : cone_footprint(map, hit.u, hit.v, path.ray.direction, path.cone.width_at(hit.t));
-    m = &textures_.at(scene_.materials, mi, f, batch.scratch);
+    m = &textures_.at(scene_.materials, w.material, f, batch.scratch);
   }
   // Inside from outside by the geometric normal: a front face is entered.
-  return {m, hit_position(geometry_, hit), ng, shading_normal(geometry_, hit), glm::dot(path.ray.direction, ng) < 0.0f,
+  return {m,
+          hit_position(w, hit),
+          w.face_normal,
+          shading_normal(w, geometry_.has_vertex_normals(hit.instance), hit),
+          glm::dot(path.ray.direction, w.face_normal) < 0.0f,
           hit.t};
 }
 

@@ -239,8 +239,10 @@ class WhittedIntegrator {
   // at least one and to meet no opaque triangle.
   Rgb walk_transmissive(glm::vec3 origin, const glm::vec3& direction, float distance, RayCounts& counts) const;
   // What a feeler along `direction` keeps crossing the transmissive surface
-  // of `hit` (material `m`): transmit * tint, times 1 - F with fresnel.
-  Rgb feeler_crossing(const Material& m, const RayScene::Hit& hit, const glm::vec3& direction) const;
+  // of `hit` (on triangle `w`, material `m`): transmit * tint, times 1 - F
+  // with fresnel.
+  Rgb feeler_crossing(const Material& m, const WorldTriangle& w, const RayScene::Hit& hit,
+                      const glm::vec3& direction) const;
   // A feeler from p (geometric normal ng) to `light`, carrying `feeler`
   // (and, with passes, the specular part of it, for path's terms).
   void add_feeler(const PreparedLight& light, const glm::vec3& p, const glm::vec3& ng, const Feeler& feeler,

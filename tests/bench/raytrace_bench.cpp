@@ -6,8 +6,11 @@
 //   raytrace_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <ctime>
 #include <memory>
+#include <string>
+#include <utility>
 
 #include "core/geometry/scene_geometry.h"
 #include "core/raytrace/ray_scene.h"
@@ -91,9 +94,40 @@ Scene bench_scene() {
   return s;
 }
 
+// Issue 17's instanced case: 12 x 8 instances of one torus (about 9,200
+// triangles) standing on a floor, a third of them Fresnel glass, a third
+// mirror-like, under the same two lights, 960x540: every hit on an instance
+// needs its triangle in world space (and every feeler crossing the glass).
+Scene instanced_scene() {
+  Scene s = bench_scene();
+  // The floor only (the spheres and the mirror go), then the instances.
+  s.objects = {make_object("floor", make_grid(1, 1, 20.0f, 20.0f), 3, glm::mat4(1.0f))};
+  s.meshes.push_back({"torus", make_torus(96, 48, 0.35f, 0.12f)});
+  for (int j = 0; j < 8; ++j)
+    for (int i = 0; i < 12; ++i) {
+      Object o;
+      o.name = "torus." + std::to_string(j * 12 + i);
+      o.materials = {static_cast<std::uint32_t>((i + j) % 3)};  // matte, mirror, glass
+      o.instance_of = 0;
+      const float turn = 0.4f * static_cast<float>(i - j);
+      glm::mat4 m(1.0f);
+      m[0] = glm::vec4(std::cos(turn), std::sin(turn), 0.0f, 0.0f);
+      m[1] = glm::vec4(0.0f, 0.0f, 1.0f, 0.0f);
+      m[2] = glm::vec4(std::sin(turn), -std::cos(turn), 0.0f, 0.0f);
+      m[3] = glm::vec4(-4.4f + 0.8f * static_cast<float>(i), -2.8f + 0.8f * static_cast<float>(j), 0.47f, 1.0f);
+      o.world_from_object = m;
+      s.objects.push_back(std::move(o));
+    }
+  s.camera.world_from_camera = look_at_matrix({0.0f, -9.0f, 5.0f}, {0.0f, 0.0f, 0.3f}, {0, 0, 1});
+  s.camera.width = 960;
+  s.camera.height = 540;
+  return s;
+}
+
 struct Fixture {
-  Scene scene = bench_scene();
-  SceneGeometry geometry = build_scene_geometry(scene, NormalWeighting::equal);
+  explicit Fixture(Scene s) : scene(std::move(s)), geometry(build_scene_geometry(scene, NormalWeighting::equal)) {}
+  Scene scene;
+  SceneGeometry geometry;
 };
 
 // CPU seconds used by the whole process (all threads): on a shared machine
@@ -105,7 +139,12 @@ double process_cpu_seconds() {
 }
 
 Fixture& fixture() {
-  static Fixture f;
+  static Fixture f(bench_scene());
+  return f;
+}
+
+Fixture& instanced_fixture() {
+  static Fixture f(instanced_scene());
   return f;
 }
 
@@ -115,8 +154,7 @@ Fixture& fixture() {
 // primary rays. Run with --benchmark_enable_random_interleaving=true
 // --benchmark_repetitions=N to interleave the two paths below on a noisy
 // machine; compare their medians.
-void render_bench(benchmark::State& state, RayQueries queries) {
-  Fixture& f = fixture();
+void render_bench(benchmark::State& state, Fixture& f, RayQueries queries) {
   RayTracer tracer(queries);
   Progress progress;
   tracer.ray_scene(f.geometry);
@@ -145,10 +183,17 @@ void render_bench(benchmark::State& state, RayQueries queries) {
 
 // The packet queries (the default) and the stream queries they replaced
 // (issue 17: the target is twice the streams' rays/s, same run).
-void BM_RaytraceRender(benchmark::State& state) { render_bench(state, RayQueries::packets); }
+void BM_RaytraceRender(benchmark::State& state) { render_bench(state, fixture(), RayQueries::packets); }
 BENCHMARK(BM_RaytraceRender)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-void BM_RaytraceRenderStreams(benchmark::State& state) { render_bench(state, RayQueries::streams); }
+void BM_RaytraceRenderStreams(benchmark::State& state) { render_bench(state, fixture(), RayQueries::streams); }
 BENCHMARK(BM_RaytraceRenderStreams)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+
+// The instanced scene (the cost of a hit on an instance: its triangle put in
+// world space).
+void BM_RaytraceRenderInstanced(benchmark::State& state) {
+  render_bench(state, instanced_fixture(), RayQueries::packets);
+}
+BENCHMARK(BM_RaytraceRenderInstanced)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 // Building the Embree scene of the 1 M triangles.
 void BM_RaytraceSceneBuild(benchmark::State& state) {
