@@ -10,7 +10,12 @@
 //
 //   texture_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
-// It also prints a summary line per method, "texture share", after its runs.
+// It also prints a summary line per method after its runs: the wall-clock
+// and the CPU-time (all threads) medians and shares, the frame's lookups
+// (pixels whose centre sees the floor) and the lookups' CPU time per lookup.
+// On a loaded machine the CPU figures are the steadier; to compare two
+// builds of the texture module, run this with ILLUM_IMAGE_MODULE set to
+// each in turn, interleaved.
 //
 // Measured 2026-12-17 (2 cores, load average 7-9 from other builds; medians
 // of 7 / 7 / 5 rounds): raster Gouraud textured 1255 ms vs plain 28 ms
@@ -23,21 +28,35 @@
 // (oiio_texture.cpp: 8 taps 1.0 us but 1.66/255; trilinear 0.24 us but
 // 2.9/255 from the supersampled render, over the 1/255 bound).
 //
-// Later the same day, 32 taps against 16 (oiio_texture.cpp
-// kAnisotropicTaps: the fewest within the filtering bound, 0.925/255) in
+// Later the same day, 32 taps against 16 (oiio_texture.cpp kAnisotropicTaps,
+// now kMaxAnisotropy: the fewest within the filtering bound, 0.925/255) in
 // one go, load average 11, wall-clock medians: raster Gouraud 3384 -> 2392
-// ms textured (plain 84 ms; share 97.5 -> 96.5 %), raster Phong 3342 ->
-// 2512 ms (plain 220-256; 92.3 -> 91.2 %), ray tracing 3984 -> 2355 ms
-// (plain 471-624; 84.3 -> 80.0 %); BM_Lookup 3.1 -> 2.3 us CPU. perf on
-// BM_Lookup: 65 % of a lookup in OpenImageIO's sample_bilinear (the taps),
-// 8 % in its ellipse set-up. Still NOT met: 25 % would need lookups of about
-// 10 ns (raster) or 0.1 us (ray tracing) each, below OpenImageIO's
-// trilinear mode (0.24 us, which fails the filtering test).
+// ms textured (plain 84 ms; share 97.5 -> 96.5 %), raster Phong 3342 -> 2512
+// ms (plain 220-256; 92.3 -> 91.2 %), ray tracing 3984 -> 2355 ms (plain
+// 471-624; 84.3 -> 80.0 %); BM_Lookup 3.1 -> 2.3 us CPU. perf on BM_Lookup:
+// 65 % of a lookup in OpenImageIO's sample_bilinear (the taps), 8 % in its
+// ellipse set-up. Still NOT met: 25 % would need lookups of about 10 ns
+// (raster) or 0.1 us (ray tracing) each, below OpenImageIO's trilinear mode
+// (0.24 us, which fails the filtering test).
+//
+// 2026-12-18, 64-texel tiles (before) against 256 (oiio_texture.cpp
+// kTileSize), same images bit for bit, three interleaved rounds of each at
+// load 11-15 on 2 cores, medians (CPU time, all threads): raster Gouraud
+// lookups 793 -> 767 ns each, CPU share 97.4 -> 97.1 % (plain render 25 ms
+// CPU); ray tracing 855 -> 755 ns, 77.3 -> 75.5 % (plain 283 ms CPU);
+// BM_Lookup 2257 -> 1890 ns. 1159680 lookups per frame. Still NOT met, and
+// not within reach of OpenImageIO's anisotropic filter at the filtering
+// bound: 25 % would need 7 ns per lookup under raster Gouraud and 81 ns
+// under ray tracing (a third of the plain render's CPU time), less than its
+// isotropic trilinear lookup (0.17-0.28 us in BM_Lookup, 2.9/255 from the
+// supersampled render).
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -45,6 +64,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "core/geometry/camera_model.h"
 #include "core/geometry/scene_geometry.h"
 #include "core/raster/raster_renderer.h"
 #include "core/raytrace/ray_tracer.h"
@@ -80,17 +100,48 @@ const Scenes& scenes(Method method, Shading shading) {
   return *made.back();
 }
 
-double render_seconds(const Scene& scene, const SceneGeometry& geometry) {
+// A render's wall-clock time and the process's CPU time over it (all
+// threads): on a loaded machine the CPU time is the steadier of the two.
+struct Timing {
+  double wall = 0.0, cpu = 0.0;
+};
+
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+Timing render_timing(const Scene& scene, const SceneGeometry& geometry) {
   std::unique_ptr<Renderer> renderer;
   if (scene.render.method == Method::raytrace)
     renderer = std::make_unique<RayTracer>();
   else
     renderer = std::make_unique<RasterRenderer>();
   Progress progress;
+  const double cpu = process_cpu_seconds();
   const auto start = std::chrono::steady_clock::now();
   Image image = renderer->render(scene, geometry, progress);
   benchmark::DoNotOptimize(image.pixels.data());
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+          process_cpu_seconds() - cpu};
+}
+
+// The lookups of one frame: one per pixel whose centre sees the floor (one
+// sample per pixel, the default, and the floor's one textured material).
+std::size_t floor_lookups(const Scene& scene) {
+  const CameraModel camera(scene.camera, scene.camera.width, scene.camera.height);
+  const float extent = 200.0f;  // checker_floor_scene's half width
+  std::size_t n = 0;
+  for (int y = 0; y < scene.camera.height; ++y)
+    for (int x = 0; x < scene.camera.width; ++x) {
+      const Ray r = camera.primary_ray(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);
+      if (r.direction.z >= 0.0f) continue;
+      const float t = -r.origin.z / r.direction.z;
+      const glm::vec3 p = r.origin + t * r.direction;
+      if (t <= scene.camera.far && std::fabs(p.x) <= extent && std::fabs(p.y) <= extent) ++n;
+    }
+  return n;
 }
 
 double median(std::vector<double> v) {
@@ -98,25 +149,43 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+struct Medians {
+  double textured = 0.0, plain = 0.0;
+  double share() const { return (textured - plain) / textured; }
+};
+
+Medians medians(const std::vector<Timing>& textured, const std::vector<Timing>& plain, double Timing::*field) {
+  std::vector<double> t, p;
+  for (const Timing& x : textured) t.push_back(x.*field);
+  for (const Timing& x : plain) p.push_back(x.*field);
+  return {median(t), median(p)};
+}
+
 // One benchmark per method: each iteration renders both scenes (a fresh
 // renderer each time: no kept buffers), alternating which goes first.
 void BM_TextureShare(benchmark::State& state, Method method, Shading shading) {
   const Scenes& s = scenes(method, shading);
-  render_seconds(s.textured, s.geometry);  // opens and MIP-maps the texture once, outside the timing
-  std::vector<double> textured, plain;
+  render_timing(s.textured, s.geometry);  // opens and MIP-maps the texture once, outside the timing
+  std::vector<Timing> textured, plain;
   for (auto _ : state) {
     const bool textured_first = textured.size() % 2 == 0;
-    if (textured_first) textured.push_back(render_seconds(s.textured, s.geometry));
-    plain.push_back(render_seconds(s.plain, s.geometry));
-    if (!textured_first) textured.push_back(render_seconds(s.textured, s.geometry));
-    state.SetIterationTime(textured.back());
+    if (textured_first) textured.push_back(render_timing(s.textured, s.geometry));
+    plain.push_back(render_timing(s.plain, s.geometry));
+    if (!textured_first) textured.push_back(render_timing(s.textured, s.geometry));
+    state.SetIterationTime(textured.back().wall);
   }
-  const double t = median(textured), p = median(plain);
-  state.counters["textured_ms"] = t * 1e3;
-  state.counters["plain_ms"] = p * 1e3;
-  state.counters["texture_share_pct"] = 100.0 * (t - p) / t;
-  std::printf("%s %s 1920x1080: textured %.1f ms, plain %.1f ms (medians of %zu): texture share %.1f %% (target <= 25 %%)\n",
-              method_name(method), shading_name(shading), t * 1e3, p * 1e3, textured.size(), 100.0 * (t - p) / t);
+  const Medians wall = medians(textured, plain, &Timing::wall), cpu = medians(textured, plain, &Timing::cpu);
+  const double lookups = static_cast<double>(floor_lookups(s.textured));
+  const double lookup_ns = (cpu.textured - cpu.plain) / lookups * 1e9;  // CPU time per lookup, all threads
+  state.counters["textured_ms"] = wall.textured * 1e3;
+  state.counters["plain_ms"] = wall.plain * 1e3;
+  state.counters["texture_share_pct"] = 100.0 * wall.share();
+  state.counters["cpu_share_pct"] = 100.0 * cpu.share();
+  state.counters["lookup_cpu_ns"] = lookup_ns;
+  std::printf("%s %s 1920x1080, medians of %zu: wall textured %.1f ms, plain %.1f ms: texture share %.1f %%; "
+              "CPU textured %.1f ms, plain %.1f ms: share %.1f %% (target <= 25 %%); %.0f lookups, %.0f ns CPU each\n",
+              method_name(method), shading_name(shading), textured.size(), wall.textured * 1e3, wall.plain * 1e3,
+              100.0 * wall.share(), cpu.textured * 1e3, cpu.plain * 1e3, 100.0 * cpu.share(), lookups, lookup_ns);
 }
 
 // One thread's lookups of the floor's texture along a row of footprints

@@ -43,17 +43,42 @@ using OpenTexture = TextureBackend::Texture;
 
 constexpr float kFootprintWidth = 0.7f;
 
-// At most this many anisotropic taps along a footprint's major axis (each a
-// bilinear sample on two MIP levels: perf shows 65 % of a lookup in
-// OpenImageIO's sample_bilinear, 8 % in its ellipse set-up). Measured
-// 2026-12-17 at load 9-11, one run each: texture_filtering_test's mean
-// difference from the supersampled render and texture_bench BM_Lookup's CPU
-// time per lookup: 32 taps (OpenImageIO's default) 0.882/255, 3.1 us; 16
-// taps 0.925/255, 2.3 us; 12: 1.17-1.76/255; 8: 1.66/255, 1.4 us (the
-// minor axis is widened to major / taps: blurrier); conservative_filter
-// off aliases instead (8 taps 3.4/255); narrower widths alias too (8 taps
-// at 0.5: 3.2/255). 16 is the fewest that keeps the bound of 1/255.
-constexpr int kAnisotropicTaps = 16;
+// The MIP-mapped copy's tile edge. Each bilinear tap finds its tile first
+// (OpenImageIO's per-thread micro-cache remembers the last one), and the taps
+// of one anisotropic lookup run along the footprint's major axis across
+// tiles, so larger tiles mean fewer cache look-ups and fewer taps straddling
+// a tile's edge (the slow path, up to four look-ups). A 256 x 256 tile of 3
+// floats is 768 KiB, and levels of at most 256 texels are one tile.
+// Measured 2026-12-18, texture_bench BM_Lookup CPU per lookup at load 13,
+// same run: 64 -> 2206 ns, 128 -> 2089 ns, 256 -> 1819 ns, 512 -> 1833 ns
+// (half-float texels instead of float: 4293 ns, converted per tap); the
+// filtered values are the same bits.
+constexpr int kTileSize = 256;
+
+// The largest footprint aspect (major / minor axis) OpenImageIO filters
+// as it is; a longer footprint's minor axis is widened to major / this
+// (blurrier, never aliased). The cost follows it: OpenImageIO 2.4 takes
+// 2 x aspect - 1 bilinear taps along the major axis on each of two MIP
+// levels (texturesys.cpp compute_ellipse_sampling), so 62 taps per lookup
+// at the checker floor's far end. perf on texture_bench: 48 % of a
+// textured raster render in sample_bilinear, 10 % in the ellipse set-up,
+// under 2 % in the per-call overhead (per-thread info, the handle).
+// Measured 2026-12-18 (load 13, 256-texel tiles, one run each):
+// texture_filtering_test's mean difference from the supersampled render
+// and BM_Lookup's CPU time per lookup: 16 -> 0.925/255, 1.8-2.2 us; 14 ->
+// 0.968/255, 1.7 us; 12 -> 1.10/255, 1.5 us; 10 -> 1.34/255, 1.3 us; 8 ->
+// 1.66/255, 1.3 us; 4 -> 2.89/255, 0.7 us. Closest texels instead of
+// bilinear: 16 -> 1.16/255 at 2.1 us (the taps' cost is mostly not the
+// texel reads); the trilinear and one-level MIP modes (isotropic) 2.91 and
+// 3.00/255 at 0.28 and 0.17 us; other MIP-level filters than box
+// (lanczos3, gaussian, blackman-harris, catmull-rom) 0.92-0.98/255 at 16
+// and 1.60-1.64/255 at 8; widths 0.6 and 0.8 instead of 0.7 at 16:
+// 1.35-1.37/255; conservative_filter off aliases (3.4/255 at 8). 16 is the
+// least that keeps the bound of 1/255 with a margin (2026-12-17: 32,
+// OpenImageIO's default, 0.882/255 at 3.1 us). The batched lookup of 16
+// points would not help: OpenImageIO 2.4's batched texture() loops over
+// its lanes calling this one-point lookup, saving only the per-call part.
+constexpr int kMaxAnisotropy = 16;
 
 float srgb_to_linear(float c) {
   return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
@@ -124,8 +149,8 @@ class OiioTextures final : public TextureBackend {
     t->height = linear.spec().height;
     const std::string tx = (folder_ / ("texture" + std::to_string(textures_.size()) + ".exr")).string();
     OIIO::ImageSpec config;
-    config.tile_width = 64;
-    config.tile_height = 64;
+    config.tile_width = kTileSize;
+    config.tile_height = kTileSize;
     config.set_format(OIIO::TypeDesc::FLOAT);
     config.attribute("maketx:filtername", "box");
     if (!OIIO::ImageBufAlgo::make_texture(OIIO::ImageBufAlgo::MakeTxTexture, linear, tx, config)) {
@@ -158,7 +183,7 @@ class OiioTextures final : public TextureBackend {
     // difference 2.96/255 at width 1, 0.88 at 0.7, 2.06 at 0.5) and still
     // shows no moire at the horizon.
     opt.swidth = opt.twidth = kFootprintWidth;
-    opt.anisotropic = kAnisotropicTaps;
+    opt.anisotropic = kMaxAnisotropy;
     if (!system_->texture(texture->handle, system_->get_perthread_info(), opt,
                           q.s, q.t, q.dsdx, q.dtdx, q.dsdy, q.dtdy, 3, rgb)) {
       rgb[0] = rgb[1] = rgb[2] = 0.0f;
