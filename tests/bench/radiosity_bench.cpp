@@ -3,8 +3,11 @@
 // object (69,192 triangles) in a room lit by a point lamp and a spotlight
 // (target <= 20 s), a 100,000-triangle scene and a 1,000,000-triangle one
 // (target <= 10 min; memory reported). Every case reports elements, links,
-// rays and memory. ILLUM_BENCH_IMAGES=<folder> writes each case's image
-// there as PNG, to look at.
+// rays and memory, and the wall seconds of each stage of the last run
+// (mesh_s: patches, links; lamp_s: the leaves' direct light; solve_s;
+// render_s: the image). ILLUM_BENCH_IMAGES=<folder> writes each case's
+// image there as PNG, to look at, and EXR, to compare builds bit for bit
+// (radiosity_bench.sh runs two builds interleaved).
 //
 //   radiosity_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 //   radiosity_bench --benchmark_filter=Million   (one run, slow)
@@ -36,10 +39,20 @@ void report(benchmark::State& state, const RadiosityStats& st) {
   state.counters["memory_MB"] = static_cast<double>(st.memory_bytes) / (1024.0 * 1024.0);
   state.counters["iterations"] = st.solve.iterations;
   state.counters["error_bound"] = st.solve.error_bound;
+  // Wall seconds of each stage of the last run (RadiosityStats): where the
+  // time goes without a profiler.
+  state.counters["mesh_s"] = st.mesh_seconds;
+  state.counters["lamp_s"] = st.lamp_seconds;
+  state.counters["solve_s"] = st.solve_seconds;
+  state.counters["render_s"] = st.render_seconds;
+  state.counters["render_feelers"] = static_cast<double>(st.render_feelers);
 }
 
 void save(const char* name, const Image& image) {
-  if (const char* dir = std::getenv("ILLUM_BENCH_IMAGES")) write_image(std::string(dir) + "/" + name + ".png", image);
+  const char* dir = std::getenv("ILLUM_BENCH_IMAGES");
+  if (!dir || !*dir) return;
+  write_image(std::string(dir) + "/" + name + ".png", image);
+  write_image(std::string(dir) + "/" + name + ".exr", image);  // linear float: to compare two builds bit for bit
 }
 
 // Scene file to image: geometry, meshing, links, solve and a 256 x 256 render.
@@ -169,8 +182,6 @@ void run_scene(benchmark::State& state, const Scene& scene, const char* image_na
   }
   report(state, last);
   state.counters["triangles"] = static_cast<double>(triangles);
-  state.counters["mesh_s"] = last.mesh_seconds;
-  state.counters["solve_s"] = last.solve_seconds;
 }
 
 void BM_BunnyRoomEndToEnd(benchmark::State& state) { run_scene(state, bunny_room(), "bunny_room"); }
