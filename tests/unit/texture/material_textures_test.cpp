@@ -1,13 +1,16 @@
 // Texture lookups through the OpenImageIO module: sRGB decoding, raw data,
 // orientation (v up), wrap modes, filtering with the footprint, the material
-// a texture makes, errors naming the material and the file, and the
-// footprint's geometry (ray differentials and cones) against closed forms.
+// a texture makes, errors naming the material and the file, the same bits
+// on any thread, and the footprint's geometry (ray differentials and cones)
+// against closed forms.
 #include <unistd.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -15,6 +18,7 @@
 #include "core/scene/look_at.h"
 #include "core/texture/material_textures.h"
 #include "core/util/error.h"
+#include "core/util/parallel.h"
 
 namespace illum {
 namespace {
@@ -154,6 +158,41 @@ TEST_F(TextureTest, CorruptImageIsAnErrorNamingTheMaterialAndTheFile) {
               0u)
         << what;
   }
+}
+
+// Renders must be the same bits on any number of threads: a lookup's value
+// may not depend on which thread makes it, nor on what that thread's tile
+// cache holds from earlier lookups (OpenImageIO's per-thread micro-cache,
+// the tiles resident). 4096 lookups over a 1024 x 1024 texture (16 tiles at
+// full resolution) with footprints from point-like to a 1 x 200 texel
+// sliver, at angles, made in order on one thread and then scattered over
+// three threads in a shuffled order.
+TEST_F(TextureTest, LookupsAreTheSameBitsOnAnyThreadInAnyOrder) {
+  Image image(1024, 1024);
+  for (int y = 0; y < 1024; ++y)
+    for (int x = 0; x < 1024; ++x) {
+      const float red = ((x / 37 + y / 23) % 2 == 0) ? 0.9f : 0.1f;
+      image.at(x, y) = glm::vec4(red, 0.3f + 0.5f * static_cast<float>(x) / 1024.0f, 0.2f, 1.0f);
+    }
+  const std::string file = write_png("cells.png", image, PngEncoding::srgb);
+  const MaterialTextures t(scene_with(file, TextureRef::ColorSpace::srgb, TextureRef::Wrap::repeat));
+  constexpr std::size_t kLookups = 4096;
+  const auto footprint = [](std::size_t i) {
+    const float k = static_cast<float>(i) / static_cast<float>(kLookups);
+    const float angle = 6.2831853f * k * 5.0f, length = (0.001f + 200.0f * k * k) / 1024.0f;
+    const glm::vec2 major(std::cos(angle) * length, std::sin(angle) * length);
+    const glm::vec2 minor(-std::sin(angle) / 1024.0f, std::cos(angle) / 1024.0f);
+    return TextureFootprint{{3.7f * k - 1.2f, 0.37f + 11.3f * k}, major, minor};
+  };
+  std::vector<Rgb> serial(kLookups), threaded(kLookups);
+  for (std::size_t i = 0; i < kLookups; ++i) serial[i] = t.kd_factor(0, footprint(i));
+  Progress progress;
+  parallel_for(kLookups, 3, progress, [&](std::size_t n) {
+    const std::size_t i = (n * 2731) % kLookups;  // 2731 is prime: a permutation
+    threaded[i] = t.kd_factor(0, footprint(i));
+  });
+  for (std::size_t i = 0; i < kLookups; ++i)
+    ASSERT_EQ(std::memcmp(&serial[i], &threaded[i], sizeof(Rgb)), 0) << "lookup " << i;
 }
 
 TEST(TextureFootprint, UvMapFollowsTheTriangle) {
