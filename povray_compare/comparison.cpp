@@ -50,6 +50,21 @@ RunResult render_pass(const SdlExport& e, const ExportOptions& eo, const fs::pat
   return run_povray(run);
 }
 
+// Our render: the image, or with `pass` that pass's buffer as an image
+// (clamped to [0, 1] as the display clamps the image; the image's alpha, its
+// coverage, which the silhouette mask reads).
+Image render_ours(Session& session, const std::optional<illum::Pass>& pass, Progress& progress) {
+  if (!pass) return session.render({}, progress);
+  RenderOverrides overrides;
+  overrides.passes = PassSet{*pass};
+  const RenderResult result = session.render_with_passes(overrides, progress);
+  Image image = result.image;
+  const PassBuffer& buffer = *result.passes.find(*pass);
+  for (std::size_t i = 0; i < image.pixels.size(); ++i)
+    for (int c = 0; c < 3; ++c) image.pixels[i][c] = std::clamp(buffer.values[3 * i + c], 0.0f, 1.0f);
+  return image;
+}
+
 }  // namespace
 
 SdlExport export_scene_file(const fs::path& scene_file, const RenderOverrides& overrides,
@@ -93,6 +108,10 @@ ComparisonResult compare_scene(const fs::path& scene_file, const fs::path& out_d
   r.max_depth = scene.render.max_depth;
   r.objects = scene.objects.size();
   r.lights = scene.lights.size();
+  if (options.pass) {
+    check_isolable(scene, *options.pass);
+    r.pass = pass_name(*options.pass);
+  }
 
   fs::create_directories(out_dir);
   Session session(scene);
@@ -110,14 +129,19 @@ ComparisonResult compare_scene(const fs::path& scene_file, const fs::path& out_d
   beauty.strict = options.strict;
   beauty.sdl_file = "scene.pov";
   beauty.image_file = "povray_linear.png";
+  beauty.only = options.pass;
   start = Clock::now();
   const SdlExport e = export_scene(scene, session.geometry(), beauty);
   r.timings.sdl_export = seconds_since(start);
   r.approximations = e.approximations;
   r.notes = e.notes;
+  if (options.pass)
+    r.notes.push_back("the " + r.pass + " pass alone: Illum's pass against POV-Ray with every other term switched off "
+                      "in the SDL (ambient, diffuse, highlight, emission, reflection, transmission; the background "
+                      "black unless it is the pass)");
 
   start = Clock::now();
-  const Image ours = session.render({}, progress);
+  const Image ours = render_ours(session, options.pass, progress);
   r.timings.ours_render = geometry_seconds + seconds_since(start);
 
   const RunResult run = render_pass(e, beauty, out_dir, "scene.ini", options);
@@ -130,8 +154,9 @@ ComparisonResult compare_scene(const fs::path& scene_file, const fs::path& out_d
   r.povray_version = version_of(run.log);
 
   ExportOptions id = beauty;
-  id.pass = Pass::id;
+  id.pass = pov::Pass::id;
   id.strict = false;
+  id.only.reset();
   id.sdl_file = "scene_id.pov";
   id.image_file = "id_linear.png";
   render_pass(export_scene(scene, session.geometry(), id), id, out_dir, "scene_id.ini", options);

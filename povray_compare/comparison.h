@@ -30,6 +30,11 @@ struct CompareOptions {
   // stem); empty: report the figures without a verdict.
   std::filesystem::path thresholds_file;
   double timeout_seconds = 3600.0;
+  // Compare this render pass alone (issue 15): ours from the pass buffer
+  // (clamped to [0, 1] as the image is), POV-Ray's with every other term
+  // switched off (ExportOptions::only). check_isolable refuses, before any
+  // rendering, a pass POV-Ray cannot draw alone.
+  std::optional<illum::Pass> pass;
 };
 
 // Seconds. Ours: reading the scene file, and Session::render (world-space
@@ -48,6 +53,7 @@ struct ComparisonResult {
   std::string scene_name;  // the scene file's stem
   std::string scene_file;
   std::string method, model, shading;
+  std::string pass;  // the pass compared alone; empty: the whole image
   int width = 0, height = 0, samples = 1, max_depth = 0;
   std::size_t objects = 0, triangles = 0, lights = 0;
   ComparisonMetrics metrics;

@@ -79,6 +79,9 @@ void write_text(const fs::path& path, const std::string& text) {
   fs::rename(tmp, path);
 }
 
+constexpr const char* kComparablePasses =
+    "emission, ambient, diffuse, specular, background (ray tracing, raster with Phong shading)";
+
 struct PovArgs {
   CommonArgs common;
   std::string scene, output;
@@ -107,7 +110,7 @@ void run_pov(const PovArgs& a) {
 
 struct CompareArgs {
   CommonArgs common;
-  std::string scene, output, suite, thresholds, povray;
+  std::string scene, output, suite, thresholds, povray, pass;
   double timeout = 3600.0;
 };
 
@@ -118,6 +121,13 @@ CompareOptions options_of(const CompareArgs& a) {
   o.povray_binary = a.povray;
   o.thresholds_file = a.thresholds;
   o.timeout_seconds = a.timeout;
+  if (!a.pass.empty()) {
+    o.pass = pass_from_name(a.pass);
+    if (!o.pass)
+      throw Error(Status::invalid_argument, "--pass",
+                  "'" + a.pass + "' is not a render pass; POV-Ray can hold these alone: " + kComparablePasses);
+    if (!a.suite.empty()) throw Error(Status::invalid_argument, "--pass", "compares one scene file, not a --suite");
+  }
   return o;
 }
 
@@ -148,7 +158,9 @@ void run_compare(const CompareArgs& a) {
     const ComparisonResult r = compare_scene(a.scene, out, options);
     write_report(r, out);
     for (const Approximation& ap : r.approximations) warn(a.common, "approximated " + ap.where + ": " + ap.what);
-    if (!a.common.quiet) std::printf("%s\n  report: %s\n", summary(r).c_str(), (out / "report.html").c_str());
+    if (!a.common.quiet)
+      std::printf("%s%s\n  report: %s\n", summary(r).c_str(), r.pass.empty() ? "" : (" (" + r.pass + " pass)").c_str(),
+                  (out / "report.html").c_str());
     if (r.thresholds && !r.verdict.pass)
       throw CLI::RuntimeError(r.scene_name + " differs from POV-Ray beyond its thresholds: " + failed_checks(r), 1);
     return;
@@ -213,6 +225,9 @@ void add_povray_commands(CLI::App& app) {
                 "Per-scene limits (JSON); the comparison fails beyond them. --suite defaults to DIR/thresholds.json");
   c->add_option("--povray", cmp->povray, "The POV-Ray binary (default: $ILLUM_POVRAY, else povray on PATH)");
   c->add_option("--timeout", cmp->timeout, "Seconds POV-Ray may take per render (default 3600)");
+  c->add_option("--pass", cmp->pass,
+                std::string("Compare one render pass alone, POV-Ray rendering the scene with every other term "
+                            "switched off: ") + kComparablePasses);
   add_common(c, cmp->common);
   c->callback([cmp] { run_compare(*cmp); });
 }

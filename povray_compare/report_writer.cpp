@@ -73,6 +73,7 @@ json result_json(const ComparisonResult& r) {
             {"method", r.method},
             {"model", r.model},
             {"shading", r.shading},
+            {"pass", r.pass.empty() ? "combined" : r.pass},
             {"resolution", {r.width, r.height}},
             {"samples", r.samples},
             {"max_depth", r.max_depth},
@@ -200,7 +201,8 @@ std::string report_html(const ComparisonResult& r) {
   const Timings& t = r.timings;
   std::string h = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>Illum vs POV-Ray: " +
                   html_escape(r.scene_name) + "</title>\n<style>" + style() + "</style></head>\n<body>\n";
-  h += "<header><h1>Illum vs POV-Ray &mdash; " + html_escape(r.scene_name) + "</h1><div class=\"sub\">" +
+  h += "<header><h1>Illum vs POV-Ray &mdash; " + html_escape(r.scene_name) +
+       (r.pass.empty() ? std::string() : ", the " + html_escape(r.pass) + " pass") + "</h1><div class=\"sub\">" +
        html_escape(r.method) + " &middot; " + html_escape(r.model) + " model &middot; " +
        shading_label(r) +
        " &middot; " + std::to_string(r.width) + "&times;" + std::to_string(r.height) + ", " +

@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <sstream>
 #include <unordered_map>
 
@@ -68,13 +69,22 @@ struct PovLight {
   int area_samples = 0;
 };
 
+// Whether the export writes instances as world-space copies: baked raster
+// shading (flat, Gouraud) lights every copy's vertices on their own.
+bool flattens_instances(const Scene& scene) {
+  return scene.render.method == Method::raster && scene.render.shading != Shading::phong;
+}
+
 class SdlBuilder {
  public:
   SdlBuilder(const Scene& scene, const SceneGeometry& geometry, const ExportOptions& options, SdlExport& out)
       : scene_(scene),
-        // Instances as copies of their shared mesh (issue 15): the mesh2 per
-        // object below is the geometry the renderers shade, bit for bit.
-        geometry_(geometry.flattened()),
+        // Baked raster colours are lit per instance: those instances are
+        // written as copies of their shared mesh, in world space, the
+        // geometry the rasterizer shades bit for bit. Otherwise each shared
+        // mesh is declared once in object space and placed per instance
+        // (issue 15, instances()).
+        geometry_(flattens_instances(scene) ? geometry.flattened() : geometry),
         options_(options),
         out_(out),
         lights_(prepare_lights(scene)),
@@ -88,6 +98,8 @@ class SdlBuilder {
     centre_ = glm::dvec3(geometry.bounds_min + geometry.bounds_max) * 0.5;
     radius_ = 0.5 * glm::length(glm::dvec3(extent)) + 1.0;
     for (std::size_t t = 0; t < geometry_.triangles.size(); ++t) used_materials_.push_back(geometry_.triangle_material[t]);
+    for (const InstanceGeometry& i : geometry_.instances)
+      for (std::uint32_t slot : geometry_.meshes[i.mesh].triangle_slot) used_materials_.push_back(i.materials[slot]);
     std::sort(used_materials_.begin(), used_materials_.end());
     used_materials_.erase(std::unique(used_materials_.begin(), used_materials_.end()), used_materials_.end());
   }
@@ -115,8 +127,11 @@ class SdlBuilder {
     out_.approximations.push_back({where, what});
   }
 
+  // Whether the image shows term `p`: always, unless one pass is drawn alone.
+  bool shows(illum::Pass p) const { return !options_.only || *options_.only == p; }
+
   bool any_specular() const {
-    if (baked_ || radiosity_) return false;
+    if (baked_ || radiosity_ || !shows(illum::Pass::specular)) return false;
     for (std::uint32_t m : used_materials_)
       if (scene_.materials[m].ks != Rgb(0.0f)) return true;
     return false;
@@ -134,7 +149,7 @@ class SdlBuilder {
 
   void global_settings() {
     Rgb ambient(0.0f);
-    if (!id_pass_ && !baked_ && !radiosity_) {
+    if (!id_pass_ && !baked_ && !radiosity_ && shows(illum::Pass::ambient)) {
       ambient = scene_.ambient;
       if (opengl_) {
         // OpenGL adds every light's ambient term a_cm a_cli; POV-Ray has one
@@ -169,21 +184,23 @@ class SdlBuilder {
           "    always_sample off\n  }\n";
     }
     sdl_ += "}\n\n";
-    sdl_ += "background { rgb " + vec3(id_pass_ ? Rgb(0.0f) : scene_.background) + " }\n\n";
+    const bool black = id_pass_ || !shows(illum::Pass::background);
+    sdl_ += "background { rgb " + vec3(black ? Rgb(0.0f) : scene_.background) + " }\n\n";
   }
 
   // The rasterizer clips at the near and far planes; POV-Ray does not.
   void check_clipping(const glm::dvec3& location, const glm::dvec3& forward) {
     if (!raster_ || id_pass_) return;
     const Camera& c = scene_.camera;
-    for (const glm::vec3& p : geometry_.positions) {
+    auto outside = [&](const glm::vec3& p) {
       const double depth = glm::dot(glm::dvec3(p) - location, forward);
-      if ((depth > 0.0 && depth < c.near) || depth > c.far) {
-        approximate("camera.near",
-                    "geometry lies outside [near, far], where the rasterizer clips it; POV-Ray shows it");
-        return;
-      }
-    }
+      return (depth > 0.0 && depth < c.near) || depth > c.far;
+    };
+    bool clipped = std::any_of(geometry_.positions.begin(), geometry_.positions.end(), outside);
+    for (const InstanceGeometry& i : geometry_.instances)
+      for (const glm::vec3& p : geometry_.meshes[i.mesh].positions) clipped = clipped || outside(i.placement.position(p));
+    if (clipped)
+      approximate("camera.near", "geometry lies outside [near, far], where the rasterizer clips it; POV-Ray shows it");
   }
 
   void camera() {
@@ -475,9 +492,12 @@ class SdlBuilder {
       f = "ambient 0 diffuse 1 emission rgb " + vec3(m.emission / pigment);
       return f;
     }
+    const bool highlight = m.ks != Rgb(0.0f) && shows(illum::Pass::specular);
+    const std::string diffuse = shows(illum::Pass::diffuse) ? " diffuse 1" : " diffuse 0";
     if (opengl_) {
-      f = "ambient rgb " + vec3(m.ambient_reflectivity() / pigment) + " diffuse 1";
-      if (m.ks != Rgb(0.0f)) {
+      f = (shows(illum::Pass::ambient) ? "ambient rgb " + vec3(m.ambient_reflectivity() / pigment) : "ambient 0") +
+          diffuse;
+      if (highlight) {
         // Blinn's half vector: POV-Ray's specular with exponent 1/roughness
         // (roughness 0 gives exponent 0).
         f += " specular " + number(highlight_weight(m)) + " roughness " + number(m.n > 0.0f ? 1.0 / m.n : 0.0);
@@ -485,15 +505,18 @@ class SdlBuilder {
           approximate("render.local_viewer",
                       "POV-Ray's highlights always use the direction to the eye (the OpenGL local viewer)");
       }
-      if (m.emission != Rgb(0.0f)) f += " emission rgb " + vec3(m.emission / pigment);
+      if (m.emission != Rgb(0.0f) && shows(illum::Pass::emission))
+        f += " emission rgb " + vec3(m.emission / pigment);
     } else {
-      f = "ambient 1 diffuse 1";
-      if (m.ks != Rgb(0.0f)) f += " phong " + number(highlight_weight(m)) + " phong_size " + number(m.n);
+      f = (shows(illum::Pass::ambient) ? "ambient 1" : "ambient 0") + diffuse;
+      if (highlight) f += " phong " + number(highlight_weight(m)) + " phong_size " + number(m.n);
     }
-    if (m.ks != Rgb(0.0f) && !channels_equal(m.ks) && !ks_filter_layer(m))
+    if (highlight && !channels_equal(m.ks) && !ks_filter_layer(m))
       approximate(path + ".ks", "POV-Ray takes one specular value on a transmitting or image-textured surface: the "
                                 "mean of the three channels");
-    if (raytrace_) f += raytrace_finish(m, path, pigment, transmit);
+    // Reflection and transmission are passes of their own: off when one
+    // pass is drawn alone.
+    if (raytrace_ && !options_.only) f += raytrace_finish(m, path, pigment, transmit);
     if (ks_filter_layer(m)) pigment = pigment / ks_filter_colour(m);
     return f;
   }
@@ -571,7 +594,7 @@ class SdlBuilder {
         sdl_ += "  texture {  // ks's colour (ks_filter_layer)\n  pigment { rgbf <" + number(ks_filter_colour(lit).r) +
                 ", " + number(ks_filter_colour(lit).g) + ", " + number(ks_filter_colour(lit).b) +
                 ", 1> }\n  finish { ambient 0 diffuse 0 }\n}\n";
-      if (raytrace_ && !lights_.empty() && m.fresnel && m.transmit > 0.0f) {
+      if (raytrace_ && !lights_.empty() && m.fresnel && m.transmit > 0.0f && !options_.only) {
         shadow_names_[k] = identifier("S", m.name, k);
         sdl_ += "#declare " + shadow_names_[k] + " = " + shadow_caster_texture(m) + "\n";
       }
@@ -611,7 +634,7 @@ class SdlBuilder {
   }
 
   // The id pass's texture for material slot `slot` of object `object`.
-  std::string id_texture(std::uint32_t material, std::size_t serial) {
+  std::string id_texture(std::uint32_t material, std::size_t serial) const {
     const Material& m = scene_.materials[material];
     const Rgb c = id_colour(serial);
     const bool lit = !baked_ && !radiosity_ && !lights_.empty();
@@ -625,8 +648,68 @@ class SdlBuilder {
     return "texture { pigment { " + pig + " } finish { " + finish + " } }";
   }
 
+  // A mesh as mesh2 writes it: vertices [first, end) of `positions` (and of
+  // `normals`, shaded smooth), triangles indexing them from `first`, corner
+  // uvs looked up by each triangle's index in `source` in the scene's mesh.
+  struct MeshView {
+    const std::vector<glm::vec3>& positions;
+    const std::vector<glm::vec3>& normals;
+    const std::vector<glm::uvec3>& triangles;
+    const std::vector<std::uint32_t>& source;
+    const std::vector<glm::vec2>& uvs;
+    std::uint32_t first = 0, end = 0;
+  };
+
+  // Material slots of a run of triangles, in order of first use:
+  // `keys[t]` of each triangle, and per triangle its slot's position.
+  struct Slots {
+    std::vector<std::uint32_t> keys;
+    std::vector<std::uint32_t> slot_of;
+  };
+  static Slots slots_of(const std::vector<std::uint32_t>& tris, const std::vector<std::uint32_t>& key_of) {
+    Slots s;
+    s.slot_of.resize(tris.size());
+    for (std::size_t i = 0; i < tris.size(); ++i) {
+      const std::uint32_t k = key_of[tris[i]];
+      auto it = std::find(s.keys.begin(), s.keys.end(), k);
+      if (it == s.keys.end()) it = s.keys.insert(s.keys.end(), k);
+      s.slot_of[i] = static_cast<std::uint32_t>(it - s.keys.begin());
+    }
+    return s;
+  }
+
+  // The textures of materials `materials` (one per slot): what the image
+  // shows, and what the shadow feelers of a Fresnel glass see.
+  struct SlotTextures {
+    std::vector<std::string> list, shadows;
+    bool fresnel = false;
+  };
+  SlotTextures slot_textures(const std::vector<std::uint32_t>& materials, std::size_t& id_serial) const {
+    SlotTextures t;
+    for (std::uint32_t m : materials) {
+      if (id_pass_) {
+        t.list.push_back(id_texture(m, id_serial++));
+        continue;
+      }
+      t.list.push_back("texture { " + texture_names_[m] + " }");
+      t.fresnel = t.fresnel || !shadow_names_[m].empty();
+      t.shadows.push_back("texture { " + (shadow_names_[m].empty() ? texture_names_[m] : shadow_names_[m]) + " }");
+    }
+    return t;
+  }
+
+  // vertex_vectors, normal_vectors, uv_vectors and the textured faces of
+  // `tris` (textures `list` by slot; none when empty: the object gives it).
+  std::string mesh_body(const MeshView& view, const std::vector<std::uint32_t>& tris, const Slots& slots,
+                        const std::vector<std::uint32_t>& materials, const std::vector<std::string>& list) const {
+    std::string uv_indices;
+    const std::string uvs = uv_vectors(view, tris, materials, uv_indices);
+    return mesh_points(view) + uvs + textured_faces(view, tris, slots.slot_of, list, uv_indices);
+  }
+
   void meshes() {
-    // Triangles of each object, in geometry order.
+    // Triangles of each object, in geometry order (none for an instance
+    // unless flattened).
     std::vector<std::vector<std::uint32_t>> by_object(scene_.objects.size());
     for (std::size_t t = 0; t < geometry_.triangles.size(); ++t)
       by_object[geometry_.triangle_object[t]].push_back(static_cast<std::uint32_t>(t));
@@ -643,75 +726,77 @@ class SdlBuilder {
       sdl_ += "#declare F_baked = finish { ambient 0 diffuse 0 emission 1 }\n\n";
     }
     for (std::size_t o = 0; o < scene_.objects.size(); ++o) {
-      const std::vector<std::uint32_t>& tris = by_object[o];
-      if (tris.empty()) continue;
-      const Object& object = scene_.objects[o];
-      const std::uint32_t first = geometry_.object_first_vertex[o];
-      const std::string points = mesh_points(first, geometry_.object_first_vertex[o + 1]);
-      std::string s = "mesh2 {  // object " + std::to_string(o) + " \"" + comment_text(object.name) + "\"\n" + points;
-      // Material slots of this object, in order of first use.
-      std::vector<std::uint32_t> slots;
-      std::vector<std::uint32_t> slot_of(tris.size());
-      for (std::size_t i = 0; i < tris.size(); ++i) {
-        const std::uint32_t m = geometry_.triangle_material[tris[i]];
-        auto it = std::find(slots.begin(), slots.end(), m);
-        if (it == slots.end()) {
-          slots.push_back(m);
-          it = slots.end() - 1;
-        }
-        slot_of[i] = static_cast<std::uint32_t>(it - slots.begin());
-      }
-      std::string caster;
+      if (by_object[o].empty()) continue;
       if (baked_ && !id_pass_) {
-        s += baked_textures(tris, slot_of, slots, first, *illumination, *camera);
+        baked_object(o, by_object[o], *illumination, *camera);
       } else {
-        std::string uv_indices;
-        const std::string uvs = uv_vectors(object, tris, slots, uv_indices);
-        std::vector<std::string> list, shadows;
-        bool fresnel = false;
-        for (std::uint32_t m : slots) {
-          if (id_pass_) {
-            list.push_back(id_texture(m, id_serial++));
-            continue;
-          }
-          list.push_back("texture { " + texture_names_[m] + " }");
-          fresnel = fresnel || !shadow_names_[m].empty();
-          shadows.push_back("texture { " + (shadow_names_[m].empty() ? texture_names_[m] : shadow_names_[m]) + " }");
-        }
-        s += uvs + textured_faces(tris, first, slot_of, list, uv_indices);
-        if (fresnel)
-          caster = "mesh2 {  // object " + std::to_string(o) + "'s shadow feelers (shadow_caster_texture)\n" +
-                   points + uvs + textured_faces(tris, first, slot_of, shadows, uv_indices) +
-                   "  no_image\n  no_reflection\n}\n\n";
+        world_object(o, by_object[o], id_serial);
       }
-      if (raytrace_) s += interior(o, slots);
-      // Neither the rasterizer nor radiosity's final gather casts shadow
-      // feelers from lights (issue 6: never `shadowless` lights); a Fresnel
-      // glass casts its shadow through its caster copy.
-      if (!raytrace_ || !caster.empty()) s += "  no_shadow\n";
-      sdl_ += s + "}\n\n" + caster;
     }
+    instances(id_serial);
+  }
+
+  MeshView world_view(std::size_t o) const {
+    return {geometry_.positions, geometry_.normals, geometry_.triangles, geometry_.triangle_source,
+            object_mesh(scene_, scene_.objects[o]).uvs, geometry_.object_first_vertex[o],
+            geometry_.object_first_vertex[o + 1]};
+  }
+
+  std::string object_comment(std::size_t o) const {
+    return "object " + std::to_string(o) + " \"" + comment_text(scene_.objects[o].name) + "\"";
+  }
+
+  // Neither the rasterizer nor radiosity's final gather casts shadow
+  // feelers from lights (issue 6: never `shadowless` lights); a Fresnel
+  // glass casts its shadow through its caster copy.
+  bool no_shadow(bool caster) const { return !raytrace_ || caster; }
+
+  void baked_object(std::size_t o, const std::vector<std::uint32_t>& tris, const Illumination& illumination,
+                    const CameraModel& camera) {
+    const MeshView view = world_view(o);
+    const Slots slots = slots_of(tris, geometry_.triangle_material);
+    sdl_ += "mesh2 {  // " + object_comment(o) + "\n" + mesh_points(view) +
+            baked_textures(tris, slots.slot_of, slots.keys, view.first, illumination, camera) + "  no_shadow\n}\n\n";
+  }
+
+  // An object in world space, its textures in the mesh.
+  void world_object(std::size_t o, const std::vector<std::uint32_t>& tris, std::size_t& id_serial) {
+    const Slots slots = slots_of(tris, geometry_.triangle_material);
+    world_mesh(o, world_view(o), tris, slots, slots.keys, id_serial);
+  }
+  void world_mesh(std::size_t o, const MeshView& view, const std::vector<std::uint32_t>& tris, const Slots& slots,
+                  const std::vector<std::uint32_t>& materials, std::size_t& id_serial) {
+    const SlotTextures t = slot_textures(materials, id_serial);
+    std::string s = "mesh2 {  // " + object_comment(o) + "\n" + mesh_body(view, tris, slots, materials, t.list);
+    if (raytrace_) s += interior(o, materials);
+    if (no_shadow(t.fresnel)) s += "  no_shadow\n";
+    sdl_ += s + "}\n\n";
+    if (t.fresnel)
+      sdl_ += "mesh2 {  // object " + std::to_string(o) + "'s shadow feelers (shadow_caster_texture)\n" +
+              mesh_body(view, tris, slots, materials, t.shadows) + "  no_image\n  no_reflection\n}\n\n";
   }
 
   // vertex_vectors, and normal_vectors where we shade with interpolated
-  // normals, of the geometry's vertices [first, end).
-  std::string mesh_points(std::uint32_t first, std::uint32_t end) const {
+  // normals, of the view's vertices.
+  std::string mesh_points(const MeshView& view) const {
     std::string s;
-    s.reserve(128 * (end - first));
-    s += "  vertex_vectors {\n    " + std::to_string(end - first);
-    for (std::uint32_t v = first; v < end; ++v) s += ",\n    " + vec3(geometry_.positions[v]);
+    s.reserve(128 * (view.end - view.first));
+    s += "  vertex_vectors {\n    " + std::to_string(view.end - view.first);
+    for (std::uint32_t v = view.first; v < view.end; ++v) s += ",\n    " + vec3(view.positions[v]);
     s += "\n  }\n";
-    const bool smooth = !radiosity_ && !id_pass_ && (raytrace_ || (raster_ && scene_.render.shading == Shading::phong));
-    if (!smooth) return s;
-    s += "  normal_vectors {\n    " + std::to_string(end - first);
-    for (std::uint32_t v = first; v < end; ++v) s += ",\n    " + vec3(geometry_.normals[v]);
+    if (!smooth()) return s;
+    s += "  normal_vectors {\n    " + std::to_string(view.end - view.first);
+    for (std::uint32_t v = view.first; v < view.end; ++v) s += ",\n    " + vec3(view.normals[v]);
     return s + "\n  }\n";
+  }
+  bool smooth() const {
+    return !radiosity_ && !id_pass_ && (raytrace_ || (raster_ && scene_.render.shading == Shading::phong));
   }
 
   // face_indices of `tris` with their textures (a texture_list indexed per
   // face when there are several, else the one texture for the whole mesh,
   // which as a modifier follows the `uv_indices`).
-  std::string textured_faces(const std::vector<std::uint32_t>& tris, std::uint32_t first,
+  std::string textured_faces(const MeshView& view, const std::vector<std::uint32_t>& tris,
                              const std::vector<std::uint32_t>& slot_of, const std::vector<std::string>& list,
                              const std::string& uv_indices) const {
     std::string s;
@@ -722,7 +807,7 @@ class SdlBuilder {
     }
     s += "  face_indices {\n    " + std::to_string(tris.size());
     for (std::size_t i = 0; i < tris.size(); ++i) {
-      const glm::uvec3 t = geometry_.triangles[tris[i]] - glm::uvec3(first);
+      const glm::uvec3 t = view.triangles[tris[i]] - glm::uvec3(view.first);
       s += ",\n    <" + std::to_string(t.x) + ", " + std::to_string(t.y) + ", " + std::to_string(t.z) + ">";
       if (list.size() > 1) s += ", " + std::to_string(slot_of[i]);
     }
@@ -731,22 +816,20 @@ class SdlBuilder {
     return s;
   }
 
-  // Per-corner uv_vectors and one uv_indices entry per face, when a
-  // material of the object is exported with an image_map.
+  // Per-corner uv_vectors and one uv_indices entry per face, when one of
+  // `materials` is exported with an image_map.
   // (mesh2 wants uv_indices after face_indices: returned in `indices_out`.)
-  std::string uv_vectors(const Object& object, const std::vector<std::uint32_t>& tris,
-                         const std::vector<std::uint32_t>& slots, std::string& indices_out) const {
+  std::string uv_vectors(const MeshView& view, const std::vector<std::uint32_t>& tris,
+                         const std::vector<std::uint32_t>& materials, std::string& indices_out) const {
     bool any = false;
-    for (std::uint32_t m : slots) any = any || (!id_pass_ && m < textured_.size() && textured_[m]);
-    // An instance's uvs are its shared mesh's (issue 15).
-    const std::vector<glm::vec2>& uvs = object_mesh(scene_, object).uvs;
-    if (!any || uvs.empty()) return "";
+    for (std::uint32_t m : materials) any = any || (!id_pass_ && m < textured_.size() && textured_[m]);
+    if (!any || view.uvs.empty()) return "";
     std::string s = "  uv_vectors {\n    " + std::to_string(3 * tris.size());
     std::string indices = "  uv_indices {\n    " + std::to_string(tris.size());
     for (std::size_t i = 0; i < tris.size(); ++i) {
-      const std::size_t source = geometry_.triangle_source[tris[i]];
+      const std::size_t source = view.source[tris[i]];
       for (int k = 0; k < 3; ++k) {
-        const glm::vec2& uv = uvs[3 * source + k];
+        const glm::vec2& uv = view.uvs[3 * source + k];
         s += ",\n    <" + number(uv.x) + ", " + number(uv.y) + ">";
       }
       indices += ",\n    <" + std::to_string(3 * i) + ", " + std::to_string(3 * i + 1) + ", " +
@@ -754,6 +837,138 @@ class SdlBuilder {
     }
     indices_out = indices + "\n  }\n";
     return s + "\n  }\n";
+  }
+
+  // Instances (issue 15): each shared mesh is declared once in its object
+  // space (#declare M_... = mesh2) and every instance is an
+  // `object { M_... matrix <world_from_object> }` with its own materials.
+  // POV-Ray transforms rays into object space and normals by the inverse
+  // transpose, as we do (ObjectPlacement). A mesh with one material slot
+  // takes each instance's texture on the object; a mesh with several slots
+  // holds its texture_list, so it is declared once per distinct set of
+  // materials (once per object in the id pass, whose colours are per object).
+  void instances(std::size_t& id_serial) {
+    std::map<std::string, Declared> declared;
+    for (std::size_t k = 0; k < geometry_.instances.size(); ++k) {
+      const InstanceGeometry& i = geometry_.instances[k];
+      const MeshGeometry& mesh = geometry_.meshes[i.mesh];
+      const Slots slots = slots_of(all_triangles(mesh), mesh.triangle_slot);
+      std::vector<std::uint32_t> materials;
+      for (std::uint32_t slot : slots.keys) materials.push_back(i.materials[slot]);
+      if (!shares_normals(i)) {
+        world_instance(i, slots, materials, id_serial);
+        continue;
+      }
+      const bool on_object = slots.keys.size() == 1;
+      const std::string key = std::to_string(i.mesh) + " " +
+                              (on_object ? std::string() : id_pass_ ? std::to_string(i.object) : join(materials));
+      SlotTextures t = slot_textures(materials, id_serial);
+      auto it = declared.find(key);
+      if (it == declared.end()) it = declared.emplace(key, declare_mesh(k, slots, materials, on_object, t)).first;
+      place_instance(i, it->second, on_object ? t : SlotTextures{{}, {}, t.fresnel}, materials);
+    }
+  }
+
+  struct Declared {
+    std::string name, caster;  // the caster's name when it has its own declaration
+  };
+
+  static std::vector<std::uint32_t> all_triangles(const MeshGeometry& mesh) {
+    std::vector<std::uint32_t> tris(mesh.triangles.size());
+    for (std::size_t t = 0; t < tris.size(); ++t) tris[t] = static_cast<std::uint32_t>(t);
+    return tris;
+  }
+  static std::string join(const std::vector<std::uint32_t>& values) {
+    std::string s;
+    for (std::uint32_t v : values) s += std::to_string(v) + ",";
+    return s;
+  }
+
+  // Whether the shared mesh's own normals give POV-Ray's smooth normal ours
+  // under instance i's transform A. We transform each vertex normal and
+  // renormalize it (ObjectPlacement::normal), then interpolate; POV-Ray
+  // normalizes the mesh2's normal_vectors as it parses them (parse.cpp,
+  // Parse_Mesh2), interpolates them, then transforms by A^-T and
+  // normalizes. The two agree when |A^-T n| is the same at every vertex:
+  // for a rotation with uniform scale (and mirror), and for rescaled
+  // normals (GL_RESCALE_NORMAL, not renormalized) of unit length. Under a
+  // non-uniform scale no object-space normals POV-Ray accepts would do: such
+  // an instance is written as its own copy in world space.
+  bool shares_normals(const InstanceGeometry& i) const {
+    if (!smooth()) return true;
+    const MeshGeometry& mesh = geometry_.meshes[i.mesh];
+    if (i.placement.rescaled)
+      return std::all_of(mesh.normals.begin(), mesh.normals.end(),
+                         [](const glm::vec3& n) { return std::abs(glm::length(n) - 1.0f) <= 1e-6f; });
+    const glm::dmat3 a(glm::mat3(i.placement.world_from_object));
+    const glm::dmat3 g = glm::transpose(a) * a;
+    const double scale = (g[0][0] + g[1][1] + g[2][2]) / 3.0;
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r)
+        if (std::abs(g[c][r] / scale - (r == c ? 1.0 : 0.0)) > 1e-6) return false;
+    return true;
+  }
+
+  // An instance POV-Ray cannot place exactly (shares_normals), as the
+  // flattened geometry holds it: world positions and normals, bit for bit.
+  void world_instance(const InstanceGeometry& i, const Slots& slots, const std::vector<std::uint32_t>& materials,
+                      std::size_t& id_serial) {
+    const MeshGeometry& mesh = geometry_.meshes[i.mesh];
+    std::vector<glm::vec3> positions(mesh.positions.size()), normals(mesh.normals.size());
+    for (std::size_t v = 0; v < positions.size(); ++v) positions[v] = i.placement.position(mesh.positions[v]);
+    for (std::size_t v = 0; v < normals.size(); ++v) normals[v] = i.placement.normal(mesh.normals[v]);
+    const MeshView view{positions, normals, mesh.triangles, mesh.triangle_source, scene_.meshes[i.mesh].mesh.uvs, 0,
+                        static_cast<std::uint32_t>(positions.size())};
+    out_.notes.push_back(object_comment(i.object) + " is scaled non-uniformly: written as its own mesh in world "
+                         "space (POV-Ray normalizes a mesh2's normals before its transform, we after)");
+    world_mesh(i.object, view, all_triangles(mesh), slots, materials, id_serial);
+  }
+
+  Declared declare_mesh(std::size_t instance, const Slots& slots, const std::vector<std::uint32_t>& materials,
+                        bool on_object, const SlotTextures& t) {
+    const InstanceGeometry& i = geometry_.instances[instance];
+    const MeshGeometry& mesh = geometry_.meshes[i.mesh];
+    const MeshView view{mesh.positions, mesh.normals, mesh.triangles, mesh.triangle_source,
+                        scene_.meshes[i.mesh].mesh.uvs, 0, static_cast<std::uint32_t>(mesh.positions.size())};
+    const std::vector<std::uint32_t> tris = all_triangles(mesh);
+    Declared d;
+    d.name = identifier("M", scene_.meshes[i.mesh].name, declared_++);
+    sdl_ += "#declare " + d.name + " = mesh2 {  // shared mesh " + std::to_string(i.mesh) + " \"" +
+            comment_text(scene_.meshes[i.mesh].name) + "\", object space\n" +
+            mesh_body(view, tris, slots, materials, on_object ? std::vector<std::string>() : t.list) + "}\n";
+    if (t.fresnel && !on_object) {
+      d.caster = d.name + "_shadow";
+      sdl_ += "#declare " + d.caster + " = mesh2 {  // its shadow feelers (shadow_caster_texture)\n" +
+              mesh_body(view, tris, slots, materials, t.shadows) + "}\n";
+    }
+    sdl_ += "\n";
+    return d;
+  }
+
+  // POV-Ray's matrix maps a row vector: p' = p M, rows the images of x, y,
+  // z and the translation, i.e. glm's columns.
+  static std::string pov_matrix(const glm::mat4& m) {
+    std::string s = "  matrix <";
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 3; ++r) s += number(m[c][r]) + (c == 3 && r == 2 ? ">\n" : ", ");
+    return s;
+  }
+
+  // `t` holds the object's texture (one slot), or none (the mesh's own).
+  void place_instance(const InstanceGeometry& i, const Declared& d, const SlotTextures& t,
+                      const std::vector<std::uint32_t>& materials) {
+    const std::string matrix = pov_matrix(i.placement.world_from_object);
+    std::string s = "object {  // " + object_comment(i.object) + ", an instance of shared mesh " +
+                    std::to_string(i.mesh) + "\n  " + d.name + "\n";
+    if (!t.list.empty()) s += "  " + t.list[0] + "\n";
+    if (raytrace_) s += interior(i.object, materials);
+    s += matrix;
+    if (no_shadow(t.fresnel)) s += "  no_shadow\n";
+    sdl_ += s + "}\n";
+    if (!t.fresnel) return;
+    sdl_ += "object {  // object " + std::to_string(i.object) + "'s shadow feelers (shadow_caster_texture)\n  " +
+            (d.caster.empty() ? d.name + "\n  " + t.shadows[0] : d.caster) + "\n" + matrix +
+            "  no_image\n  no_reflection\n}\n";
   }
 
   std::string interior(std::size_t object, const std::vector<std::uint32_t>& slots) {
@@ -855,6 +1070,7 @@ class SdlBuilder {
   std::vector<std::string> texture_names_;
   std::vector<std::string> shadow_names_;  // per material: its shadow_caster_texture, if it has one
   std::vector<bool> textured_;  // per material: exported with an image_map
+  std::size_t declared_ = 0;    // shared-mesh declarations written
   float filter_ = 0.0f;  // the filter channel of the last material_finish's pigment
 
  public:
@@ -882,6 +1098,42 @@ std::string make_ini(const ExportOptions& options, int width, int height) {
       "Warning_Level=5\n";
   if (options.threads > 0) ini += "Work_Threads=" + std::to_string(options.threads) + "\n";
   return ini;
+}
+
+void check_isolable(const Scene& scene, illum::Pass pass) {
+  const auto refuse = [&](const std::string& why) {
+    throw Error(Status::unsupported, "pass",
+                std::string("POV-Ray cannot draw the ") + pass_name(pass) + " pass alone: " + why);
+  };
+  switch (pass) {
+    case illum::Pass::emission: case illum::Pass::ambient: case illum::Pass::diffuse:
+    case illum::Pass::specular: case illum::Pass::background:
+      break;
+    case illum::Pass::reflection: case illum::Pass::transmission:
+      refuse("a POV-Ray finish holds for every ray that meets a surface, so what a mirror or glass shows cannot keep "
+             "its whole colour while the mirror or glass drops its own (POV-Ray can hold emission, ambient, diffuse, "
+             "specular and background alone)");
+    case illum::Pass::direct: case illum::Pass::indirect:
+      refuse("it is radiosity's, and POV-Ray's radiosity (irradiance caching) has no such split");
+    default:
+      refuse("POV-Ray renders colours only, a utility pass (depth, normal, object or material index) has no "
+             "counterpart there");
+  }
+  const RenderSettings& r = scene.render;
+  if (r.method == Method::radiosity)
+    refuse("POV-Ray's radiosity (irradiance caching) cannot be split into our terms; compare the whole image");
+  if (r.method == Method::raster && r.shading != Shading::phong)
+    refuse("flat and Gouraud colours are exported baked, whole; compare with --shading phong");
+  check_method_passes(PassSet{pass}, r.method, "pass");
+  if (r.method != Method::raytrace || scene.lights.empty() ||
+      (pass != illum::Pass::diffuse && pass != illum::Pass::specular))
+    return;
+  for (const Object& o : scene.objects)
+    for (std::uint32_t m : o.materials)
+      if (scene.materials[m].transmit > 0.0f)
+        refuse(index_path("materials", m) + " (\"" + comment_text(scene.materials[m].name) +
+               "\") transmits light: POV-Ray cannot make a surface opaque to the camera and keep the shadow it casts "
+               "transmitting, as our shadow feelers do");
 }
 
 SdlExport export_scene(const Scene& scene, const SceneGeometry& geometry, const ExportOptions& options) {

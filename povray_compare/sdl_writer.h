@@ -5,7 +5,9 @@
 // source and small renders):
 //  - geometry verbatim as one mesh2 per object, in world space as the
 //    renderers see it (SceneGeometry); normal_vectors only where we shade
-//    with interpolated normals;
+//    with interpolated normals; a shared mesh (instancing) declared once in
+//    object space and placed per instance by object { ... matrix }, except
+//    where POV-Ray cannot place it exactly (README.md, "Instances");
 //  - the camera as explicit location/direction/right/up vectors;
 //  - Phong's model through ambient/diffuse/phong, the OpenGL model through
 //    ambient/diffuse/specular/emission, OpenGL attenuation through
@@ -27,9 +29,11 @@
 // What POV-Ray cannot represent is exported by the nearest equivalent and
 // listed in SdlExport::approximations, or refused with `strict`.
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "core/base/render_passes.h"
 #include "core/geometry/scene_geometry.h"
 #include "core/scene/scene.h"
 
@@ -56,7 +60,22 @@ struct ExportOptions {
   std::string image_file = "scene.png";
   // POV-Ray's Work_Threads; 0 leaves POV-Ray's default (all cores).
   int threads = 0;
+  // One render pass (core/base/render_passes.h) drawn alone: every other
+  // term of the finishes switched off (ambient, diffuse, highlight and
+  // emission each 0 unless it is the pass; no reflection, no transmission),
+  // the background black unless it is the pass. For `illum compare --pass`;
+  // check_isolable says which passes of which scenes POV-Ray can draw so.
+  std::optional<illum::Pass> only;
 };
+
+// Error(unsupported, "pass", ...) naming the pass and why, unless POV-Ray
+// can draw `pass` of `scene` alone exactly (ExportOptions::only): emission,
+// ambient, diffuse, specular and background of the ray tracer and of raster
+// Phong shading; not reflection or transmission (a POV-Ray finish holds for
+// every ray that meets the surface), nor radiosity's or baked raster
+// colours, nor the utility passes, nor the diffuse and specular passes of a
+// ray-traced scene with a transmitting material (its shadows).
+void check_isolable(const Scene& scene, illum::Pass pass);
 
 // A place where POV-Ray renders something else than we do.
 struct Approximation {
