@@ -715,11 +715,12 @@ std::size_t packet_stream_differences(Scene s, int threads) {
 // The packet path against the stream path (RayQueries): a regression net
 // between two implementations, not a reference. Every float of every pixel
 // is equal for the reference scenes of tests/scenes that are ray traced
-// (mirror, glass, Fresnel, shadows, area light, OpenGL spot light) at their
-// sample count and at 4, and for everything_scene on 1 and 3 threads.
+// (mirror, glass, Fresnel, shadows, area light, OpenGL spot light, Embree
+// instances of a shared mesh) at their sample count and at 4, and for
+// everything_scene on 1 and 3 threads.
 TEST(RayTracer, PacketPathIsBitIdenticalToStreams) {
   for (const char* name : {"raytrace_mirror", "raytrace_glass", "raytrace_fresnel", "raytrace_phong_shadows",
-                           "raytrace_area_light", "raytrace_opengl_spot"}) {
+                           "raytrace_area_light", "raytrace_opengl_spot", "raytrace_instances"}) {
     Scene s = read_scene_file(std::string(ILLUM_SOURCE_DIR) + "/tests/scenes/" + name + ".json");
     EXPECT_EQ(packet_stream_differences(s, 2), 0u) << name;
     s.render.samples = 4;
