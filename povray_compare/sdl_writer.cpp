@@ -1124,7 +1124,8 @@ void check_isolable(const Scene& scene, illum::Pass pass) {
     refuse("POV-Ray's radiosity (irradiance caching) cannot be split into our terms; compare the whole image");
   if (r.method == Method::raster && r.shading != Shading::phong)
     refuse("flat and Gouraud colours are exported baked, whole; compare with --shading phong");
-  check_method_passes(PassSet{pass}, r.method, "pass");
+  if (!method_passes(r.method).contains(pass))
+    refuse(std::string("the ") + method_name(r.method) + " method makes no such pass");
   if (r.method != Method::raytrace || scene.lights.empty() ||
       (pass != illum::Pass::diffuse && pass != illum::Pass::specular))
     return;

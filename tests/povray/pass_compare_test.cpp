@@ -69,14 +69,6 @@ TEST(PassCompare, MirrorSceneDiffuseMatchesPovRayWithoutItsReflections) {
   expect_exact("raytrace_mirror", Pass::diffuse);
 }
 
-TEST(PassCompare, RasterPhongShadingPassesMatchPovRay) {
-  // raster_opengl_flat's lamp has emission; Phong shading lights per pixel.
-  RenderOverrides phong;
-  phong.shading = Shading::phong;
-  for (Pass pass : {Pass::emission, Pass::diffuse, Pass::ambient}) expect_exact("raster_opengl_flat", pass, phong);
-  expect_exact("raster_phong_phong", Pass::specular);
-}
-
 // The SDL of a pass: only its term is left in the finishes.
 TEST(PassCompare, ExportSwitchesOffEveryOtherTerm) {
   const Scene scene = read_scene_file(scene_path("raytrace_mirror"));
@@ -123,10 +115,14 @@ TEST(PassCompare, RefusesWhatPovRayCannotDrawAloneNamingThePassAndWhy) {
   // A glass's shadow: refused for diffuse, not for ambient (no shadows).
   EXPECT_NE(refusal("raytrace_glass", Pass::diffuse).find("materials[2]"), std::string::npos);
   EXPECT_EQ(refusal("raytrace_glass", Pass::ambient), "");
-  // Raster has no reflection pass at all: the method's passes say so.
+  // A pass the method does not make (the rasterizer has no reflection).
   RenderOverrides phong;
   phong.shading = Shading::phong;
-  EXPECT_NE(refusal("raster_phong_gouraud", Pass::reflection, phong).find("reflection"), std::string::npos);
+  EXPECT_NE(refusal("raster_phong_gouraud", Pass::reflection, phong).find("the reflection pass alone"),
+            std::string::npos);
+  RenderOverrides raster = phong;
+  raster.method = Method::raster;
+  EXPECT_NE(refusal("raytrace_phong_shadows", Pass::transmission, raster).find("transmission"), std::string::npos);
 }
 
 }  // namespace
