@@ -44,7 +44,9 @@
 // load 11-15 on 2 cores, medians (CPU time, all threads): raster Gouraud
 // lookups 793 -> 767 ns each, CPU share 97.4 -> 97.1 % (plain render 25 ms
 // CPU); ray tracing 855 -> 755 ns, 77.3 -> 75.5 % (plain 283 ms CPU);
-// BM_Lookup 2257 -> 1890 ns. 1159680 lookups per frame. Still NOT met, and
+// BM_Lookup 2257 -> 1890 ns; raster Phong (two rounds each, load 17-21)
+// 809 and 738 -> 697 and 715 ns, 94.1 and 93.8 -> 93.4 and 93.7 % (plain 57
+// ms CPU). 1159680 lookups per frame. Still NOT met, and
 // not within reach of OpenImageIO's anisotropic filter at the filtering
 // bound: 25 % would need 7 ns per lookup under raster Gouraud and 81 ns
 // under ray tracing (a third of the plain render's CPU time), less than its
