@@ -182,7 +182,12 @@ void render_bench(benchmark::State& state, Fixture& f, RayQueries queries) {
 }
 
 // The packet queries (the default) and the stream queries they replaced
-// (issue 17: the target is twice the streams' rays/s, same run).
+// (issue 17: the target is twice the streams' rays/s, same run). Both share
+// everything outside Embree (hit set-up, lighting, feeler and secondary ray
+// bookkeeping, primary rays, the kept hits): that part bounds what packets
+// can gain. perf of three renders each (2026-12-18, samples outside the
+// fixture and BVH build): packets 746 in Embree + 872 elsewhere, streams
+// 1038 + 818, so even packets costing nothing in Embree would give 2.1x.
 void BM_RaytraceRender(benchmark::State& state) { render_bench(state, fixture(), RayQueries::packets); }
 BENCHMARK(BM_RaytraceRender)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 void BM_RaytraceRenderStreams(benchmark::State& state) { render_bench(state, fixture(), RayQueries::streams); }
