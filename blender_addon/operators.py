@@ -8,7 +8,7 @@ import webbrowser
 
 import bpy
 import numpy as np
-from bpy.props import BoolProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper
 
 from . import capi
@@ -73,6 +73,18 @@ class ILLUM_OT_compare_povray(bpy.types.Operator):
     bl_label = "Compare with POV-Ray"
     directory: StringProperty(name="Report Folder", subtype="DIR_PATH", default="")
     open_report: BoolProperty(name="Open Report", default=True)
+    # `illum compare --pass`: the passes POV-Ray can draw alone
+    # (povray_compare/README.md); the CLI refuses the rest with the reason.
+    render_pass: EnumProperty(
+        name="Pass",
+        description="Compare the whole image, or one render pass with POV-Ray's other terms switched off",
+        items=[("COMBINED", "Combined", "The whole image"),
+               ("emission", "Emission", "The emission pass alone"),
+               ("ambient", "Ambient", "The ambient pass alone"),
+               ("diffuse", "Diffuse", "The diffuse pass alone"),
+               ("specular", "Specular", "The specular pass alone"),
+               ("background", "Background", "The background pass alone")],
+        default="COMBINED")
 
     def execute(self, context):
         out_dir = bpy.path.abspath(self.directory) if self.directory else _compare_dir(context)
@@ -83,7 +95,10 @@ class ILLUM_OT_compare_povray(bpy.types.Operator):
             scene_export.save_scene_file(context.evaluated_depsgraph_get(), scene_path)
             context.window_manager.progress_begin(0, 1)
             try:
-                final_render.run_cli(["compare", scene_path, "-o", report_dir])
+                args = ["compare", scene_path, "-o", report_dir]
+                if self.render_pass != "COMBINED":
+                    args += ["--pass", self.render_pass]
+                final_render.run_cli(args)
             except final_render.RenderFailed:
                 # A comparison beyond the thresholds exits non-zero but
                 # writes its report: that is a verdict, not a failure.
