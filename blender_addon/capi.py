@@ -177,6 +177,10 @@ class RenderSettings(ctypes.Structure):
         ("area_samples", ctypes.c_uint32),
         ("radiosity_display", ctypes.c_int32),
         ("radiosity_max_iterations", ctypes.c_uint32),
+        ("radiosity_link_error", ctypes.c_float),
+        ("radiosity_max_levels", ctypes.c_uint32),
+        ("radiosity_cluster_distance", ctypes.c_float),
+        ("radiosity_visibility_rays", ctypes.c_uint32),
     ]
 
 

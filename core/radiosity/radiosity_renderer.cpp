@@ -74,7 +74,7 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
   check_solve_input(scene);
   // Steps 1 and 2: geometry only.
   stages.enter(0.0, 0.7);
-  if (!mesh_ || mesh_patch_size_ != scene.render.radiosity.max_patch_size) build_mesh(scene, geometry, progress);
+  if (!mesh_ || !(mesh_key_ == mesh_key(scene.render.radiosity))) build_mesh(scene, geometry, progress);
   // The lamps' irradiance H of the leaves.
   stages.enter(0.7, 0.85);
   if (!lit_ || (has_eye_space_lights(scene) && lit_camera_ != scene.camera.world_from_camera) ||
@@ -117,8 +117,14 @@ void RadiosityRenderer::build_mesh(const Scene& scene, const SceneGeometry& geom
   stages.enter(0.0, 0.07);
   if (!rays_) rays_ = shared_ray_scene(geometry, &progress);
   stages.enter(0.07, 1.0);
-  mesh_ = std::make_unique<RadiosityMesh>(build_radiosity_mesh(scene, geometry, *rays_, options_, progress));
-  mesh_patch_size_ = scene.render.radiosity.max_patch_size;
+  const RadiositySettings& settings = scene.render.radiosity;
+  RadiosityOptions options = options_;
+  options.link_error = settings.link_error;
+  options.max_levels = settings.max_levels;
+  options.cluster_distance = settings.cluster_distance;
+  options.visibility_rays = settings.visibility_rays;
+  mesh_ = std::make_unique<RadiosityMesh>(build_radiosity_mesh(scene, geometry, *rays_, options, progress));
+  mesh_key_ = mesh_key(settings);
   ++mesh_generation_;
   object_first_vertex_ = geometry.object_first_vertex;
   triangle_object_ = geometry.triangle_object;

@@ -134,7 +134,10 @@ class RadiosityRenderer final : public Renderer {
   const RadiosityStats& stats() const { return stats_; }
   const RadiosityOptions& options() const { return options_; }
   // New options take effect at the next remesh (set before the first render,
-  // or invalidate(SceneChange::geometry) after).
+  // or invalidate(SceneChange::geometry) after). Four come from the scene
+  // instead, whatever options_ holds: link_error, max_levels,
+  // cluster_distance and visibility_rays are render.radiosity's (a change
+  // of them re-meshes).
   void set_options(const RadiosityOptions& options) { options_ = options; }
 
   // Views whose primary hits and locations are kept (core/film/kept_views.h:
@@ -183,7 +186,16 @@ class RadiosityRenderer final : public Renderer {
   RadiosityStats stats_;
   std::shared_ptr<const RayScene> rays_;
   std::unique_ptr<RadiosityMesh> mesh_;
-  float mesh_patch_size_ = -1.0f;        // the setting mesh_ was built for
+  // The settings mesh_ was built for: a change of any re-meshes.
+  struct MeshKey {
+    float max_patch_size, link_error, cluster_distance;
+    int max_levels, visibility_rays;
+    bool operator==(const MeshKey&) const = default;
+  };
+  static MeshKey mesh_key(const RadiositySettings& s) {
+    return {s.max_patch_size, s.link_error, s.cluster_distance, s.max_levels, s.visibility_rays};
+  }
+  MeshKey mesh_key_{};
   std::uint64_t mesh_generation_ = 0;    // counts the meshes built, to key the kept locations
   KeptSamples views_;
   std::vector<Rgb> irradiance_;          // lamps' H per element (leaves)

@@ -98,7 +98,8 @@ void apply_overrides(const RenderOverrides& o, Camera& camera, RenderSettings& r
   }
 }
 
-Session::Session(Scene scene) : scene_(std::move(scene)) { validate_scene(scene_); }
+Session::Session(Scene scene) : Session(ValidScene(std::move(scene))) {}
+Session::Session(ValidScene scene) : scene_(std::move(scene)) {}
 Session::~Session() = default;
 
 Session::Hold::Hold(Session& session, Access access) : session_(session), access_(access) {
@@ -269,9 +270,10 @@ void Session::set_object_mesh(std::size_t index, Object object) {
   invalidate(SceneChange::geometry);
 }
 
-void Session::replace_scene(Scene scene) {
+void Session::replace_scene(Scene scene) { replace_scene(ValidScene(std::move(scene))); }
+
+void Session::replace_scene(ValidScene scene) {
   const Hold hold(*this, Access::edit);
-  validate_scene(scene);
   scene_ = std::move(scene);
   invalidate(SceneChange::geometry);
 }

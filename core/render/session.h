@@ -15,6 +15,7 @@
 #include "core/image/image.h"
 #include "core/base/renderer.h"
 #include "core/scene/scene.h"
+#include "core/scene/scene_io.h"
 #include "core/util/parallel.h"
 
 namespace illum {
@@ -70,6 +71,8 @@ class Session {
  public:
   // The scene is validated (Error names the offending field by its JSON path).
   explicit Session(Scene scene = {});
+  // A scene validated already (read_scene_file's) is adopted as it is.
+  explicit Session(ValidScene scene);
   ~Session();
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
@@ -117,7 +120,10 @@ class Session {
   // Replaces objects[index] whole (its mesh, material slots, transform and
   // name): a mesh edit; every method's geometry is rebuilt.
   void set_object_mesh(std::size_t index, Object object);
+  // The whole scene: validated, or adopted as it is when it is a ValidScene
+  // (a scene read from a file is then validated once on load, not twice).
   void replace_scene(Scene scene);
+  void replace_scene(ValidScene scene);
 
   // World-space geometry, built on first use after a geometry change.
   const SceneGeometry& geometry(Progress* progress = nullptr);

@@ -37,7 +37,11 @@ std::string element(const std::string& parent, std::size_t index) {
   return parent + "[" + std::to_string(index) + "]";
 }
 
-std::string format_number(float value) {
+namespace {
+
+// Shortest round-trip digits of a float or a double (std::to_chars).
+template <class Number>
+std::string shortest_text(Number value) {
   if (std::isnan(value)) return "nan";
   if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
   char buf[64];
@@ -45,13 +49,10 @@ std::string format_number(float value) {
   return std::string(buf, result.ptr);
 }
 
-std::string format_number(double value) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  char buf[64];
-  const auto result = std::to_chars(buf, buf + sizeof buf, value);
-  return std::string(buf, result.ptr);
-}
+}  // namespace
+
+std::string format_number(float value) { return shortest_text(value); }
+std::string format_number(double value) { return shortest_text(value); }
 
 void check_finite(float value, const std::string& path, Status status) {
   if (!std::isfinite(value)) throw Error(status, path, "not a finite number (" + format_number(value) + ")");
@@ -71,6 +72,11 @@ void check_open(float value, float lo, float hi, const std::string& path, Status
 
 void check_int_at_least(std::int64_t value, std::int64_t lo, const std::string& path, Status status) {
   if (value < lo) throw Error(status, path, std::to_string(value) + " is below the minimum " + std::to_string(lo));
+}
+
+void check_int_in(std::int64_t value, std::int64_t lo, std::int64_t hi, const std::string& path, Status status) {
+  check_int_at_least(value, lo, path, status);
+  if (value > hi) throw Error(status, path, "is " + std::to_string(value) + ", at most " + std::to_string(hi));
 }
 
 void check_rgb(const Rgb& value, float lo, float hi, const std::string& path, Status status) {

@@ -53,6 +53,8 @@ void check_closed(float value, float lo, float hi, const std::string& path, Stat
 // value in (lo, hi) (hi may be +inf).
 void check_open(float value, float lo, float hi, const std::string& path, Status status);
 void check_int_at_least(std::int64_t value, std::int64_t lo, const std::string& path, Status status);
+// value in [lo, hi]: below lo as check_int_at_least, above "is 65, at most 64".
+void check_int_in(std::int64_t value, std::int64_t lo, std::int64_t hi, const std::string& path, Status status);
 // Each component in [lo, hi]; paths path[0], path[1], path[2].
 void check_rgb(const Rgb& value, float lo, float hi, const std::string& path, Status status);
 void check_finite_vec3(const glm::vec3& value, const std::string& path, Status status);

@@ -8,27 +8,49 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "core/scene/scene.h"
 #include "core/util/error.h"
 
 namespace illum {
 
-// Reads a scene file. Buffers are resolved against the file's folder; a buffer
-// uri that is absolute or leaves that folder is an error. Status::parse_error
-// for malformed content, io_error for unreadable files, out_of_memory when the
-// declared sizes exceed the memory cap.
-Scene read_scene_file(const std::filesystem::path& path);
-
-// Parses scene JSON text. `base_dir` is where buffer uris are resolved (and
-// confined to); `source_name` prefixes messages ("scene.json").
-Scene parse_scene(std::string_view json_text, const std::filesystem::path& base_dir,
-                  const std::string& source_name = "scene");
-
 // Checks a scene built in code (C ABI, exporter, tests) against every rule the
 // reader enforces: ranges, finiteness, index bounds, unique names. Messages use
 // the same JSON paths a file would have.
 void validate_scene(const Scene& scene);
+
+// A scene that has passed validate_scene and has not changed since: only
+// its constructor (which validates) makes one, and it gives the scene out
+// read-only or whole. A Session adopts it without checking it again, so a
+// scene read from a file is validated once, by the reader (issue 16).
+class ValidScene {
+ public:
+  // Validates `scene`; its errors carry `status` (the reader's parse_error,
+  // invalid_argument for a scene built in code).
+  explicit ValidScene(Scene scene, Status status = Status::invalid_argument);
+
+  const Scene& scene() const { return scene_; }
+  // The scene itself, for a caller that changes it (and so no longer holds
+  // a ValidScene): `Scene s = read_scene_file(path);`.
+  operator Scene() && { return std::move(scene_); }
+
+ private:
+  Scene scene_;
+};
+
+// Reads a scene file. Buffers are resolved against the file's folder; a buffer
+// uri that is absolute or leaves that folder is an error. Status::parse_error
+// for malformed content (any rule of validate_scene included: the reader
+// checks the structure, keys and types, then runs validate_scene once),
+// io_error for unreadable files, out_of_memory when the declared sizes
+// exceed the memory cap.
+ValidScene read_scene_file(const std::filesystem::path& path);
+
+// Parses scene JSON text. `base_dir` is where buffer uris are resolved (and
+// confined to); `source_name` prefixes messages ("scene.json").
+ValidScene parse_scene(std::string_view json_text, const std::filesystem::path& base_dir,
+                       const std::string& source_name = "scene");
 
 // What validate_scene checks of objects[index] (its material indices into
 // `materials`, transform and mesh), with the same messages: an edit of one

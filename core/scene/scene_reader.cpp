@@ -354,6 +354,20 @@ void resize_for_bulk(std::vector<V>& v, std::size_t n) {
   v.resize(n);
 }
 
+// A file's uri (a buffer's, a texture's image): a non-empty path relative
+// to the scene file's folder, as a path. `file` and `kind` name it in the
+// messages: "give the <file> file's path", "<kind> uris are relative".
+fs::path relative_uri(const std::string& uri, const std::string& path, const char* file, const char* kind) {
+  if (uri.empty()) fail(path, std::string("is empty (give the ") + file + " file's path relative to the scene file)");
+  // The operating system stops a file name at a NUL ("b.bin\u0000../x" would
+  // open b.bin while the folder check saw the whole string).
+  if (uri.find('\0') != std::string::npos) fail(path, "contains a NUL character (\\u0000)");
+  fs::path relative(uri);
+  if (relative.is_absolute() || relative.has_root_path())
+    fail(path, "\"" + uri + "\" is an absolute path (" + kind + " uris are relative to the scene file's folder)");
+  return relative;
+}
+
 struct FileCloser {
   void operator()(std::FILE* f) const { std::fclose(f); }
 };
@@ -376,11 +390,16 @@ class SceneReader {
   void read_mesh(const Json& j, const std::string& mesh_path, Mesh& out, bool named = false);
   void read_meshes(const Json& j, Scene& scene);
   RenderSettings read_render(const Json& j);
+  RadiositySettings read_radiosity(const Json& j);
 
   // A mesh array: inline flat values or a buffer, into `out` (whose element
   // is a group of `group` values of type T).
   template <class T, class V>
   void read_array(const Json& j, const std::string& path, std::vector<V>& out, const char* group_meaning);
+  // Checks that `count` values make whole groups, charges them against the
+  // memory cap and sizes `out` for them; returns where the values go.
+  template <class T, class V>
+  T* sized_for(std::size_t count, const std::string& path, std::vector<V>& out, const char* group_meaning);
   template <class T>
   T inline_value(const Json& j, const std::string& path, std::size_t i);
   template <class T, class V>
@@ -439,8 +458,6 @@ Scene SceneReader::read(const Json& root, const std::string& source_name) {
     scene.objects.push_back(read_object(objects[i], element("objects", i)));
 
   if (const Json* render = find(root, "render")) scene.render = read_render(*render);
-
-  validate_scene(scene, bad);
   return scene;
 }
 
@@ -516,11 +533,7 @@ TextureRef SceneReader::read_texture(const Json& j, const std::string& path) {
   TextureRef t;
   const std::string uri_path = child(path, "uri");
   const std::string& uri = string(require(j, path, "uri"), uri_path);
-  if (uri.empty()) fail(uri_path, "is empty (give the image file's path relative to the scene file)");
-  if (uri.find('\0') != std::string::npos) fail(uri_path, "contains a NUL character (\\u0000)");
-  const fs::path relative(uri);
-  if (relative.is_absolute() || relative.has_root_path())
-    fail(uri_path, "\"" + uri + "\" is an absolute path (texture uris are relative to the scene file's folder)");
+  const fs::path relative = relative_uri(uri, uri_path, "image", "texture");
   std::error_code ec;
   const fs::path full = (fs::absolute(base_dir_, ec) / relative).lexically_normal();
   // A missing image is reported here, with the material's path, rather than
@@ -702,16 +715,7 @@ RenderSettings SceneReader::read_render(const Json& j) {
   if (const Json* v = find(j, "normal_weighting"))
     r.normal_weighting =
         static_cast<NormalWeighting>(choice(*v, "render.normal_weighting", {"equal", "area", "angle"}));
-  if (const Json* v = find(j, "radiosity")) {
-    const std::string rp = "render.radiosity";
-    expect_object(*v, rp);
-    check_keys(*v, rp, {"max_patch_size", "tolerance", "max_iterations", "display"});
-    if (const Json* x = find(*v, "display"))
-      r.radiosity.display = static_cast<RadiosityDisplay>(choice(*x, child(rp, "display"), {"two_pass", "gouraud"}));
-    if (const Json* x = find(*v, "max_patch_size")) r.radiosity.max_patch_size = number(*x, child(rp, "max_patch_size"));
-    if (const Json* x = find(*v, "tolerance")) r.radiosity.tolerance = number(*x, child(rp, "tolerance"));
-    if (const Json* x = find(*v, "max_iterations")) r.radiosity.max_iterations = int_field(*x, child(rp, "max_iterations"));
-  }
+  if (const Json* v = find(j, "radiosity")) r.radiosity = read_radiosity(*v);
   if (const Json* v = find(j, "region")) {
     const std::string rp = "render.region";
     expect_object(*v, rp);
@@ -726,6 +730,24 @@ RenderSettings SceneReader::read_render(const Json& j) {
     }
     r.region = region;
   }
+  return r;
+}
+
+RadiositySettings SceneReader::read_radiosity(const Json& j) {
+  const std::string path = "render.radiosity";
+  expect_object(j, path);
+  check_keys(j, path, {"max_patch_size", "tolerance", "max_iterations", "display", "link_error", "max_levels",
+                       "cluster_distance", "visibility_rays"});
+  RadiositySettings r;
+  if (const Json* x = find(j, "display"))
+    r.display = static_cast<RadiosityDisplay>(choice(*x, child(path, "display"), {"two_pass", "gouraud"}));
+  if (const Json* x = find(j, "max_patch_size")) r.max_patch_size = number(*x, child(path, "max_patch_size"));
+  if (const Json* x = find(j, "tolerance")) r.tolerance = number(*x, child(path, "tolerance"));
+  if (const Json* x = find(j, "max_iterations")) r.max_iterations = int_field(*x, child(path, "max_iterations"));
+  if (const Json* x = find(j, "link_error")) r.link_error = number(*x, child(path, "link_error"));
+  if (const Json* x = find(j, "max_levels")) r.max_levels = int_field(*x, child(path, "max_levels"));
+  if (const Json* x = find(j, "cluster_distance")) r.cluster_distance = number(*x, child(path, "cluster_distance"));
+  if (const Json* x = find(j, "visibility_rays")) r.visibility_rays = int_field(*x, child(path, "visibility_rays"));
   return r;
 }
 
@@ -755,19 +777,24 @@ T SceneReader::inline_value(const Json& j, const std::string& path, std::size_t 
 }
 
 template <class T, class V>
-void SceneReader::read_array(const Json& j, const std::string& path, std::vector<V>& out, const char* group_meaning) {
+T* SceneReader::sized_for(std::size_t count, const std::string& path, std::vector<V>& out, const char* group_meaning) {
   constexpr std::size_t group = sizeof(V) / sizeof(T);
+  if (count % group != 0)
+    fail(path, std::to_string(count) + " values is not a multiple of " + std::to_string(group) + " (" + group_meaning + ")");
+  reserve_geometry(count, sizeof(T), path);
+  resize_for_bulk(out, count / group);
+  return reinterpret_cast<T*>(out.data());
+}
+
+template <class T, class V>
+void SceneReader::read_array(const Json& j, const std::string& path, std::vector<V>& out, const char* group_meaning) {
   if (j.is_object()) return read_buffer<T>(j, path, out, group_meaning);
   if (j.is_binary()) return read_compact<T>(numbers_[j.get_binary().subtype()], path, out, group_meaning);
   if (!j.is_array())
     fail(path, "expected a flat array of numbers or a buffer {\"uri\", \"byte_offset\", \"count\"}, got " +
                    type_phrase(j));
   const std::size_t count = j.size();
-  if (count % group != 0)
-    fail(path, std::to_string(count) + " values is not a multiple of " + std::to_string(group) + " (" + group_meaning + ")");
-  reserve_geometry(count, sizeof(T), path);
-  resize_for_bulk(out, count / group);
-  T* values = reinterpret_cast<T*>(out.data());
+  T* values = sized_for<T>(count, path, out, group_meaning);
   const auto& array = j.template get_ref<const Json::array_t&>();
   for (std::size_t i = 0; i < count; ++i) values[i] = inline_value<T>(array[i], path, i);
 }
@@ -775,13 +802,8 @@ void SceneReader::read_array(const Json& j, const std::string& path, std::vector
 template <class T, class V>
 void SceneReader::read_compact(const std::vector<double>& numbers, const std::string& path, std::vector<V>& out,
                                const char* group_meaning) {
-  constexpr std::size_t group = sizeof(V) / sizeof(T);
   const std::size_t count = numbers.size();
-  if (count % group != 0)
-    fail(path, std::to_string(count) + " values is not a multiple of " + std::to_string(group) + " (" + group_meaning + ")");
-  reserve_geometry(count, sizeof(T), path);
-  resize_for_bulk(out, count / group);
-  T* values = reinterpret_cast<T*>(out.data());
+  T* values = sized_for<T>(count, path, out, group_meaning);
   if constexpr (std::is_same_v<T, float>) {
     // Exact: each number was a float, or an integer rounded here as it would
     // be from the text.
@@ -859,13 +881,7 @@ bool is_inside(const fs::path& outer, const fs::path& inner) {
 }
 
 fs::path SceneReader::resolve_uri(const std::string& uri, const std::string& path) {
-  if (uri.empty()) fail(path, "is empty (give the buffer file's path relative to the scene file)");
-  // The operating system stops a file name at a NUL ("b.bin\u0000../x" would
-  // open b.bin while the folder check saw the whole string).
-  if (uri.find('\0') != std::string::npos) fail(path, "contains a NUL character (\\u0000)");
-  const fs::path relative(uri);
-  if (relative.is_absolute() || relative.has_root_path())
-    fail(path, "\"" + uri + "\" is an absolute path (buffer uris are relative to the scene file's folder)");
+  const fs::path relative = relative_uri(uri, path, "buffer", "buffer");
   std::error_code ec;
   if (canonical_base_.empty()) {
     canonical_base_ = fs::weakly_canonical(fs::absolute(base_dir_, ec), ec);
@@ -902,16 +918,18 @@ void check_json_size(std::uint64_t bytes, const std::string& where) {
 
 }  // namespace
 
-Scene parse_scene(std::string_view json_text, const std::filesystem::path& base_dir, const std::string& source_name) {
+ValidScene parse_scene(std::string_view json_text, const std::filesystem::path& base_dir,
+                       const std::string& source_name) {
   check_json_size(json_text.size(), source_name);
   Json root;
   NumberArrays numbers;
   DomBuilder builder(root, numbers, json_text, source_name);
   Json::sax_parse(json_text.begin(), json_text.end(), &builder);
-  return SceneReader(base_dir, numbers).read(root, source_name);
+  // The structure here, every value rule once in validate_scene.
+  return ValidScene(SceneReader(base_dir, numbers).read(root, source_name), bad);
 }
 
-Scene read_scene_file(const std::filesystem::path& path) {
+ValidScene read_scene_file(const std::filesystem::path& path) {
   const std::string name = path.string();
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw Error(Status::io_error, name, "is a folder, not a scene file");

@@ -314,6 +314,22 @@ void check_objects(const Scene& scene, Status status) {
     check_object(scene.objects[i], i, scene.materials, &scene.meshes, status);
 }
 
+void check_radiosity(const RadiositySettings& r, Status status) {
+  const std::string path = "render.radiosity";
+  check_closed(r.max_patch_size, 0.0f, inf, child(path, "max_patch_size"), status);
+  check_open(r.tolerance, 0.0f, inf, child(path, "tolerance"), status);
+  check_int_at_least(r.max_iterations, 1, child(path, "max_iterations"), status);
+  // Bounds that keep the mesh's size and the solve's time finite: a link
+  // error towards 0 refines every link down to max_levels; each level can
+  // quadruple the elements of a patch; a cluster opened within less than its
+  // own radius would be linked through itself; the visibility test traces
+  // at most 64 rays (8 x 8) per link.
+  check_closed(r.link_error, 0.001f, 1.0f, child(path, "link_error"), status);
+  check_int_in(r.max_levels, 0, 10, child(path, "max_levels"), status);
+  check_closed(r.cluster_distance, 1.0f, 100.0f, child(path, "cluster_distance"), status);
+  check_int_in(r.visibility_rays, 1, 64, child(path, "visibility_rays"), status);
+}
+
 void check_render(const RenderSettings& render, Status status) {
   if (std::string_view(method_name(render.method)) == "unknown")
     throw Error(status, "render.method", "is not one of \"raster\", \"raytrace\", \"radiosity\"");
@@ -326,12 +342,8 @@ void check_render(const RenderSettings& render, Status status) {
   check_int_at_least(render.samples, 1, "render.samples", status);
   check_int_at_least(render.max_depth, 0, "render.max_depth", status);
   check_int_at_least(render.threads, 0, "render.threads", status);
-  check_int_at_least(render.area_samples, 1, "render.area_samples", status);
-  if (render.area_samples > 64)
-    throw Error(status, "render.area_samples", "is " + std::to_string(render.area_samples) + ", at most 64");
-  check_closed(render.radiosity.max_patch_size, 0.0f, inf, "render.radiosity.max_patch_size", status);
-  check_open(render.radiosity.tolerance, 0.0f, inf, "render.radiosity.tolerance", status);
-  check_int_at_least(render.radiosity.max_iterations, 1, "render.radiosity.max_iterations", status);
+  check_int_in(render.area_samples, 1, 64, "render.area_samples", status);
+  check_radiosity(render.radiosity, status);
 }
 
 // The region lies inside the image (after any resolution override).
@@ -379,6 +391,10 @@ void validate_scene(const Scene& scene, Status status) {
 }  // namespace scene_detail
 
 void validate_scene(const Scene& scene) { scene_detail::validate_scene(scene, Status::invalid_argument); }
+
+ValidScene::ValidScene(Scene scene, Status status) : scene_(std::move(scene)) {
+  scene_detail::validate_scene(scene_, status);
+}
 
 void validate_object(const Object& object, std::size_t index, const std::vector<Material>& materials) {
   scene_detail::check_object(object, index, materials, nullptr, Status::invalid_argument);

@@ -368,6 +368,10 @@ void emit_render(Emitter& e, const RenderSettings& r) {
   e.field("tolerance", r.radiosity.tolerance);
   e.field("max_iterations", r.radiosity.max_iterations);
   e.field("display", r.radiosity.display == RadiosityDisplay::gouraud ? "gouraud" : "two_pass");
+  e.field("link_error", r.radiosity.link_error);
+  e.field("max_levels", r.radiosity.max_levels);
+  e.field("cluster_distance", r.radiosity.cluster_distance);
+  e.field("visibility_rays", r.radiosity.visibility_rays);
   e.close('}');
   if (r.region) {
     e.key("region");

@@ -104,7 +104,7 @@ void run_render(const RenderArgs& a) {
   check_passes_flag(a);
 
   const auto start = std::chrono::steady_clock::now();
-  Session session(a.scene.empty() ? make_default_scene() : read_scene_file(a.scene));
+  Session session(a.scene.empty() ? ValidScene(make_default_scene()) : read_scene_file(a.scene));
   std::optional<TileIndex> tile;
   overrides.region = requested_region(a, session.scene(), overrides, &tile);
   const int full_width = overrides.width.value_or(session.scene().camera.width);

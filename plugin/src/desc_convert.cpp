@@ -281,6 +281,10 @@ RenderSettings settings_from_desc(const IllumRenderSettings& d, const RenderSett
                 std::to_string(d.radiosity_display) + " is not one of 0 (two-pass), 1 (Gouraud)");
   s.radiosity.display = d.radiosity_display == 1 ? RadiosityDisplay::gouraud : RadiosityDisplay::two_pass;
   s.radiosity.max_iterations = checked_int(d.radiosity_max_iterations, "settings.radiosity_max_iterations");
+  s.radiosity.link_error = d.radiosity_link_error;
+  s.radiosity.max_levels = checked_int(d.radiosity_max_levels, "settings.radiosity_max_levels");
+  s.radiosity.cluster_distance = d.radiosity_cluster_distance;
+  s.radiosity.visibility_rays = checked_int(d.radiosity_visibility_rays, "settings.radiosity_visibility_rays");
   return s;
 }
 
@@ -298,6 +302,10 @@ void desc_from_settings(const RenderSettings& s, IllumRenderSettings& d) {
   d.area_samples = static_cast<uint32_t>(s.area_samples);
   d.radiosity_display = s.radiosity.display == RadiosityDisplay::gouraud ? 1 : 0;
   d.radiosity_max_iterations = static_cast<uint32_t>(s.radiosity.max_iterations);
+  d.radiosity_link_error = s.radiosity.link_error;
+  d.radiosity_max_levels = static_cast<uint32_t>(s.radiosity.max_levels);
+  d.radiosity_cluster_distance = s.radiosity.cluster_distance;
+  d.radiosity_visibility_rays = static_cast<uint32_t>(s.radiosity.visibility_rays);
 }
 
 }  // namespace illum::abi

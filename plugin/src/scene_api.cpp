@@ -27,7 +27,9 @@ void with_edit(IllumScene handle, Body&& body) {
   find_scene(handle)->session.edit([&](Session& s) { body(s); });
 }
 
-void new_scene(IllumScene* out, Scene scene) {
+// The scene is validated once: by the reader for a file, here otherwise
+// (ValidScene's constructor), and the session adopts it.
+void new_scene(IllumScene* out, ValidScene scene) {
   require_pointer(out, "out_scene");
   *out = nullptr;
   auto object = std::make_unique<IllumSceneObject>();
@@ -40,7 +42,7 @@ void new_scene(IllumScene* out, Scene scene) {
 extern "C" {
 
 ILLUM_API IllumStatus illum_new_scene(IllumScene* out_scene) {
-  return guarded("illum_new_scene", [&] { new_scene(out_scene, Scene{}); });
+  return guarded("illum_new_scene", [&] { new_scene(out_scene, ValidScene(Scene{})); });
 }
 
 ILLUM_API IllumStatus illum_load_scene(const char* path, IllumScene* out_scene) {
@@ -53,7 +55,7 @@ ILLUM_API IllumStatus illum_load_scene(const char* path, IllumScene* out_scene) 
 }
 
 ILLUM_API IllumStatus illum_new_default_scene(IllumScene* out_scene) {
-  return guarded("illum_new_default_scene", [&] { new_scene(out_scene, make_default_scene()); });
+  return guarded("illum_new_default_scene", [&] { new_scene(out_scene, ValidScene(make_default_scene())); });
 }
 
 ILLUM_API IllumStatus illum_release_scene(IllumScene scene) {

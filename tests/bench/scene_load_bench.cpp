@@ -12,6 +12,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "core/render/session.h"
 #include "core/scene/scene_io.h"
 
 namespace {
@@ -88,6 +89,33 @@ void BM_ReadSceneFileBinary(benchmark::State& state) {
 }
 // k = 708: 1,002,528 triangles; k = 2237: 10,008,338 triangles.
 BENCHMARK(BM_ReadSceneFileBinary)->Arg(708)->Arg(2237)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// What illum_load_scene and `illum render` do with a file: read it and hand
+// it to a Session. /adopt:1 is today's path (the reader validates, the
+// Session adopts the ValidScene); /adopt:0 turns it into a plain Scene first,
+// so the Session validates it a second time, as every load did before
+// issue 16's single validation. The difference is that second pass.
+void BM_LoadSceneIntoSession(benchmark::State& state) {
+  const int k = static_cast<int>(state.range(0));
+  const bool adopt = state.range(1) != 0;
+  const fs::path& file = folder().scene(k);
+  for (auto _ : state) {
+    illum::ValidScene read = illum::read_scene_file(file);
+    if (adopt) {
+      illum::Session session(std::move(read));
+      benchmark::DoNotOptimize(session.scene().objects.data());
+    } else {
+      illum::Session session(illum::Scene(std::move(read)));
+      benchmark::DoNotOptimize(session.scene().objects.data());
+    }
+  }
+  state.counters["triangles"] = 2.0 * k * k;
+}
+BENCHMARK(BM_LoadSceneIntoSession)
+    ->ArgsProduct({{708}, {0, 1}})
+    ->ArgNames({"k", "adopt"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_ParseSceneInline(benchmark::State& state) {
   const int k = static_cast<int>(state.range(0));

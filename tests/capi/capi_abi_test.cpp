@@ -11,6 +11,7 @@
 #include <limits>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <unistd.h>
@@ -207,6 +208,10 @@ TEST(CApi, InitFunctionsFillStructSizeAndTheDocumentedDefaults) {
   EXPECT_EQ(settings.shading, ILLUM_SHADING_GOURAUD);
   EXPECT_EQ(settings.samples, 1u);
   EXPECT_EQ(settings.max_depth, 5u);
+  EXPECT_FLOAT_EQ(settings.radiosity_link_error, 0.02f);
+  EXPECT_EQ(settings.radiosity_max_levels, 4u);
+  EXPECT_FLOAT_EQ(settings.radiosity_cluster_distance, 3.0f);
+  EXPECT_EQ(settings.radiosity_visibility_rays, 4u);
 
   IllumRenderOptions options;
   illum_init_render_options(&options);
@@ -449,6 +454,19 @@ TEST(CApi, OutOfRangeValuesAndBadEnumsAreRejected) {
   illum_init_render_settings(&settings);
   settings.samples = 0;
   EXPECT_ERROR(illum_set_render_settings(s.handle, &settings), ILLUM_STATUS_INVALID_ARGUMENT, "samples");
+  // The radiosity mesh's settings: the scene file's paths and ranges.
+  const std::pair<void (*)(IllumRenderSettings&), const char*> radiosity_cases[] = {
+      {[](IllumRenderSettings& r) { r.radiosity_max_levels = 11; }, "render.radiosity.max_levels: is 11, at most 10"},
+      {[](IllumRenderSettings& r) { r.radiosity_link_error = 0.0f; }, "render.radiosity.link_error: 0 is outside"},
+      {[](IllumRenderSettings& r) { r.radiosity_cluster_distance = 0.5f; },
+       "render.radiosity.cluster_distance: 0.5 is outside [1, 100]"},
+      {[](IllumRenderSettings& r) { r.radiosity_visibility_rays = 0; }, "render.radiosity.visibility_rays"},
+  };
+  for (const auto& [spoil, message] : radiosity_cases) {
+    illum_init_render_settings(&settings);
+    spoil(settings);
+    EXPECT_ERROR(illum_set_render_settings(s.handle, &settings), ILLUM_STATUS_INVALID_ARGUMENT, message);
+  }
 
   IllumCameraDesc camera;
   illum_init_camera_desc(&camera);
@@ -647,12 +665,20 @@ TEST(CApi, SettingsAndCameraReadBackAsSet) {
   illum_init_render_settings(&settings);
   settings.shading = ILLUM_SHADING_PHONG;
   settings.samples = 4;
+  settings.radiosity_link_error = 0.01f;
+  settings.radiosity_max_levels = 6;
+  settings.radiosity_cluster_distance = 5.0f;
+  settings.radiosity_visibility_rays = 16;
   ASSERT_EQ(illum_set_render_settings(s.handle, &settings), ILLUM_STATUS_OK) << last_error();
   IllumRenderSettings settings_back;
   illum_init_render_settings(&settings_back);
   ASSERT_EQ(illum_get_render_settings(s.handle, &settings_back), ILLUM_STATUS_OK);
   EXPECT_EQ(settings_back.shading, ILLUM_SHADING_PHONG);
   EXPECT_EQ(settings_back.samples, 4u);
+  EXPECT_EQ(settings_back.radiosity_link_error, 0.01f);
+  EXPECT_EQ(settings_back.radiosity_max_levels, 6u);
+  EXPECT_EQ(settings_back.radiosity_cluster_distance, 5.0f);
+  EXPECT_EQ(settings_back.radiosity_visibility_rays, 16u);
 }
 
 TEST(CApi, MaterialReadsBackAsSetAndANullNameKeepsItsName) {

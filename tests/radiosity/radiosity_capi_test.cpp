@@ -109,4 +109,33 @@ TEST(RadiosityCapi, ABakeOrAnotherCameraAfterARenderDoesNotSolveAgain) {
   EXPECT_NE(baked, again) << "the edit changed the solution";
 }
 
+// The radiosity mesh's settings (issue 16) reach the solve: with
+// radiosity_max_levels 0 (every wall one patch) the bake of the Cornell box's
+// first object differs from the default refined mesh's, and back at the
+// default it is the default's again, bit for bit (a change re-meshes).
+TEST(RadiosityCapi, MeshSettingsChangeTheSolve) {
+  SceneHandle h;
+  set_radiosity(h.scene, 1000);
+  const auto bake = [&] {
+    std::vector<float> rgb(3 * 64, -1.0f);
+    EXPECT_EQ(illum_get_vertex_radiosity(h.scene, 0, rgb.data(), rgb.size()), ILLUM_STATUS_OK)
+        << illum_get_last_error();
+    return rgb;
+  };
+  const auto set_levels = [&](uint32_t levels) {
+    IllumRenderSettings s;
+    illum_init_render_settings(&s);
+    ASSERT_EQ(illum_get_render_settings(h.scene, &s), ILLUM_STATUS_OK);
+    s.radiosity_max_levels = levels;
+    ASSERT_EQ(illum_set_render_settings(h.scene, &s), ILLUM_STATUS_OK) << illum_get_last_error();
+  };
+  const std::vector<float> refined = bake();
+  set_levels(0);
+  const std::vector<float> whole = bake();
+  set_levels(4);
+  const std::vector<float> again = bake();
+  EXPECT_NE(whole, refined);
+  EXPECT_EQ(again, refined);
+}
+
 }  // namespace

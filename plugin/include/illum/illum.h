@@ -256,6 +256,13 @@ typedef struct IllumRenderSettings {
    * 1 Gouraud (the whole solution interpolated from the vertices) */
   int32_t radiosity_display;
   uint32_t radiosity_max_iterations; /* >= 1: the solver stops here at the latest. Default 1000 */
+  /* appended (issue 16): the radiosity mesh's accuracy against its cost, the
+   * scene file's render.radiosity keys of the same names (ranges, defaults and
+   * meaning in tests/scenes/README.md); a change of any re-meshes */
+  float radiosity_link_error;         /* [0.001, 1]: smaller refines more. Default 0.02 */
+  uint32_t radiosity_max_levels;      /* [0, 10]: splits below a base patch. Default 4 */
+  float radiosity_cluster_distance;   /* [1, 100]: nearer clusters are opened. Default 3 */
+  uint32_t radiosity_visibility_rays; /* [1, 64]: rays per link. Default 4 */
 } IllumRenderSettings;
 
 typedef struct IllumSceneInfo {

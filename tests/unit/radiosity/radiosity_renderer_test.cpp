@@ -69,13 +69,14 @@ float object_mean(const RadiosityRenderer& r, const Scene& s, std::size_t object
   return static_cast<float>(sum / area);
 }
 
-// Options that keep each face one patch (no refinement below the base
-// patches) with accurate factors.
-RadiosityOptions one_patch_per_face() {
+// Keeps each face one patch (no refinement below the base patches: the
+// scene's render.radiosity.max_levels) with accurate factors (the
+// renderer's quadrature order).
+void keep_one_patch_per_face(Scene& s, RadiosityRenderer& r) {
+  s.render.radiosity.max_levels = 0;
   RadiosityOptions o;
-  o.max_levels = 0;
   o.quadrature_order = 12;
-  return o;
+  r.set_options(o);
 }
 
 TEST(RadiosityRenderer, SixFaceCubeMatchesTheExactSolution) {
@@ -87,7 +88,7 @@ TEST(RadiosityRenderer, SixFaceCubeMatchesTheExactSolution) {
   s.materials[0].emission = Rgb(1.0f);
   const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
   RadiosityRenderer r;
-  r.set_options(one_patch_per_face());
+  keep_one_patch_per_face(s, r);
   Progress progress;
   r.solve(s, g, progress);
   EXPECT_TRUE(r.stats().solve.converged);
@@ -114,7 +115,8 @@ TEST(RadiosityRenderer, FurnaceThroughThePipeline) {
     const float expected = 1.0f / (1.0f - rho);
     for (bool refined : {false, true}) {
       RadiosityRenderer r;
-      if (!refined) r.set_options(one_patch_per_face());
+      s.render.radiosity = RadiositySettings{};
+      if (!refined) keep_one_patch_per_face(s, r);
       Progress progress;
       r.solve(s, g, progress);
       EXPECT_TRUE(r.stats().solve.converged);
@@ -177,18 +179,17 @@ TEST(RadiosityRenderer, CornellBoxConvergesAsTheMeshIsRefined) {
   const SceneGeometry geometry = build_scene_geometry(scene, NormalWeighting::equal);
   const std::size_t objects[] = {object_index(scene, "floor"), object_index(scene, "ceiling"),
                                  object_index(scene, "back_wall")};
-  const double eps[] = {0.08, 0.02, 0.005};
-  const double distance[] = {2.0, 4.0, 8.0};
+  const float eps[] = {0.08f, 0.02f, 0.005f};
+  const float distance[] = {2.0f, 4.0f, 8.0f};
   float means[3][3];
   for (int k = 0; k < 3; ++k) {
     RadiosityRenderer r;
-    RadiosityOptions o;
-    o.link_error = eps[k];
-    o.cluster_distance = distance[k];
-    r.set_options(o);
+    Scene refined = scene;
+    refined.render.radiosity.link_error = eps[k];
+    refined.render.radiosity.cluster_distance = distance[k];
     Progress progress;
-    r.solve(scene, geometry, progress);
-    for (int j = 0; j < 3; ++j) means[k][j] = object_mean(r, scene, objects[j]);
+    r.solve(refined, geometry, progress);
+    for (int j = 0; j < 3; ++j) means[k][j] = object_mean(r, refined, objects[j]);
   }
   for (int j = 0; j < 3; ++j) {
     const float first = std::abs(means[1][j] - means[0][j]), second = std::abs(means[2][j] - means[1][j]);
@@ -538,7 +539,7 @@ TEST(RadiosityRenderer, ASolveStoppedBeforeItsToleranceWarnsWithATrueBound) {
   s.render.radiosity.max_iterations = 3;
   const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
   RadiosityRenderer r;
-  r.set_options(one_patch_per_face());
+  keep_one_patch_per_face(s, r);
   Progress progress;
   r.solve(s, g, progress);
   const SolveReport& report = r.stats().solve;

@@ -103,7 +103,7 @@ TEST(SceneInstances, AnInstanceNeedsAMaterialForEverySlotOfItsMesh) {
     o.erase("material");
     o["materials"] = {"green", "red"};
   }
-  EXPECT_EQ(parse_scene(text_of(j), ".").objects[1].materials, (std::vector<std::uint32_t>{1, 0}));
+  EXPECT_EQ(parse_scene(text_of(j), ".").scene().objects[1].materials, (std::vector<std::uint32_t>{1, 0}));
 }
 
 TEST(SceneInstances, ValidateSceneChecksCodeBuiltInstances) {

@@ -80,6 +80,12 @@ TEST(SceneReader, MinimalSceneGetsEveryDefault) {
   EXPECT_EQ(s.render.radiosity.max_patch_size, 0.0f);
   EXPECT_EQ(s.render.radiosity.tolerance, 1e-3f);
   EXPECT_EQ(s.render.radiosity.max_iterations, 1000);
+  // The radiosity mesh's knobs (issue 16) default to what the renderer used
+  // before they were settable.
+  EXPECT_EQ(s.render.radiosity.link_error, 0.02f);
+  EXPECT_EQ(s.render.radiosity.max_levels, 4);
+  EXPECT_EQ(s.render.radiosity.cluster_distance, 3.0f);
+  EXPECT_EQ(s.render.radiosity.visibility_rays, 4);
 }
 
 TEST(SceneReader, LightDefaultsPerType) {
@@ -127,7 +133,8 @@ TEST(SceneReader, EveryFieldIsRead) {
       "attenuation": [1, 0.5, 0.25], "falloff": "linear", "eye_space": true}])");
   j["render"] = json::parse(R"({"method": "raytrace", "model": "opengl", "shading": "phong", "local_viewer": true,
       "two_sided": true, "samples": 4, "max_depth": 7, "threads": 2, "normal_weighting": "angle",
-      "radiosity": {"max_patch_size": 0.25, "tolerance": 0.01, "max_iterations": 50}})");
+      "radiosity": {"max_patch_size": 0.25, "tolerance": 0.01, "max_iterations": 50, "link_error": 0.005,
+                    "max_levels": 6, "cluster_distance": 8, "visibility_rays": 16}})");
   const Scene s = parse(j);
   expect_vec3(s.ambient, 0.1f, 0.2f, 0.3f);
   expect_vec3(s.background, 0.25f, 0.5f, 0.75f);
@@ -169,6 +176,10 @@ TEST(SceneReader, EveryFieldIsRead) {
   EXPECT_EQ(s.render.radiosity.max_patch_size, 0.25f);
   EXPECT_EQ(s.render.radiosity.tolerance, 0.01f);
   EXPECT_EQ(s.render.radiosity.max_iterations, 50);
+  EXPECT_EQ(s.render.radiosity.link_error, 0.005f);
+  EXPECT_EQ(s.render.radiosity.max_levels, 6);
+  EXPECT_EQ(s.render.radiosity.cluster_distance, 8.0f);
+  EXPECT_EQ(s.render.radiosity.visibility_rays, 16);
 }
 
 // reflect: a number is grey, an RGB triple a coloured reflection (issue 14);
@@ -326,7 +337,7 @@ TEST(SceneReader, BinaryBuffersAtAnyOffsetEvenMisaligned) {
       "normals": {"uri": "data/mesh.bin", "byte_offset": 75, "count": 12},
       "material_indices": {"uri": "data/mesh.bin", "byte_offset": 123, "count": 2}}})");
   scene_test::write_text(dir / "scene.json", text_of(j));
-  const Mesh mesh = read_scene_file(dir / "scene.json").objects[0].mesh;
+  const Mesh mesh = read_scene_file(dir / "scene.json").scene().objects[0].mesh;
   ASSERT_EQ(mesh.positions.size(), 4u);
   expect_vec3(mesh.positions[3], 1, 1, 0);
   ASSERT_EQ(mesh.triangles.size(), 2u);
@@ -356,7 +367,7 @@ TEST(SceneReader, BuffersResolveAgainstTheSceneFileNotTheWorkingFolder) {
   json j = minimal_scene();
   j["objects"][0]["mesh"]["positions"] = {{"uri", "p.bin"}, {"byte_offset", 0}, {"count", 9}};
   scene_test::write_text(dir / "scenes/s.json", text_of(j));
-  EXPECT_EQ(read_scene_file(dir / "scenes/s.json").objects[0].mesh.positions.size(), 3u);
+  EXPECT_EQ(read_scene_file(dir / "scenes/s.json").scene().objects[0].mesh.positions.size(), 3u);
 }
 
 TEST(SceneReader, EmptyListsAreFine) {

@@ -216,6 +216,10 @@ inline void expect_same_scene(const Scene& a, const Scene& b) {
   EXPECT_TRUE(same_bits(ra.radiosity.max_patch_size, rb.radiosity.max_patch_size));
   EXPECT_TRUE(same_bits(ra.radiosity.tolerance, rb.radiosity.tolerance));
   EXPECT_EQ(ra.radiosity.max_iterations, rb.radiosity.max_iterations);
+  EXPECT_TRUE(same_bits(ra.radiosity.link_error, rb.radiosity.link_error));
+  EXPECT_EQ(ra.radiosity.max_levels, rb.radiosity.max_levels);
+  EXPECT_TRUE(same_bits(ra.radiosity.cluster_distance, rb.radiosity.cluster_distance));
+  EXPECT_EQ(ra.radiosity.visibility_rays, rb.radiosity.visibility_rays);
 }
 
 }  // namespace illum::scene_test

@@ -77,7 +77,7 @@ TEST(SceneTextures, WriterWritesTheUriRelativeToTheWrittenFile) {
             std::string::npos)
       << text;
   // "../" is allowed for textures (a project's shared texture folder).
-  EXPECT_EQ(read_scene_file(dir / "export" / "s.json").materials[0].kd_texture, original.materials[0].kd_texture);
+  EXPECT_EQ(read_scene_file(dir / "export" / "s.json").scene().materials[0].kd_texture, original.materials[0].kd_texture);
 }
 
 TEST(SceneTextures, MissingImageIsAnIoErrorNamingTheMaterialAndFile) {

@@ -99,6 +99,10 @@ Scene rich_scene() {
   s.render.threads = 2;
   s.render.normal_weighting = NormalWeighting::area;
   s.render.radiosity = {0.37f, 2.5e-4f, 77};
+  s.render.radiosity.link_error = 0.0123f;
+  s.render.radiosity.max_levels = 7;
+  s.render.radiosity.cluster_distance = 5.5f;
+  s.render.radiosity.visibility_rays = 16;
   return s;
 }
 
