@@ -4,12 +4,14 @@
 #include <atomic>
 #include <bit>
 #include <cmath>
+#include <mutex>
 #include <numbers>
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
 
 #include "core/radiosity/direct_light.h"
+#include "core/radiosity/emitter_light.h"
 #include "core/radiosity/form_factor.h"
 #include "core/util/progress_stages.h"
 #include "core/shading/illumination.h"
@@ -47,6 +49,11 @@ constexpr double kPi = std::numbers::pi;
 // exactly a fresh render's image (a kd-driven oracle refines differently for
 // every kd).
 constexpr double kReferenceReflectance = 0.6;
+
+// Shadow feelers per emitter for the refinement's direct-light estimate (a
+// 2 x 2 grid: it decides where to split, the display and the solve gather
+// with their own).
+constexpr int kEstimateFeelers = 4;
 
 // A source of a link: a cluster, or a cell of any root.
 struct Source {
@@ -91,7 +98,7 @@ class Builder {
   Builder(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays, const RadiosityOptions& options,
           RadiosityMesh& mesh)
       : scene_(scene), geometry_(geometry), rays_(rays), options_(options), mesh_(mesh),
-        illumination_(scene) {}
+        illumination_(scene), emitters_(mesh.patches, scene.materials, kEstimateFeelers) {}
 
   void run(Progress& progress) {
     ProgressStages stages(progress);
@@ -108,6 +115,7 @@ class Builder {
     stages.enter(0.0, 0.05);
     base_area_.resize(nb);
     base_centre_.resize(nb);
+    base_polygon_.resize(nb);
     base_estimate_.resize(nb);
     std::vector<std::uint64_t> chunk_rays((nb + 1023) / 1024, 0);
     parallel_for(chunk_rays.size(), threads, progress, [&](std::size_t chunk) {
@@ -117,8 +125,10 @@ class Builder {
         const CellInfo info = cell_info(c);
         base_area_[i] = info.area;
         base_centre_[i] = info.centre;
+        base_polygon_[i] = {info.poly, info.sides,
+                            polygon_normal(std::span<const glm::dvec3>(info.poly.data(), info.sides))};
         const Material& m = scene_.materials[root.material];
-        const Rgb h = lamp_irradiance(illumination_, rays_, glm::vec3(info.centre), root.normal, chunk_rays[chunk]);
+        const Rgb h = direct_irradiance(glm::vec3(info.centre), root.normal, c.root, chunk_rays[chunk]);
         const Rgb b = m.emission + static_cast<float>(kReferenceReflectance) * h;
         base_estimate_[i] = std::max({b.x, b.y, b.z});
       }
@@ -196,6 +206,9 @@ class Builder {
     }
     bvh_position_.resize(nb);
     for (std::uint32_t k = 0; k < nb; ++k) bvh_position_[mesh_.bvh_order[k]] = k;
+    bvh_facing_.resize(nb);
+    for (std::uint32_t k = 0; k < nb; ++k)
+      bvh_facing_[k] = {glm::dvec3(base_normal(mesh_.bvh_order[k])), base_area_[mesh_.bvh_order[k]]};
   }
 
   std::uint32_t build_node(std::uint32_t first, std::uint32_t count) {
@@ -291,10 +304,8 @@ class Builder {
   double facing_area(const ClusterNode& c, const glm::dvec3& d) const {
     double sum = 0.0;
     if (c.facing == kNoIndex) {
-      for (std::uint32_t k = c.first; k < c.first + c.count; ++k) {
-        const std::uint32_t b = mesh_.bvh_order[k];
-        sum += base_area_[b] * std::max(0.0, glm::dot(glm::dvec3(base_normal(b)), d));
-      }
+      for (std::uint32_t k = c.first; k < c.first + c.count; ++k)
+        sum += bvh_facing_[k].area * std::max(0.0, glm::dot(bvh_facing_[k].normal, d));
       return sum;
     }
     for (const glm::vec3& n : mesh_.facing[c.facing]) sum += std::max(0.0, glm::dot(glm::dvec3(n), d));
@@ -302,10 +313,44 @@ class Builder {
   }
 
   // --- Refinement of one receiver ---
+  // cluster_kernel's values at one receiver point, by cluster: opening a
+  // near cluster asks again for the kernels of the children its own sum
+  // has just computed, at every level it is opened at. key[c] names the
+  // point the value is for (kernel_key); 0 is no point.
+  struct KernelMemo {
+    std::vector<double> value;
+    std::vector<std::uint64_t> key;
+  };
+
+  // --- Refinement of one receiver ---
   struct Task {
     ReceiverTree tree;
     std::vector<glm::dvec3> pa, pb;
+    KernelMemo* memo = nullptr;  // lent by lend_memo for the task's duration
   };
+
+  // The memos are lent to one task at a time, as many as tasks run at once.
+  std::unique_ptr<KernelMemo> lend_memo() {
+    const std::lock_guard<std::mutex> lock(memo_mutex_);
+    if (memos_.empty()) {
+      auto memo = std::make_unique<KernelMemo>();
+      memo->value.assign(mesh_.clusters.size(), 0.0);
+      memo->key.assign(mesh_.clusters.size(), 0);
+      return memo;
+    }
+    std::unique_ptr<KernelMemo> memo = std::move(memos_.back());
+    memos_.pop_back();
+    return memo;
+  }
+  void return_memo(std::unique_ptr<KernelMemo> memo) {
+    const std::lock_guard<std::mutex> lock(memo_mutex_);
+    memos_.push_back(std::move(memo));
+  }
+  // The memo key of receiver node `node` of base patch `base`'s tree (its
+  // centre is the kernel's point): unique within the build, never 0.
+  static std::uint64_t kernel_key(std::uint32_t base, std::uint32_t node) {
+    return ((static_cast<std::uint64_t>(base) << 32) | node) + 1;
+  }
 
   // A receiver node with what refinement asks of it again and again, for
   // every source it meets.
@@ -326,9 +371,11 @@ class Builder {
 
   ReceiverTree refine_receiver(std::uint32_t base) {
     Task t;
+    std::unique_ptr<KernelMemo> memo = lend_memo();
+    t.memo = memo.get();
     const Cell& cell = mesh_.patches.base_patches[base];
     t.tree.nodes.push_back({cell, kNoIndex});
-    if (!illumination_.lights().empty()) refine_lamps(t, 0);
+    if (!illumination_.lights().empty() || !emitters_.empty()) refine_lamps(t, 0);
     Source top;
     if (!mesh_.clusters.empty()) top.cluster = 0;
     else top.cell = cell;  // a single base patch: nothing to link to
@@ -336,6 +383,7 @@ class Builder {
       Receiver r = receiver(t, 0);
       refine(t, r, top, base);
     }
+    return_memo(std::move(memo));
     return std::move(t.tree);
   }
 
@@ -348,7 +396,26 @@ class Builder {
     t.tree.nodes[node].first_child = first;
   }
 
-  // Splits receivers where the lamps' light varies across them.
+  // The light arriving at p straight from the lamps and from the emitting
+  // patches the display gathers as area lights (EmitterLight): what the
+  // brightness estimate and the shadow-boundary refinement follow. Without
+  // the emitters a scene lit only by a glowing patch (the Cornell box) had
+  // no shadow refinement at all, and every surface the same estimate, so
+  // the floor in a block's shadow was one coarse leaf whose mean, lit part
+  // included, lit the block's foot (Hanrahan, Salzman & Aupperle 1991
+  // refine on the sources' brightness; Lischinski, Tampieri & Greenberg
+  // 1992 mesh along the shadow boundaries of area lights).
+  Rgb direct_irradiance(const glm::vec3& p, const glm::vec3& normal, std::uint32_t root, std::uint64_t& rays) const {
+    Rgb h = lamp_irradiance(illumination_, rays_, p, normal, rays);
+    if (emitters_.empty()) return h;
+    const EmitterLight::Receiver r{p, normal, root};
+    Rgb e(0.0f);
+    emitters_.irradiance(rays_, std::span(&r, 1), std::span(&e, 1), rays);
+    return h + e;
+  }
+
+  // Splits receivers where the direct light (lamps and gathered emitters)
+  // varies across them.
   void refine_lamps(Task& t, std::uint32_t node) {
     const Cell c = t.tree.nodes[node].cell;
     const PatchRoot& root = mesh_.patches.roots[c.root];
@@ -359,7 +426,7 @@ class Builder {
     float lo = std::numeric_limits<float>::max(), hi = 0.0f;
     for (const glm::dvec3& p : t.pa) {
       const Rgb b = static_cast<float>(kReferenceReflectance) *
-                    lamp_irradiance(illumination_, rays_, glm::vec3(p), root.normal, t.tree.rays);
+                    direct_irradiance(glm::vec3(p), root.normal, c.root, t.tree.rays);
       const float v = std::max({b.x, b.y, b.z});
       lo = std::min(lo, v);
       hi = std::max(hi, v);
@@ -500,11 +567,11 @@ class Builder {
     bool open = kind == ClusterCase::open;
     double f = 0.0;
     if (kind == ClusterCase::near) {
-      f = cluster_kernel(r.centre, nr, c);
+      f = cluster_kernel(r.centre, nr, s.cluster, t.memo, kernel_key(base, rs.node));
       // Nothing at the receiver's centre: open it, as a part may still see it.
       open = !(f > 0.0) || c.brightness_estimate * f * r.area > options_.near_cluster_share * threshold_;
     } else if (kind == ClusterCase::far) {
-      f = cluster_kernel(r.centre, nr, c);
+      f = cluster_kernel(r.centre, nr, s.cluster, t.memo, kernel_key(base, rs.node));
       const bool too_much = c.brightness_estimate * f * r.area > threshold_;
       open = too_much && (c.area >= r.area || !rs.can_split);
       if (!open && too_much) {
@@ -792,18 +859,35 @@ class Builder {
   // taken instead (base patches exactly, point to polygon), so the kernel
   // stays accurate where the point-source approximation is not.
   static constexpr double kKernelDistance = 6.0;
-  double cluster_kernel(const glm::dvec3& p, const glm::dvec3& nr, const ClusterNode& c) const {
+  // With a memo, the values of `index` and of the clusters below it that
+  // its sum takes are kept there under `key` (the point's), and read back
+  // from it: the same doubles, summed in the same order.
+  double cluster_kernel(const glm::dvec3& p, const glm::dvec3& nr, std::uint32_t index, KernelMemo* memo = nullptr,
+                        std::uint64_t key = 0) const {
+    if (memo && memo->key[index] == key) return memo->value[index];
+    const double f = cluster_kernel_at(p, nr, index, memo, key);
+    if (memo) {
+      memo->key[index] = key;
+      memo->value[index] = f;
+    }
+    return f;
+  }
+  double cluster_kernel_at(const glm::dvec3& p, const glm::dvec3& nr, std::uint32_t index, KernelMemo* memo,
+                           std::uint64_t key) const {
+    const ClusterNode& c = mesh_.clusters[index];
     const glm::dvec3 d = 0.5 * (glm::dvec3(c.lo) + glm::dvec3(c.hi)) - p;
     const double dist = glm::length(d);
     if (dist < kKernelDistance * 0.5 * glm::length(glm::dvec3(c.hi - c.lo))) {
       double sum = 0.0;
       for (std::uint32_t ch : c.child) {
         if (!(ch & kBaseFlag)) {
-          sum += cluster_kernel(p, nr, mesh_.clusters[ch]);
+          sum += cluster_kernel(p, nr, ch, memo, key);
           continue;
         }
-        const CellInfo si = cell_info(mesh_.patches.base_patches[ch & ~kBaseFlag]);
-        sum += point_polygon_form_factor(p, nr, std::span<const glm::dvec3>(si.poly.data(), si.sides));
+        // The three-argument point_polygon_form_factor would compute the
+        // same Newell normal each time.
+        const BasePolygon& b = base_polygon_[ch & ~kBaseFlag];
+        sum += point_polygon_form_factor(p, nr, std::span<const glm::dvec3>(b.poly.data(), b.sides), b.normal);
       }
       return sum;
     }
@@ -815,7 +899,7 @@ class Builder {
 
   // The cluster kernel's variation over a receiver: max - min over its
   // corners and centre.
-  double cluster_kernel_spread(const CellInfo& r, const glm::dvec3& nr, const ClusterNode& c) const {
+  double cluster_kernel_spread(const CellInfo& r, const glm::dvec3& nr, std::uint32_t c) const {
     double lo = cluster_kernel(r.centre, nr, c), hi = lo;
     for (int k = 0; k < r.sides; ++k) {
       const double f = cluster_kernel(r.poly[k], nr, c);
@@ -849,7 +933,7 @@ class Builder {
 
   double scale_kernel(const CellInfo& r, const glm::dvec3& nr, std::uint32_t source) const {
     const std::uint32_t cluster = source < element_cluster_.size() ? element_cluster_[source] : kNoIndex;
-    if (cluster != kNoIndex) return cluster_kernel(r.centre, nr, mesh_.clusters[cluster]);
+    if (cluster != kNoIndex) return cluster_kernel(r.centre, nr, cluster);
     const CellInfo si = cell_info(mesh_.element_cell[source]);
     const std::span<const glm::dvec3> rpoly(r.poly.data(), r.sides), spoly(si.poly.data(), si.sides);
     return polygon_form_factor(rpoly, spoly,
@@ -887,7 +971,7 @@ class Builder {
     const Cell& cell = mesh_.element_cell[e];
     const CellInfo info = cell_info(cell);
     const glm::dvec3 nr(mesh_.patches.roots[cell.root].normal);
-    const ClusterNode& c = mesh_.clusters[element_cluster_[h.link_source[k]]];
+    const std::uint32_t c = element_cluster_[h.link_source[k]];
     const double f = cluster_kernel(info.centre, nr, c);  // the link's factor before visibility
     return static_cast<float>(f > 0.0 ? h.link_factor[k] * cluster_kernel_spread(info, nr, c) / f : h.link_factor[k]);
   }
@@ -924,11 +1008,29 @@ class Builder {
   const RadiosityOptions& options_;
   RadiosityMesh& mesh_;
   Illumination illumination_;
+  EmitterLight emitters_;
   std::vector<double> base_area_;
   std::vector<glm::dvec3> base_centre_;
+  // Per base patch: its polygon and Newell normal (polygon_normal), for the
+  // cluster kernel's exact sums.
+  struct BasePolygon {
+    std::array<glm::dvec3, 4> poly;
+    int sides;
+    glm::dvec3 normal;
+  };
+  std::vector<BasePolygon> base_polygon_;
+  std::mutex memo_mutex_;
+  std::vector<std::unique_ptr<KernelMemo>> memos_;  // not lent now
   std::vector<float> base_estimate_;
   std::vector<float> root_estimate_;
   std::vector<std::uint32_t> bvh_position_;  // inverse of bvh_order
+  // Per position in bvh_order: its base patch's normal and area, in the
+  // order facing_area reads them (the kernel's hottest loop).
+  struct FacingPatch {
+    glm::dvec3 normal;
+    double area;
+  };
+  std::vector<FacingPatch> bvh_facing_;
   std::vector<std::uint32_t> element_cluster_;  // per element id: its cluster, kNoIndex for cells
   std::vector<float> link_spread_;              // per link of the hierarchy: LocalLink::spread
   Progress* progress_ = nullptr;

@@ -35,10 +35,14 @@
 // their visibility from 4-16 rays; a cluster's brightness is not
 // direction-dependent, and clusters do not receive (every base patch is a
 // receiver with its own links, so link counts grow with the input mesh);
-// against Cycles the Cornell box's indirectly lit ceiling reads about 3 %
-// darker (5.3 % relative RMS over the image), and the contact shadow under
-// the 20,480-triangle blob of tests/radiosity/cornell_blob.json up to 66 %
-// brighter in its darkest blocks (6.3 % over the image).
+// against Cycles the Cornell box's indirectly lit ceiling reads about 3.5 %
+// darker (4.5 % relative RMS over the image), and the contact shadow under
+// the 20,480-triangle blob of tests/radiosity/cornell_blob.json up to 67 %
+// brighter in its darkest blocks (5.9 % over the image).
+//
+// Receivers are also split where the direct light varies across them, the
+// gathered emitters' included (shadow boundaries of area lights): the
+// brightness estimate is E + rho (lamps + emitters) at each base patch.
 #include <cstdint>
 #include <vector>
 

@@ -108,9 +108,12 @@ Comparison compare_with_cycles(const char* name, const std::string& scene_file, 
   const Image reference = read_image(dir + reference_file);
   scene.camera.width = reference.width;
   scene.camera.height = reference.height;
-  // Cycles' 1-pixel box filter: the pixel's mean, which 16 stratified
-  // samples approach closely enough for 4 x 4 blocks.
-  scene.render.samples = 16;
+  // Cycles' 1-pixel box filter: the pixel's mean, which 256 stratified
+  // samples (16 x 16) approach to 1/32 of a pixel along an edge. 16 (4 x 4)
+  // quantised the floor's and ceiling's edge pixels at the image's top and
+  // bottom (covered 16 % in Cycles' image, 25 % by 4 sample rows), which put
+  // the blocks there 6-11 % bright: a coverage error, not a lighting one.
+  scene.render.samples = 256;
   const SceneGeometry geometry = build_scene_geometry(scene, NormalWeighting::equal);
   RadiosityRenderer renderer;
   Progress progress;
@@ -127,21 +130,22 @@ Comparison compare_with_cycles(const char* name, const std::string& scene_file, 
   return {e, st};
 }
 
-TEST(RadiosityCycles, CornellBoxStaysWithinSixPercentOfCycles) {
+TEST(RadiosityCycles, CornellBoxStaysWithinFourPointSixPercentOfCycles) {
   const Comparison c = compare_with_cycles("cornell_box", "/tests/scenes/cornell_box.json",
                                            "/tests/radiosity/cornell_box_cycles_8192spp.exr");
   EXPECT_GT(c.error.ceiling_blocks, 40);
   // The issue asks for 2 % on both. Not reached yet: these limits hold what
-  // is reached (a regression net). With the emitter's direct light gathered
-  // per pixel (emitter_light.h) the floor's and blocks' lit faces are within
-  // 1-3 %; what is left is indirect light: the ceiling, lit only
-  // indirectly, reads about 3-6 % dark, the walls' and floor's front edges
-  // (beside the box's open side) 7-17 % bright (vertex brightness there is
-  // the edge leaves' mean, not extrapolated), the tall block's foot 20 %
-  // dark. Measured: 5.3 % and 6.0 %.
+  // is reached (a regression net, measured 4.49 % and 5.05 %; 5.31 % and
+  // 5.98 % before the refinement followed the emitter's shadows, at 16
+  // samples). With the emitter's direct light gathered per pixel
+  // (emitter_light.h) the lit faces are within 1-3 %; what is left is
+  // indirect light: the ceiling, lit only indirectly, reads about 3.5 %
+  // dark (cluster links: cluster_distance 6 brings its mean to -0.8 %), the
+  // floor between the blocks and the tall block's foot 10-20 % dark, the
+  // short block's front face at its foot up to 30 % bright.
   std::printf("  NOT AT THE ISSUE'S TARGET (2 %%): held at what is reached\n");
-  EXPECT_LT(c.error.rms, 0.06);
-  EXPECT_LT(c.error.ceiling_rms, 0.07);
+  EXPECT_LT(c.error.rms, 0.046);
+  EXPECT_LT(c.error.ceiling_rms, 0.053);
 }
 
 // The second box (issue 13): the Cornell box's walls and lamp with a bumpy
@@ -151,19 +155,20 @@ TEST(RadiosityCycles, CornellBoxStaysWithinSixPercentOfCycles) {
 // the Cornell box's (cycles_reference.py, 128 x 128, seeds 0 and 1 at 2048
 // samples each, averaged); the two seeds' images differ by 0.59 % relative
 // RMS over 4 x 4 blocks, so the average's own noise is about 0.3 %.
-TEST(RadiosityCycles, HighPolygonBoxStaysWithinSevenPercentOfCycles) {
+TEST(RadiosityCycles, HighPolygonBoxStaysWithinSixPercentOfCycles) {
   const Comparison c = compare_with_cycles("cornell_blob", "/tests/radiosity/cornell_blob.json",
                                            "/tests/radiosity/cornell_blob_cycles_4096spp.exr");
   EXPECT_GT(c.error.ceiling_blocks, 40);
   EXPECT_GT(c.stats.mesh.base_patches, 20000u) << "the blob's triangles are kept, not merged";
   // Not at the issue's 2 % yet (a regression net at what is reached,
-  // measured 6.3 % and 5.1 %): the contact shadow under the blob and its
+  // measured 5.86 % and 4.97 %; 6.29 % and 5.05 % before the refinement
+  // followed the emitter's shadows, at 16 samples): the contact shadow under the blob and its
   // underside, lit only indirectly, read up to 66 % bright in the darkest
   // blocks (direction-blind cluster brightness, RadiosityOptions::
   // near_cluster_share), the open front edges as in the Cornell box.
   std::printf("  NOT AT THE ISSUE'S TARGET (2 %%): held at what is reached\n");
-  EXPECT_LT(c.error.rms, 0.07);
-  EXPECT_LT(c.error.ceiling_rms, 0.065);
+  EXPECT_LT(c.error.rms, 0.06);
+  EXPECT_LT(c.error.ceiling_rms, 0.052);
 }
 
 }  // namespace
