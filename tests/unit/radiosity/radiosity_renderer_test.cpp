@@ -115,7 +115,10 @@ TEST(RadiosityRenderer, FurnaceThroughThePipeline) {
     const float expected = 1.0f / (1.0f - rho);
     for (bool refined : {false, true}) {
       RadiosityRenderer r;
-      s.render.radiosity = RadiositySettings{};
+      // Only the mesh depth goes back to its default: the whole settings
+      // struct would also reset inside_cube()'s solver tolerance (1e-5) to
+      // 1e-3, above this test's 1e-4.
+      s.render.radiosity.max_levels = RadiositySettings{}.max_levels;
       if (!refined) keep_one_patch_per_face(s, r);
       Progress progress;
       r.solve(s, g, progress);
