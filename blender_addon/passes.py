@@ -7,8 +7,11 @@ display clamp (with one sample exactly, film opaque). Depth, Normal, IndexOB
 and IndexMA carry Blender's own pass names, so nodes that expect them (Z
 combine, Normal, ID Mask) take them. IndexOB / IndexMA hold the object's /
 material's place in the exported scene plus 1 (0 on background), not the
-Blender pass_index. The ray tracer and radiosity produce passes (each its
-own: illum_get_pass_info says which); the raster methods none yet."""
+Blender pass_index. Every method produces passes, each its own
+(illum_get_pass_info says which): the ray tracer all but Direct and
+Indirect; radiosity Emission, Direct, Indirect and Background; the raster
+methods Emission, Ambient, Diffuse, Specular, Background and the utility
+passes."""
 import numpy as np
 
 from . import capi

@@ -140,7 +140,8 @@ class IllumSceneSettings(bpy.types.PropertyGroup):
     passes: EnumProperty(
         name="Passes", options={"ENUM_FLAG"}, items=passes.PROPERTY_ITEMS, default=set(), update=passes.on_change,
         description="Render passes of a final render, for the compositor (the ray tracer's terms of the image; "
-        "radiosity's emission, direct, indirect and background; the raster methods have none yet)",
+        "radiosity's emission, direct, indirect and background; raster's emission, ambient, diffuse, specular, "
+        "background and the utility passes)",
     )
 
 

@@ -96,10 +96,11 @@ class ILLUM_PT_passes(IllumPanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         s = context.scene.illum
-        layout.active = s.method != "RASTER"
         layout.column().prop(s, "passes")
         if s.method == "RASTER":
-            layout.label(text="Ray tracing and radiosity make passes; raster not yet", icon="INFO")
+            layout.label(text="Raster: no Reflection, Transmission, Direct or Indirect", icon="INFO")
+        elif s.method == "RADIOSITY":
+            layout.label(text="Radiosity: Emission, Direct, Indirect and Background", icon="INFO")
 
 
 class ILLUM_PT_tools(IllumPanel, bpy.types.Panel):

@@ -50,18 +50,22 @@ std::vector<Pass> PassSet::list() const {
 }
 
 PassSet method_passes(Method method) {
-  if (method == Method::radiosity) return {Pass::emission, Pass::direct, Pass::indirect, Pass::background};
-  if (method != Method::raytrace) return {};
+  switch (method) {
+    case Method::radiosity:
+      return {Pass::emission, Pass::direct, Pass::indirect, Pass::background};
+    case Method::raster:
+      return {Pass::emission, Pass::ambient, Pass::diffuse,       Pass::specular,      Pass::background,
+              Pass::depth,    Pass::normal,  Pass::object_index,  Pass::material_index};
+    case Method::raytrace:
+      break;
+  }
   return {Pass::emission,   Pass::ambient,    Pass::diffuse, Pass::specular,     Pass::reflection,    Pass::transmission,
           Pass::background, Pass::depth,      Pass::normal,  Pass::object_index, Pass::material_index};
 }
 
 PassSet parse_pass_list(const std::string& text, Method method, const std::string& subject) {
   const PassSet available = method_passes(method);
-  if (text == "all") {
-    check_method_passes(available.empty() ? PassSet{Pass::depth} : available, method, subject);
-    return available;
-  }
+  if (text == "all") return available;
   PassSet set;
   std::size_t begin = 0;
   while (begin <= text.size()) {
@@ -84,10 +88,6 @@ void check_method_passes(PassSet passes, Method method, const std::string& subje
   const PassSet available = method_passes(method);
   for (Pass p : passes.list()) {
     if (available.contains(p)) continue;
-    if (available.empty())
-      throw Error(Status::invalid_argument, subject,
-                  std::string("'") + pass_name(p) + "' is not a pass of the " + method_name(method) +
-                      " method: it has no passes yet (the raytrace method has them)");
     throw Error(Status::invalid_argument, subject,
                 std::string("'") + pass_name(p) + "' is not a pass of the " + method_name(method) +
                     " method (it has no such term); its passes are: " + pass_names_of(available));

@@ -89,10 +89,11 @@ class PassSet {
 // The passes `method` produces: for raytrace its summed terms (emission
 // ambient diffuse specular reflection transmission background) and the
 // utility passes (depth normal object_index material_index); for radiosity
-// emission direct indirect background (RadiosityRenderer::render_passes).
-// The raster methods (emission ambient diffuse specular background) have
-// none yet: the rasterizer does not split its terms, so it produces an
-// empty set and a request for any pass is refused naming the method.
+// emission direct indirect background (RadiosityRenderer::render_passes);
+// for raster emission ambient diffuse specular background and the utility
+// passes (core/raster/raster_passes.h; no reflection or transmission: the
+// z-buffer has no such terms). A request for another pass is refused
+// naming the method's passes.
 PassSet method_passes(Method method);
 
 // "all" (the method's passes) or a comma-separated list of pass names.

@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "core/geometry/camera_model.h"
+#include "core/raster/raster_passes.h"
+#include "core/raster/raster_shading.h"
 #include "core/util/progress_stages.h"
 #include "core/shading/illumination.h"
 #include "core/texture/material_textures.h"
@@ -16,17 +18,6 @@
 #include "core/util/memory_limit.h"
 
 namespace illum {
-
-// Textured materials under flat and Gouraud shading, per material (unused
-// entries for untextured ones): `modulated` is the material with its ks, n
-// and emission textures at their means and no specular colour, the part
-// the kd texture multiplies (GL_MODULATE); `added` is its specular part
-// alone, added after (GL_SEPARATE_SPECULAR_COLOR).
-struct TextureSplit {
-  std::vector<Material> modulated, added;
-};
-
-namespace {
 
 TextureSplit split_textured_materials(const Scene& scene, const MaterialTextures& textures) {
   TextureSplit split;
@@ -44,6 +35,17 @@ TextureSplit split_textured_materials(const Scene& scene, const MaterialTextures
   return split;
 }
 
+TextureFootprint sample_footprint(const VisibilityBuffer& visibility, const CameraModel& camera,
+                                  const TriangleUvMap& map, const VisibilitySample& s, SamplePos at) {
+  const SampleGrid& grid = visibility.grid();
+  const float px = static_cast<float>(at.x) + grid.offset_x(at.i), py = static_cast<float>(at.y) + grid.offset_y(at.j);
+  const float step_x = 1.0f / static_cast<float>(grid.nx), step_y = 1.0f / static_cast<float>(grid.ny);
+  return differential_footprint(map, s.b1, s.b2, camera.primary_ray(px, py), camera.primary_ray(px + step_x, py),
+                                camera.primary_ray(px, py + step_y), RayCone::primary(camera, grid.nx));
+}
+
+namespace {
+
 constexpr std::size_t vertex_chunk = std::size_t{1} << 15;
 constexpr std::size_t triangle_chunk = std::size_t{1} << 16;
 constexpr std::uint32_t no_material = std::numeric_limits<std::uint32_t>::max();
@@ -54,13 +56,6 @@ constexpr std::uint8_t need_front = 1, need_back = 2;
 constexpr std::uint64_t max_factor_bytes = std::uint64_t{256} << 20;
 
 [[gnu::always_inline]] inline Rgb clamp01(const Rgb& c) { return glm::clamp(c, Rgb(0.0f), Rgb(1.0f)); }
-
-// Whether the eye sees the side the face normal points to. Any point of the
-// triangle's plane gives the same sign.
-inline bool front_facing(const CameraModel& camera, const glm::vec3& face_normal, const glm::vec3& on_plane) {
-  const glm::vec3 view = camera.orthographic() ? camera.backward() : camera.eye() - on_plane;
-  return glm::dot(face_normal, view) > 0.0f;
-}
 
 struct ShadeContext {
   const Scene& scene;
@@ -85,25 +80,6 @@ struct ShadeContext {
   const glm::vec3* vertex_back_added;
 };
 
-// Which sample of which pixel is being shaded: its image position is only
-// worked out for a textured material's footprint.
-struct SamplePos {
-  int x, y;  // the pixel
-  int i, j;  // the sample within it (SampleGrid)
-};
-
-// The (u, v) footprint of sample `at` on triangle `map`: ray differentials
-// to the next sample to the right and below.
-TextureFootprint sample_footprint(const ShadeContext& ctx, const TriangleUvMap& map, const VisibilitySample& s,
-                                  SamplePos at) {
-  const SampleGrid& grid = ctx.visibility.grid();
-  const float px = static_cast<float>(at.x) + grid.offset_x(at.i), py = static_cast<float>(at.y) + grid.offset_y(at.j);
-  const float step_x = 1.0f / static_cast<float>(grid.nx), step_y = 1.0f / static_cast<float>(grid.ny);
-  return differential_footprint(map, s.b1, s.b2, ctx.camera.primary_ray(px, py),
-                                ctx.camera.primary_ray(px + step_x, py), ctx.camera.primary_ray(px, py + step_y),
-                                RayCone::primary(ctx.camera, grid.nx));
-}
-
 // Per-sample colour for one shading method. Flat keeps the colour of the
 // last triangle it shaded and Gouraud its three corner colours: samples come
 // in runs on one triangle, so each run looks the triangle up once.
@@ -117,14 +93,15 @@ struct SampleShader {
   bool keep_factors = false;  // Phong: also store each sample's LightFactors
   std::uint32_t cached_triangle = no_triangle;
   Rgb cached_colour{0.0f};
-  Rgb cached_corners[3];
+  // Value-initialized ({}): the shader is an aggregate, built per tile.
+  Rgb cached_corners[3]{};
   // Textured materials: the last triangle's (u, v) map, whether its
   // material is textured and the colours added after the kd texture.
   bool cached_textured = false;
   Rgb cached_added{0.0f};
-  Rgb cached_added_corners[3];
+  Rgb cached_added_corners[3]{};
   std::uint32_t map_triangle = no_triangle;
-  TriangleUvMap map;
+  TriangleUvMap map{};
 
   bool textured(std::uint32_t material) const { return Textured && ctx.textures.textured(material); }
 
@@ -172,7 +149,8 @@ struct SampleShader {
   // interpolated primary colour, plus the secondary one.
   Rgb modulate(const VisibilitySample& s, SamplePos at, const Rgb& primary, const Rgb& added) {
     const std::uint32_t id = s.triangle;
-    const Rgb t = ctx.textures.kd_factor(ctx.geometry.triangle_material[id], sample_footprint(ctx, uv_map(id), s, at));
+    const TextureFootprint footprint = sample_footprint(ctx.visibility, ctx.camera, uv_map(id), s, at);
+    const Rgb t = ctx.textures.kd_factor(ctx.geometry.triangle_material[id], footprint);
     return clamp01(t * primary + added);
   }
 
@@ -214,7 +192,8 @@ struct SampleShader {
       const SurfacePoint point{p, n, ctx.camera.to_eye(p)};
       const Material& m =
           textured(material)
-              ? ctx.textures.at(ctx.materials, material, sample_footprint(ctx, uv_map(id), s, at), scratch)
+              ? ctx.textures.at(ctx.materials, material,
+                                sample_footprint(ctx.visibility, ctx.camera, uv_map(id), s, at), scratch)
               : ctx.materials[material];
       if (!keep_factors) return clamp01(shade_point(model, ctx.lights, point, m));
       // shade_point taken apart, keeping the material-independent parts for
@@ -582,12 +561,21 @@ Image RasterRenderer::shade_image(const Scene& scene, const SceneGeometry& geome
 }
 
 Image RasterRenderer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
+  PassBuffers none;
+  return render_passes(scene, geometry, {}, none, progress);
+}
+
+Image RasterRenderer::render_passes(const Scene& scene, const SceneGeometry& geometry, const RenderRequest& request,
+                                    PassBuffers& passes, Progress& progress) {
   check_geometry(scene, geometry);
+  check_method_passes(request.passes, Method::raster, "passes");
   last_used_kept_factors_ = false;
   warning_ = area_light_warning(scene);
   ProgressStages stages(progress);
+  // The image's share of the progress; the passes' stage takes the rest.
+  const double image_end = request.passes.empty() ? 1.0 : 0.7;
   // The visibility buffer, unless the kept one is for this view.
-  if (!visibility_matches(scene, geometry)) stages.enter(0.0, 0.5);
+  if (!visibility_matches(scene, geometry)) stages.enter(0.0, 0.5 * image_end);
   rasterize_if_needed(scene, geometry, progress);
 
   const Camera& cam = scene.camera;
@@ -596,8 +584,8 @@ Image RasterRenderer::render(const Scene& scene, const SceneGeometry& geometry, 
   const TextureSplit split = split_textured_materials(scene, textures);
   const CameraModel camera(cam, cam.width, cam.height);
   const Shading shading = scene.render.shading;
-  const double shade_from = last_reshaded_ ? 0.0 : 0.5;
-  const double gouraud_end = shade_from + 0.1 * (1.0 - shade_from);
+  const double shade_from = last_reshaded_ ? 0.0 : 0.5 * image_end;
+  const double gouraud_end = shade_from + 0.1 * (image_end - shade_from);
   if (shading == Shading::gouraud) {
     stages.enter(shade_from, gouraud_end);
     shade_gouraud_vertices(scene, geometry, illumination, camera, textures, split, progress);
@@ -608,12 +596,17 @@ Image RasterRenderer::render(const Scene& scene, const SceneGeometry& geometry, 
   // never pays for them, and used while only materials change.
   KeptFactors kept = prepare_kept_factors(scene, illumination, textures);
 
-  stages.enter(shading == Shading::gouraud ? gouraud_end : shade_from, 1.0);
+  stages.enter(shading == Shading::gouraud ? gouraud_end : shade_from, image_end);
   Image image = shade_image(scene, geometry, illumination, camera, textures, split, kept, progress);
   // Only a pass that ran to the end leaves factors to keep (parallel_for
   // throws on cancel, skipping this).
   if (kept.keep) factors_.set_valid(std::move(kept.key));
   last_used_kept_factors_ = kept.use;
+  if (request.passes.empty()) return image;
+
+  stages.enter(image_end, 1.0);
+  passes = PassBuffers(request.passes, cam.width, cam.height, PassFill::unset);  // every tile writes its pixels
+  shade_raster_passes({scene, geometry, illumination, camera, textures, split, visibility_}, passes, progress);
   return image;
 }
 

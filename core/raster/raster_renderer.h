@@ -43,6 +43,12 @@ class RasterRenderer final : public Renderer {
   RasterRenderer() = default;
 
   Image render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) override;
+  // The image and the passes of request (method_passes(Method::raster);
+  // raster_passes.h says what each holds): the image exactly as render()
+  // makes it, then the passes from the same visibility buffer. Without
+  // passes exactly render().
+  Image render_passes(const Scene& scene, const SceneGeometry& geometry, const RenderRequest& request,
+                      PassBuffers& passes, Progress& progress) override;
   void invalidate(SceneChange change) override;
   // Lights with an area (soft shadows) are lit from their centre here:
   // "lights[i].area: the raster methods light from the light's centre (...)".

@@ -347,7 +347,7 @@ struct Rasterizer::Pass {
   std::size_t vertex_count = 0, triangle_count = 0;
   int tile_w = 0, tile_h = 0;
   std::size_t tiles = 0, chunk_size = 0, chunk_count = 0;
-  std::vector<std::uint32_t> clip_base;  // chunk c's clipped pieces start at clip_base[c]
+  std::vector<std::uint32_t> clip_base{};  // chunk c's clipped pieces start at clip_base[c]
 };
 
 void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geometry, int threads, Progress& progress,

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
-"""Render passes in Blender (issue 15, part 1): a ray-traced F12 with every
-pass chosen gives the compositor one Render Layers socket per pass, and what
+"""Render passes in Blender (issue 15, part 1): a ray-traced (and a raster)
+F12 with every pass chosen gives the compositor one Render Layers socket per pass, and what
 each socket carries (through the Composite node, saved as a float EXR) is exactly the C ABI's
 buffer of that pass for the scene the add-on exports (illum_render_passes
 on the exported file), and the colour passes add up to Combined. Run by
@@ -22,10 +22,10 @@ OUT = T.out_dir("passes")
 WIDTH, HEIGHT = 160, 120  # T.build_scene's resolution
 
 
-def passes_scene():
+def passes_scene(method="RAYTRACE"):
     scene = T.build_scene("PERSP")
     s = scene.illum
-    s.method, s.samples = "RAYTRACE", 1
+    s.method, s.samples = method, 1
     s.passes = {row[0] for row in passes.TABLE}
     scene.use_nodes = True
     scene.render.use_compositing = True
@@ -64,10 +64,16 @@ def abi_passes(scene_path, rows):
 
 class PassesInTheCompositor(unittest.TestCase):
     def test_every_pass_reaches_the_compositor_as_the_abi_makes_it(self):
-        scene, layers, composite = passes_scene()
+        self.check_every_pass("RAYTRACE", 11)  # every pass but radiosity's direct and indirect
+
+    def test_every_raster_pass_reaches_the_compositor_as_the_abi_makes_it(self):
+        self.check_every_pass("RASTER", 9)  # no reflection, transmission, direct, indirect
+
+    def check_every_pass(self, method, count):
+        scene, layers, composite = passes_scene(method)
         names = [o.name for o in layers.outputs if o.enabled]
         rows = passes.chosen(scene)
-        self.assertEqual(len(rows), 11, "every pass but radiosity's direct and indirect")
+        self.assertEqual(len(rows), count, "the passes %s makes" % method)
         for row in rows:
             self.assertIn(row[2], names, "Render Layers has no %s socket" % row[2])
         scene_path = os.path.join(OUT, "passes.json")
@@ -90,14 +96,19 @@ class PassesInTheCompositor(unittest.TestCase):
         self.assertGreater(float(diffuse.max()), 0.05, "the diffuse pass is empty")
         self.assertGreater(float((expected[capi.PASS_OBJECT_INDEX] > 0).mean()), 0.3, "few pixels name an object")
 
-    def test_other_methods_register_no_passes(self):
+    def test_methods_register_only_their_passes(self):
         scene, layers, _composite = passes_scene()
         scene.illum.method = "RASTER"
         scene.view_layers[0].update_render_passes()
-        self.assertEqual(passes.chosen(scene), [])
+        self.assertEqual(len(passes.chosen(scene)), 9)
         enabled = [o.name for o in layers.outputs if o.enabled]
-        self.assertNotIn("Diffuse", enabled)
+        self.assertIn("Diffuse", enabled)
         self.assertNotIn("Reflection", enabled)
+        scene.illum.method = "RADIOSITY"
+        scene.view_layers[0].update_render_passes()
+        enabled = [o.name for o in layers.outputs if o.enabled]
+        self.assertIn("Indirect", enabled)
+        self.assertNotIn("Diffuse", enabled)
 
 
 if __name__ == "__main__":

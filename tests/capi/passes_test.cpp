@@ -38,14 +38,16 @@ IllumRenderOptions one_sample(int32_t method = ILLUM_METHOD_RAYTRACE) {
   return o;
 }
 
-uint32_t channels(int32_t pass) {
+IllumPassInfo pass_info(int32_t pass) {
   IllumPassInfo info{};
   info.struct_size = sizeof info;
   EXPECT_EQ(illum_get_pass_info(pass, &info), ILLUM_STATUS_OK) << illum_get_last_error();
-  return info.channels;
+  return info;
 }
 
-// Every ray-traced pass of the scene (320 x 240 at its camera).
+uint32_t channels(int32_t pass) { return pass_info(pass).channels; }
+
+// Every pass o.method makes of the scene (320 x 240 at its camera).
 struct Rendered {
   int width = 0, height = 0;
   std::vector<float> rgba;
@@ -66,7 +68,7 @@ Rendered render_all(const IllumRenderOptions& o) {
   r.rgba.resize(pixels * 4);
   std::vector<IllumPassBuffer> buffers;
   for (int32_t p = 0; p < ILLUM_PASS_COUNT; ++p) {
-    if (p == ILLUM_PASS_DIRECT || p == ILLUM_PASS_INDIRECT) continue;  // radiosity's
+    if ((pass_info(p).methods & (1u << o.method)) == 0) continue;
     r.passes[p].resize(pixels * channels(p));
   }
   for (auto& [pass, values] : r.passes) {
@@ -99,6 +101,25 @@ TEST(PassesAbi, PassBuffersAddUpToTheImage) {
   EXPECT_GT(reflection, 0.05f) << "the mirror shows nothing in the reflection pass";
 }
 
+TEST(PassesAbi, RasterPassBuffersAddUpToTheImage) {
+  const Rendered r = render_all(one_sample(ILLUM_METHOD_RASTER));
+  EXPECT_EQ(r.passes.count(ILLUM_PASS_REFLECTION), 0u);
+  ASSERT_EQ(r.passes.size(), 9u);  // emission ambient diffuse specular background + 4 utility passes
+  const std::size_t pixels = static_cast<std::size_t>(r.width) * r.height;
+  float worst = 0.0f, diffuse = 0.0f;
+  for (std::size_t i = 0; i < pixels; ++i)
+    for (int c = 0; c < 3; ++c) {
+      float sum = 0.0f;
+      for (int32_t p : {ILLUM_PASS_EMISSION, ILLUM_PASS_AMBIENT, ILLUM_PASS_DIFFUSE, ILLUM_PASS_SPECULAR,
+                        ILLUM_PASS_BACKGROUND})
+        sum += r.passes.at(p)[i * 3 + c];
+      worst = std::max(worst, std::fabs(std::clamp(sum, 0.0f, 1.0f) - r.rgba[i * 4 + c]));
+      diffuse = std::max(diffuse, r.passes.at(ILLUM_PASS_DIFFUSE)[i * 3 + c]);
+    }
+  EXPECT_LE(worst, 1e-6f);
+  EXPECT_GT(diffuse, 0.05f) << "the diffuse pass is empty";
+}
+
 TEST(PassesAbi, BuffersFollowTheRowOrder) {
   const Rendered down = render_all(one_sample());
   IllumRenderOptions o = one_sample();
@@ -127,7 +148,7 @@ TEST(PassesAbi, PassInfoNamesChannelsAndMethods) {
   ASSERT_EQ(illum_get_pass_info(ILLUM_PASS_DEPTH, &info), ILLUM_STATUS_OK);
   EXPECT_STREQ(info.name, "depth");
   EXPECT_EQ(info.channels, 1u);
-  EXPECT_EQ(info.methods, 1u << ILLUM_METHOD_RAYTRACE);  // the only method with passes so far
+  EXPECT_EQ(info.methods, (1u << ILLUM_METHOD_RAYTRACE) | (1u << ILLUM_METHOD_RASTER));  // radiosity has none
   EXPECT_EQ(illum_get_pass_info(ILLUM_PASS_COUNT, &info), ILLUM_STATUS_INVALID_ARGUMENT);
   EXPECT_EQ(illum_get_pass_info(ILLUM_PASS_DEPTH, nullptr), ILLUM_STATUS_INVALID_ARGUMENT);
 }
@@ -161,10 +182,11 @@ TEST(PassesAbi, BadBuffersAreRefusedNamingThem) {
   std::tie(status, message) = render_one(b);
   EXPECT_EQ(status, ILLUM_STATUS_INVALID_ARGUMENT);
   EXPECT_NE(message.find("'direct' is not a pass of the raytrace method"), std::string::npos) << message;
-  b.pass = ILLUM_PASS_DIFFUSE;
+  b.pass = ILLUM_PASS_REFLECTION;  // the z-buffer has no reflection term
   std::tie(status, message) = render_one(b, ILLUM_METHOD_RASTER);
   EXPECT_EQ(status, ILLUM_STATUS_INVALID_ARGUMENT);
-  EXPECT_NE(message.find("'diffuse' is not a pass of the raster method"), std::string::npos) << message;
+  EXPECT_NE(message.find("'reflection' is not a pass of the raster method"), std::string::npos) << message;
+  b.pass = ILLUM_PASS_DIFFUSE;
   b.struct_size = 4;
   std::tie(status, message) = render_one(b);
   EXPECT_EQ(status, ILLUM_STATUS_INVALID_ARGUMENT);

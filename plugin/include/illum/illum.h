@@ -430,8 +430,11 @@ ILLUM_API IllumStatus illum_write_image(const char* path, const float* rgba, uin
  * produces only its own terms (IllumPassInfo.methods); asking for another
  * is ILLUM_STATUS_INVALID_ARGUMENT naming it. In this version the ray
  * tracer produces every pass but DIRECT and INDIRECT; radiosity EMISSION,
- * DIRECT, INDIRECT and BACKGROUND; the raster methods none yet. The values
- * are fixed forever. */
+ * DIRECT, INDIRECT and BACKGROUND; the raster methods EMISSION, AMBIENT,
+ * DIFFUSE, SPECULAR, BACKGROUND and the utility passes (under flat and
+ * Gouraud shading a colour the pipeline clamps before interpolating it, a
+ * vertex colour, is split among its terms in proportion, so the passes
+ * add up to the image). The values are fixed forever. */
 typedef enum IllumPass {
   ILLUM_PASS_EMISSION = 0,       /* RGB: the OpenGL model's material emission e */
   ILLUM_PASS_AMBIENT = 1,        /* RGB: Phong Ia kd; OpenGL a_cm (a_cs + lights' ambient) */
