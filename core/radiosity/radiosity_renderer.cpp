@@ -1,6 +1,7 @@
 #include "core/radiosity/radiosity_renderer.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <chrono>
@@ -22,6 +23,19 @@
 
 namespace illum {
 namespace {
+
+// A setting's float as the decimal it was written as (0.02f -> 0.02): the
+// scene file and the ABI carry floats, while the mesh's thresholds are
+// doubles chosen as those decimals, so the default settings build exactly
+// the mesh RadiosityOptions' defaults do. (to_chars and from_chars ignore
+// the locale, which Blender may have set.)
+double written_value(float value) {
+  char text[32];
+  const char* end = std::to_chars(text, text + sizeof text, value).ptr;
+  double decimal = value;
+  std::from_chars(text, end, decimal);
+  return decimal;
+}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -119,9 +133,9 @@ void RadiosityRenderer::build_mesh(const Scene& scene, const SceneGeometry& geom
   stages.enter(0.07, 1.0);
   const RadiositySettings& settings = scene.render.radiosity;
   RadiosityOptions options = options_;
-  options.link_error = settings.link_error;
+  options.link_error = written_value(settings.link_error);
   options.max_levels = settings.max_levels;
-  options.cluster_distance = settings.cluster_distance;
+  options.cluster_distance = written_value(settings.cluster_distance);
   options.visibility_rays = settings.visibility_rays;
   mesh_ = std::make_unique<RadiosityMesh>(build_radiosity_mesh(scene, geometry, *rays_, options, progress));
   mesh_key_ = mesh_key(settings);
