@@ -69,6 +69,14 @@ TEST(PassCompare, MirrorSceneDiffuseMatchesPovRayWithoutItsReflections) {
   expect_exact("raytrace_mirror", Pass::diffuse);
 }
 
+TEST(PassCompare, RasterPhongShadingPassesMatchPovRay) {
+  // raster_opengl_flat's lamp has emission; Phong shading lights per pixel.
+  RenderOverrides phong;
+  phong.shading = Shading::phong;
+  for (Pass pass : {Pass::emission, Pass::diffuse, Pass::ambient}) expect_exact("raster_opengl_flat", pass, phong);
+  expect_exact("raster_phong_phong", Pass::specular);
+}
+
 // The SDL of a pass: only its term is left in the finishes.
 TEST(PassCompare, ExportSwitchesOffEveryOtherTerm) {
   const Scene scene = read_scene_file(scene_path("raytrace_mirror"));
