@@ -9,6 +9,25 @@
 // image there as PNG, to look at, and EXR, to compare builds bit for bit
 // (radiosity_bench.sh runs two builds interleaved).
 //
+// Measured 2026-12-18 on the 2 shared cores at load 7-20 (CPU time of all
+// threads, medians of interleaved rounds of radiosity_bench.sh; wall time
+// was 3-7x CPU under that load and is not a figure here):
+//   where the time goes (perf, cd9c2fc): Cornell box ~88 % link
+//     refinement (point_polygon_form_factor and its atan2 ~50 %), leaves'
+//     light ~4 %, the display's emitter feelers ~3 %, image ~1 %; bunny
+//     room ~90 % the cluster kernel of the link refinement;
+//   the builder's bit-identical speed-ups (kernel memo per receiver point,
+//     base polygons with their normal, facing sums in bvh order, and the
+//     kernel zones not yet in the tree), same EXRs: Cornell box 2.04-2.08 ->
+//     1.73-1.76 s, bunny room 29.8 -> 21.6 s, kd re-solve 7.7-8.8 ms
+//     either way (the solver is untouched);
+//   cd9c2fc -> 2e4fdf4 (those speed-ups without the zones, plus the
+//     refinement along the emitters' shadows: 14.9k -> 24.2k leaves):
+//     Cornell box 2.06 -> 2.36 s, kd re-solve 7.7 -> 10.1 ms, bunny room
+//     (no emitters: the same EXR) 28.5 -> 22.4 s (wall 83 -> 64 s at load 7).
+// Targets (0.3 s, 5 ms, 20 s) are not met: the refinement's form factors
+// are the cost, not the rays.
+//
 //   radiosity_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 //   radiosity_bench --benchmark_filter=Million   (one run, slow)
 #include <benchmark/benchmark.h>
