@@ -25,8 +25,12 @@
 //     refinement along the emitters' shadows: 14.9k -> 24.2k leaves):
 //     Cornell box 2.06 -> 2.36 s, kd re-solve 7.7 -> 10.1 ms, bunny room
 //     (no emitters: the same EXR) 28.5 -> 22.4 s (wall 83 -> 64 s at load 7).
-// Targets (0.3 s, 5 ms, 20 s) are not met: the refinement's form factors
-// are the cost, not the rays.
+//   1,000,000 triangles (990,032; cd9c2fc + the memo, base polygons and
+//     facing sums, one run under /usr/bin/time -v at load 12-20): 976 s CPU,
+//     3702 s wall (26 % of a core on average), peak RSS 852 MiB (stats'
+//     memory_MB 331), 1.13M elements, 568k leaves, 4.43M links, 101M rays.
+// Targets (0.3 s, 5 ms, 20 s, 10 min) are not met: the refinement's form
+// factors are the cost, not the rays.
 //
 //   radiosity_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 //   radiosity_bench --benchmark_filter=Million   (one run, slow)
