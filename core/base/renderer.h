@@ -42,24 +42,21 @@ class Renderer {
   // was hit and 0 on background (averaged over samples). Pixels are clamped
   // to [0,1]. With scene.render.region set, only the pixels inside it must
   // be set (each exactly as without a region); the Session crops to it.
-  // Throws Error (cancelled, out_of_memory, ...).
-  virtual Image render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) = 0;
+  // Throws Error (cancelled, out_of_memory, ...). The image of
+  // render_passes without passes: every method renders through that one
+  // entry point.
+  Image render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
+    PassBuffers none;
+    return render_passes(scene, geometry, {}, none, progress);
+  }
 
   // The same image, and the passes of request.passes (core/base/
   // render_passes.h) written into `passes` (sized to the camera's width x
-  // height; inside a region only the region's pixels need be set). The
-  // default renders the image and refuses any pass with
-  // Error(Status::unsupported) naming it: a method that has passes
-  // overrides this.
+  // height; inside a region only the region's pixels need be set). A pass
+  // the method does not make is Error(Status::unsupported) naming it
+  // (check_method_passes).
   virtual Image render_passes(const Scene& scene, const SceneGeometry& geometry, const RenderRequest& request,
-                              PassBuffers& passes, Progress& progress) {
-    (void)passes;
-    if (!request.passes.empty())
-      throw Error(Status::unsupported, "passes",
-                  std::string("'") + pass_name(request.passes.list().front()) + "' is not produced by the " +
-                      method_name(scene.render.method) + " method yet");
-    return render(scene, geometry, progress);
-  }
+                              PassBuffers& passes, Progress& progress) = 0;
 
   // Drops whatever depended on `change`. The default keeps nothing.
   virtual void invalidate(SceneChange change) { (void)change; }

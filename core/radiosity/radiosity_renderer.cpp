@@ -292,11 +292,6 @@ struct RadiosityRenderer::Frame {
   PassBuffers* passes = nullptr;             // the passes asked for, if any
 };
 
-Image RadiosityRenderer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
-  PassBuffers none;
-  return render_passes(scene, geometry, {}, none, progress);
-}
-
 Image RadiosityRenderer::render_passes(const Scene& scene, const SceneGeometry& geometry, const RenderRequest& request,
                                        PassBuffers& passes, Progress& progress) {
   check_method_passes(request.passes, Method::radiosity, "passes");

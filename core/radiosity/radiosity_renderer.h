@@ -85,7 +85,6 @@ class RadiosityRenderer final : public Renderer {
   RadiosityRenderer();
   ~RadiosityRenderer() override;
 
-  Image render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) override;
   // With passes (render_passes.h): emission (the gathered emitters' own E),
   // direct (the two-pass display's per-pixel lamps and emitters), indirect
   // (the interpolated solution) and background; they sum to the unclamped

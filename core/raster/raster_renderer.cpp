@@ -560,11 +560,6 @@ Image RasterRenderer::shade_image(const Scene& scene, const SceneGeometry& geome
   return image;
 }
 
-Image RasterRenderer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
-  PassBuffers none;
-  return render_passes(scene, geometry, {}, none, progress);
-}
-
 Image RasterRenderer::render_passes(const Scene& scene, const SceneGeometry& geometry, const RenderRequest& request,
                                     PassBuffers& passes, Progress& progress) {
   check_geometry(scene, geometry);

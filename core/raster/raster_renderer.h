@@ -42,7 +42,6 @@ class RasterRenderer final : public Renderer {
  public:
   RasterRenderer() = default;
 
-  Image render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) override;
   // The image and the passes of request (method_passes(Method::raster);
   // raster_passes.h says what each holds): the image exactly as render()
   // makes it, then the passes from the same visibility buffer. Without

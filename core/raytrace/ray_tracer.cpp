@@ -806,11 +806,6 @@ bool RayTracer::render_tile(Frame& frame, std::size_t index, std::span<glm::vec4
   return true;
 }
 
-Image RayTracer::render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
-  PassBuffers none;
-  return render_passes(scene, geometry, {}, none, progress);
-}
-
 Image RayTracer::render_passes(const Scene& scene, const SceneGeometry& geometry, const RenderRequest& request,
                                PassBuffers& passes, Progress& progress) {
   progress.check_cancelled();

@@ -285,7 +285,6 @@ class RayTracer final : public Renderer {
   // bit-identity test measure one against the other).
   explicit RayTracer(RayQueries queries) : queries_(queries) {}
 
-  Image render(const Scene& scene, const SceneGeometry& geometry, Progress& progress) override;
   // Instances are Embree instances of one BVH per shared mesh (RayScene).
   bool draws_instances() const override { return true; }
   // Drops the RayScene on SceneChange::geometry only: materials, lights,
