@@ -105,9 +105,22 @@ PassSet parse_pass_list(const std::string& text, Method method, const std::strin
 // method_passes(method), naming the first that is not.
 void check_method_passes(PassSet passes, Method method, const std::string& subject);
 
+// Whether a renderer keeps this view's per-sample buffers for a later
+// render of the same view (core/film/kept_views.h).
+enum class ViewKeeping {
+  // A later material or light edit of the same view skips its primary
+  // rays: what the Session's interactive callers (Blender, the C ABI) want.
+  keep,
+  // The caller renders once (the CLI): at 1080p the kept hits are ~40 MB of
+  // fresh pages that nothing reads again, about 9 % of the CPU time of a
+  // one-shot ray trace of 1M triangles (tests/bench/whole_process_bench.sh).
+  discard,
+};
+
 // What a render is asked for besides its image.
 struct RenderRequest {
   PassSet passes;
+  ViewKeeping views = ViewKeeping::keep;
 };
 
 // One pass of a rendered image: width x height x pass_channels(pass)

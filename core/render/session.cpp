@@ -353,7 +353,7 @@ RenderResult Session::render_held(const RenderOverrides& overrides, Progress& pr
   const SceneGeometry& g = geometry_for(renderer, current_geometry(&progress));
   progress.set_stage(0.05, 1.0);
   RenderResult out;
-  out.image = renderer.render_passes(scene_, g, {overrides.passes}, out.passes, progress);
+  out.image = renderer.render_passes(scene_, g, {.passes = overrides.passes, .views = overrides.views}, out.passes, progress);
   last_warning_ = renderer.warning();
   if (!region) return out;
   return {crop_to_region(out.image, *region),

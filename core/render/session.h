@@ -40,6 +40,9 @@ struct RenderOverrides {
   // Session::render_with_passes returns them; each must be one of the
   // method's (Error(invalid_argument, "passes") names one that is not).
   PassSet passes;
+  // Whether the renderer keeps this view's samples for a later edit
+  // (core/base/render_passes.h); a one-shot caller discards them.
+  ViewKeeping views = ViewKeeping::keep;
 };
 
 // An image and its passes (region-sized like the image).

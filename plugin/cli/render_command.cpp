@@ -82,6 +82,8 @@ void run_render(const RenderArgs& a) {
 
   // Every flag is checked before anything is read or rendered.
   RenderOverrides overrides;
+  // One render and the process ends: nothing would reuse kept samples.
+  overrides.views = ViewKeeping::discard;
   if (*a.method_opt) overrides.method = parse_method(a.method, "--method");
   if (*a.model_opt) overrides.model = parse_model(a.model, "--model");
   if (*a.shading_opt) overrides.shading = parse_shading(a.shading, "--shading");
