@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <bit>
+#include <charconv>
 #include <cmath>
 #include <mutex>
 #include <numbers>
@@ -55,6 +56,89 @@ constexpr double kReferenceReflectance = 0.6;
 // with their own).
 constexpr int kEstimateFeelers = 4;
 
+// The refinement's fixed balances (issue 16: they were settable from tests
+// only). render.radiosity's link_error, max_levels, cluster_distance and
+// visibility_rays are the knobs a scene sets, each with a meaning for it
+// (accuracy against cost); these are not: each bounds one way the
+// hierarchy's averages go wrong, relative to the same threshold the knobs
+// set, and was chosen once against the exact and furnace answers of
+// tests/unit/radiosity and the Cycles references of tests/radiosity.
+
+// A patch-to-patch link whose factor exceeds this is refined however dim its
+// source (Hanrahan, Salzman & Aupperle 1991's second oracle, F_eps): a large
+// factor is too coarse an average for the receiver's parts. A factor is a
+// share of the receiver's hemisphere, so the bound is dimensionless and the
+// same for every scene.
+constexpr double kMaxLinkFactor = 0.2;
+
+// A cluster within cluster_distance is linked whole (its kernel is then
+// the exact sum over its patches, Builder::cluster_kernel) when its transfer
+// to the receiver is below this share of the link threshold: receivers much
+// smaller than the scene (a scanned mesh's own triangles) then gather from a
+// few clusters rather than from every patch near them. 0 opens every near
+// cluster. Kept small because a cluster's brightness is direction-blind: a
+// receiver that takes a curved object's cluster whole sees its lit and its
+// shaded sides alike, so the floor under the blob of
+// tests/radiosity/cornell_blob.json read up to 4.5 times Cycles' at 0.25
+// (35.7 % relative RMS over the image; 14.7 % at 0.05, 6.3 % at 0.01, 4.0 %
+// at 0 with five times the links). A share of link_error's threshold, so
+// link_error already scales it.
+constexpr double kNearClusterShare = 0.01;
+
+// Gauss–Legendre points per direction on the receiver for patch-to-patch
+// form factors (the inner integral is exact): at least kMinQuadratureOrder,
+// more for receivers large beside their distance to the source, up to
+// kMaxQuadratureOrder (form_factor.h, adaptive_quadrature_order). The order
+// follows the pair's geometry by itself; the cap bounds the cost of the
+// pairs next to a shared edge, whose integrand is singular there and which
+// refinement splits instead (their parts are then farther apart beside their
+// size). gauss_legendre.h's tables reach kMaxGaussLegendreOrder.
+constexpr int kMinQuadratureOrder = 2;
+constexpr int kMaxQuadratureOrder = 10;
+static_assert(kMaxQuadratureOrder <= kMaxGaussLegendreOrder);
+
+// A receiver is split while the point-to-source factor varies across it by
+// more than kVariationError * (reference brightness) / B_source: its parts
+// all take the link's average factor, so the variation is the error of
+// their row sums (Hanrahan, Salzman & Aupperle 1991). Relative to the
+// reference brightness, like link_error's threshold.
+constexpr double kVariationError = 0.1;
+
+// Visibility rays of a partly occluded link (render.radiosity.visibility_rays
+// gives the first estimate's): a link found partly hidden is either refined
+// (above a quarter of the threshold) or traced again with this many, so its
+// visibility is a share in steps of 1/16 (tests/scenes/README.md,
+// render.radiosity.visibility_rays, says so).
+constexpr int kPartialRays = 16;
+
+// Receivers are split where the lamps' and gathered emitters' direct light
+// across them varies by more than kLampError * (reference brightness): the
+// shadow boundaries of lamps (Lischinski, Tampieri & Greenberg 1992 mesh
+// along them). Relative to the reference brightness, so the same for every
+// scene's exposure.
+constexpr double kLampError = 0.05;
+
+// A setting's float as the decimal it was written as (0.02f -> 0.02): the
+// scene file and the C ABI carry floats, while the thresholds are doubles,
+// so a setting gives the mesh of its decimal on every platform (to_chars
+// and from_chars ignore the locale, which Blender may have set).
+double written_value(float value) {
+  char text[32];
+  const char* end = std::to_chars(text, text + sizeof text, value).ptr;
+  double decimal = value;
+  std::from_chars(text, end, decimal);
+  return decimal;
+}
+
+// render.radiosity's mesh settings as the builder reads them.
+struct MeshSettings {
+  double link_error, cluster_distance;
+  int max_levels, visibility_rays;
+  explicit MeshSettings(const RadiositySettings& s)
+      : link_error(written_value(s.link_error)), cluster_distance(written_value(s.cluster_distance)),
+        max_levels(s.max_levels), visibility_rays(s.visibility_rays) {}
+};
+
 // A source of a link: a cluster, or a cell of any root.
 struct Source {
   std::uint32_t cluster = kNoIndex;
@@ -95,9 +179,8 @@ struct CellInfo {
 
 class Builder {
  public:
-  Builder(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays, const RadiosityOptions& options,
-          RadiosityMesh& mesh)
-      : scene_(scene), geometry_(geometry), rays_(rays), options_(options), mesh_(mesh),
+  Builder(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays, RadiosityMesh& mesh)
+      : scene_(scene), geometry_(geometry), rays_(rays), settings_(scene.render.radiosity), mesh_(mesh),
         illumination_(scene), emitters_(mesh.patches, scene.materials, kEstimateFeelers) {}
 
   void run(Progress& progress) {
@@ -108,7 +191,7 @@ class Builder {
     // The refinement's reference area is the automatic patch size squared,
     // so the accuracy does not depend on how coarse the base patches are.
     const double size = auto_patch_size(geometry_);
-    const double finest = std::min<double>(size, pm.max_patch_size) / std::pow(2.0, options_.max_levels);
+    const double finest = std::min<double>(size, pm.max_patch_size) / std::pow(2.0, settings_.max_levels);
     min_area_ = 0.5 * finest * finest;
     // Per base patch: area, centre and the brightness estimate E + rho H
     // (H at the centre).
@@ -145,9 +228,9 @@ class Builder {
     const double mean = sum_a > 0.0 ? sum_ab / sum_a : 0.0;
     ambient_ = mean * kReferenceReflectance / (1.0 - kReferenceReflectance);
     reference_ = std::max(mean + ambient_, 1e-12);
-    threshold_ = options_.link_error * reference_ * size * size;
-    lamp_threshold_ = options_.lamp_error * reference_;
-    variation_threshold_ = options_.variation_error * reference_;
+    threshold_ = settings_.link_error * reference_ * size * size;
+    lamp_threshold_ = kLampError * reference_;
+    variation_threshold_ = kVariationError * reference_;
     // Per root, the brightest of its base patches (the oracle's B_j for cells).
     root_estimate_.assign(pm.roots.size(), 0.0f);
     for (std::size_t i = 0; i < nb; ++i) {
@@ -192,7 +275,7 @@ class Builder {
   bool splittable(const Cell& c, double area) const {
     const PatchRoot& root = mesh_.patches.roots[c.root];
     const int base = root.is_quad() ? 0 : root.nu;
-    return c.level < base + options_.max_levels && c.level < kLatticeBits && area > min_area_;
+    return c.level < base + settings_.max_levels && c.level < kLatticeBits && area > min_area_;
   }
 
   // --- Clusters: a median-split bounding volume hierarchy of base patches ---
@@ -528,13 +611,11 @@ class Builder {
     for (const Cell& ch : cell_children(s.cell, tri)) refine(t, rs, Source{kNoIndex, ch}, base);
   }
 
-  // Whether a cluster must be opened for this receiver: it holds the
-  // receiver's own base patch, is too near, or lies beside or behind it.
   // How a receiver must take a cluster: opened (it holds the receiver's own
   // base patch, or lies beside or behind it beyond where cluster_kernel
   // sums its children exactly), near (within cluster_distance radii plus
   // the receiver's size: opened unless its transfer is below
-  // near_cluster_share of the threshold, which small receivers such as a
+  // kNearClusterShare of the threshold, which small receivers such as a
   // scanned mesh's triangles are: they link to the cluster, whose kernel is
   // exact there, instead of to each of its patches), or far.
   enum class ClusterCase { open, near, far };
@@ -548,7 +629,7 @@ class Builder {
     const double cos_r = dist > 0.0 ? glm::dot(d, nr) / dist : 0.0;
     const bool exact_kernel = dist < kKernelDistance * radius;
     if (cos_r <= 0.0 && !exact_kernel) return ClusterCase::open;
-    if (dist < options_.cluster_distance * radius + std::sqrt(rs.info.area) || cos_r <= 0.0) return ClusterCase::near;
+    if (dist < settings_.cluster_distance * radius + std::sqrt(rs.info.area) || cos_r <= 0.0) return ClusterCase::near;
     return ClusterCase::far;
   }
 
@@ -569,7 +650,7 @@ class Builder {
     if (kind == ClusterCase::near) {
       f = cluster_kernel(r.centre, nr, s.cluster, t.memo, kernel_key(base, rs.node));
       // Nothing at the receiver's centre: open it, as a part may still see it.
-      open = !(f > 0.0) || c.brightness_estimate * f * r.area > options_.near_cluster_share * threshold_;
+      open = !(f > 0.0) || c.brightness_estimate * f * r.area > kNearClusterShare * threshold_;
     } else if (kind == ClusterCase::far) {
       f = cluster_kernel(r.centre, nr, s.cluster, t.memo, kernel_key(base, rs.node));
       const bool too_much = c.brightness_estimate * f * r.area > threshold_;
@@ -588,7 +669,7 @@ class Builder {
       }
       return;
     }
-    const double v = visibility(t, rs, s, depth_for(options_.visibility_rays));
+    const double v = visibility(t, rs, s, depth_for(settings_.visibility_rays));
     if (v > 0.0)
       t.tree.links.push_back({rs.node, s, static_cast<float>(std::min(1.0, f * v)),
                               kSpreadUnknown});
@@ -613,7 +694,7 @@ class Builder {
     // Hanrahan et al.'s two tests: the transfer, and the factor itself (a
     // large factor is too coarse an average for the receiver's leaves,
     // however dim the source).
-    if ((brightness * spread.mean * area > margin * threshold_ || spread.mean > margin * options_.max_link_factor) &&
+    if ((brightness * spread.mean * area > margin * threshold_ || spread.mean > margin * kMaxLinkFactor) &&
         (can_r || can_s))
       return PairStep::descend;
     // The receiver's parts would all take the average factor: split it
@@ -631,7 +712,7 @@ class Builder {
     const bool can_r = rs.can_split, can_s = splittable(s.cell, si.area);
     const double brightness = root_estimate_[s.cell.root];
     const int order =
-        adaptive_quadrature_order(rpoly, spoly, options_.quadrature_order, options_.max_quadrature_order);
+        adaptive_quadrature_order(rpoly, spoly, kMinQuadratureOrder, kMaxQuadratureOrder);
     // Most pairs near the top of the hierarchy are refined anyway: a 2 x 2
     // estimate over the limits by twice, or whose kernel already varies too
     // much at its four points (which can only understate the variation),
@@ -647,10 +728,10 @@ class Builder {
     if (step == PairStep::descend) return descend_pair(t, rs, s, base, si.area, can_s);
     if (step == PairStep::split_receiver) return split_receiver(t, rs, s, base);
     const double bfa = brightness * spread.mean * r.area;
-    double v = visibility(t, rs, s, depth_for(options_.visibility_rays));
+    double v = visibility(t, rs, s, depth_for(settings_.visibility_rays));
     if (v > 0.0 && v < 1.0) {
       if (bfa * v > 0.25 * threshold_ && (can_r || can_s)) return descend_pair(t, rs, s, base, si.area, can_s);
-      v = visibility(t, rs, s, depth_for(options_.partial_rays));
+      v = visibility(t, rs, s, depth_for(kPartialRays));
     }
     if (v > 0.0)
       t.tree.links.push_back({rs.node, s, static_cast<float>(spread.mean * v),
@@ -937,7 +1018,7 @@ class Builder {
     const CellInfo si = cell_info(mesh_.element_cell[source]);
     const std::span<const glm::dvec3> rpoly(r.poly.data(), r.sides), spoly(si.poly.data(), si.sides);
     return polygon_form_factor(rpoly, spoly,
-                               adaptive_quadrature_order(rpoly, spoly, options_.quadrature_order, kScaleOrder));
+                               adaptive_quadrature_order(rpoly, spoly, kMinQuadratureOrder, kScaleOrder));
   }
 
   double own_ratio(const CellInfo& leaf, const glm::dvec3& nr, Pushed& p) const {
@@ -1005,7 +1086,7 @@ class Builder {
   const Scene& scene_;
   const SceneGeometry& geometry_;
   const RayScene& rays_;
-  const RadiosityOptions& options_;
+  const MeshSettings settings_;
   RadiosityMesh& mesh_;
   Illumination illumination_;
   EmitterLight emitters_;
@@ -1041,13 +1122,13 @@ class Builder {
 }  // namespace
 
 RadiosityMesh build_radiosity_mesh(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays,
-                                   const RadiosityOptions& options, Progress& progress) {
+                                   Progress& progress) {
   RadiosityMesh mesh;
   ProgressStages stages(progress);
   stages.enter(0.0, 0.02);
   mesh.patches = build_patch_mesh(geometry, scene.render.radiosity.max_patch_size, progress);
   stages.enter(0.02, 1.0);
-  Builder(scene, geometry, rays, options, mesh).run(progress);
+  Builder(scene, geometry, rays, mesh).run(progress);
   return mesh;
 }
 

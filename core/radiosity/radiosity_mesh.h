@@ -24,7 +24,7 @@
 // seen through 24 normal cones and a bounded kernel.
 //
 // A receiver takes a cluster within cluster_distance whole when its
-// transfer is small (near_cluster_share): a scanned mesh's own small
+// transfer is small (kNearClusterShare): a scanned mesh's own small
 // triangles then gather from a few clusters instead of from every patch
 // near them, and are not split further (min_area). The refinement oracle
 // assumes one reflectance for every surface (not kd), so a kd edit keeps
@@ -53,52 +53,6 @@
 #include "core/util/parallel.h"
 
 namespace illum {
-
-struct RadiosityOptions {
-  // Link refinement threshold: a link is accepted once its transfer
-  // B_j F_ij A_i is below link_error * (mean brightness) * A_ref, A_ref the
-  // square of auto_patch_size (a tenth of the scene's largest side).
-  // Partly occluded links are refined further while above a quarter of it.
-  double link_error = 0.02;
-  // Patch-to-patch links with a larger factor are refined regardless.
-  double max_link_factor = 0.2;
-  // Elements are split down to min(max_patch_size, auto_patch_size) / 2^max_levels
-  // on a side, and at most max_levels below their base patch.
-  int max_levels = 4;
-  // A cluster is opened (replaced by its children) unless it is farther than
-  // cluster_distance times its bounding radius (plus the receiver's size).
-  // Larger is more accurate and costs more links (about quadratically).
-  double cluster_distance = 3.0;
-  // A cluster within cluster_distance is linked whole (its kernel is then
-  // the exact sum over its patches, Builder::cluster_kernel) when its
-  // transfer to the receiver is below near_cluster_share times the link
-  // threshold: receivers much smaller than the scene (a scanned mesh's own
-  // triangles) then gather from a few clusters rather than from every patch
-  // near them. 0 opens every near cluster. Kept small because a cluster's
-  // brightness is direction-blind: a receiver that takes a curved object's
-  // cluster whole sees its lit and its shaded sides alike, so the floor
-  // under the blob of tests/radiosity/cornell_blob.json read up to 4.5 times
-  // Cycles' at 0.25 (35.7 % relative RMS over the image; 14.7 % at 0.05,
-  // 6.3 % at 0.01, 4.0 % at 0 with five times the links).
-  double near_cluster_share = 0.01;
-  // Gauss–Legendre points per direction on the receiver for patch-to-patch
-  // form factors (the inner integral is exact): at least quadrature_order,
-  // more for receivers large beside their distance to the source, up to
-  // max_quadrature_order (form_factor.h, adaptive_quadrature_order).
-  int quadrature_order = 2;
-  int max_quadrature_order = 10;
-  // A receiver is split while the point-to-source factor varies across it
-  // by more than variation_error * (reference brightness) / B_source: its
-  // parts all take the link's average factor, so the variation is the error
-  // of their row sums (Hanrahan, Salzman & Aupperle 1991).
-  double variation_error = 0.1;
-  // Visibility rays per link; partly occluded links get `partial_rays`.
-  int visibility_rays = 4;
-  int partial_rays = 16;
-  // Receivers are split where the lamps' light across them varies by more
-  // than lamp_error * (mean brightness) (shadow boundaries of point lamps).
-  double lamp_error = 0.05;
-};
 
 struct ClusterNode {
   glm::vec3 lo{0.0f}, hi{0.0f};
@@ -145,10 +99,14 @@ struct RadiosityMesh {
 
 // Builds patches, clusters and links for `geometry`. `scene` gives the
 // brightness estimate E + rho H the refinement is driven by (emission, kd and
-// lamps; the links are kept when they change later). Rays go through `rays`.
-// Throws Error(out_of_memory) against the memory cap and Error(cancelled).
+// lamps; the links are kept when they change later) and the mesh's settings,
+// scene.render.radiosity (max_patch_size, link_error, max_levels,
+// cluster_distance, visibility_rays: tests/scenes/README.md gives their
+// meaning and ranges); the refinement's other balances are fixed constants
+// (radiosity_mesh.cpp says why each is). Rays go through `rays`. Throws
+// Error(out_of_memory) against the memory cap and Error(cancelled).
 RadiosityMesh build_radiosity_mesh(const Scene& scene, const SceneGeometry& geometry, const RayScene& rays,
-                                   const RadiosityOptions& options, Progress& progress);
+                                   Progress& progress);
 
 // The centroids of the 4^depth descendants of a cell at `depth` levels below
 // (depth 0: the cell's own centroid), in a fixed order; the points where

@@ -1,7 +1,6 @@
 #include "core/radiosity/radiosity_renderer.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <chrono>
@@ -23,19 +22,6 @@
 
 namespace illum {
 namespace {
-
-// A setting's float as the decimal it was written as (0.02f -> 0.02): the
-// scene file and the ABI carry floats, while the mesh's thresholds are
-// doubles chosen as those decimals, so the default settings build exactly
-// the mesh RadiosityOptions' defaults do. (to_chars and from_chars ignore
-// the locale, which Blender may have set.)
-double written_value(float value) {
-  char text[32];
-  const char* end = std::to_chars(text, text + sizeof text, value).ptr;
-  double decimal = value;
-  std::from_chars(text, end, decimal);
-  return decimal;
-}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -85,7 +71,6 @@ void RadiosityRenderer::invalidate(SceneChange change) {
 void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
   ProgressStages stages(progress);
   stats_.remeshed = stats_.relit = stats_.resolved = false;
-  check_solve_input(scene);
   // Steps 1 and 2: geometry only.
   stages.enter(0.0, 0.7);
   if (!mesh_ || !(mesh_key_ == mesh_key(scene.render.radiosity))) build_mesh(scene, geometry, progress);
@@ -109,19 +94,6 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
                         vertex_brightness_.memory_bytes() + (indirect_valid_ ? indirect_.memory_bytes() : 0);
 }
 
-void RadiosityRenderer::check_solve_input(const Scene& scene) const {
-  const RadiositySettings& settings = scene.render.radiosity;
-  if (!(settings.tolerance > 0.0f))
-    throw Error(Status::invalid_argument, "render.radiosity.tolerance", "must be > 0");
-  if (settings.max_iterations < 1)
-    throw Error(Status::invalid_argument, "render.radiosity.max_iterations", "must be >= 1");
-  for (std::size_t m = 0; m < scene.materials.size(); ++m)
-    if (glm::any(glm::greaterThan(scene.materials[m].kd, Rgb(1.0f))) ||
-        glm::any(glm::lessThan(scene.materials[m].kd, Rgb(0.0f))))
-      throw Error(Status::invalid_argument, "materials[" + std::to_string(m) + "].kd",
-                  "must be in [0, 1] for radiosity (it is the reflectance rho)");
-}
-
 void RadiosityRenderer::build_mesh(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
   ProgressStages stages(progress);
   const auto t0 = std::chrono::steady_clock::now();
@@ -131,14 +103,8 @@ void RadiosityRenderer::build_mesh(const Scene& scene, const SceneGeometry& geom
   stages.enter(0.0, 0.07);
   if (!rays_) rays_ = shared_ray_scene(geometry, &progress);
   stages.enter(0.07, 1.0);
-  const RadiositySettings& settings = scene.render.radiosity;
-  RadiosityOptions options = options_;
-  options.link_error = written_value(settings.link_error);
-  options.max_levels = settings.max_levels;
-  options.cluster_distance = written_value(settings.cluster_distance);
-  options.visibility_rays = settings.visibility_rays;
-  mesh_ = std::make_unique<RadiosityMesh>(build_radiosity_mesh(scene, geometry, *rays_, options, progress));
-  mesh_key_ = mesh_key(settings);
+  mesh_ = std::make_unique<RadiosityMesh>(build_radiosity_mesh(scene, geometry, *rays_, progress));
+  mesh_key_ = mesh_key(scene.render.radiosity);
   ++mesh_generation_;
   object_first_vertex_ = geometry.object_first_vertex;
   triangle_object_ = geometry.triangle_object;

@@ -95,7 +95,11 @@ class RadiosityRenderer final : public Renderer {
   void invalidate(SceneChange change) override;
 
   // Brings the solution up to date without rendering an image (what the C
-  // ABI's bake path needs). Throws Error like render.
+  // ABI's bake path needs). Throws Error like render. The scene must be a
+  // valid one (validate_scene, which the Session applies on load and on
+  // every edit): kd in [0, 1] (the reflectance rho), tolerance > 0 and
+  // max_iterations >= 1 are checked there once, with the messages a scene
+  // file gets, and not again here.
   void solve(const Scene& scene, const SceneGeometry& geometry, Progress& progress);
 
   // The solution's brightness at the vertices of scene.objects[object_index]
@@ -131,14 +135,6 @@ class RadiosityRenderer final : public Renderer {
   static constexpr const char* kNotConverged = "radiosity: the solve stopped after";
 
   const RadiosityStats& stats() const { return stats_; }
-  const RadiosityOptions& options() const { return options_; }
-  // New options take effect at the next remesh (set before the first render,
-  // or invalidate(SceneChange::geometry) after). Four come from the scene
-  // instead, whatever options_ holds: link_error, max_levels,
-  // cluster_distance and visibility_rays are render.radiosity's (a change
-  // of them re-meshes).
-  void set_options(const RadiosityOptions& options) { options_ = options; }
-
   // Views whose primary hits and locations are kept (core/film/kept_views.h:
   // the viewport's quick image and its refinement), most recently used
   // first: 36 bytes per sample, about 2.4 MB for the 256 x 256 Cornell box.
@@ -158,7 +154,6 @@ class RadiosityRenderer final : public Renderer {
                               int samples);
 
   // The stages of solve.
-  void check_solve_input(const Scene& scene) const;
   void build_mesh(const Scene& scene, const SceneGeometry& geometry, Progress& progress);
   void light_leaves(const Scene& scene, Progress& progress);
   void light_chunk(const Illumination& illumination, std::size_t begin, std::size_t end, std::uint64_t& rays);
@@ -181,7 +176,6 @@ class RadiosityRenderer final : public Renderer {
                      std::span<const Rgb> direct, std::span<const Rgb> emission) const;
   void record_render_stats(const Frame& frame);
 
-  RadiosityOptions options_;
   RadiosityStats stats_;
   std::shared_ptr<const RayScene> rays_;
   std::unique_ptr<RadiosityMesh> mesh_;

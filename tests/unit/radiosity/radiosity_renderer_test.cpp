@@ -70,14 +70,11 @@ float object_mean(const RadiosityRenderer& r, const Scene& s, std::size_t object
 }
 
 // Keeps each face one patch (no refinement below the base patches: the
-// scene's render.radiosity.max_levels) with accurate factors (the
-// renderer's quadrature order).
-void keep_one_patch_per_face(Scene& s, RadiosityRenderer& r) {
-  s.render.radiosity.max_levels = 0;
-  RadiosityOptions o;
-  o.quadrature_order = 12;
-  r.set_options(o);
-}
+// scene's render.radiosity.max_levels). The factors are then the renderer's
+// own adaptive quadrature's (at most 10 points a side, form_factor.h): the
+// cube's adjacent faces, whose kernel is singular along the shared edge,
+// take the most; measured, each face's row sum is within 2e-5 of 1.
+void keep_one_patch_per_face(Scene& s) { s.render.radiosity.max_levels = 0; }
 
 TEST(RadiosityRenderer, SixFaceCubeMatchesTheExactSolution) {
   // The issue's six-patch cube (floor E = 1, rho = 0.5) through meshing,
@@ -88,7 +85,7 @@ TEST(RadiosityRenderer, SixFaceCubeMatchesTheExactSolution) {
   s.materials[0].emission = Rgb(1.0f);
   const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
   RadiosityRenderer r;
-  keep_one_patch_per_face(s, r);
+  keep_one_patch_per_face(s);
   Progress progress;
   r.solve(s, g, progress);
   EXPECT_TRUE(r.stats().solve.converged);
@@ -119,13 +116,16 @@ TEST(RadiosityRenderer, FurnaceThroughThePipeline) {
       // struct would also reset inside_cube()'s solver tolerance (1e-5) to
       // 1e-3, above this test's 1e-4.
       s.render.radiosity.max_levels = RadiositySettings{}.max_levels;
-      if (!refined) keep_one_patch_per_face(s, r);
+      if (!refined) keep_one_patch_per_face(s);
       Progress progress;
       r.solve(s, g, progress);
       EXPECT_TRUE(r.stats().solve.converged);
       // The hierarchy's factor errors are amplified like the light, by
-      // 1/(1 - rho).
-      const float tol = refined ? 0.005f / (1.0f - rho) : 1e-4f;
+      // 1/(1 - rho). One patch per face, the row sums' 2e-5 (above) move B
+      // by rho / (1 - rho) times that (measured: 1.6e-4 at rho 0.9), plus
+      // the solve's tolerance. (Until issue 16 this test set a 12-point
+      // quadrature, which no scene can, and held 1e-4 at every rho.)
+      const float tol = refined ? 0.005f / (1.0f - rho) : 1e-5f + 2e-5f * rho / (1.0f - rho);
       for (std::size_t o = 0; o < 6; ++o) {
         EXPECT_NEAR(object_mean(r, s, o), expected, tol * expected) << "rho " << rho << " object " << o;
         if (!refined) {
@@ -542,7 +542,7 @@ TEST(RadiosityRenderer, ASolveStoppedBeforeItsToleranceWarnsWithATrueBound) {
   s.render.radiosity.max_iterations = 3;
   const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
   RadiosityRenderer r;
-  keep_one_patch_per_face(s, r);
+  keep_one_patch_per_face(s);
   Progress progress;
   r.solve(s, g, progress);
   const SolveReport& report = r.stats().solve;
@@ -583,9 +583,12 @@ TEST(RadiosityRenderer, ErrorsNameWhatIsWrong) {
   Scene s = lamp_scene();
   const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
   Progress progress;
+  // The settings and reflectances are validate_scene's to check (once, with
+  // a scene file's messages: scene_errors_test holds them), not the
+  // renderer's: a Session hands it valid scenes only.
   s.render.radiosity.tolerance = 0.0f;
   try {
-    r.solve(s, g, progress);
+    validate_scene(s);
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("render.radiosity.tolerance"), std::string::npos) << e.what();
