@@ -170,10 +170,11 @@ struct RadiositySettings {
   float tolerance = 1e-3f;      // residual bound at which the solver stops
   int max_iterations = 1000;
   RadiosityDisplay display = RadiosityDisplay::two_pass;
-  // The mesh's accuracy against its cost (extension, issue 16): the four of
-  // RadiosityOptions (core/radiosity/radiosity_mesh.h, which says exactly
-  // what each does) a user tunes; these defaults are the renderer's. The
-  // ranges are tests/scenes/README.md's (render.radiosity).
+  // The mesh's accuracy against its cost (extension, issue 16): the four
+  // knobs of the radiosity mesh a user tunes (core/radiosity/radiosity_mesh.h
+  // says exactly what each does; the balances that stay fixed are constants
+  // in radiosity_mesh.cpp). The ranges are tests/scenes/README.md's
+  // (render.radiosity).
   float link_error = 0.02f;       // (0, 1]: a link is accepted below this share of the mean transfer
   int max_levels = 4;             // [0, 10]: subdivision levels below a base patch
   float cluster_distance = 3.0f;  // [1, 100]: clusters nearer than this many radii are opened

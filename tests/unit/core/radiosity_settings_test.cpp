@@ -2,7 +2,7 @@
 // reach): render.radiosity.link_error, max_levels, cluster_distance and
 // visibility_rays, written in a scene file, read by the reader and handed
 // through the Session to the renderer (the path of `illum render` and
-// illum_load_scene), change the solve the way RadiosityOptions says; at
+// illum_load_scene), change the solve the way core/radiosity/radiosity_mesh.h says; at
 // their defaults the solve is the one the renderer made before they were
 // settable. The figures compared are the mesh's own counts (leaves, links,
 // visibility rays), not timings.
