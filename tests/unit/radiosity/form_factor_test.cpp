@@ -1,7 +1,9 @@
 // Form factors against closed-form answers (issue 5, "Must show").
 #include "core/radiosity/form_factor.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <vector>
 
@@ -146,6 +148,59 @@ TEST(FormFactor, Reciprocity) {
   const double aji = polygon_area(tri) * polygon_form_factor(tri, quad, 12);
   EXPECT_GT(aij, 0.01);
   EXPECT_NEAR(aij, aji, 1e-6 * aij);
+}
+
+// The textbook evaluation of Lambert's sum, every edge's angle from libm's
+// atan2 and the polygon clipped as Baum et al. do: an independent reference
+// for point_polygon_form_factor's own arctangent and its unclipped fast path.
+double libm_point_polygon_form_factor(const glm::dvec3& p, const glm::dvec3& n, const Poly& polygon) {
+  if (glm::dot(p - polygon[0], polygon_normal(polygon)) <= 0.0) return 0.0;
+  Poly r;
+  for (std::size_t k = 0; k < polygon.size(); ++k) {
+    const glm::dvec3 a = polygon[k] - p, b = polygon[(k + 1) % polygon.size()] - p;
+    const double da = glm::dot(n, a), db = glm::dot(n, b);
+    if (da >= 0.0) r.push_back(a);
+    if ((da >= 0.0) != (db >= 0.0)) r.push_back(a + da / (da - db) * (b - a));
+  }
+  if (r.size() < 3) return 0.0;
+  double sum = 0.0;
+  for (std::size_t k = 0; k < r.size(); ++k) {
+    const glm::dvec3 c = glm::cross(r[(k + 1) % r.size()], r[k]);
+    const double len = glm::length(c);
+    if (len > 0.0) sum += std::atan2(len, glm::dot(r[k], r[(k + 1) % r.size()])) * glm::dot(n, c) / len;
+  }
+  return std::max(0.0, sum / (2.0 * std::numbers::pi));
+}
+
+TEST(FormFactor, PointToPolygonAgreesWithTheLibmEvaluation) {
+  // Random points, normals and polygons (quads and triangles, near and far,
+  // cut by the tangent plane or not): the same factor to 1e-14 of the
+  // point's whole hemisphere, whatever edge angles from 0 to pi occur.
+  std::uint64_t state = 12345;
+  const auto uniform = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  const auto point = [&](double scale) { return scale * glm::dvec3(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5); };
+  int cut = 0, whole = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const double scale = i % 3 == 0 ? 0.1 : i % 3 == 1 ? 1.0 : 10.0;
+    const glm::dvec3 centre = point(4.0), u = point(scale), v = point(scale);
+    Poly poly = {centre, centre + u, centre + u + v};
+    if (i % 2 == 0) poly.push_back(centre + v);
+    const glm::dvec3 p = point(2.0);
+    const glm::dvec3 n = glm::normalize(point(1.0) + glm::dvec3(1e-3));
+    const double want = libm_point_polygon_form_factor(p, n, poly);
+    EXPECT_NEAR(point_polygon_form_factor(p, n, poly), want, 1e-14) << "case " << i;
+    bool all = true, any = false;
+    for (const glm::dvec3& q : poly) {
+      all &= glm::dot(n, q - p) >= 0.0;
+      any |= glm::dot(n, q - p) >= 0.0;
+    }
+    if (want > 0.0) (all ? whole : cut) += any ? 1 : 0;
+  }
+  EXPECT_GT(cut, 1000);  // both paths were taken
+  EXPECT_GT(whole, 1000);
 }
 
 TEST(FormFactor, FacingAwayOrBehindIsZero) {
