@@ -61,6 +61,10 @@ struct Solver {
   // it (empty: nothing): wide holds b - unlinked.
   std::vector<Rgb> unlinked;
   float change = 0.0f;  // largest |B_new - B_old| of a leaf in the current sweep
+  // The position in receivers of the tree that holds that leaf: where the
+  // next measure looks first (kNoTree: no sweep yet).
+  static constexpr std::size_t kNoTree = std::numeric_limits<std::size_t>::max();
+  std::size_t changed_most = kNoTree;
 
   void set(std::uint32_t e, const Rgb& v) {
     b[e] = v;
@@ -177,6 +181,13 @@ struct StoppingRule {
   bool too_large(float residual) const { return judged(residual) >= tolerance; }
 };
 
+void record_residual(const StoppingRule& rule, const SolverSettings& settings, float residual, SolveReport& report) {
+  report.residual = residual;
+  report.error_bound = rule.contraction > 0.0 ? report.residual / rule.contraction
+                                              : std::numeric_limits<double>::infinity();
+  report.converged = rule.judged(report.residual) < settings.tolerance;
+}
+
 // Measures the residual into `report`. `complete`: the whole maximum, for
 // the report the solve returns. Otherwise the measure only decides whether
 // to go on, and stops at the first receiver tree whose residual rules
@@ -186,6 +197,17 @@ struct StoppingRule {
 void measure(const Solver& s, const StoppingRule& rule, const SolverSettings& settings, bool complete,
              SolveReport& report, Progress& progress) {
   const RadiosityHierarchy& h = s.h;
+  // The tree whose leaf changed most in the last sweep holds the largest
+  // residual more often than not (the residual after a sweep is about the
+  // next sweep's change): when its residual alone rules convergence out,
+  // that is the measure's decision, at the cost of one tree instead of up
+  // to all of them (on the Cornell box's kd re-solves that tree alone
+  // decided every measure that did not end the solve). The same decision as
+  // a full measure's, so the same sweeps and the same result.
+  if (!complete && s.changed_most != Solver::kNoTree) {
+    const float r = s.residual(h.receivers[s.changed_most], Rgb(0.0f));
+    if (rule.too_large(r)) return record_residual(rule, settings, r, report);
+  }
   // Progress holds still meanwhile (a zero-width stage at the current point).
   ProgressStages stages(progress);
   const double done = std::min(1.0, static_cast<double>(report.iterations) / settings.max_iterations);
@@ -207,10 +229,7 @@ void measure(const Solver& s, const StoppingRule& rule, const SolverSettings& se
   });
   float worst = 0.0f;
   for (float w : chunk_worst) worst = std::max(worst, w);
-  report.residual = worst;
-  report.error_bound = rule.contraction > 0.0 ? report.residual / rule.contraction
-                                              : std::numeric_limits<double>::infinity();
-  report.converged = rule.judged(report.residual) < settings.tolerance;
+  record_residual(rule, settings, worst, report);
 }
 
 // One Gauss–Seidel sweep over the receivers' trees: each tree gathers from
@@ -221,7 +240,9 @@ void sweep(Solver& s, Progress& progress) {
   for (std::size_t i = 0; i < s.h.receivers.size(); ++i) {
     if ((i & 255) == 0) progress.check_cancelled();
     const std::uint32_t r = s.h.receivers[i];
+    const float before = s.change;
     s.update(r, Rgb(0.0f));
+    if (s.change > before) s.changed_most = i;
     s.pull_ancestors(r);
   }
 }
