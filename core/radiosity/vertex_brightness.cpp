@@ -60,6 +60,41 @@ int child_containing(const Cell& c, bool triangle, double x, double y) {
   return lx + ly >= s + h ? 1 : 3;
 }
 
+// Bit k of out[r]: edge k of root r (corner k to corner k + 1) is open, no
+// other root having an edge between the same two input vertices: a room's
+// wall meeting the floor at a corner, the open front of a box, a block
+// standing on the floor; not a seam inside a smooth mesh.
+std::vector<std::uint8_t> open_root_edges(const PatchMesh& pm, std::size_t vertex_count) {
+  auto key = [](std::uint32_t a, std::uint32_t b) {
+    return static_cast<std::uint64_t>(std::min(a, b)) << 32 | std::max(a, b);
+  };
+  auto valid = [&](std::uint32_t a, std::uint32_t b) { return a < vertex_count && b < vertex_count && a != b; };
+  std::unordered_map<std::uint64_t, int> count;
+  for (const PatchRoot& r : pm.roots)
+    for (int k = 0; k < r.sides; ++k)
+      if (valid(r.vertices[k], r.vertices[(k + 1) % r.sides])) ++count[key(r.vertices[k], r.vertices[(k + 1) % r.sides])];
+  std::vector<std::uint8_t> out(pm.roots.size(), 0);
+  for (std::size_t ri = 0; ri < pm.roots.size(); ++ri) {
+    const PatchRoot& r = pm.roots[ri];
+    for (int k = 0; k < r.sides; ++k) {
+      const std::uint32_t a = r.vertices[k], b = r.vertices[(k + 1) % r.sides];
+      if (!valid(a, b) || count[key(a, b)] == 1) out[ri] |= static_cast<std::uint8_t>(1u << k);
+    }
+  }
+  return out;
+}
+
+// Whether lattice point l of root r lies on one of the edges in `open` (bits
+// as open_root_edges').
+bool on_open_edge(const PatchRoot& r, std::uint8_t open, const glm::u64vec2& l) {
+  const std::uint64_t L = kLatticeSize;
+  if (!r.is_quad())
+    return ((open & 1) && l.y == 0) || ((open & 2) && l.x + l.y == L) || ((open & 4) && l.x == 0);
+  const std::uint64_t U = L * r.nu, V = L * r.nv;
+  return ((open & 1) && l.y == 0) || ((open & 2) && l.x == U) || ((open & 4) && l.y == V) ||
+         ((open & 8) && l.x == 0);
+}
+
 }  // namespace
 
 VertexBrightness::VertexBrightness(const RadiosityMesh& mesh, std::size_t vertex_count, Progress& progress) {
@@ -83,6 +118,11 @@ VertexBrightness::VertexBrightness(const RadiosityMesh& mesh, std::size_t vertex
       leaf_nodes_[4 * i + k] = nodes.emplace(key_of(c.root, l[k]), static_cast<std::uint32_t>(nodes.size())).first->second;
   }
   node_count_ = nodes.size();
+  // Nodes on open root edges (extrapolated by update).
+  const std::vector<std::uint8_t> open = open_root_edges(pm, vertex_count);
+  node_open_.assign(node_count_, 0);
+  for (const auto& [k, n] : nodes)
+    if (open[k.root] && on_open_edge(pm.roots[k.root], open[k.root], glm::u64vec2(k.a, k.b))) node_open_[n] = 1;
   // Root corners that are input vertices.
   auto root_corner = [&](const PatchRoot& r, int k) {
     const std::uint64_t L = kLatticeSize;
@@ -135,9 +175,49 @@ void VertexBrightness::update(const RadiosityMesh& mesh, std::span<const Rgb> br
   std::vector<Rgb> value(node_count_);
   for (std::size_t n = 0; n < node_count_; ++n) value[n] = node[n].w > 0.0 ? Rgb(glm::dvec3(node[n]) / node[n].w) : Rgb(0.0f);
   for (const auto& [n, v] : vertex_nodes_) value[n] = vertices_[v];
+  extrapolate_open_edges(mesh, brightness, value);
   for (const auto& [n, a, b] : t_ops_) value[n] = 0.5f * (value[a] + value[b]);
   for (std::size_t i = 0; i < leaf_nodes_.size(); ++i)
     corners_[i] = leaf_nodes_[i] != kNoIndex ? value[leaf_nodes_[i]] : Rgb(0.0f);
+}
+
+// The nodes on open edges: the mean of the leaves touching such a node is the
+// brightness half a leaf inside the edge, not at it, which biases the edge by
+// the brightness's slope across the leaf (a concave corner reads dark where
+// the indirect light rises into it, the open front of a box bright where it
+// falls off). Instead each leaf touching an open edge shifts its corners on
+// it by one amount so that its corners' mean (the mean of its bilinear or
+// linear interpolant) is the leaf's own brightness: linear extrapolation from
+// its inner corners, exact for brightness linear over the leaf; a node takes
+// the area-weighted mean of its leaves' proposals, an input vertex that of
+// all its nodes'. Leaves with no inner corner keep the means; values are
+// clamped at 0.
+void VertexBrightness::extrapolate_open_edges(const RadiosityMesh& mesh, std::span<const Rgb> brightness,
+                                              std::vector<Rgb>& value) const {
+  const RadiosityHierarchy& h = mesh.hierarchy;
+  std::vector<glm::dvec4> proposal(node_count_, glm::dvec4(0.0));  // (sum A v, sum A)
+  for (std::size_t i = 0; i < mesh.leaves.size(); ++i) {
+    const std::uint32_t* ln = &leaf_nodes_[4 * i];
+    int corners = 0, on_edge = 0;
+    glm::dvec3 sum(0.0), edge_sum(0.0);
+    for (int k = 0; k < 4 && ln[k] != kNoIndex; ++k, ++corners) {
+      sum += glm::dvec3(value[ln[k]]);
+      if (node_open_[ln[k]]) {
+        edge_sum += glm::dvec3(value[ln[k]]);
+        ++on_edge;
+      }
+    }
+    if (on_edge == 0 || on_edge == corners) continue;
+    const std::uint32_t e = mesh.leaves[i];
+    const glm::dvec3 shift = (static_cast<double>(corners) * glm::dvec3(brightness[e]) - sum) / static_cast<double>(on_edge);
+    for (int k = 0; k < corners; ++k)
+      if (node_open_[ln[k]]) proposal[ln[k]] += glm::dvec4(static_cast<double>(h.area[e]) * (glm::dvec3(value[ln[k]]) + shift), h.area[e]);
+  }
+  std::vector<glm::dvec4> at_vertex(vertices_.size(), glm::dvec4(0.0));
+  for (const auto& [n, v] : vertex_nodes_) at_vertex[v] += proposal[n];
+  for (const auto& [n, v] : vertex_nodes_) proposal[n] = at_vertex[v];
+  for (std::size_t n = 0; n < node_count_; ++n)
+    if (proposal[n].w > 0.0) value[n] = glm::max(Rgb(glm::dvec3(proposal[n]) / proposal[n].w), Rgb(0.0f));
 }
 
 VertexBrightness::Location VertexBrightness::locate(const RadiosityMesh& mesh, std::uint32_t root,
@@ -193,7 +273,7 @@ VertexBrightness::Location VertexBrightness::locate(const RadiosityMesh& mesh, s
 std::size_t VertexBrightness::memory_bytes() const {
   return root_first_base_.capacity() * 4 + leaf_slot_.capacity() * 4 + corners_.capacity() * sizeof(Rgb) +
          vertices_.capacity() * sizeof(Rgb) + leaf_nodes_.capacity() * 4 + vertex_nodes_.capacity() * 8 +
-         t_ops_.capacity() * 12;
+         t_ops_.capacity() * 12 + node_open_.capacity();
 }
 
 }  // namespace illum

@@ -9,8 +9,13 @@
 // every root sharing that vertex, so a smooth mesh stays smooth across its
 // triangles. A T-vertex (a small leaf's corner inside the edge of a larger
 // neighbour) takes the value interpolated along that edge, so brightness has
-// no cracks where refinement levels meet. A point is then interpolated from
-// its leaf's corners: bilinearly in quads, linearly in triangles.
+// no cracks where refinement levels meet. On an open edge (a root's edge no
+// other root shares: where a wall meets the floor, the open front of a box,
+// a block's foot) a mean of the leaves is the brightness half a leaf inside,
+// so there the corners are extrapolated instead (extrapolate_open_edges).
+// A point is then interpolated from its leaf's corners: bilinearly in quads,
+// linearly in triangles. The input vertices' values (input_vertices, the
+// bake's) stay the plain area-weighted means.
 #include <array>
 #include <cstdint>
 #include <utility>
@@ -65,6 +70,9 @@ class VertexBrightness {
   std::vector<std::uint32_t> leaf_nodes_;       // 4 per leaf (kNoIndex past a triangle's third)
   std::vector<std::pair<std::uint32_t, std::uint32_t>> vertex_nodes_;  // (node, input vertex)
   std::vector<std::array<std::uint32_t, 3>> t_ops_;  // node <- mean of two nodes, in order
+  std::vector<std::uint8_t> node_open_;  // per node: on an open root edge (open_root_edges)
+  void extrapolate_open_edges(const RadiosityMesh& mesh, std::span<const Rgb> brightness,
+                              std::vector<Rgb>& value) const;
 };
 
 }  // namespace illum

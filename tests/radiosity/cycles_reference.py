@@ -16,6 +16,10 @@
 #   cornell_blob_cycles_4096spp.exr: cornell_blob.json (make_cornell_blob.py), --samples 2048,
 #       seeds 0 and 1 (27 and 12 minutes on the shared 2-core machine), averaged with
 #       oiiotool blob_seed0.exr blob_seed1.exr --add --mulc 0.5 -d float --compression zip -o ...
+#   cornell_box_cycles_direct_4096spp.exr: tests/scenes/cornell_box.json, --bounces 0 (the lamp's
+#       light reflected once, nothing more), --samples 2048, seeds 0 and 1 (3.5 minutes each on
+#       one thread), averaged as above. It reads 1-7 % low where the lamp is seen at grazing
+#       angles (check_direct_light.py).
 #
 # Only what the radiosity references need is read: inline or buffer meshes,
 # object transforms, materials' kd and emission, a perspective camera given
@@ -41,6 +45,9 @@ def parse_args():
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--resolution", type=int, nargs=2, default=None)
     p.add_argument("--threads", type=int, default=0)
+    # 0: direct light only (the emitters' light reflected once), to check
+    # the two-pass display's first pass on its own.
+    p.add_argument("--bounces", type=int, default=128)
     return p.parse_args(argv)
 
 
@@ -148,7 +155,7 @@ def configure_render(args, resolution):
     c.use_adaptive_sampling = False
     c.use_denoising = False
     c.seed = args.seed
-    c.max_bounces = c.diffuse_bounces = 128
+    c.max_bounces = c.diffuse_bounces = args.bounces
     c.glossy_bounces = c.transmission_bounces = c.volume_bounces = c.transparent_max_bounces = 0
     c.sample_clamp_direct = c.sample_clamp_indirect = 0.0
     c.caustics_reflective = c.caustics_refractive = False

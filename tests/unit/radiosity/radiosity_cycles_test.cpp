@@ -13,9 +13,14 @@
 // brightness is the input E, and a pixel the lamp's edge crosses is clamped
 // after the pixel filter in Cycles' image (17 x coverage, 1 for any cover
 // over 6 %) but sample by sample in Illum's, so those blocks measured the
-// clamp (up to 79 % apart) rather than the light. The reference's own noise
-// over such blocks has not been measured yet (the two seeds' renders were
-// averaged; comparing them is the way to do it).
+// clamp (up to 79 % apart) rather than the light.
+//
+// Whether the comparison itself is sound (camera, pixel centres, the
+// emitter's radiance, its area, the film filter) is checked on the direct
+// light alone (DirectLightMatchesCyclesDirectOnly): there the two agree to
+// 1.25 %, the lamp's edges to 0.01 pixel, and what differs is Cycles' own:
+// see that test. What the full comparison measures is therefore the
+// interreflected light, the interpolated second pass of the two-pass display.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -23,6 +28,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/base/render_passes.h"
 #include "core/geometry/camera_model.h"
 #include "core/geometry/scene_geometry.h"
 #include "core/image/image.h"
@@ -99,13 +105,9 @@ struct Comparison {
   RadiosityStats stats;
 };
 
-// Illum's radiosity image of `scene_file` at the reference's resolution
-// against the reference, both under ILLUM_SOURCE_DIR; printed under `name`.
-// ILLUM_RADIOSITY_CYCLES_IMAGE=<folder> writes Illum's image there.
-Comparison compare_with_cycles(const char* name, const std::string& scene_file, const std::string& reference_file) {
-  const std::string dir = std::string(ILLUM_SOURCE_DIR);
-  Scene scene = read_scene_file(dir + scene_file);
-  const Image reference = read_image(dir + reference_file);
+// `scene_file` (under ILLUM_SOURCE_DIR) at the resolution of `reference`.
+Scene scene_like(const std::string& scene_file, const Image& reference) {
+  Scene scene = read_scene_file(std::string(ILLUM_SOURCE_DIR) + scene_file);
   scene.camera.width = reference.width;
   scene.camera.height = reference.height;
   // Cycles' 1-pixel box filter: the pixel's mean, which 256 stratified
@@ -114,6 +116,15 @@ Comparison compare_with_cycles(const char* name, const std::string& scene_file, 
   // bottom (covered 16 % in Cycles' image, 25 % by 4 sample rows), which put
   // the blocks there 6-11 % bright: a coverage error, not a lighting one.
   scene.render.samples = 256;
+  return scene;
+}
+
+// Illum's radiosity image of `scene_file` at the reference's resolution
+// against the reference, both under ILLUM_SOURCE_DIR; printed under `name`.
+// ILLUM_RADIOSITY_CYCLES_IMAGE=<folder> writes Illum's image there.
+Comparison compare_with_cycles(const char* name, const std::string& scene_file, const std::string& reference_file) {
+  const Image reference = read_image(std::string(ILLUM_SOURCE_DIR) + reference_file);
+  const Scene scene = scene_like(scene_file, reference);
   const SceneGeometry geometry = build_scene_geometry(scene, NormalWeighting::equal);
   RadiosityRenderer renderer;
   Progress progress;
@@ -130,21 +141,30 @@ Comparison compare_with_cycles(const char* name, const std::string& scene_file, 
   return {e, st};
 }
 
-TEST(RadiosityCycles, CornellBoxStaysWithinFourPointSixPercentOfCycles) {
+TEST(RadiosityCycles, CornellBoxStaysWithinFourPointFivePercentOfCycles) {
   const Comparison c = compare_with_cycles("cornell_box", "/tests/scenes/cornell_box.json",
                                            "/tests/radiosity/cornell_box_cycles_8192spp.exr");
   EXPECT_GT(c.error.ceiling_blocks, 40);
   // The issue asks for 2 % on both. Not reached yet: these limits hold what
-  // is reached (a regression net, measured 4.49 % and 5.05 %; 5.31 % and
-  // 5.98 % before the refinement followed the emitter's shadows, at 16
-  // samples). With the emitter's direct light gathered per pixel
-  // (emitter_light.h) the lit faces are within 1-3 %; what is left is
-  // indirect light: the ceiling, lit only indirectly, reads about 3.5 %
-  // dark (cluster links: cluster_distance 6 brings its mean to -0.8 %), the
-  // floor between the blocks and the tall block's foot 10-20 % dark, the
-  // short block's front face at its foot up to 30 % bright.
+  // is reached, just above it (a regression net: measured 4.43 % and, on the
+  // ceiling, 5.27 %; 4.49 % and 5.02 % before the open edges were
+  // extrapolated (vertex_brightness.h), 5.31 % and 5.98 % before the
+  // refinement followed the emitter's shadows, at 16 samples). The error map
+  // (ours / Cycles per block): the direct light is right (see
+  // DirectLightMatchesCyclesDirectOnly); the interreflected light is not:
+  // the short block's front face at its foot 20-50 % bright (it faces the
+  // floor the block itself shadows, seen through links to coarser floor
+  // elements), the tall block's front face low down 12-20 % dark, the
+  // ceiling, lit only indirectly, 5-8 % dark (cluster links:
+  // cluster_distance 6 brings its mean near 0), the concave corners 9-15 %
+  // dark along the diagonals. A one-bounce final gather of the solution per
+  // pixel (the displayed indirect light as rho times the solution's
+  // brightness seen along cosine-distributed rays, instead of its
+  // interpolation) measured 2.36 % with one ray per sample and 1.71 % with
+  // four (at 256 samples): those are errors of the links and of the
+  // interpolation, not of the solution's light one bounce on.
   std::printf("  NOT AT THE ISSUE'S TARGET (2 %%): held at what is reached\n");
-  EXPECT_LT(c.error.rms, 0.046);
+  EXPECT_LT(c.error.rms, 0.045);
   EXPECT_LT(c.error.ceiling_rms, 0.053);
 }
 
@@ -155,20 +175,65 @@ TEST(RadiosityCycles, CornellBoxStaysWithinFourPointSixPercentOfCycles) {
 // the Cornell box's (cycles_reference.py, 128 x 128, seeds 0 and 1 at 2048
 // samples each, averaged); the two seeds' images differ by 0.59 % relative
 // RMS over 4 x 4 blocks, so the average's own noise is about 0.3 %.
-TEST(RadiosityCycles, HighPolygonBoxStaysWithinSixPercentOfCycles) {
+TEST(RadiosityCycles, HighPolygonBoxStaysWithinFivePointNinePercentOfCycles) {
   const Comparison c = compare_with_cycles("cornell_blob", "/tests/radiosity/cornell_blob.json",
                                            "/tests/radiosity/cornell_blob_cycles_4096spp.exr");
   EXPECT_GT(c.error.ceiling_blocks, 40);
   EXPECT_GT(c.stats.mesh.base_patches, 20000u) << "the blob's triangles are kept, not merged";
-  // Not at the issue's 2 % yet (a regression net at what is reached,
-  // measured 5.86 % and 4.97 %; 6.29 % and 5.05 % before the refinement
-  // followed the emitter's shadows, at 16 samples): the contact shadow under the blob and its
-  // underside, lit only indirectly, read up to 66 % bright in the darkest
-  // blocks (direction-blind cluster brightness, RadiosityOptions::
-  // near_cluster_share), the open front edges as in the Cornell box.
+  // Not at the issue's 2 % yet (a regression net just above what is
+  // reached: measured 5.81 % and 5.06 %; 5.86 % and 4.97 % before the open
+  // edges were extrapolated, 6.29 % and 5.05 % before the refinement
+  // followed the emitter's shadows, at 16 samples): the contact shadow
+  // under the blob and its underside, lit only indirectly, read up to 66 %
+  // bright in the darkest blocks (direction-blind cluster brightness), the
+  // open front edges as in the Cornell box. The per-pixel final gather
+  // described above measured 2.75 % (one ray per sample) and 2.57 % (four).
   std::printf("  NOT AT THE ISSUE'S TARGET (2 %%): held at what is reached\n");
-  EXPECT_LT(c.error.rms, 0.06);
+  EXPECT_LT(c.error.rms, 0.059);
   EXPECT_LT(c.error.ceiling_rms, 0.052);
+}
+
+// The comparison's own check: the two-pass display's first pass (the
+// emitter's light reflected once, per pixel, plus its own emission) against
+// Cycles with no bounce at all (cycles_reference.py --bounces 0,
+// tests/radiosity/cornell_box_cycles_direct_4096spp.exr: seeds 0 and 1 at
+// 2048 samples each, averaged; the two differ by 0.20 % relative RMS over
+// 4 x 4 blocks). An independent reference, with one known fault of its own:
+// where the lamp is seen at grazing angles (the side walls' and the back
+// wall's upper parts), Cycles 3.4's image is 1-7 % below the exact value
+// of Lambert's closed form for the unoccluded lamp, evaluated outside
+// Illum (tests/radiosity/check_direct_light.py), while Illum's pass agrees
+// with that closed form to 1e-4 there (its point-to-polygon factor is the
+// same formula, so that agreement shows the feelers, the camera and the
+// pixel filter, not the formula). That fault is most of the 1.25 % measured
+// here; edge pixels (regular 16 x 16 samples against Cycles' random ones)
+// are the rest. Carried into the full reference by the first bounce, it is
+// worth 0.63 % RMS there (corrected by Illum's first pass, the Cornell
+// figure above goes 4.43 -> 4.46 %): small beside what the interreflected
+// light still misses, so the full reference is kept as rendered.
+TEST(RadiosityCycles, DirectLightMatchesCyclesDirectOnly) {
+  const Image reference =
+      read_image(std::string(ILLUM_SOURCE_DIR) + "/tests/radiosity/cornell_box_cycles_direct_4096spp.exr");
+  const Scene scene = scene_like("/tests/scenes/cornell_box.json", reference);
+  const SceneGeometry geometry = build_scene_geometry(scene, NormalWeighting::equal);
+  RadiosityRenderer renderer;
+  Progress progress;
+  RenderRequest request;
+  request.passes = {Pass::emission, Pass::direct};
+  PassBuffers passes;
+  renderer.render_passes(scene, geometry, request, passes, progress);
+  Image first_pass(reference.width, reference.height);
+  const PassBuffer* emission = passes.find(Pass::emission);
+  const PassBuffer* direct = passes.find(Pass::direct);
+  ASSERT_TRUE(emission && direct);
+  for (std::size_t i = 0; i < first_pass.pixels.size(); ++i)
+    for (int c = 0; c < 3; ++c) first_pass.pixels[i][c] = emission->values[3 * i + c] + direct->values[3 * i + c];
+  const BlockError e = block_error(scene, first_pass, reference);
+  std::printf("cornell_box direct light vs Cycles direct only: relative RMS %.2f%% over %d blocks (worst %.1f%%)\n",
+              100.0 * e.rms, e.blocks, 100.0 * e.worst);
+  // A regression net just above what is measured (1.25 %), see above.
+  EXPECT_LT(e.rms, 0.013);
+  EXPECT_GT(e.blocks, 600);
 }
 
 }  // namespace
