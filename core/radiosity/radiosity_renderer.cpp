@@ -279,7 +279,10 @@ Image RadiosityRenderer::render_passes(const Scene& scene, const SceneGeometry& 
   const EmitterLight* emitters = two_pass && !emitters_.empty() ? &emitters_ : nullptr;
   const SampleGrid grid(std::max(1, scene.render.samples));
   std::vector<Tile> tiles = make_tiles(width, height, kTileSize);
-  KeptSamples::View* kept = view_for(scene, geometry, tiles, grid.count());
+  // A one-shot render (ViewKeeping::discard, the CLI) traces and locates
+  // into per-tile buffers instead of filling a kept view nothing reads again.
+  KeptSamples::View* kept =
+      request.views == ViewKeeping::keep ? view_for(scene, geometry, tiles, grid.count()) : nullptr;
   Frame frame{geometry, scene.materials, CameraModel(scene.camera, width, height), grid, std::move(tiles), kept,
               glm::vec4(scene.background, 0.0f), two_pass ? indirect_brightness() : vertex_brightness_, lamps.get(),
               emitters, progress, {}, {}, {}};

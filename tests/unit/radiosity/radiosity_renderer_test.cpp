@@ -464,6 +464,26 @@ TEST(RadiosityRenderer, TwoViewsKeepTheirHits) {
   }
 }
 
+TEST(RadiosityRenderer, ADiscardRenderKeepsNoView) {
+  // A caller that renders once (the CLI) asks for ViewKeeping::discard: the
+  // same image, nothing kept, so the next render of the view traces again.
+  Scene s = lamp_scene();
+  const SceneGeometry g = build_scene_geometry(s, NormalWeighting::equal);
+  const std::uint64_t samples = static_cast<std::uint64_t>(s.camera.width) * s.camera.height;
+  RadiosityRenderer r;
+  Progress progress;
+  RenderRequest once;
+  once.views = ViewKeeping::discard;
+  PassBuffers none;
+  const Image image = r.render_passes(s, g, once, none, progress);
+  EXPECT_TRUE(same_pixels(image, fresh_image(s)));
+  EXPECT_EQ(r.stats().view_bytes, 0u);
+  EXPECT_EQ(r.stats().render_rays, samples);
+  EXPECT_TRUE(same_pixels(r.render(s, g, progress), image));
+  EXPECT_EQ(r.stats().render_rays, samples) << "nothing was kept to reuse";
+  EXPECT_GT(r.stats().view_bytes, 0u) << "a keeping render keeps";
+}
+
 TEST(RadiosityRenderer, CancelledRenderLeavesNoStaleHits) {
   // Cancelled part way through the image: the tiles done keep their hits,
   // the others are traced by the next render, which is the image of a
