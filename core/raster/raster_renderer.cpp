@@ -59,7 +59,7 @@ constexpr std::uint64_t max_factor_bytes = std::uint64_t{256} << 20;
 
 struct ShadeContext {
   const Scene& scene;
-  const SceneGeometry& geometry;
+  const RasterGeometry& geometry;
   const std::vector<Material>& materials;
   const std::vector<PreparedLight>& lights;
   const CameraModel& camera;
@@ -67,6 +67,7 @@ struct ShadeContext {
   Rgb background;
   const VisibilityBuffer& visibility;
   const std::uint32_t* vertex_material;
+  const std::uint32_t* vertex_slot;  // a needed vertex's index into the colours below
   const glm::vec3* vertex_front;
   const glm::vec3* vertex_back;
   LightFactorBuffer& factors;
@@ -102,6 +103,20 @@ struct SampleShader {
   Rgb cached_added_corners[3]{};
   std::uint32_t map_triangle = no_triangle;
   TriangleUvMap map{};
+  // The material of the triangle the cached colours are for.
+  std::uint32_t cached_material = 0;
+  // The last triangle looked up, in world space: an instance's corners are
+  // placed once per run of samples on it.
+  std::uint32_t world_id = no_triangle;
+  WorldTriangle world_triangle{};
+
+  const WorldTriangle& world(std::uint32_t id) {
+    if (world_id != id) {
+      world_triangle = ctx.geometry.triangle(id).world;
+      world_id = id;
+    }
+    return world_triangle;
+  }
 
   bool textured(std::uint32_t material) const { return Textured && ctx.textures.textured(material); }
 
@@ -111,15 +126,19 @@ struct SampleShader {
     return clamp01(shade_point(model, ctx.lights, {p, n, ctx.camera.to_eye(p)}, m));
   }
 
-  Rgb corner_colour(std::uint32_t v, bool back, std::uint32_t material, Rgb& added) const {
+  // Corner v (a flattened vertex index) at world position p with vertex
+  // normal `normal`.
+  Rgb corner_colour(std::uint32_t v, const glm::vec3& p, const glm::vec3& normal, bool back, std::uint32_t material,
+                    Rgb& added) const {
     if (ctx.vertex_material[v] == material) {
-      if (Textured && cached_textured) added = back ? ctx.vertex_back_added[v] : ctx.vertex_front_added[v];
-      return back ? ctx.vertex_back[v] : ctx.vertex_front[v];
+      // Needed (find_needed_vertices marked it for this triangle and side).
+      const std::uint32_t k = ctx.vertex_slot[v];
+      if (Textured && cached_textured) added = back ? ctx.vertex_back_added[k] : ctx.vertex_front_added[k];
+      return back ? ctx.vertex_back[k] : ctx.vertex_front[k];
     }
     // A vertex on a material boundary: its cached colours are for another
     // material, so light this corner here.
-    const glm::vec3& p = ctx.geometry.positions[v];
-    const glm::vec3 n = back ? -ctx.geometry.normals[v] : ctx.geometry.normals[v];
+    const glm::vec3 n = back ? -normal : normal;
     if (!(Textured && cached_textured)) return lit(p, n, ctx.materials[material]);
     added = lit(p, n, ctx.split.added[material]);
     return lit(p, n, ctx.split.modulated[material]);
@@ -128,18 +147,21 @@ struct SampleShader {
   // Gouraud: triangle id's corner colours, looked up once a run. Out of
   // line so that the per-sample loop around it keeps its state in registers.
   [[gnu::noinline]] void cache_corners(std::uint32_t id) {
-    const SceneGeometry& g = ctx.geometry;
-    const glm::uvec3 tri = g.triangles[id];
-    const std::uint32_t material = g.triangle_material[id];
-    const bool back = !front_facing(ctx.camera, g.face_normals[id], g.positions[tri.x]) && ctx.reverses_back_faces;
-    cached_textured = textured(material);
-    for (int k = 0; k < 3; ++k) cached_corners[k] = corner_colour(tri[k], back, material, cached_added_corners[k]);
+    const RasterGeometry::Triangle tri = ctx.geometry.triangle(id);
+    const WorldTriangle& w = tri.world;
+    const bool back = !front_facing(ctx.camera, w.face_normal, w.positions[0]) && ctx.reverses_back_faces;
+    cached_textured = textured(w.material);
+    cached_material = w.material;
+    for (int k = 0; k < 3; ++k)
+      cached_corners[k] =
+          corner_colour(tri.corners[k], w.positions[k], w.normals[k], back, w.material, cached_added_corners[k]);
     cached_triangle = id;
   }
 
   const TriangleUvMap& uv_map(std::uint32_t id) {
     if (map_triangle != id) {
-      map = MaterialTextures::triangle_map(ctx.geometry, SceneGeometry::kNoInstance, id);
+      const RasterGeometry::Part& part = ctx.geometry.part_of_triangle(id);
+      map = MaterialTextures::triangle_map(ctx.geometry.scene(), part.instance, RasterGeometry::source(part, id));
       map_triangle = id;
     }
     return map;
@@ -150,12 +172,11 @@ struct SampleShader {
   Rgb modulate(const VisibilitySample& s, SamplePos at, const Rgb& primary, const Rgb& added) {
     const std::uint32_t id = s.triangle;
     const TextureFootprint footprint = sample_footprint(ctx.visibility, ctx.camera, uv_map(id), s, at);
-    const Rgb t = ctx.textures.kd_factor(ctx.geometry.triangle_material[id], footprint);
+    const Rgb t = ctx.textures.kd_factor(cached_material, footprint);
     return clamp01(t * primary + added);
   }
 
   Rgb operator()(const VisibilitySample& s, std::size_t index, SamplePos at) {
-    const SceneGeometry& g = ctx.geometry;
     const std::uint32_t id = s.triangle;
     if constexpr (S == Shading::flat) {
       if (id == cached_triangle)
@@ -168,24 +189,25 @@ struct SampleShader {
       const Rgb added = b0 * cached_added_corners[0] + s.b1 * cached_added_corners[1] + s.b2 * cached_added_corners[2];
       return modulate(s, at, primary, added);
     }
-    const glm::uvec3 tri = g.triangles[id];
-    const std::uint32_t material = g.triangle_material[id];
-    const glm::vec3& face_normal = g.face_normals[id];
-    const glm::vec3& p0 = g.positions[tri.x];
+    const WorldTriangle& w = world(id);
+    const std::uint32_t material = w.material;
+    const glm::vec3& face_normal = w.face_normal;
+    const glm::vec3& p0 = w.positions[0];
     const bool back = !front_facing(ctx.camera, face_normal, p0) && ctx.reverses_back_faces;
     const float b0 = 1.0f - s.b1 - s.b2;
     if constexpr (S == Shading::flat) {
-      const glm::vec3 centroid = (p0 + g.positions[tri.y] + g.positions[tri.z]) * (1.0f / 3.0f);
+      const glm::vec3 centroid = (p0 + w.positions[1] + w.positions[2]) * (1.0f / 3.0f);
       const glm::vec3 n = back ? -face_normal : face_normal;
       cached_triangle = id;
+      cached_material = material;
       cached_textured = textured(material);
       if (!(Textured && cached_textured)) return cached_colour = lit(centroid, n, ctx.materials[material]);
       cached_colour = lit(centroid, n, ctx.split.modulated[material]);
       cached_added = lit(centroid, n, ctx.split.added[material]);
       return modulate(s, at, cached_colour, cached_added);
     } else {
-      const glm::vec3 p = b0 * p0 + s.b1 * g.positions[tri.y] + s.b2 * g.positions[tri.z];
-      const glm::vec3 ni = b0 * g.normals[tri.x] + s.b1 * g.normals[tri.y] + s.b2 * g.normals[tri.z];
+      const glm::vec3 p = b0 * p0 + s.b1 * w.positions[1] + s.b2 * w.positions[2];
+      const glm::vec3 ni = b0 * w.normals[0] + s.b1 * w.normals[1] + s.b2 * w.normals[2];
       const float len = glm::length(ni);
       glm::vec3 n = len > 0.0f ? ni / len : face_normal;
       if (back) n = -n;
@@ -343,6 +365,13 @@ void check_geometry(const Scene& scene, const SceneGeometry& g) {
       throw Error(Status::invalid_argument, "geometry.triangle_material[" + std::to_string(t) + "]",
                   "material " + std::to_string(g.triangle_material[t]) + " does not exist (the scene has " +
                       std::to_string(nm) + ")");
+  for (const InstanceGeometry& i : g.instances)
+    for (std::size_t slot = 0; slot < i.materials.size(); ++slot)
+      if (i.materials[slot] >= nm)
+        throw Error(Status::invalid_argument,
+                    "objects[" + std::to_string(i.object) + "].materials[" + std::to_string(slot) + "]",
+                    "material " + std::to_string(i.materials[slot]) + " does not exist (the scene has " +
+                        std::to_string(nm) + ")");
 }
 
 }  // namespace
@@ -359,9 +388,9 @@ bool RasterRenderer::visibility_matches(const Scene& scene, const SceneGeometry&
          geometry_generation_ == geometry.generation;
 }
 
-void RasterRenderer::find_needed_vertices(const SceneGeometry& g, const CameraModel& camera, bool reverses,
+void RasterRenderer::find_needed_vertices(const RasterGeometry& g, const CameraModel& camera, bool reverses,
                                           int threads, Progress& progress) {
-  vertex_needed_.assign(g.positions.size(), 0);
+  vertex_needed_.assign(g.vertex_count(), 0);
   const VisibilityBuffer& vis = visibility_;
   parallel_for(static_cast<std::size_t>(vis.tile_count()), threads, progress, [&](std::size_t t) {
     const VisibilitySample* block = vis.data() + t * vis.tile_capacity();
@@ -374,22 +403,31 @@ void RasterRenderer::find_needed_vertices(const SceneGeometry& g, const CameraMo
         const std::uint32_t id = block[static_cast<std::size_t>(r) * vis.tile_sample_width() + i].triangle;
         if (id == last || id == no_triangle) continue;
         last = id;
-        const glm::uvec3 tri = g.triangles[id];
-        const bool back = reverses && !front_facing(camera, g.face_normals[id], g.positions[tri.x]);
+        const RasterGeometry::Triangle tri = g.triangle(id);
+        const bool back = reverses && !front_facing(camera, tri.world.face_normal, tri.world.positions[0]);
         const std::uint8_t bit = back ? need_back : need_front;
         for (int k = 0; k < 3; ++k) {
-          const std::uint32_t v = tri[k];
-          if (vertex_material_[v] != g.triangle_material[id]) continue;
+          const std::uint32_t v = tri.corners[k];
+          if (vertex_material_[v] != tri.world.material) continue;
           std::atomic_ref<std::uint8_t> flags(vertex_needed_[v]);
           if ((flags.load(std::memory_order_relaxed) & bit) == 0) flags.fetch_or(bit, std::memory_order_relaxed);
         }
       }
     }
   });
+  // The colours are kept for the needed vertices only, numbered in vertex
+  // order: with many instances most vertices of the picture cover no sample
+  // centre, and dense colours (24 bytes a vertex) were most of the memory.
+  check_memory(g.vertex_count(), sizeof(std::uint32_t), "geometry.positions", "Gouraud vertex numbering");
+  vertex_slot_.resize(g.vertex_count());
+  std::uint32_t next = 0;
+  for (std::size_t v = 0; v < vertex_needed_.size(); ++v)
+    if (vertex_needed_[v] != 0) vertex_slot_[v] = next++;
+  needed_count_ = next;
 }
 
-void RasterRenderer::find_vertex_materials(const SceneGeometry& g, int threads, Progress& progress) {
-  const std::size_t nv = g.positions.size(), nt = g.triangles.size();
+void RasterRenderer::find_vertex_materials(const RasterGeometry& g, int threads, Progress& progress) {
+  const std::size_t nv = g.vertex_count(), nt = g.triangle_count();
   // The lowest-index triangle using each vertex (an atomic minimum, so the
   // result does not depend on the thread count), then its material.
   check_memory(nv, sizeof(std::uint32_t), "geometry.positions", "Gouraud vertex materials");
@@ -397,52 +435,63 @@ void RasterRenderer::find_vertex_materials(const SceneGeometry& g, int threads, 
   const std::size_t chunks = (nt + triangle_chunk - 1) / triangle_chunk;
   parallel_for(chunks, threads, progress, [&](std::size_t c) {
     const std::size_t end = std::min(nt, (c + 1) * triangle_chunk);
+    RasterGeometry::Cursor parts(g.part_of_triangle(static_cast<std::uint32_t>(c * triangle_chunk)));
     for (std::size_t t = c * triangle_chunk; t < end; ++t) {
-      const glm::uvec3 tri = g.triangles[t];
+      const std::uint32_t id = static_cast<std::uint32_t>(t);
+      const glm::uvec3 tri = RasterGeometry::corners(parts.triangle_part(id), id);
       for (int k = 0; k < 3; ++k) {
         std::atomic_ref<std::uint32_t> slot(vertex_material_[tri[k]]);
         std::uint32_t current = slot.load(std::memory_order_relaxed);
-        const std::uint32_t id = static_cast<std::uint32_t>(t);
         while (id < current && !slot.compare_exchange_weak(current, id, std::memory_order_relaxed)) {
         }
       }
     }
   });
-  for (std::uint32_t& m : vertex_material_)
-    if (m != no_material) m = g.triangle_material[m];
+  // A vertex and the triangles using it are in one part (objects share no
+  // vertices).
+  RasterGeometry::Cursor parts(g);
+  for (std::size_t v = 0; v < nv; ++v) {
+    std::uint32_t& m = vertex_material_[v];
+    if (m == no_material) continue;
+    const RasterGeometry::Part& part = parts.vertex_part(static_cast<std::uint32_t>(v));
+    m = g.scene().triangle_material_of(part.instance, RasterGeometry::source(part, m));
+  }
   vertex_material_valid_ = true;
-  material_geometry_generation_ = g.generation;
+  material_geometry_generation_ = g.scene().generation;
   needed_generation_ = 0;
 }
 
-void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeometry& g,
+void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const RasterGeometry& g,
                                             const Illumination& illumination, const CameraModel& camera,
                                             const MaterialTextures& textures, const TextureSplit& split,
                                             Progress& progress) {
-  const std::size_t nv = g.positions.size();
+  const std::size_t nv = g.vertex_count();
+  const std::uint64_t generation = g.scene().generation;
   const int threads = scene.render.threads;
   ProgressStages stages(progress);
   stages.enter(0.0, 0.3);
-  if (!vertex_material_valid_ || material_geometry_generation_ != g.generation)
+  if (!vertex_material_valid_ || material_geometry_generation_ != generation)
     find_vertex_materials(g, threads, progress);
 
   // Which sides of which vertices the visible samples need: kept while the
   // visibility buffer is (a material or light edit needs the same ones).
   stages.enter(0.3, 0.6);
-  check_memory(nv, sizeof(std::uint8_t) + 2 * sizeof(glm::vec3), "geometry.positions", "Gouraud vertex colours");
-  vertex_front_.resize(nv);
-  vertex_back_.resize(nv);
-  if (textures.any()) {
-    check_memory(nv, 2 * sizeof(glm::vec3), "geometry.positions", "Gouraud vertex specular colours");
-    vertex_front_added_.resize(nv);
-    vertex_back_added_.resize(nv);
-  }
+  check_memory(nv, sizeof(std::uint8_t), "geometry.positions", "Gouraud vertex flags");
   const bool reverses = illumination.reverses_back_faces();
   if (needed_generation_ != visibility_generation_ || needed_reverses_ != reverses || vertex_needed_.size() != nv) {
     needed_generation_ = 0;  // until the pass ran to the end
     find_needed_vertices(g, camera, reverses, threads, progress);
     needed_generation_ = visibility_generation_;
     needed_reverses_ = reverses;
+  }
+  const std::size_t needed = needed_count_;
+  check_memory(needed, 2 * sizeof(glm::vec3), "geometry.positions", "Gouraud vertex colours");
+  vertex_front_.resize(needed);
+  vertex_back_.resize(needed);
+  if (textures.any()) {
+    check_memory(needed, 2 * sizeof(glm::vec3), "geometry.positions", "Gouraud vertex specular colours");
+    vertex_front_added_.resize(needed);
+    vertex_back_added_.resize(needed);
   }
 
   // The model at each needed vertex (the seed's Gouraud shading), clamped to
@@ -453,11 +502,15 @@ void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeome
     std::visit(
         [&](const auto& model) {
           const std::size_t end = std::min(nv, (c + 1) * vertex_chunk);
+          RasterGeometry::Cursor parts(g.part_of_vertex(static_cast<std::uint32_t>(c * vertex_chunk)));
           for (std::size_t v = c * vertex_chunk; v < end; ++v) {
             const std::uint8_t need = vertex_needed_[v];
             if (need == 0) continue;
-            const glm::vec3& p = g.positions[v];
-            const glm::vec3& n = g.normals[v];
+            // An instance's vertex placed as the flattening places it.
+            const RasterGeometry::Part& part = parts.vertex_part(static_cast<std::uint32_t>(v));
+            const glm::vec3 p = RasterGeometry::position(part, static_cast<std::uint32_t>(v));
+            const glm::vec3 n = RasterGeometry::normal(part, static_cast<std::uint32_t>(v));
+            const std::uint32_t k = vertex_slot_[v];
             const std::uint32_t material = vertex_material_[v];
             const bool textured = textures.textured(material);
             const Material& m = textured ? split.modulated[material] : scene.materials[material];
@@ -465,23 +518,24 @@ void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const SceneGeome
             const auto lit = [&](const glm::vec3& normal, const Material& lit_material) {
               return clamp01(shade_point(model, illumination.lights(), {p, normal, to_eye}, lit_material));
             };
-            if (need & need_front) vertex_front_[v] = lit(n, m);
-            if (need & need_back) vertex_back_[v] = lit(-n, m);
+            if (need & need_front) vertex_front_[k] = lit(n, m);
+            if (need & need_back) vertex_back_[k] = lit(-n, m);
             if (!textured) continue;
-            if (need & need_front) vertex_front_added_[v] = lit(n, split.added[material]);
-            if (need & need_back) vertex_back_added_[v] = lit(-n, split.added[material]);
+            if (need & need_front) vertex_front_added_[k] = lit(n, split.added[material]);
+            if (need & need_back) vertex_back_added_[k] = lit(-n, split.added[material]);
           }
         },
         illumination.model());
   });
 }
 
-void RasterRenderer::rasterize_if_needed(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
+void RasterRenderer::rasterize_if_needed(const Scene& scene, const SceneGeometry& geometry,
+                                         const RasterGeometry& drawn, Progress& progress) {
   last_reshaded_ = visibility_matches(scene, geometry);
   if (last_reshaded_) return;
   visibility_valid_ = false;
   factors_.release();  // made for the old visibility; a fresh render needs none
-  rasterizer_.rasterize(scene.camera, scene.render.samples, geometry, scene.render.threads, progress, visibility_);
+  rasterizer_.rasterize(scene.camera, scene.render.samples, drawn, scene.render.threads, progress, visibility_);
   ++visibility_generation_;
   camera_ = scene.camera;
   samples_ = scene.render.samples;
@@ -511,7 +565,7 @@ RasterRenderer::KeptFactors RasterRenderer::prepare_kept_factors(const Scene& sc
   return kept;
 }
 
-Image RasterRenderer::shade_image(const Scene& scene, const SceneGeometry& geometry, const Illumination& illumination,
+Image RasterRenderer::shade_image(const Scene& scene, const RasterGeometry& geometry, const Illumination& illumination,
                                   const CameraModel& camera, const MaterialTextures& textures,
                                   const TextureSplit& split, const KeptFactors& kept, Progress& progress) {
   const Camera& cam = scene.camera;
@@ -526,6 +580,7 @@ Image RasterRenderer::shade_image(const Scene& scene, const SceneGeometry& geome
                          clamp01(scene.background),
                          visibility_,
                          vertex_material_.data(),
+                         vertex_slot_.data(),
                          vertex_front_.data(),
                          vertex_back_.data(),
                          factors_,
@@ -571,7 +626,10 @@ Image RasterRenderer::render_passes(const Scene& scene, const SceneGeometry& geo
   const double image_end = request.passes.empty() ? 1.0 : 0.7;
   // The visibility buffer, unless the kept one is for this view.
   if (!visibility_matches(scene, geometry)) stages.enter(0.0, 0.5 * image_end);
-  rasterize_if_needed(scene, geometry, progress);
+  // Instances are drawn from their shared meshes (issue 15), in the
+  // flattened copy's order, without building it.
+  const RasterGeometry drawn(geometry);
+  rasterize_if_needed(scene, geometry, drawn, progress);
 
   const Camera& cam = scene.camera;
   const Illumination illumination(scene);
@@ -583,7 +641,7 @@ Image RasterRenderer::render_passes(const Scene& scene, const SceneGeometry& geo
   const double gouraud_end = shade_from + 0.1 * (image_end - shade_from);
   if (shading == Shading::gouraud) {
     stages.enter(shade_from, gouraud_end);
-    shade_gouraud_vertices(scene, geometry, illumination, camera, textures, split, progress);
+    shade_gouraud_vertices(scene, drawn, illumination, camera, textures, split, progress);
   }
 
   // Phong re-shades keep each sample's LightFactors (see light_factor_buffer.h):
@@ -592,7 +650,7 @@ Image RasterRenderer::render_passes(const Scene& scene, const SceneGeometry& geo
   KeptFactors kept = prepare_kept_factors(scene, illumination, textures);
 
   stages.enter(shading == Shading::gouraud ? gouraud_end : shade_from, image_end);
-  Image image = shade_image(scene, geometry, illumination, camera, textures, split, kept, progress);
+  Image image = shade_image(scene, drawn, illumination, camera, textures, split, kept, progress);
   // Only a pass that ran to the end leaves factors to keep (parallel_for
   // throws on cancel, skipping this).
   if (kept.keep) factors_.set_valid(std::move(kept.key));
@@ -601,7 +659,11 @@ Image RasterRenderer::render_passes(const Scene& scene, const SceneGeometry& geo
 
   stages.enter(image_end, 1.0);
   passes = PassBuffers(request.passes, cam.width, cam.height, PassFill::unset);  // every tile writes its pixels
-  shade_raster_passes({scene, geometry, illumination, camera, textures, split, visibility_}, passes, progress);
+  // The passes read the flat arrays at the visibility buffer's indices,
+  // which are flattened()'s: with instances the copy is built for them
+  // (only when passes are asked for).
+  shade_raster_passes({scene, geometry.flattened(), illumination, camera, textures, split, visibility_}, passes,
+                      progress);
   return image;
 }
 

@@ -28,6 +28,7 @@
 
 #include "core/geometry/camera_model.h"
 #include "core/raster/light_factor_buffer.h"
+#include "core/raster/raster_geometry.h"
 #include "core/raster/rasterizer.h"
 #include "core/raster/visibility_buffer.h"
 #include "core/base/renderer.h"
@@ -49,6 +50,13 @@ class RasterRenderer final : public Renderer {
   Image render_passes(const Scene& scene, const SceneGeometry& geometry, const RenderRequest& request,
                       PassBuffers& passes, Progress& progress) override;
   void invalidate(SceneChange change) override;
+  // Instances are drawn from their shared meshes: each vertex placed by its
+  // instance's transform in the vertex stage (RasterGeometry), never a
+  // flattened copy (issue 15). The visibility buffer, the Gouraud vertex
+  // colours and the kept factors are indexed as flattened() would be and
+  // keyed on SceneGeometry::generation, which an instance's new transform
+  // renews (update_object_transform).
+  bool draws_instances() const override { return true; }
   // Lights with an area (soft shadows) are lit from their centre here:
   // "lights[i].area: the raster methods light from the light's centre (...)".
   std::string warning() const override { return warning_; }
@@ -71,21 +79,23 @@ class RasterRenderer final : public Renderer {
   // The render's stages: the visibility buffer (unless the kept one is for
   // this view; sets last_reshaded_), the kept factors' plan, the shading of
   // every tile.
-  void rasterize_if_needed(const Scene& scene, const SceneGeometry& geometry, Progress& progress);
+  void rasterize_if_needed(const Scene& scene, const SceneGeometry& geometry, const RasterGeometry& drawn,
+                           Progress& progress);
   KeptFactors prepare_kept_factors(const Scene& scene, const Illumination& illumination,
                                    const MaterialTextures& textures);
-  Image shade_image(const Scene& scene, const SceneGeometry& geometry, const Illumination& illumination,
+  Image shade_image(const Scene& scene, const RasterGeometry& geometry, const Illumination& illumination,
                     const CameraModel& camera, const MaterialTextures& textures, const TextureSplit& split,
                     const KeptFactors& kept, Progress& progress);
   // Lights the vertices the visible samples need (front and/or back side);
   // textured materials' vertices get their modulated and added colours.
-  void shade_gouraud_vertices(const Scene& scene, const SceneGeometry& geometry, const Illumination& illumination,
+  void shade_gouraud_vertices(const Scene& scene, const RasterGeometry& geometry, const Illumination& illumination,
                               const CameraModel& camera, const MaterialTextures& textures,
                               const TextureSplit& split, Progress& progress);
   // Sets vertex_material_: each vertex's lowest-index triangle's material.
-  void find_vertex_materials(const SceneGeometry& geometry, int threads, Progress& progress);
-  // Sets vertex_needed_ from the visibility buffer.
-  void find_needed_vertices(const SceneGeometry& geometry, const CameraModel& camera, bool reverses, int threads,
+  void find_vertex_materials(const RasterGeometry& geometry, int threads, Progress& progress);
+  // Sets vertex_needed_ from the visibility buffer, and numbers the needed
+  // vertices (vertex_slot_, needed_count_).
+  void find_needed_vertices(const RasterGeometry& geometry, const CameraModel& camera, bool reverses, int threads,
                             Progress& progress);
 
   Rasterizer rasterizer_;
@@ -109,6 +119,10 @@ class RasterRenderer final : public Renderer {
   std::vector<std::uint8_t> vertex_needed_;
   std::uint64_t needed_generation_ = 0;  // the visibility buffer vertex_needed_ is for (0: none)
   bool needed_reverses_ = false;
+  // The needed vertices numbered in vertex order (vertex_slot_, set with
+  // vertex_needed_); the colours are per needed vertex, in that order.
+  std::vector<std::uint32_t> vertex_slot_;
+  std::size_t needed_count_ = 0;
   std::vector<glm::vec3> vertex_front_, vertex_back_;
   std::vector<glm::vec3> vertex_front_added_, vertex_back_added_;  // textured materials' specular colours
 

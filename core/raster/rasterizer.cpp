@@ -328,16 +328,21 @@ void clip_triangle(const glm::vec4 (&c)[3], std::uint8_t bits, std::uint32_t id,
 
 void Rasterizer::rasterize(const Camera& camera, int samples, const SceneGeometry& geometry, int threads,
                            Progress& progress, VisibilityBuffer& out) {
+  run(camera, samples, RasterGeometry(geometry), threads, progress, out, nullptr);
+}
+
+void Rasterizer::rasterize(const Camera& camera, int samples, const RasterGeometry& geometry, int threads,
+                           Progress& progress, VisibilityBuffer& out) {
   run(camera, samples, geometry, threads, progress, out, nullptr);
 }
 
 void Rasterizer::rasterize_counting(const Camera& camera, int samples, const SceneGeometry& geometry, int threads,
                                     Progress& progress, VisibilityBuffer& out, std::vector<std::uint32_t>& counts) {
-  run(camera, samples, geometry, threads, progress, out, &counts);
+  run(camera, samples, RasterGeometry(geometry), threads, progress, out, &counts);
 }
 
 struct Rasterizer::Pass {
-  const SceneGeometry& geometry;
+  const RasterGeometry& geometry;
   int threads;
   Progress& progress;
   VisibilityBuffer& out;
@@ -350,7 +355,7 @@ struct Rasterizer::Pass {
   std::vector<std::uint32_t> clip_base{};  // chunk c's clipped pieces start at clip_base[c]
 };
 
-void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geometry, int threads, Progress& progress,
+void Rasterizer::run(const Camera& camera, int samples, const RasterGeometry& geometry, int threads, Progress& progress,
                      VisibilityBuffer& out, std::vector<std::uint32_t>* counts) {
   if (camera.width < 1 || camera.height < 1)
     throw Error(Status::invalid_argument, "camera.resolution",
@@ -365,8 +370,8 @@ void Rasterizer::run(const Camera& camera, int samples, const SceneGeometry& geo
                 "the supersampled image (" + std::to_string(sample_w) + " x " + std::to_string(sample_h) +
                     ") exceeds the rasterizer's limit of " + std::to_string(max_sample_extent) + " samples per side");
   Pass pass{geometry, threads, progress, out, counts, {}, glm::mat4(1.0f)};
-  pass.vertex_count = geometry.positions.size();
-  pass.triangle_count = geometry.triangles.size();
+  pass.vertex_count = geometry.vertex_count();
+  pass.triangle_count = geometry.triangle_count();
   if (pass.triangle_count >= clipped_flag) throw Error(Status::invalid_argument, "geometry", "more than 2^31 triangles");
 
   out.reset(camera.width, camera.height, samples);
@@ -411,8 +416,11 @@ void Rasterizer::vertex_stage(const Pass& pass) {
   const std::size_t vertex_chunks = (vertex_count + vertex_chunk - 1) / vertex_chunk;
   parallel_for(vertex_chunks, pass.threads, pass.progress, [&](std::size_t c) {
     const std::size_t end = std::min(vertex_count, (c + 1) * vertex_chunk);
+    RasterGeometry::Cursor parts(pass.geometry.part_of_vertex(static_cast<std::uint32_t>(c * vertex_chunk)));
     for (std::size_t v = c * vertex_chunk; v < end; ++v) {
-      const glm::vec4 p = clip_position(pass.clip_from_world, pass.geometry.positions[v]);
+      const std::uint32_t index = static_cast<std::uint32_t>(v);
+      const glm::vec4 p =
+          clip_position(pass.clip_from_world, RasterGeometry::position(parts.vertex_part(index), index));
       const std::uint8_t code = outcode(p, pass.vp.guard);
       outcodes_[v] = code;
       if ((code & (clip_bits | out_invalid)) == 0) vertices_[v] = project(p, pass.vp);
@@ -423,7 +431,7 @@ void Rasterizer::vertex_stage(const Pass& pass) {
 // Binning: triangles in chunks, each chunk listing its pieces per tile in
 // triangle order; chunks are concatenated in order afterwards.
 void Rasterizer::bin_triangles(Pass& pass) {
-  const SceneGeometry& geometry = pass.geometry;
+  const RasterGeometry& geometry = pass.geometry;
   const std::size_t vertex_count = pass.vertex_count, triangle_count = pass.triangle_count;
   const std::size_t tiles = pass.tiles, chunk_size = pass.chunk_size, chunk_count = pass.chunk_count;
   Progress& progress = pass.progress;
@@ -440,11 +448,17 @@ void Rasterizer::bin_triangles(Pass& pass) {
                   chunk.refs};
     std::size_t next_check = memory_check_interval;
     const std::size_t end = std::min(triangle_count, (c + 1) * chunk_size);
+    RasterGeometry::Cursor parts(geometry.part_of_triangle(static_cast<std::uint32_t>(c * chunk_size)));
     for (std::size_t t = c * chunk_size; t < end; ++t) {
       // Huge triangles can make one chunk slow: keep cancel within 100 ms.
       if ((t & (cancel_check_interval - 1)) == 0) progress.check_cancelled();
-      const glm::uvec3 tri = geometry.triangles[t];
-      if (tri.x >= vertex_count || tri.y >= vertex_count || tri.z >= vertex_count)
+      const RasterGeometry::Part& part = parts.triangle_part(static_cast<std::uint32_t>(t));
+      const glm::uvec3 tri = RasterGeometry::corners(part, static_cast<std::uint32_t>(t));
+      // Within its own part (one part without instances: the whole array),
+      // so that the clipper's placement below reads the part's vertices.
+      const glm::uvec3 local = tri - glm::uvec3(part.first_vertex);
+      const std::uint32_t part_vertices = part.end_vertex - part.first_vertex;
+      if (local.x >= part_vertices || local.y >= part_vertices || local.z >= part_vertices)
         throw Error(Status::invalid_argument, "geometry.triangles[" + std::to_string(t) + "]",
                     "refers to a vertex past the " + std::to_string(vertex_count) + " positions");
       const std::uint8_t c0 = outcodes_[tri.x], c1 = outcodes_[tri.y], c2 = outcodes_[tri.z];
@@ -452,9 +466,10 @@ void Rasterizer::bin_triangles(Pass& pass) {
       if ((any & out_invalid) || (c0 & c1 & c2 & frustum_bits)) continue;
       const std::uint32_t id = static_cast<std::uint32_t>(t);
       if (any & clip_bits) {
-        const glm::vec4 clip[3] = {clip_position(pass.clip_from_world, geometry.positions[tri.x]),
-                                   clip_position(pass.clip_from_world, geometry.positions[tri.y]),
-                                   clip_position(pass.clip_from_world, geometry.positions[tri.z])};
+        // The vertex stage's values: the same placement, the same product.
+        const glm::vec4 clip[3] = {clip_position(pass.clip_from_world, RasterGeometry::position(part, tri.x)),
+                                   clip_position(pass.clip_from_world, RasterGeometry::position(part, tri.y)),
+                                   clip_position(pass.clip_from_world, RasterGeometry::position(part, tri.z))};
         clip_triangle(clip, any, id, pass.vp, chunk.clipped, binner);
       } else {
         const ScreenVertex& v0 = vertices_[tri.x];
@@ -511,7 +526,7 @@ void Rasterizer::prefix_sums(Pass& pass) {
 
 // Scan conversion, tile by tile; within a tile in triangle order.
 void Rasterizer::scan_convert(const Pass& pass) {
-  const SceneGeometry& geometry = pass.geometry;
+  const RasterGeometry& geometry = pass.geometry;
   Progress& progress = pass.progress;
   VisibilityBuffer& out = pass.out;
   std::vector<std::uint32_t>* counts = pass.counts;
@@ -532,15 +547,23 @@ void Rasterizer::scan_convert(const Pass& pass) {
                   VisibilitySample{std::numeric_limits<float>::infinity(), no_triangle, 0.0f, 0.0f});
     Setup s;
     const std::uint32_t first = tile_begin_[t], last = tile_begin_[t + 1];
+    // A tile's unclipped entries come in triangle order: each cursor walks
+    // the parts forwards.
+    RasterGeometry::Cursor parts(geometry), parts_8(geometry), parts_16(geometry);
     for (std::uint32_t i = first; i < last; ++i) {
       // A tile holding many triangles is one long task: check cancel inside.
       if (((i - first) & (cancel_check_interval - 1)) == cancel_check_interval - 1) progress.check_cancelled();
       // Small triangles make this loop latency-bound on the triangle and
       // vertex fetches: prefetch the corners a few entries ahead, and the
       // triangles further ahead so their indices are there by then.
-      if (i + 16 < last && !(bins_[i + 16] & clipped_flag)) __builtin_prefetch(&geometry.triangles[bins_[i + 16]]);
+      if (i + 16 < last && !(bins_[i + 16] & clipped_flag)) {
+        const std::uint32_t ahead = bins_[i + 16];
+        const RasterGeometry::Part& part = parts_16.triangle_part(ahead);
+        __builtin_prefetch(&part.triangles[ahead - part.first_triangle]);
+      }
       if (i + 8 < last && !(bins_[i + 8] & clipped_flag)) {
-        const glm::uvec3& ahead = geometry.triangles[bins_[i + 8]];
+        const std::uint32_t ahead_id = bins_[i + 8];
+        const glm::uvec3 ahead = RasterGeometry::corners(parts_8.triangle_part(ahead_id), ahead_id);
         __builtin_prefetch(&vertices_[ahead.x]);
         __builtin_prefetch(&vertices_[ahead.y]);
         __builtin_prefetch(&vertices_[ahead.z]);
@@ -551,7 +574,7 @@ void Rasterizer::scan_convert(const Pass& pass) {
         for (int k = 0; k < 3; ++k) setup_vertex(s, k, piece.v[k], piece.b1[k], piece.b2[k]);
         s.id = piece.triangle;
       } else {
-        const glm::uvec3 tri = geometry.triangles[e];
+        const glm::uvec3 tri = RasterGeometry::corners(parts.triangle_part(e), e);
         setup_vertex(s, 0, vertices_[tri.x], 0.0f, 0.0f);
         setup_vertex(s, 1, vertices_[tri.y], 1.0f, 0.0f);
         setup_vertex(s, 2, vertices_[tri.z], 0.0f, 1.0f);

@@ -1,8 +1,10 @@
 #pragma once
 // The visibility stage of the z-buffer method: transforms the world-space
-// triangles with the camera's clip_from_camera * camera_from_world, clips them
-// in homogeneous clip space, and resolves the nearest triangle per sample into
-// a VisibilityBuffer. Shading is a separate pass (raster_renderer.cpp).
+// triangles with the camera's clip_from_camera * camera_from_world (an
+// instance's vertices placed from its shared mesh first, RasterGeometry),
+// clips them in homogeneous clip space, and resolves the nearest triangle per
+// sample into a VisibilityBuffer. Shading is a separate pass
+// (raster_renderer.cpp).
 //
 // Conventions (the scene format's camera): pixel (0,0) is the top-left one and
 // sample (i, j) of pixel (x, y) sits at (x + (i + 0.5)/nx, y + (j + 0.5)/ny)
@@ -26,6 +28,7 @@
 #include <vector>
 
 #include "core/geometry/scene_geometry.h"
+#include "core/raster/raster_geometry.h"
 #include "core/raster/scratch_array.h"
 #include "core/raster/visibility_buffer.h"
 #include "core/scene/scene.h"
@@ -45,7 +48,11 @@ class Rasterizer {
   // workers (0 = all cores); cancellation via `progress` (Status::cancelled).
   // Throws Error(invalid_argument) for a bad resolution, sample count or
   // vertex index, Error(out_of_memory) over the memory cap.
+  // Triangle indices in `out` are those of geometry.flattened() (the
+  // geometry's own without instances).
   void rasterize(const Camera& camera, int samples, const SceneGeometry& geometry, int threads, Progress& progress,
+                 VisibilityBuffer& out);
+  void rasterize(const Camera& camera, int samples, const RasterGeometry& geometry, int threads, Progress& progress,
                  VisibilityBuffer& out);
 
   // Test hook: like rasterize, but also counts per sample (indexed like
@@ -73,7 +80,7 @@ class Rasterizer {
   };
 
  private:
-  void run(const Camera& camera, int samples, const SceneGeometry& geometry, int threads, Progress& progress,
+  void run(const Camera& camera, int samples, const RasterGeometry& geometry, int threads, Progress& progress,
            VisibilityBuffer& out, std::vector<std::uint32_t>* counts);
   // One run's inputs and layout (defined in rasterizer.cpp), and its stages
   // in order: each a parallel pass over the scratch below.

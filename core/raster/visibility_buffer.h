@@ -17,7 +17,7 @@ inline constexpr std::uint32_t no_triangle = 0xffffffffu;
 
 struct VisibilitySample {
   float depth;             // NDC z in [-1, 1] (OpenGL convention: near = -1); +inf where uncovered
-  std::uint32_t triangle;  // index into SceneGeometry::triangles, or no_triangle
+  std::uint32_t triangle;  // index into SceneGeometry::flattened().triangles (RasterGeometry), or no_triangle
   // Perspective-correct barycentric weights of the triangle's 2nd and 3rd
   // vertices (the 1st is 1 - b1 - b2), with respect to the ORIGINAL triangle
   // even when clipping split it.
