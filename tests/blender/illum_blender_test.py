@@ -6,6 +6,7 @@ The add-on is enabled from the build's staging folder ($ILLUM_ADDON_SCRIPTS,
 the layout the zip unpacks to) or, without it, from the source tree; the
 library from $ILLUM_LIBRARY. Scenes are built from Blender primitives.
 """
+import json
 import math
 import os
 import sys
@@ -47,6 +48,42 @@ def out_dir(test_name):
     d = os.path.join(base, test_name)
     os.makedirs(d, exist_ok=True)
     return d
+
+
+def export_json(directory, name, **options):
+    """File > Export > Illum Scene to <directory>/<name>.json with the
+    operator's options (binary_buffers=True, ...); returns the scene file's
+    JSON. Fails when the operator does not finish."""
+    path = os.path.join(directory, name + ".json")
+    result = bpy.ops.export_scene.illum(filepath=path, **options)
+    assert result == {"FINISHED"}, result
+    with open(path, encoding="utf-8") as f:
+        return json.load(f)
+
+
+def screenshot_target(default_name):
+    """The set-up of a script that takes a screenshot (in a window, under
+    Xvfb: see make_screenshot.py): no splash screen, the add-on enabled.
+    Returns the file to write: the argument after `--`, else default_name."""
+    bpy.context.preferences.view.show_splash = False
+    enable_addon()
+    return os.path.abspath(sys.argv[sys.argv.index("--") + 1] if "--" in sys.argv else default_name)
+
+
+def take_screenshot(path, area=None):
+    """Writes Blender's window (or only `area` of it) to `path` and exits
+    Blender with status 0: the end of a screenshot script."""
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    window = bpy.context.window_manager.windows[0]
+    if area is None:
+        with bpy.context.temp_override(window=window):
+            bpy.ops.screen.screenshot(filepath=path)
+    else:
+        with bpy.context.temp_override(window=window, area=area, region=area.regions[-1]):
+            bpy.ops.screen.screenshot_area(filepath=path)
+    print("screenshot written to", path)
+    sys.stdout.flush()
+    os._exit(0)
 
 
 def clear_scene():

@@ -3,9 +3,8 @@
 with every Illum pass, the compositor showing the Render Layers node's pass
 sockets with the Reflection pass in the backdrop (through a Viewer node),
 and an Image Editor on the Render Result (Combined; its pass menu lists
-the passes). Run:
-  xvfb-run -s "-screen 0 1600x900x24" blender --factory-startup \
-      --python tests/blender/make_passes_screenshot.py -- blender_addon/docs/passes.png
+the passes). Run in a window as make_screenshot.py says, with this script
+and blender_addon/docs/passes.png.
 """
 import os
 import sys
@@ -15,10 +14,8 @@ import bpy
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import illum_blender_test as T  # noqa: E402
 
-bpy.context.preferences.view.show_splash = False
-T.enable_addon()
+TARGET = T.screenshot_target("passes.png")
 passes = T.submodule("passes")
-TARGET = os.path.abspath(sys.argv[sys.argv.index("--") + 1] if "--" in sys.argv else "passes.png")
 
 
 def scene_with_passes():
@@ -65,15 +62,5 @@ def setup():
     return 1.5
 
 
-def shoot():
-    os.makedirs(os.path.dirname(TARGET), exist_ok=True)
-    window = bpy.context.window_manager.windows[0]
-    with bpy.context.temp_override(window=window):
-        bpy.ops.screen.screenshot(filepath=TARGET)
-    print("screenshot written to", TARGET)
-    sys.stdout.flush()
-    os._exit(0)
-
-
 bpy.app.timers.register(setup, first_interval=1.0)
-bpy.app.timers.register(shoot, first_interval=8.0)
+bpy.app.timers.register(lambda: T.take_screenshot(TARGET), first_interval=8.0)

@@ -13,10 +13,8 @@ import bpy
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import illum_blender_test as T  # noqa: E402
 
-bpy.context.preferences.view.show_splash = False
-T.enable_addon()
+TARGET = T.screenshot_target("screenshot.png")
 viewport = T.submodule("viewport")
-TARGET = os.path.abspath(sys.argv[sys.argv.index("--") + 1] if "--" in sys.argv else "screenshot.png")
 
 
 def setup():
@@ -47,13 +45,7 @@ def setup():
 def shoot():
     if viewport.last_stats.get("draws", 0) < 1:
         return 0.5
-    os.makedirs(os.path.dirname(TARGET), exist_ok=True)
-    window = bpy.context.window_manager.windows[0]
-    with bpy.context.temp_override(window=window):
-        bpy.ops.screen.screenshot(filepath=TARGET)
-    print("screenshot written to", TARGET)
-    sys.stdout.flush()
-    os._exit(0)
+    T.take_screenshot(TARGET)
 
 
 bpy.app.timers.register(setup, first_interval=1.0)

@@ -6,7 +6,6 @@ that the ray-traced soft shadow of a box under a square light has the
 penumbra that similar triangles give (closed form: a light of size s at
 height H over an edge at height h casts a penumbra s h / (H - h) wide).
 Run by ctest inside Blender (see CMakeLists.txt)."""
-import json
 import math
 import os
 import sys
@@ -21,13 +20,6 @@ import illum_blender_test as T  # noqa: E402
 
 T.enable_addon()
 OUT = T.out_dir("area_light")
-
-
-def export_json(name):
-    path = os.path.join(OUT, name + ".json")
-    assert bpy.ops.export_scene.illum(filepath=path) == {"FINISHED"}
-    with open(path, encoding="utf-8") as f:
-        return json.load(f)
 
 
 def scene_with_camera():
@@ -65,7 +57,7 @@ class AreaLightExport(unittest.TestCase):
         spot.data.shadow_soft_size = 0.1
         bpy.context.scene.illum.area_samples = 6
         bpy.context.view_layer.update()
-        cls.doc = export_json("shapes")
+        cls.doc = T.export_json(OUT, "shapes")
 
     def light(self, name):
         """The exported light at the Blender light's position."""

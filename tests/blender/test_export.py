@@ -22,11 +22,7 @@ OUT = T.out_dir("export")
 
 
 def export_json(name, binary=False):
-    path = os.path.join(OUT, name + ".json")
-    result = bpy.ops.export_scene.illum(filepath=path, binary_buffers=binary)
-    assert result == {"FINISHED"}, result
-    with open(path, encoding="utf-8") as f:
-        return path, json.load(f)
+    return os.path.join(OUT, name + ".json"), T.export_json(OUT, name, binary_buffers=binary)
 
 
 def evaluated_triangles(name):

@@ -4,7 +4,6 @@ a hair particle system showing an object, and a Geometry Nodes Instance on
 Points, each reach the scene file as one shared mesh and an instance of it
 per particle or point, placed where Blender's depsgraph places them.
 Run by ctest inside Blender (see CMakeLists.txt)."""
-import json
 import os
 import sys
 import unittest
@@ -16,14 +15,6 @@ import illum_blender_test as T  # noqa: E402
 
 T.enable_addon()
 OUT = T.out_dir("instances")
-
-
-def export_json(name):
-    path = os.path.join(OUT, name + ".json")
-    result = bpy.ops.export_scene.illum(filepath=path)
-    assert result == {"FINISHED"}, result
-    with open(path, encoding="utf-8") as f:
-        return json.load(f)
 
 
 def base_scene():
@@ -82,7 +73,7 @@ class NonCollectionInstances(unittest.TestCase):
         settings.render_type = "OBJECT"
         settings.instance_object = ico
         ground.show_instancer_for_render = ground.show_instancer_for_viewport = True
-        self.check(export_json("particles"), ground.name, 25)
+        self.check(T.export_json(OUT, "particles"), ground.name, 25)
 
     def test_geometry_nodes_instance_on_points(self):
         ico = base_scene()
@@ -100,7 +91,7 @@ class NonCollectionInstances(unittest.TestCase):
         tree.links.new(info.outputs["Geometry"], on_points.inputs["Instance"])
         tree.links.new(on_points.outputs["Instances"], group_out.inputs[0])
         grid.modifiers.new("Scatter", "NODES").node_group = tree
-        self.check(export_json("geometry_nodes"), grid.name, len(grid.data.vertices))
+        self.check(T.export_json(OUT, "geometry_nodes"), grid.name, len(grid.data.vertices))
 
 
 if __name__ == "__main__":

@@ -5,7 +5,6 @@ builds the material in Blender, exports the scene through the add-on (the C
 ABI and the scene writer) and checks the exported material against the
 formula, computed here from the Principled inputs. Run by ctest inside
 Blender (see CMakeLists.txt)."""
-import json
 import math
 import os
 import sys
@@ -44,10 +43,7 @@ def export_materials(specs):
         bpy.context.object.data.materials.append(mat)
     bpy.ops.object.camera_add(location=(0.0, -10.0, 0.0), rotation=(math.pi / 2, 0.0, 0.0))
     bpy.context.scene.camera = bpy.context.object
-    path = os.path.join(OUT, "principled_%d.json" % len(materials))
-    assert bpy.ops.export_scene.illum(filepath=path) == {"FINISHED"}
-    with open(path, encoding="utf-8") as f:
-        return {m["name"]: m for m in json.load(f)["materials"]}
+    return {m["name"]: m for m in T.export_json(OUT, "principled_%d" % len(materials))["materials"]}
 
 
 def rgb_of(value):

@@ -66,11 +66,8 @@ def plane_scene(material):
 
 
 def export(name):
-    path = os.path.join(OUT, name + ".json")
     T.submodule("export.scene")  # the add-on is loaded
-    assert bpy.ops.export_scene.illum(filepath=path) == {"FINISHED"}
-    with open(path, encoding="utf-8") as f:
-        return path, json.load(f)
+    return os.path.join(OUT, name + ".json"), T.export_json(OUT, name)
 
 
 def export_warnings():
