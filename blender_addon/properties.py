@@ -128,6 +128,27 @@ class IllumSceneSettings(bpy.types.PropertyGroup):
         name="Max Iterations", description="Radiosity: the solver stops here at the latest (the render then "
         "reports a warning with the bound it reached)", min=1, soft_max=10000, default=1000, update=tag_update,
     )
+    # The hierarchical solver's accuracy (scene file render.radiosity.*,
+    # tests/scenes/README.md): the format's ranges and defaults.
+    radiosity_link_error: FloatProperty(
+        name="Link Error", description="Radiosity: a link between two elements is accepted once the light it "
+        "carries is below this share of the scene's mean brightness times a reference area; smaller is finer and "
+        "slower", min=0.001, max=1.0, default=0.02, precision=3, step=0.1, update=tag_update,
+    )
+    radiosity_max_levels: IntProperty(
+        name="Max Levels", description="Radiosity: how many times an element may be split below its patch (each "
+        "level halves its sides); 0 keeps every patch whole", min=0, max=10, default=4, update=tag_update,
+    )
+    radiosity_cluster_distance: FloatProperty(
+        name="Cluster Distance", description="Radiosity: a group of patches is linked whole only when farther "
+        "than this many of its radii; larger is more accurate and costs about quadratically more links",
+        min=1.0, max=100.0, soft_max=20.0, default=3.0, update=tag_update,
+    )
+    radiosity_visibility_rays: IntProperty(
+        name="Visibility Rays", description="Radiosity: rays per link for the share of two elements that see "
+        "each other (1, 4, 16 or 64 in effect: the next power of 4); more gives smoother shadow boundaries",
+        min=1, max=64, default=4, update=tag_update,
+    )
     radiosity_display: EnumProperty(
         name="Display", description="Radiosity: how the image shows the solution",
         items=[("TWO_PASS", "Two-Pass", "The lamps' direct light per pixel with shadow feelers (as the ray "

@@ -35,10 +35,23 @@ class IllumPanel:
     bl_space_type = "PROPERTIES"
     bl_region_type = "WINDOW"
     COMPAT_ENGINES = {ENGINE}
+    # The context member a panel edits ("material", "light", "world"): the
+    # panel shows only when there is one. None: always on Illum.
+    context_data = None
 
     @classmethod
     def poll(cls, context):
-        return context.engine in cls.COMPAT_ENGINES
+        if context.engine not in cls.COMPAT_ENGINES:
+            return False
+        return cls.context_data is None or getattr(context, cls.context_data, None) is not None
+
+    def split_layout(self):
+        """The panel's layout with labels left of their values, as Blender's own
+        property panels (property split, no animation decorators)."""
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        return layout
 
 
 class ILLUM_PT_render(IllumPanel, bpy.types.Panel):
@@ -46,9 +59,7 @@ class ILLUM_PT_render(IllumPanel, bpy.types.Panel):
     bl_context = "render"
 
     def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = self.split_layout()
         s = context.scene.illum
         layout.prop(s, "method")
         layout.prop(s, "model")
@@ -71,21 +82,41 @@ class ILLUM_PT_render(IllumPanel, bpy.types.Panel):
         layout.prop(s, "threads")
 
 
-class ILLUM_PT_radiosity(IllumPanel, bpy.types.Panel):
-    bl_label = "Radiosity"
+class RadiosityPanel(IllumPanel):
+    """A panel of radiosity settings, greyed out unless the method is Radiosity."""
     bl_context = "render"
-    bl_parent_id = "ILLUM_PT_render"
+    settings = ()  # the properties it shows, in order
 
-    def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
+    def draw_settings(self, context):
+        layout = self.split_layout()
         s = context.scene.illum
         layout.active = s.method == "RADIOSITY"
-        layout.prop(s, "radiosity_max_patch_size")
-        layout.prop(s, "radiosity_tolerance")
-        layout.prop(s, "radiosity_max_iterations")
-        layout.prop(s, "radiosity_display")
-        layout.operator("illum.bake_radiosity", icon="RENDER_STILL")
+        for name in self.settings:
+            layout.prop(s, name)
+        return layout
+
+
+class ILLUM_PT_radiosity(RadiosityPanel, bpy.types.Panel):
+    bl_label = "Radiosity"
+    bl_parent_id = "ILLUM_PT_render"
+    settings = ("radiosity_max_patch_size", "radiosity_tolerance", "radiosity_max_iterations", "radiosity_display")
+
+    def draw(self, context):
+        self.draw_settings(context).operator("illum.bake_radiosity", icon="RENDER_STILL")
+
+
+class ILLUM_PT_radiosity_advanced(RadiosityPanel, bpy.types.Panel):
+    """The hierarchical solver's accuracy (render.radiosity.* of the scene
+    format, tests/scenes/README.md): the solution's smoothness against its
+    time."""
+    bl_label = "Advanced"
+    bl_parent_id = "ILLUM_PT_radiosity"
+    bl_options = {"DEFAULT_CLOSED"}
+    settings = ("radiosity_link_error", "radiosity_max_levels", "radiosity_cluster_distance",
+                "radiosity_visibility_rays")
+
+    def draw(self, context):
+        self.draw_settings(context)
 
 
 class ILLUM_PT_passes(IllumPanel, bpy.types.Panel):
@@ -118,17 +149,11 @@ class ILLUM_PT_tools(IllumPanel, bpy.types.Panel):
 class ILLUM_PT_material(IllumPanel, bpy.types.Panel):
     bl_label = "Illum Material"
     bl_context = "material"
-
-    @classmethod
-    def poll(cls, context):
-        return super().poll(context) and context.material is not None
+    context_data = "material"
 
     def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
-        mat = context.material
-        p = mat.illum
+        layout = self.split_layout()
+        p = context.material.illum
         if not p.initialized:
             layout.label(text="Values follow the Blender material until edited", icon="INFO")
         layout.prop(p, "kd")
@@ -152,15 +177,10 @@ class ILLUM_PT_material(IllumPanel, bpy.types.Panel):
 class ILLUM_PT_light(IllumPanel, bpy.types.Panel):
     bl_label = "Illum Light"
     bl_context = "data"
-
-    @classmethod
-    def poll(cls, context):
-        return super().poll(context) and context.light is not None
+    context_data = "light"
 
     def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = self.split_layout()
         light = context.light
         p = light.illum
         layout.prop(p, "intensity")
@@ -194,14 +214,10 @@ class ILLUM_PT_light(IllumPanel, bpy.types.Panel):
 class ILLUM_PT_world(IllumPanel, bpy.types.Panel):
     bl_label = "Illum World"
     bl_context = "world"
-
-    @classmethod
-    def poll(cls, context):
-        return super().poll(context) and context.world is not None
+    context_data = "world"
 
     def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
+        layout = self.split_layout()
         p = context.world.illum
         layout.prop(p, "use_world_color")
         col = layout.column()
@@ -214,7 +230,7 @@ def menu_export(self, context):
     self.layout.operator("export_scene.illum", text="Illum Scene (.json)")
 
 
-classes = (ILLUM_PT_render, ILLUM_PT_radiosity, ILLUM_PT_passes, ILLUM_PT_tools, ILLUM_PT_material, ILLUM_PT_light, ILLUM_PT_world)
+classes = (ILLUM_PT_render, ILLUM_PT_radiosity, ILLUM_PT_radiosity_advanced, ILLUM_PT_passes, ILLUM_PT_tools, ILLUM_PT_material, ILLUM_PT_light, ILLUM_PT_world)
 
 
 def register():

@@ -37,6 +37,15 @@ class Cancelled(Exception):
     pass
 
 
+# The settings whose property (properties.IllumSceneSettings) and
+# IllumRenderSettings field have the same name and value.
+SAME_NAMED_SETTINGS = (
+    "max_depth", "threads", "area_samples", "radiosity_max_patch_size", "radiosity_tolerance",
+    "radiosity_max_iterations", "radiosity_link_error", "radiosity_max_levels", "radiosity_cluster_distance",
+    "radiosity_visibility_rays",
+)
+
+
 def render_settings(scene_props, for_viewport):
     s = capi.render_settings()
     s.method = capi.METHODS[scene_props.method]
@@ -45,13 +54,9 @@ def render_settings(scene_props, for_viewport):
     s.local_viewer = 1 if scene_props.local_viewer else 0
     s.two_sided = 1 if scene_props.two_sided else 0
     s.samples = scene_props.preview_samples if for_viewport else scene_props.samples
-    s.max_depth = scene_props.max_depth
-    s.threads = scene_props.threads
-    s.radiosity_max_patch_size = scene_props.radiosity_max_patch_size
-    s.radiosity_tolerance = scene_props.radiosity_tolerance
-    s.area_samples = scene_props.area_samples
     s.radiosity_display = capi.RADIOSITY_DISPLAYS[scene_props.radiosity_display]
-    s.radiosity_max_iterations = scene_props.radiosity_max_iterations
+    for name in SAME_NAMED_SETTINGS:
+        setattr(s, name, getattr(scene_props, name))
     return s
 
 

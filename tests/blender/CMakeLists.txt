@@ -23,7 +23,7 @@ set(illum_blender_env
   "ILLUM_GENERATED_INCLUDE=${ILLUM_GENERATED_INCLUDE}"
   "CI=$ENV{CI}")
 
-foreach(name capi export render cancel subprocess bake viewport_updates border animation principled area_light area_light_scene area_light_scene_textured texture radiosity_report passes instances compare_pass)
+foreach(name capi export render cancel subprocess bake viewport_updates border animation principled area_light area_light_scene area_light_scene_textured texture radiosity_report radiosity_settings passes instances compare_pass)
   add_test(NAME blender_${name}
     COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
             --python ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py)
