@@ -281,6 +281,7 @@ class Builder {
   // --- Clusters: a median-split bounding volume hierarchy of base patches ---
   void build_clusters() {
     const std::size_t nb = mesh_.patches.base_patches.size();
+    set_units();
     mesh_.bvh_order.resize(nb);
     for (std::uint32_t i = 0; i < nb; ++i) mesh_.bvh_order[i] = i;
     if (nb > 1) {
@@ -354,8 +355,8 @@ class Builder {
   // a cluster's brightness is then the mean of patches that all face a
   // receiver they can light, not diluted by back-facing or edge-on ones
   // (Sillion 1995's concern). Then at the median of the longest axis of the
-  // patches' centres. Ties are broken by index, so the split is the same on
-  // every run.
+  // patches' centres, a small object's patches kept together (split_units).
+  // Ties are broken by index, so the split is the same on every run.
   std::uint32_t split_range(std::uint32_t first, std::uint32_t count, const glm::vec3& extent) {
     auto begin = mesh_.bvh_order.begin() + first;
     unsigned groups = 0;
@@ -368,6 +369,10 @@ class Builder {
       const auto mid = std::stable_partition(begin, begin + count, [&](std::uint32_t b) { return normal_group(b) <= cut; });
       return static_cast<std::uint32_t>(mid - begin);
     }
+    const std::uint32_t unit = base_unit_[*begin];
+    if (std::any_of(begin, begin + count, [&](std::uint32_t b) { return base_unit_[b] != unit || unit == kNoIndex; }) &&
+        std::any_of(begin, begin + count, [&](std::uint32_t b) { return base_unit_[b] != kNoIndex; }))
+      return split_units(first, count);
     const int axis = extent.x >= extent.y ? (extent.x >= extent.z ? 0 : 2) : (extent.y >= extent.z ? 1 : 2);
     const std::uint32_t half = count / 2;
     std::nth_element(begin, begin + half, begin + count, [&](std::uint32_t a, std::uint32_t b) {
@@ -375,6 +380,97 @@ class Builder {
       return ca < cb || (ca == cb && a < b);
     });
     return half;
+  }
+
+  // Small objects (box diagonal at most kWholeObjectShare of the scene's)
+  // are units: within a normal group their patches stay together, so each
+  // instance's (issue 15: Blender's collection instances, particles,
+  // scatter) patches facing one way lie under one cluster of their own. A
+  // receiver beyond cluster_distance of it then links to that part whole,
+  // and a near one opens it (cluster_case), instead of to clusters that cut
+  // instances apart and mix them with their neighbours (Smits, Arvo &
+  // Greenberg 1994 build clusters from the scene's objects too). Measured
+  // on radiosity_instances_test.cpp's room with 16 instances: 347,094 ->
+  // 319,277 links, mesh 5.9 -> 5.2 s. The rules are an object's, so an
+  // instance and a copy of its mesh cluster alike (instancing_test.cpp).
+  // Not units, because measured worse against Cycles (radiosity_cycles_test
+  // .cpp): large objects (walls, a floor, the 20,480-triangle blob of
+  // cornell_blob.json at half the scene's diagonal), split patch by patch
+  // as before: with every object kept whole in each group the ceiling over
+  // the blob read 7.1 % relative RMS (mean -6.1 %) against 5.0 %; and
+  // emitting patches, whose light is gathered per leaf as area lights
+  // (EmitterLight) anyway: keeping the lamp quad whole moved the blob
+  // scene's image from 5.86 to 6.00 % RMS. Both Cycles scenes thus keep
+  // their hierarchy bit for bit.
+  static constexpr double kWholeObjectShare = 0.25;
+  void set_units() {
+    const PatchMesh& pm = mesh_.patches;
+    const SceneGeometry& g = geometry_;
+    const double scene = glm::length(glm::dvec3(g.bounds_max - g.bounds_min));
+    std::vector<std::uint32_t> object_unit(g.object_first_vertex.empty() ? 0 : g.object_first_vertex.size() - 1,
+                                           kNoIndex);
+    for (std::uint32_t o = 0; o < object_unit.size(); ++o) {
+      const std::uint32_t v0 = g.object_first_vertex[o], v1 = g.object_first_vertex[o + 1];
+      if (v0 == v1) continue;
+      glm::vec3 lo = g.positions[v0], hi = lo;
+      for (std::uint32_t v = v0; v < v1; ++v) {
+        lo = glm::min(lo, g.positions[v]);
+        hi = glm::max(hi, g.positions[v]);
+      }
+      if (glm::length(glm::dvec3(hi - lo)) <= kWholeObjectShare * scene) object_unit[o] = o;
+    }
+    base_unit_.resize(pm.base_patches.size());
+    for (std::size_t i = 0; i < pm.base_patches.size(); ++i) {
+      const PatchRoot& root = pm.roots[pm.base_patches[i].root];
+      const bool emits = glm::any(glm::greaterThan(scene_.materials[root.material].emission, Rgb(0.0f)));
+      base_unit_[i] = emits ? kNoIndex : object_unit[g.triangle_object[root.triangles[0]]];
+    }
+  }
+
+  // Splits a range of one normal group that holds a small object's patches
+  // and others: at the median patch along the longest axis of the centres of
+  // its items (each small object one item at the centre of its patches'
+  // box, every other patch its own), no small object cut. Reorders the range
+  // (stably) and returns the first part's size.
+  std::uint32_t split_units(std::uint32_t first, std::uint32_t count) {
+    auto begin = mesh_.bvh_order.begin() + first;
+    struct Item {
+      std::uint64_t key;  // a small object's index with the top bit set, or a base patch's
+      glm::dvec3 lo, hi;
+      std::uint32_t patches;
+    };
+    const auto key_of = [&](std::uint32_t b) {
+      return base_unit_[b] == kNoIndex ? std::uint64_t{b} : (std::uint64_t{1} << 63) | base_unit_[b];
+    };
+    std::vector<Item> items;
+    std::unordered_map<std::uint64_t, std::uint32_t> slot;  // key -> index in `items`
+    for (auto it = begin; it != begin + count; ++it) {
+      const auto [at, fresh] = slot.emplace(key_of(*it), static_cast<std::uint32_t>(items.size()));
+      if (fresh) items.push_back({key_of(*it), base_centre_[*it], base_centre_[*it], 0});
+      Item& item = items[at->second];
+      item.lo = glm::min(item.lo, base_centre_[*it]);
+      item.hi = glm::max(item.hi, base_centre_[*it]);
+      ++item.patches;
+    }
+    glm::dvec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+    for (const Item& item : items) {
+      lo = glm::min(lo, item.lo + item.hi);
+      hi = glm::max(hi, item.lo + item.hi);
+    }
+    const glm::dvec3 extent = hi - lo;
+    const int axis = extent.x >= extent.y ? (extent.x >= extent.z ? 0 : 2) : (extent.y >= extent.z ? 1 : 2);
+    std::sort(items.begin(), items.end(), [&](const Item& a, const Item& b) {
+      const double ca = a.lo[axis] + a.hi[axis], cb = b.lo[axis] + b.hi[axis];
+      return ca < cb || (ca == cb && a.key < b.key);
+    });
+    // The first items holding half the patches, at least one item a side.
+    std::size_t cut = 0;
+    for (std::uint32_t below = 0; cut + 1 < items.size() && (cut == 0 || 2 * below < count); ++cut)
+      below += items[cut].patches;
+    std::unordered_set<std::uint64_t> lower;
+    for (std::size_t k = 0; k < cut; ++k) lower.insert(items[k].key);
+    const auto mid = std::stable_partition(begin, begin + count, [&](std::uint32_t b) { return lower.count(key_of(b)) != 0; });
+    return static_cast<std::uint32_t>(mid - begin);
   }
 
   glm::vec3 base_normal(std::uint32_t b) const {
@@ -1105,6 +1201,7 @@ class Builder {
   std::vector<float> base_estimate_;
   std::vector<float> root_estimate_;
   std::vector<std::uint32_t> bvh_position_;  // inverse of bvh_order
+  std::vector<std::uint32_t> base_unit_;     // per base patch: its small object, or kNoIndex (set_units)
   // Per position in bvh_order: its base patch's normal and area, in the
   // order facing_area reads them (the kernel's hottest loop).
   struct FacingPatch {

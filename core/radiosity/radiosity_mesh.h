@@ -9,7 +9,9 @@
 // estimated transfer B_j F_ij A_i exceeds a threshold is replaced by links of
 // the children of the larger side (patches split in four, clusters in two).
 // Clusters (Smits, Arvo & Greenberg 1994) group base patches by a bounding
-// volume hierarchy; a patch gathers from a far cluster as from a point
+// volume hierarchy (by normal group first, then by position with each small
+// object's patches kept together: an instance's lie under clusters of
+// their own); a patch gathers from a far cluster as from a point
 // source whose projected area in the patch's direction is the area-weighted
 // sum of its patches' facing areas, behind visibility rays that stop at the
 // cluster's box (occlusion inside the cluster already darkens its patches).
