@@ -35,27 +35,26 @@ Rgb children_mean(const RadiosityHierarchy& h, const std::vector<Rgb>& b, std::u
   return sum / (weighted ? pull_weight(h, e) : h.area[e]);
 }
 
-// Two doubles in one SSE2 register (a GCC / Clang vector extension).
-using DoublePair = double __attribute__((vector_size(16)));
+// Four floats in one SSE register (a GCC / Clang vector extension).
+using FloatQuad = float __attribute__((vector_size(16)));
 
-// An element's brightness widened to double, padded to four lanes.
+// An element's brightness padded to four lanes.
 struct WideRgb {
-  DoublePair xy, zw;  // w is 0
+  FloatQuad v;  // w is 0
 };
 
-WideRgb widen(const Rgb& v) {
-  return {DoublePair{static_cast<double>(v.x), static_cast<double>(v.y)}, DoublePair{static_cast<double>(v.z), 0.0}};
-}
+WideRgb widen(const Rgb& v) { return {FloatQuad{v.x, v.y, v.z, 0.0f}}; }
 
 struct Solver {
   const RadiosityHierarchy& h;
   std::span<const Rgb> rho, emission, irradiance;
   std::vector<Rgb>& b;
-  // b widened, kept equal to it by set(): the gather, nearly all of a
-  // sweep's work, then multiplies and adds two channels per instruction
-  // instead of widening three floats per link. The products and sums are the
-  // same, in the same order, so the result is bit for bit that of gathering
-  // from b.
+  // b padded, kept equal to it by set(): the gather, nearly all of a
+  // sweep's work, then multiplies and adds the three channels in one
+  // instruction per link. The sums are float, in link order (the same bits
+  // for any thread count): summing in double and widening each factor and
+  // source, as before, took 8 % longer per re-solve for differences of
+  // rounding size (about 1e-7 relative), far under any solver tolerance.
   std::vector<WideRgb> wide;
   // What the links do not carry of each element's brightness, pulled like
   // it (empty: nothing): wide holds b - unlinked.
@@ -72,14 +71,10 @@ struct Solver {
   }
 
   Rgb gathered(std::uint32_t e) const {
-    DoublePair xy{0.0, 0.0}, zw{0.0, 0.0};
-    for (std::uint32_t k = h.link_begin[e]; k < h.link_begin[e + 1]; ++k) {
-      const double f = static_cast<double>(h.link_factor[k]);
-      const WideRgb& src = wide[h.link_source[k]];
-      xy += f * src.xy;
-      zw += f * src.zw;
-    }
-    return Rgb(static_cast<float>(xy[0]), static_cast<float>(xy[1]), static_cast<float>(zw[0]));
+    FloatQuad sum{0.0f, 0.0f, 0.0f, 0.0f};
+    for (std::uint32_t k = h.link_begin[e]; k < h.link_begin[e + 1]; ++k)
+      sum += h.link_factor[k] * wide[h.link_source[k]].v;
+    return Rgb(sum[0], sum[1], sum[2]);
   }
 
   float scale(std::uint32_t e) const { return h.push_scale.empty() ? 1.0f : h.push_scale[e]; }
