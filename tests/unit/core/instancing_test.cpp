@@ -1,8 +1,10 @@
 // Instances render exactly as the same scene with copied meshes (issue 15).
 // The reference is the scene written without instances, rendered by the same
 // code: what is held here is that instancing changes nothing in the picture.
-//  - raster and radiosity draw the geometry's flattened() copy, which is the
-//    copies' geometry bit for bit, so their images are bit-identical;
+//  - radiosity meshes the geometry's flattened() copy, and the rasterizer
+//    places each instance's shared mesh with the flattening's own function
+//    (core/raster/raster_geometry.h): both see the copies' geometry bit for
+//    bit, so their images are bit-identical;
 //  - the ray tracer intersects instances through Embree instances: Embree
 //    carries the ray into object space (inverse transform), so t, u and v of
 //    an instance hit are computed from other floats than the world-space
