@@ -29,8 +29,24 @@
 //     facing sums, one run under /usr/bin/time -v at load 12-20): 976 s CPU,
 //     3702 s wall (26 % of a core on average), peak RSS 852 MiB (stats'
 //     memory_MB 331), 1.13M elements, 568k leaves, 4.43M links, 101M rays.
-// Targets (0.3 s, 5 ms, 20 s, 10 min) are not met: the refinement's form
-// factors are the cost, not the rays.
+// Measured 2026-12-25, the same way at load 11-16 (5d1a986 against the
+// point-polygon factor of 25f7cb3 and the solver of 6086b39; the tree also
+// held 3655ab0, which builds the same mesh; then ee5c031's float gather):
+//   point_polygon_form_factor 113 -> 51.5 ns per point factor (libm's atan2,
+//     which saves and restores the rounding mode per call, replaced by a
+//     branchless arctangent two edges at a time; the same sums);
+//   Cornell box 1641 -> 1095 ms (0.668x), bunny room 13979 -> 12209 ms
+//     (0.873x), both the same EXR bit for bit; kd re-solve 5.60 -> 5.61 ms
+//     (6086b39, within the noise), then 5.74 -> 5.40 ms (ee5c031, a later
+//     tree: 67fc833's mesh, 183.8k links);
+//   where the Cornell box's time goes now (callgrind, instructions of one
+//     run, both threads, 11.9 G): push_scale (the leaves' own factors,
+//     Builder::scale_pushes) 55 %, the link refinement 25 %, the leaves'
+//     light 12 %, the image 6 %; 8.5 M point-polygon factors per render.
+// Targets: the bunny room's 20 s is met (12.2 s CPU; 35.6 s wall at that
+// load); the Cornell box's 0.3 s is not (1.1 s, over half of it push_scale,
+// radiosity_mesh.cpp's leaf_scale), nor the 1M scene's 10 min (not
+// measured again), nor quite the re-solve's 5 ms (5.4 ms CPU at load 11-15).
 //
 //   radiosity_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 //   radiosity_bench --benchmark_filter=Million   (one run, slow)
@@ -151,9 +167,13 @@ Scene bunny_room() {
   floor.kd = Rgb(0.55f, 0.5f, 0.45f);
   bunny.kd = Rgb(0.8f, 0.75f, 0.6f);
   s.materials = {wall, floor, bunny};
-  Light lamp{PointLight{{2.0f, 2.8f, 2.0f}}};
+  // Members named, not aggregate-initialized: Light has more fields than its
+  // kind (-Wmissing-field-initializers).
+  Light lamp;
+  lamp.kind = PointLight{{2.0f, 2.8f, 2.0f}};
   lamp.color = Rgb(0.3f);
-  Light spot{SpotLight{{0.6f, 2.6f, 3.0f}, glm::normalize(glm::vec3(1.4f, -2.4f, -1.4f)), 25.0f, 2.0f}};
+  Light spot;
+  spot.kind = SpotLight{{0.6f, 2.6f, 3.0f}, glm::normalize(glm::vec3(1.4f, -2.4f, -1.4f)), 25.0f, 2.0f};
   spot.color = Rgb(0.6f);
   s.lights = {lamp, spot};
   // The room: six inward-facing quads.
