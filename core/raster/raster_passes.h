@@ -5,17 +5,17 @@
 // was shaded from. A stage of its own after the image's shading, so that a
 // render without passes runs the tuned per-sample loop untouched.
 //
-// Per sample, each shading method's terms are those of its colour, split as
-// the ray tracer splits them (emission = the model's e, ambient = the
-// unshadowed rest, specular = each light's specular part, diffuse = the
-// rest of the light's direct term), so they sum to the colour to float
-// rounding:
+// Per sample, each shading method's terms are those of its colour, as the
+// ray tracer's are: the model's local_terms (core/shading/illumination.h),
+// each term from its own part of the model's formula, so they sum to the
+// colour to float rounding:
 //   phong    the model's terms at the sample (not clamped);
 //   flat     the terms at the centroid (not clamped: the image shows the
 //            face colour clamped, which is the display clamp);
 //   gouraud  the terms at the three corners, interpolated with the same
 //            weights as the corner colours (interpolation is linear, so the
-//            interpolated terms sum to the interpolated colour).
+//            interpolated terms sum to the interpolated colour); each
+//            vertex is lit once, as for the image's vertex colours.
 // Where the fixed pipeline clamps a colour before it is interpolated or
 // modulated (OpenGL 2.1 section 2.14.8: Gouraud's vertex colours; a
 // textured material's primary and secondary colours under flat and Gouraud

@@ -246,18 +246,18 @@ void WhittedIntegrator::add_area_feelers(std::size_t i, const SurfacePoint& sp, 
                                          const glm::vec3& ng, const PathRay& path, Batch& batch) const {
   // Shaded from the centre, as POV-Ray's area_light does: the area
   // softens the shadow only (the highlight stays the point light's).
-  const Illumination::DirectTerms terms = direct_terms(i, sp, m, batch);
+  const Illumination::LightTerms terms = light_terms(i, sp, m, batch);
   if (terms.direct == Rgb(0.0f)) return;
   const std::vector<glm::vec3>& offsets = area_offsets_[i];
   const float count = static_cast<float>(offsets.size());
   const Rgb carried = path.factor * (terms.direct / count);
-  const Rgb specular = path.factor * (terms.specular / count);
+  const DirectTerms share{path.factor * (terms.terms.diffuse / count), path.factor * (terms.terms.specular / count)};
   PreparedLight point = illumination_.lights()[i];
   const glm::vec3 centre = point.position;
   std::uint32_t slot = slot_base_[i];
   for (const glm::vec3& offset : offsets) {
     point.position = centre + offset;
-    add_feeler(point, sp.position, ng, {carried, path.sample, slot++}, specular, path, batch);
+    add_feeler(point, sp.position, ng, {carried, path.sample, slot++}, share, path, batch);
   }
 }
 
@@ -293,30 +293,30 @@ struct WhittedIntegrator::Batch {
   std::vector<RayScene::Segment> walk_segments;
   std::vector<RayScene::Hit> walk_hits;
   std::vector<Rgb> walked;
-  // With passes (TraceResult::passes): per feeler, the specular part of
-  // its contribution and its ray's branch.
+  // With passes (TraceResult::passes): per feeler, the diffuse and
+  // specular terms of its contribution and its ray's branch.
   PassSamples* passes = nullptr;
   struct FeelerTerms {
-    Rgb specular;
+    DirectTerms terms;
     std::uint8_t branch;
   };
   std::vector<FeelerTerms> feeler_terms;
 };
 
 void WhittedIntegrator::add_feeler(const PreparedLight& light, const glm::vec3& p, const glm::vec3& ng,
-                                   const Feeler& feeler, const Rgb& specular, const PathRay& path,
+                                   const Feeler& feeler, const DirectTerms& terms, const PathRay& path,
                                    Batch& batch) const {
   const LightSample s = sample_light(light, p);
   const RayScene::Side light_side = glm::dot(s.to_light, ng) >= 0.0f ? RayScene::Side::front : RayScene::Side::back;
   batch.segments.push_back({rays_.offset_ray_origin(p, ng, light_side), s.to_light, s.distance});
   batch.feelers.push_back(feeler);
-  if (batch.passes) batch.feeler_terms.push_back({specular, path.branch});
+  if (batch.passes) batch.feeler_terms.push_back({terms, path.branch});
 }
 
-Illumination::DirectTerms WhittedIntegrator::direct_terms(std::size_t i, const SurfacePoint& sp, const Material& m,
-                                                          const Batch& batch) const {
-  if (batch.passes) return illumination_.direct_terms(i, sp, m);
-  return {illumination_.direct(i, sp, m), Rgb(0.0f)};
+Illumination::LightTerms WhittedIntegrator::light_terms(std::size_t i, const SurfacePoint& sp, const Material& m,
+                                                        const Batch& batch) const {
+  if (batch.passes) return illumination_.light_terms(i, sp, m);
+  return {illumination_.direct(i, sp, m), {}};
 }
 
 void WhittedIntegrator::add_miss_terms(const PathRay& path, const Rgb& value, Batch& batch) const {
@@ -335,15 +335,15 @@ void WhittedIntegrator::add_surface_sample(const PathRay& path, const RayScene::
                                          geometry_.triangle_material_of(hit.instance, hit.triangle) + 1};
 }
 
-void WhittedIntegrator::add_unshadowed_terms(const PathRay& path, const Material& m, const Rgb& value,
-                                             Batch& batch) const {
+void WhittedIntegrator::add_unshadowed_terms(const PathRay& path, const SurfacePoint& sp, const Material& m,
+                                             const Rgb& value, Batch& batch) const {
   if (path.branch != PathRay::kLocalTerms) {
     batch.passes->term(path.sample, static_cast<Pass>(path.branch)) += value;
     return;
   }
-  const Rgb emission = path.factor * illumination_.emission(m);
-  batch.passes->term(path.sample, Pass::emission) += emission;
-  batch.passes->term(path.sample, Pass::ambient) += value - emission;
+  const UnshadowedTerms terms = illumination_.unshadowed_terms(sp, m);
+  batch.passes->term(path.sample, Pass::emission) += path.factor * terms.emission;
+  batch.passes->term(path.sample, Pass::ambient) += path.factor * terms.ambient;
 }
 
 void WhittedIntegrator::add_feeler_terms(std::size_t f, const Rgb& transmittance, const Rgb& value,
@@ -354,9 +354,8 @@ void WhittedIntegrator::add_feeler_terms(std::size_t f, const Rgb& transmittance
     batch.passes->term(sample, static_cast<Pass>(t.branch)) += value;
     return;
   }
-  const Rgb specular = t.specular * transmittance;
-  batch.passes->term(sample, Pass::specular) += specular;
-  batch.passes->term(sample, Pass::diffuse) += value - specular;
+  batch.passes->term(sample, Pass::diffuse) += t.terms.diffuse * transmittance;
+  batch.passes->term(sample, Pass::specular) += t.terms.specular * transmittance;
 }
 
 
@@ -523,17 +522,17 @@ void WhittedIntegrator::add_local(const PathRay& path, const HitSurface& s, Rgb&
   const SurfacePoint sp{s.position, lit_normal(s, path.ray.direction), -path.ray.direction};
   const Rgb unshadowed = path.factor * illumination_.unshadowed(sp, m);
   out += unshadowed;
-  if (batch.passes) add_unshadowed_terms(path, m, unshadowed, batch);
+  if (batch.passes) add_unshadowed_terms(path, sp, m, unshadowed, batch);
   const std::vector<PreparedLight>& lights = illumination_.lights();
   for (std::size_t i = 0; i < lights.size(); ++i) {
     if (!area_offsets_[i].empty()) {
       add_area_feelers(i, sp, m, s.ng, path, batch);
       continue;
     }
-    const Illumination::DirectTerms terms = direct_terms(i, sp, m, batch);
+    const Illumination::LightTerms terms = light_terms(i, sp, m, batch);
     if (terms.direct == Rgb(0.0f)) continue;  // nothing a feeler could block
     add_feeler(lights[i], s.position, s.ng, {path.factor * terms.direct, path.sample, slot_base_[i]},
-               path.factor * terms.specular, path, batch);
+               {path.factor * terms.terms.diffuse, path.factor * terms.terms.specular}, path, batch);
   }
 }
 

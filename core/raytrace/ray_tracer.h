@@ -214,12 +214,17 @@ class WhittedIntegrator {
   glm::vec3 lit_normal(const HitSurface& surface, const glm::vec3& d) const;
   void add_local(const PathRay& path, const HitSurface& surface, Rgb& out, Batch& batch) const;
   // The render passes' share of shade_batch: a miss's background, a hit's
-  // surface sample (first batch only) and its unshadowed terms.
+  // surface sample (first batch only) and its unshadowed terms (`value`
+  // is what it added to its ray's radiance; the input ray's own are split
+  // by Illumination::unshadowed_terms).
   void add_miss_terms(const PathRay& path, const Rgb& value, Batch& batch) const;
   void add_surface_sample(const PathRay& path, const RayScene::Hit& hit, const HitSurface& surface,
                           Batch& batch) const;
-  void add_unshadowed_terms(const PathRay& path, const Material& m, const Rgb& value, Batch& batch) const;
-  // A traced feeler's terms: `value` is what it added to its ray's radiance.
+  void add_unshadowed_terms(const PathRay& path, const SurfacePoint& sp, const Material& m, const Rgb& value,
+                            Batch& batch) const;
+  // A traced feeler's terms: `value` is what it added to its ray's radiance,
+  // its input ray's own the diffuse and specular terms it carried times its
+  // transmittance.
   void add_feeler_terms(std::size_t f, const Rgb& transmittance, const Rgb& value, Batch& batch) const;
   void add_secondary(const PathRay& path, const HitSurface& surface, std::vector<PathRay>& children,
                      RayCounts& counts) const;
@@ -244,16 +249,16 @@ class WhittedIntegrator {
   Rgb feeler_crossing(const Material& m, const WorldTriangle& w, const RayScene::Hit& hit,
                       const glm::vec3& direction) const;
   // A feeler from p (geometric normal ng) to `light`, carrying `feeler`
-  // (and, with passes, the specular part of it, for path's terms).
+  // (and, with passes, its diffuse and specular terms, for path's terms).
   void add_feeler(const PreparedLight& light, const glm::vec3& p, const glm::vec3& ng, const Feeler& feeler,
-                  const Rgb& specular, const PathRay& path, Batch& batch) const;
+                  const DirectTerms& terms, const PathRay& path, Batch& batch) const;
   // The area_samples^2 feelers of area light i, each carrying its share of
   // the direct term lit from its own sample point.
   void add_area_feelers(std::size_t i, const SurfacePoint& sp, const Material& m, const glm::vec3& ng,
                         const PathRay& path, Batch& batch) const;
-  // Light i's direct term at sp, and with passes its specular part.
-  Illumination::DirectTerms direct_terms(std::size_t i, const SurfacePoint& sp, const Material& m,
-                                         const Batch& batch) const;
+  // Light i's direct term at sp, and with passes its terms.
+  Illumination::LightTerms light_terms(std::size_t i, const SurfacePoint& sp, const Material& m,
+                                       const Batch& batch) const;
 
   const Scene& scene_;
   const SceneGeometry& geometry_;

@@ -70,20 +70,21 @@ Rgb Illumination::direct(std::size_t i, const SurfacePoint& p, const Material& m
   return std::visit([&](const auto& model) { return model.direct(lights_[i], p, m); }, model_);
 }
 
-Illumination::DirectTerms Illumination::direct_terms(std::size_t i, const SurfacePoint& p, const Material& m) const {
+Illumination::LightTerms Illumination::light_terms(std::size_t i, const SurfacePoint& p, const Material& m) const {
   return std::visit(
       [&](const auto& model) {
-        // The specular power once for both (direct_from would take it again).
+        // The factors and the specular power once for both.
         const LightFactors f = model.light_factors(lights_[i], p);
-        if (f.specular_scale == 0.0f) return DirectTerms{Rgb(0.0f), Rgb(0.0f)};
+        if (f.specular_scale == 0.0f) return LightTerms{};
         const float power = specular_power(f, m);
-        return DirectTerms{model.direct_with(f, power, lights_[i], m), model.specular_with(power, lights_[i], m)};
+        return LightTerms{model.direct_with(f, power, lights_[i], m),
+                          model.direct_terms_with(f, power, lights_[i], m)};
       },
       model_);
 }
 
-Rgb Illumination::emission(const Material& m) const {
-  return std::visit([&](const auto& model) { return model.emission(m); }, model_);
+UnshadowedTerms Illumination::unshadowed_terms(const SurfacePoint& p, const Material& m) const {
+  return std::visit([&](const auto& model) { return model.unshadowed_terms(lights_, p, m); }, model_);
 }
 
 Rgb Illumination::shade(const SurfacePoint& p, const Material& m) const {

@@ -74,6 +74,24 @@ struct LightFactors {
   float specular_base = 0.0f;   // in [0, 1]: raised to the material's n
 };
 
+// The render passes' terms (core/base/render_passes.h) of the model's
+// colour, each from its own part of the model's formula rather than as the
+// rest of a sum, so that a pass is what the image of that term alone gives.
+// One light's direct term (the part a shadow feeler can block):
+struct DirectTerms {
+  Rgb diffuse{0.0f};
+  Rgb specular{0.0f};
+};
+// The part no shadow blocks: the material's emission and the ambient rest.
+struct UnshadowedTerms {
+  Rgb emission{0.0f};
+  Rgb ambient{0.0f};
+};
+// A point's whole local colour: unshadowed + every light's direct term.
+struct LocalTerms {
+  Rgb emission{0.0f}, ambient{0.0f}, diffuse{0.0f}, specular{0.0f};
+};
+
 // specular_scale * specular_base^n, the factor ks is multiplied by. Without
 // a specular colour the power is skipped: ks * it would be +0 anyway (the
 // base is in [0, 1] and n finite), and most matte samples save a pow.
@@ -126,12 +144,18 @@ class PhongModel {
     return direct_from(light_factors(light, p), light, m);
   }
 
-  // The render passes' split of the terms above: direct_with's specular
-  // part, and unshadowed's emission part (none in Phong's model).
-  Rgb specular_with(float power, const PreparedLight& light, const Material& m) const {
-    return light.color * (m.ks * power);
+  // The passes' terms: the seed's Ip kd cos(phi)/d and Ip ks cos^n(theta),
+  // Ia kd and no emission. direct_with's one product Ip (a + b) becomes
+  // Ip a + Ip b here, so the two sum to it to float rounding (the image
+  // keeps its own bits).
+  DirectTerms direct_terms_with(const LightFactors& f, float power, const PreparedLight& light,
+                                const Material& m) const {
+    return {light.color * (m.kd * f.diffuse), light.color * (m.ks * power)};
   }
-  Rgb emission(const Material&) const { return Rgb(0.0f); }
+  UnshadowedTerms unshadowed_terms(const std::vector<PreparedLight>& lights, const SurfacePoint& p,
+                                   const Material& m) const {
+    return {Rgb(0.0f), unshadowed(lights, p, m)};
+  }
 
  private:
   Rgb ambient_;
@@ -206,20 +230,29 @@ class OpenGLModel {
     if (f.specular_scale == 0.0f) return Rgb(0.0f);
     return direct_with(f, specular_power(f, m), light, m);
   }
-  // direct_from with specular_power(f, m) given (f.specular_scale != 0).
+  // direct_from with specular_power(f, m) given (f.specular_scale != 0):
+  // the sum of the passes' two terms, in the equation's order.
   Rgb direct_with(const LightFactors& f, float power, const PreparedLight& light, const Material& m) const {
-    return f.diffuse * m.kd * light.diffuse + power * m.ks * light.specular;
+    const DirectTerms t = direct_terms_with(f, power, light, m);
+    return t.diffuse + t.specular;
+  }
+  // Eq. 2.4's att spot (n.L) d_cm d_cli and att spot f (n.h)^s s_cm s_cli.
+  DirectTerms direct_terms_with(const LightFactors& f, float power, const PreparedLight& light,
+                                const Material& m) const {
+    return {f.diffuse * m.kd * light.diffuse, power * m.ks * light.specular};
   }
 
   Rgb direct(const PreparedLight& light, const SurfacePoint& p, const Material& m) const {
     return direct_from(light_factors(light, p), light, m);
   }
 
-  // The render passes' split: direct_with's specular part, unshadowed's e.
-  Rgb specular_with(float power, const PreparedLight& light, const Material& m) const {
-    return power * m.ks * light.specular;
+  // e, and a_cm a_cs + sum_i att_i spot_i a_cm a_cli: unshadowed's terms
+  // (their sum is unshadowed to float rounding: it adds e first).
+  UnshadowedTerms unshadowed_terms(const std::vector<PreparedLight>& lights, const SurfacePoint& p,
+                                   const Material& m) const {
+    const Rgb ka = m.ambient_reflectivity();
+    return {m.emission, ka * global_ambient_ + ka * light_ambient(lights, p.position)};
   }
-  Rgb emission(const Material& m) const { return m.emission; }
 
  private:
   glm::vec3 local_eye_direction(const glm::vec3& position) const {
@@ -243,6 +276,31 @@ inline Rgb shade_point(const M& model, const std::vector<PreparedLight>& lights,
   Rgb sum = model.unshadowed(lights, p, m);
   for (const PreparedLight& light : lights) sum += model.direct(light, p, m);
   return sum;
+}
+
+// One light's direct term at a point as the passes' terms: what
+// model.direct adds, split (DirectTerms).
+template <class M>
+inline DirectTerms direct_terms(const M& model, const PreparedLight& light, const SurfacePoint& p,
+                                const Material& m) {
+  const LightFactors f = model.light_factors(light, p);
+  if (f.specular_scale == 0.0f) return {};
+  return model.direct_terms_with(f, specular_power(f, m), light, m);
+}
+
+// shade_point's colour as the passes' terms; they sum to it to float
+// rounding (and each is what shade_point gives with the other terms off).
+template <class M>
+inline LocalTerms local_terms(const M& model, const std::vector<PreparedLight>& lights, const SurfacePoint& p,
+                              const Material& m) {
+  const UnshadowedTerms u = model.unshadowed_terms(lights, p, m);
+  LocalTerms t{u.emission, u.ambient, Rgb(0.0f), Rgb(0.0f)};
+  for (const PreparedLight& light : lights) {
+    const DirectTerms d = direct_terms(model, light, p, m);
+    t.diffuse += d.diffuse;
+    t.specular += d.specular;
+  }
+  return t;
 }
 
 using IlluminationModel = std::variant<PhongModel, OpenGLModel>;
@@ -270,16 +328,15 @@ class Illumination {
   Rgb shade(const SurfacePoint& p, const Material& m) const;
 
   // For render passes (core/base/render_passes.h): light i's direct term
-  // exactly as direct() gives it, and its specular part (the diffuse part
-  // is the difference, so the two passes add up to the term).
-  struct DirectTerms {
-    Rgb direct;
-    Rgb specular;
+  // exactly as direct() gives it (the image's), and as the passes' terms
+  // (the model's direct_terms_with), from one evaluation of its factors.
+  struct LightTerms {
+    Rgb direct{0.0f};
+    DirectTerms terms;
   };
-  DirectTerms direct_terms(std::size_t i, const SurfacePoint& p, const Material& m) const;
-  // The emission part of unshadowed() (the OpenGL model's e; none in
-  // Phong's); the rest of it is the ambient pass.
-  Rgb emission(const Material& m) const;
+  LightTerms light_terms(std::size_t i, const SurfacePoint& p, const Material& m) const;
+  // unshadowed() as the passes' terms.
+  UnshadowedTerms unshadowed_terms(const SurfacePoint& p, const Material& m) const;
 
  private:
   std::vector<PreparedLight> lights_;

@@ -39,9 +39,11 @@ Light gl_light(LightKind kind) {
   return l;
 }
 
-// Equation 2.4 for one light, written out independently of the model code.
-Rgb spec_formula(const Material& m, const Light& l, const glm::vec3& p, const glm::vec3& n,
-                 const glm::vec3& vp_eye, Rgb global_ambient) {
+// Equation 2.4 for one light, written out independently of the model code,
+// as the render passes' terms: e; the ambient terms; the diffuse; the
+// specular.
+LocalTerms spec_terms(const Material& m, const Light& l, const glm::vec3& p, const glm::vec3& n,
+                      const glm::vec3& vp_eye, Rgb global_ambient) {
   glm::vec3 vp;
   float att = 1.0f, spot = 1.0f;
   if (const auto* pl = std::get_if<PointLight>(&l.kind)) {
@@ -62,8 +64,14 @@ Rgb spec_formula(const Material& m, const Light& l, const glm::vec3& p, const gl
   const glm::vec3 h = glm::normalize(L + vp_eye);
   const float f = glm::dot(n, L) > 0.0f ? 1.0f : 0.0f;
   const Rgb ka = *m.ka;
-  return m.emission + ka * global_ambient +
-         att * spot * (ka * l.ambient + ndl * m.kd * *l.diffuse + f * std::pow(std::max(glm::dot(n, h), 0.0f), m.n) * m.ks * *l.specular);
+  return {m.emission, ka * global_ambient + att * spot * (ka * l.ambient), att * spot * (ndl * m.kd * *l.diffuse),
+          att * spot * (f * std::pow(std::max(glm::dot(n, h), 0.0f), m.n) * m.ks * *l.specular)};
+}
+
+Rgb spec_formula(const Material& m, const Light& l, const glm::vec3& p, const glm::vec3& n,
+                 const glm::vec3& vp_eye, Rgb global_ambient) {
+  const LocalTerms t = spec_terms(m, l, p, n, vp_eye, global_ambient);
+  return t.emission + t.ambient + t.diffuse + t.specular;
 }
 
 void expect_rgb_near(Rgb a, Rgb b, float tol = 2e-6f) {
@@ -80,6 +88,35 @@ TEST(OpenGLModel, PositionalLightWithAttenuationMatchesEquation2_4) {
   const glm::vec3 p(0.2f, -0.1f, -4.0f), n = glm::normalize(glm::vec3(0.1f, 0.3f, 1.0f));
   const SurfacePoint sp{p, n, glm::normalize(-p)};
   expect_rgb_near(illum.shade(sp, gl_material()), spec_formula(gl_material(), l, p, n, {0, 0, 1}, ga));
+}
+
+TEST(OpenGLModel, PassTermsAreEquation2_4sTermsEachFromItsOwnPart) {
+  // The render passes' split (local_terms, which the rasterizer and the
+  // ray tracer both use) against the specification's terms computed here,
+  // a spotlight with attenuation, per-light ambient and a local viewer.
+  Light l = gl_light(SpotLight{{0.5f, 1.0f, 1.0f}, glm::normalize(glm::vec3(-0.1f, -0.3f, -1.0f)), 40.0f, 3.0f});
+  l.attenuation = {0.5f, 0.1f, 0.02f};
+  const Rgb ga(0.05f, 0.1f, 0.15f);
+  const Illumination illum(gl_scene({l}, ga, true));
+  const glm::vec3 p(0.2f, -0.1f, -4.0f), n = glm::normalize(glm::vec3(0.1f, 0.3f, 1.0f));
+  const SurfacePoint sp{p, n, glm::normalize(-p)};
+  const Material m = gl_material();
+  const LocalTerms expected = spec_terms(m, l, p, n, glm::normalize(-p), ga);
+  const auto& model = std::get<OpenGLModel>(illum.model());
+  const LocalTerms t = local_terms(model, illum.lights(), sp, m);
+  ASSERT_GT(expected.specular.r, 0.01f);  // inside the cone, a highlight
+  EXPECT_EQ(t.emission, m.emission);
+  expect_rgb_near(t.ambient, expected.ambient);
+  expect_rgb_near(t.diffuse, expected.diffuse);
+  expect_rgb_near(t.specular, expected.specular);
+  // Regression net: the image's direct term is the two passes' sum, bit for
+  // bit (direct_with adds them), and the unshadowed part to float rounding.
+  EXPECT_EQ(illum.direct(0, sp, m), t.diffuse + t.specular);
+  expect_rgb_near(illum.unshadowed(sp, m), t.emission + t.ambient, 1e-7f);
+  const Illumination::LightTerms both = illum.light_terms(0, sp, m);
+  EXPECT_EQ(both.direct, illum.direct(0, sp, m));
+  EXPECT_EQ(both.terms.diffuse, t.diffuse);
+  EXPECT_EQ(both.terms.specular, t.specular);
 }
 
 TEST(OpenGLModel, DirectionalLightIsNotAttenuated) {

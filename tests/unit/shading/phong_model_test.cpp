@@ -82,6 +82,33 @@ TEST(PhongModel, SpecularTermIsKsTimesCosThetaToTheN) {
   EXPECT_NEAR(c.b, 0.9f * 0.3f * spec, 1e-6f);
 }
 
+TEST(PhongModel, PassTermsAreTheSeedsTermsEachFromItsOwnPart) {
+  // The render passes' split (local_terms, which the rasterizer and the
+  // ray tracer both use) against the seed's terms by hand: L at 45 degrees
+  // at distance 4 with the 1/d falloff, the viewer 20 degrees off R.
+  const float a = glm::radians(45.0f), off = glm::radians(20.0f);
+  const glm::vec3 to_light(-std::sin(a), 0.0f, std::cos(a));
+  const glm::vec3 v(std::sin(a + off), 0.0f, std::cos(a + off));
+  Light l = point_light(to_light * 4.0f, {0.9f, 0.8f, 0.7f});
+  l.falloff = Falloff::linear;
+  const Rgb ia(0.1f, 0.2f, 0.3f);
+  const Illumination illum(one_light_scene(l, ia));
+  const SurfacePoint p{{0, 0, 0}, {0, 0, 1}, v};
+  const Material m = material({0.6f, 0.5f, 0.4f}, {0.5f, 0.4f, 0.3f}, 7.0f);
+  const LocalTerms t = local_terms(std::get<PhongModel>(illum.model()), illum.lights(), p, m);
+  const float cos_phi = std::cos(a), spec = std::pow(std::cos(off), 7.0f);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_EQ(t.emission[c], 0.0f);
+    EXPECT_FLOAT_EQ(t.ambient[c], ia[c] * m.kd[c]);
+    EXPECT_NEAR(t.diffuse[c], l.color[c] * m.kd[c] * cos_phi / 4.0f, 1e-6f);
+    EXPECT_NEAR(t.specular[c], l.color[c] * m.ks[c] * spec, 1e-6f);
+  }
+  // Regression net: they sum to the image's colour to float rounding (its
+  // Ip (kd cos/d + ks cos^n) is one product where the passes take two).
+  const Rgb sum = t.emission + t.ambient + t.diffuse + t.specular, shade = illum.shade(p, m);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(sum[c], shade[c], 2e-7f);
+}
+
 TEST(PhongModel, CosThetaIsClampedAtZeroWhenViewerIsFarFromR) {
   const Illumination illum(one_light_scene(point_light({-1, 0, 1}, Rgb(1.0f))));
   // Viewer opposite R (R = (1,0,1)/sqrt2): R.V < 0, so no highlight.
