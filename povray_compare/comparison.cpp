@@ -69,13 +69,13 @@ Image render_ours(Session& session, const std::optional<illum::Pass>& pass, Prog
 
 SdlExport export_scene_file(const fs::path& scene_file, const RenderOverrides& overrides,
                             const ExportOptions& options) {
-  Scene scene = read_scene_file(scene_file);
-  apply_overrides(overrides, scene.camera, scene.render);
-  validate_scene(scene);
+  // Validated once, by the reader; the overrides are checked by the
+  // session's edit, without walking the meshes again (issue 16).
+  Session session(read_scene_file(scene_file));
+  session.adopt_overrides(overrides);
   // The geometry exactly as a render would build it (Session decides, e.g.
   // on camera-dependent normals).
-  Session session(scene);
-  return export_scene(scene, session.geometry(), options);
+  return export_scene(session.scene(), session.geometry(), options);
 }
 
 ComparisonResult compare_scene(const fs::path& scene_file, const fs::path& out_dir, const CompareOptions& options) {
@@ -95,10 +95,11 @@ ComparisonResult compare_scene(const fs::path& scene_file, const fs::path& out_d
   }
 
   auto start = Clock::now();
-  const Scene file_scene = read_scene_file(scene_file);
+  // Validated once, by the reader; the overrides by the session's edit.
+  Session session(read_scene_file(scene_file));
   r.timings.ours_parse = seconds_since(start);
-  Scene scene = file_scene;
-  apply_overrides(options.overrides, scene.camera, scene.render);
+  session.adopt_overrides(options.overrides);
+  const Scene& scene = session.scene();
   r.method = method_name(scene.render.method);
   r.model = model_name(scene.render.model);
   r.shading = shading_name(scene.render.shading);
@@ -114,7 +115,6 @@ ComparisonResult compare_scene(const fs::path& scene_file, const fs::path& out_d
   }
 
   fs::create_directories(out_dir);
-  Session session(scene);
   Progress progress;
   // The world-space geometry first (the render reuses it), so that a strict
   // export refuses the scene before the possibly long render.

@@ -70,13 +70,15 @@ struct ComparisonResult {
 
 // Renders and compares; writes the images and POV-Ray files to `out_dir`
 // (created if needed), not the report. Throws Error: the scene's own errors
-// (JSON path), unsupported under `strict`, POV-Ray's failure with its
-// message.
+// (JSON path) and the overrides' (as export_scene_file), unsupported under
+// `strict`, POV-Ray's failure with its message.
 ComparisonResult compare_scene(const std::filesystem::path& scene_file, const std::filesystem::path& out_dir,
                                const CompareOptions& options);
 
 // The scene file with overrides applied, the SDL and ini for it: what
-// `illum pov` writes.
+// `illum pov` writes. The file is validated once, by the reader, and the
+// overrides by Session::adopt_overrides (Error names the override, or the
+// scene's JSON path it makes invalid: "render.region").
 SdlExport export_scene_file(const std::filesystem::path& scene_file, const RenderOverrides& overrides,
                             const ExportOptions& options);
 

@@ -31,10 +31,14 @@ void add_common(CLI::App* cmd, CommonArgs& a) {
   cmd->add_option("--method", a.method, "raster | raytrace | radiosity (default: the scene's)");
   cmd->add_option("--model", a.model, "phong | opengl (default: the scene's)");
   cmd->add_option("--shading", a.shading, "flat | gouraud | phong (default: the scene's)");
-  cmd->add_option("--samples", a.samples, "Samples per pixel, >= 1 (default: the scene's)");
-  cmd->add_option("--width", a.width, "Image width in pixels (default: the camera's)");
-  cmd->add_option("--height", a.height, "Image height in pixels (default: the camera's)");
-  cmd->add_option("--threads", a.threads, "Illum's worker threads, 0 = all cores (default: the scene's)");
+  // The limits of `illum render`'s flags; CLI11's message names the flag.
+  cmd->add_option("--samples", a.samples, "Samples per pixel, >= 1 (default: the scene's)")
+      ->check(CLI::Range(1, 65536));
+  cmd->add_option("--width", a.width, "Image width in pixels (default: the camera's)")->check(CLI::Range(1, 1 << 20));
+  cmd->add_option("--height", a.height, "Image height in pixels (default: the camera's)")
+      ->check(CLI::Range(1, 1 << 20));
+  cmd->add_option("--threads", a.threads, "Illum's worker threads, 0 = all cores (default: the scene's)")
+      ->check(CLI::Range(0, 4096));
   cmd->add_flag("--strict", a.strict, "Refuse scenes POV-Ray cannot represent exactly instead of approximating");
   cmd->add_flag("-q,--quiet", a.quiet, "Print nothing but errors");
 }
@@ -55,10 +59,8 @@ RenderOverrides overrides_of(const CommonArgs& a) {
     if (!o.shading)
       throw Error(Status::invalid_argument, "--shading", "'" + a.shading + "' is not one of flat, gouraud, phong");
   }
-  if (a.samples != 0) {
-    if (a.samples < 1) throw Error(Status::invalid_argument, "--samples", "must be at least 1");
-    o.samples = a.samples;
-  }
+  // 0 and -1 (threads) are "not given": given, they fail the flags' checks.
+  if (a.samples != 0) o.samples = a.samples;
   if (a.width != 0) o.width = a.width;
   if (a.height != 0) o.height = a.height;
   if (a.threads >= 0) o.threads = a.threads;

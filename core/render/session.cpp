@@ -235,6 +235,18 @@ void Session::set_render_settings(const RenderSettings& settings) {
   invalidate(SceneChange::settings);  // geometry() notices a changed normal weighting itself
 }
 
+void Session::adopt_overrides(const RenderOverrides& overrides) {
+  const Hold hold(*this, Access::edit);
+  if (!overrides.passes.empty())
+    throw Error(Status::invalid_argument, "passes", "are chosen per render (render_with_passes), not kept");
+  Scene check = scene_without_objects(scene_);
+  apply_overrides(overrides, check.camera, check.render);
+  validate_scene(check);
+  scene_.camera = check.camera;
+  scene_.render = check.render;
+  invalidate(SceneChange::camera | SceneChange::settings);
+}
+
 void Session::set_object_transform(std::size_t index, const glm::mat4& world_from_object) {
   const Hold hold(*this, Access::edit);
   check_item_index(index, scene_.objects.size(), "objects");

@@ -119,6 +119,13 @@ class Session {
   void set_camera(const Camera& camera);
   void set_ambient(Rgb ambient, Rgb background);
   void set_render_settings(const RenderSettings& settings);
+  // The overrides made the scene's own, for a caller that exports the
+  // overridden scene as well as rendering it (`illum pov`, `illum compare`):
+  // applied to the camera and settings (apply_overrides' errors name the
+  // override) and checked in one edit as set_camera and set_render_settings
+  // check theirs. Passes are chosen per render (render_with_passes): a
+  // non-empty overrides.passes is refused.
+  void adopt_overrides(const RenderOverrides& overrides);
   void set_object_transform(std::size_t index, const glm::mat4& world_from_object);
   // Replaces objects[index] whole (its mesh, material slots, transform and
   // name): a mesh edit; every method's geometry is rebuilt.

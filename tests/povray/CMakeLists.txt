@@ -56,6 +56,17 @@ if(TARGET illum_cli AND POVRAY_EXECUTABLE)
             ${report_dir}/pov_export)
   set_tests_properties(povray_pov.export_renders_in_povray PROPERTIES LABELS povray TIMEOUT 120)
 
+  # A bad override is refused naming its flag, before anything is read: 0
+  # is not "the scene's" (it was taken as that, silently).
+  add_test(NAME povray_pov.bad_override_names_its_flag
+    COMMAND illum_cli pov ${scene_dir}/raytrace_mirror.json -o ${report_dir}/bad_override/x.pov --width 0)
+  set_tests_properties(povray_pov.bad_override_names_its_flag PROPERTIES LABELS povray
+    PASS_REGULAR_EXPRESSION "illum: error: --width: Value 0 not in range 1 to 1048576")
+  add_test(NAME povray_compare.bad_override_names_its_flag
+    COMMAND illum_cli compare ${scene_dir}/raytrace_mirror.json -o ${report_dir}/bad_override --samples 0)
+  set_tests_properties(povray_compare.bad_override_names_its_flag PROPERTIES LABELS povray
+    PASS_REGULAR_EXPRESSION "illum: error: --samples: Value 0 not in range 1 to 65536")
+
   # Suite mode: reports for a folder of scenes and an index page.
   add_test(NAME povray_compare.suite_index
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/suite_index.sh $<TARGET_FILE:illum_cli> ${scene_dir} ${report_dir}/suite)

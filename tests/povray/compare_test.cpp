@@ -176,6 +176,39 @@ TEST(ExportSceneFile, ReferenceSceneRendersInPovRay) {
   EXPECT_EQ(image.height, 60);
 }
 
+// The overrides go through the session's one validating edit (issue 16):
+// a bad one is refused naming it, one that makes the scene invalid with the
+// scene file's own JSON path, and the export is of the overridden scene.
+TEST(ExportSceneFile, OverridesAreCheckedByTheSessionNamingTheOverride) {
+  const fs::path scene = fs::path(ILLUM_SOURCE_DIR) / "tests/scenes/raytrace_glass.json";
+  const auto message = [&](const RenderOverrides& overrides) -> std::string {
+    try {
+      pov::export_scene_file(scene, overrides, {});
+    } catch (const Error& e) {
+      EXPECT_EQ(e.status(), Status::invalid_argument) << e.what();
+      return e.what();
+    }
+    return "";
+  };
+  RenderOverrides narrow;
+  narrow.width = 0;
+  EXPECT_THAT(message(narrow), ::testing::StartsWith("width: must be at least 1"));
+  RenderOverrides outside;
+  outside.width = 80;
+  outside.region = PixelRegion{70, 0, 20, 10};  // columns 70 to 89 of an 80-wide image
+  EXPECT_THAT(message(outside), ::testing::StartsWith("render.region"));
+  RenderOverrides passes;
+  passes.passes = PassSet{Pass::diffuse};
+  EXPECT_THAT(message(passes), ::testing::StartsWith("passes:"));
+  RenderOverrides small;
+  small.width = 40;
+  small.height = 30;
+  EXPECT_EQ(message(small), "");
+  const pov::SdlExport e = pov::export_scene_file(scene, small, {});
+  EXPECT_EQ(e.width, 40 * e.samples_x);  // POV-Ray renders the sample grid, box-filtered after
+  EXPECT_EQ(e.height, 30 * e.samples_y);
+}
+
 TEST(ExportSceneFile, UnsafeIniFileNamesAreRefused) {
   pov::ExportOptions options;
   options.sdl_file = "a\"\nInput_File_Name=/etc/passwd";

@@ -100,10 +100,10 @@ TEST(PassCompare, ExportSwitchesOffEveryOtherTerm) {
 }
 
 std::string refusal(const std::string& scene_name, Pass pass, const RenderOverrides& overrides = {}) {
-  Scene scene = read_scene_file(scene_path(scene_name));
-  apply_overrides(overrides, scene.camera, scene.render);
+  Session session(read_scene_file(scene_path(scene_name)));
+  session.adopt_overrides(overrides);
   try {
-    pov::check_isolable(scene, pass);
+    pov::check_isolable(session.scene(), pass);
   } catch (const Error& e) {
     EXPECT_EQ(e.status(), Status::unsupported);
     return e.what();
