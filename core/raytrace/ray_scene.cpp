@@ -217,8 +217,12 @@ void RayScene::build(const SceneGeometry& geometry, Progress* progress) {
 
   Device& d = *device_;
   create_device(d);
-  packet_width_ = rtcGetDeviceProperty(d.device, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED)  ? 16
-                  : rtcGetDeviceProperty(d.device, RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED) ? 8
+  // At most 8 rays a packet. Embree 3.13.5's 16-wide packets (AVX-512)
+  // never return from rtcOccluded16 on tests/scenes/raytrace_instances.json
+  // (seen on an AMD EPYC with AVX-512: RayTracer.PacketPathIsBitIdentical
+  // ToStreams spun for minutes inside Embree; 8-wide passes in 1.3 s), and
+  // 16 was measured no faster than 8 on AVX2 machines (issue 17).
+  packet_width_ = rtcGetDeviceProperty(d.device, RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED)   ? 8
                   : rtcGetDeviceProperty(d.device, RTC_DEVICE_PROPERTY_NATIVE_RAY4_SUPPORTED) ? 4
                                                                                               : 1;
   RTCScene scene = new_scene(d);
@@ -505,7 +509,6 @@ struct Packet {
   static void intersect(const int* v, RTCScene s, RTCIntersectContext* c, RayHit* r) { Intersect(v, s, c, r); }
   static void occluded(const int* v, RTCScene s, RTCIntersectContext* c, Ray* r) { Occluded(v, s, c, r); }
 };
-using Packet16 = Packet<16, RTCRayHit16, RTCRay16, rtcIntersect16, rtcOccluded16>;
 using Packet8 = Packet<8, RTCRayHit8, RTCRay8, rtcIntersect8, rtcOccluded8>;
 using Packet4 = Packet<4, RTCRayHit4, RTCRay4, rtcIntersect4, rtcOccluded4>;
 
@@ -587,7 +590,6 @@ void occluded_k(RTCScene scene, RTCIntersectContext* context, std::span<const st
 template <class Query>
 void at_width(int width, Query query) {
   switch (width) {
-    case 16: query(std::type_identity<Packet16>{}); return;
     case 8: query(std::type_identity<Packet8>{}); return;
     default: query(std::type_identity<Packet4>{}); return;
   }

@@ -115,8 +115,8 @@ class RayScene {
 
   // --- Packet queries ---
   //
-  // The same queries through Embree's packet calls (rtcIntersect16/8/4,
-  // rtcOccluded16/8/4 at the widest width this CPU runs natively, see
+  // The same queries through Embree's packet calls (rtcIntersect8/4,
+  // rtcOccluded8/4 at the widest of those this CPU runs natively, see
   // packet_width): the rays are grouped into packets in the order `order`
   // (distinct ray indices, all of them or a part: packet j holds rays
   // order[jK] .. order[jK + K - 1]; the others are left alone), so the
@@ -136,9 +136,9 @@ class RayScene {
   void occluded_packets(std::span<const Segment> segments, std::span<const std::uint32_t> order,
                         std::span<std::uint8_t> blocked, std::span<const std::uint8_t> pass_through,
                         std::span<std::uint8_t> crossed, bool coherent) const;
-  // Rays per packet: 16 with AVX-512, 8 with AVX/AVX2, 4 with SSE; 1 when
-  // Embree was built without packet support (the packet queries then trace
-  // one ray at a time).
+  // Rays per packet: 8 with AVX, AVX2 or AVX-512 (not 16: ray_scene.cpp,
+  // RayScene::build, says why), 4 with SSE; 1 when Embree was built without
+  // packet support (the packet queries then trace one ray at a time).
   int packet_width() const { return packet_width_; }
 
   // --- The self-intersection offset ---
