@@ -819,8 +819,12 @@ Image RayTracer::render_passes(const Scene& scene, const SceneGeometry& geometry
 
   Image image(width, height, Image::Uninitialized{});  // the tiles cover every pixel
   const std::vector<Tile> tiles = make_tiles(width, height, kTileSize);
+  // A one-shot render keeps nothing (ViewKeeping::discard): it works in
+  // per-tile buffers, as when a view would not fit the memory cap.
   PrimaryHits::View* kept =
-      primary_hits_.find_or_add({scene.camera, grid.count(), kTileSize, geometry.generation}, tiles);
+      request.views == ViewKeeping::keep
+          ? primary_hits_.find_or_add({scene.camera, grid.count(), kTileSize, geometry.generation}, tiles)
+          : nullptr;
   Frame frame{camera, grid,     RayCone::primary(camera, grid.nx),    integrator,
               tiles,  kept,     progress,                             std::vector<RayCounts>(tiles.size()),
               std::vector<std::uint8_t>(tiles.size(), 0)};

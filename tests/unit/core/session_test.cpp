@@ -282,6 +282,27 @@ Scene mirror_and_glass_scene() {
   return s;
 }
 
+TEST(Session, ADiscardRenderKeepsNoPrimaryHits) {
+  // A caller that renders once (illum render) asks for ViewKeeping::discard:
+  // the same image, and nothing kept, so a material edit after it traces
+  // its primary rays again, while after a keeping render it does not.
+  Session session(mirror_and_glass_scene());
+  Progress progress;
+  RenderOverrides once;
+  once.views = ViewKeeping::discard;
+  expect_identical(session.render(once, progress), fresh_render(session.scene()), "discarding render");
+  Material m = session.scene().materials[0];
+  m.kd = {0.2f, 0.8f, 0.1f};
+  session.set_material(0, m);
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "edit after discarding");
+  EXPECT_FALSE(kept_ray_tracer(session).last_render_reused_primary_hits());
+  EXPECT_EQ(kept_ray_tracer(session).last_counts().primary, 96u * 72u * 4u);
+  m.kd = {0.6f, 0.1f, 0.3f};
+  session.set_material(0, m);
+  expect_identical(session.render({}, progress), fresh_render(session.scene()), "edit after keeping");
+  EXPECT_TRUE(kept_ray_tracer(session).last_render_reused_primary_hits());
+}
+
 TEST(Session, RayTracerReusesPrimaryHitsOnlyForMaterialAndLightEdits) {
   Session session(mirror_and_glass_scene());
   Progress progress;
