@@ -124,8 +124,15 @@ void check_embree(RayScene::Device& d, const char* step) {
 }
 
 // The device, reporting errors and allocations to `d`.
+// At most AVX2 kernels: Embree 3.13.5's AVX-512 traversal never returns
+// from some occlusion queries on instanced scenes (tests/scenes/
+// raytrace_instances.json on an AMD EPYC with AVX-512: rtcOccluded16 in the
+// Release build, rtcOccluded1M in the ASan build, both spinning for minutes
+// inside Embree), and with max_isa=avx2 the same queries, 16-wide packets
+// included, pass in 2.3 s. A hang there could not be cancelled, and inside
+// Blender it would lose the artist's work.
 void create_device(RayScene::Device& d) {
-  d.device = rtcNewDevice(nullptr);
+  d.device = rtcNewDevice("max_isa=avx2");
   if (!d.device) {
     const RTCError code = rtcGetDeviceError(nullptr);
     throw Error(Status::internal, kWhere, std::string("Embree device creation failed: ") + embree_error_name(code));
@@ -217,11 +224,8 @@ void RayScene::build(const SceneGeometry& geometry, Progress* progress) {
 
   Device& d = *device_;
   create_device(d);
-  // At most 8 rays a packet. Embree 3.13.5's 16-wide packets (AVX-512)
-  // never return from rtcOccluded16 on tests/scenes/raytrace_instances.json
-  // (seen on an AMD EPYC with AVX-512: RayTracer.PacketPathIsBitIdentical
-  // ToStreams spun for minutes inside Embree; 8-wide passes in 1.3 s), and
-  // 16 was measured no faster than 8 on AVX2 machines (issue 17).
+  // At most 8 rays a packet: the device runs at most AVX2 kernels
+  // (create_device says why), whose native width is 8.
   packet_width_ = rtcGetDeviceProperty(d.device, RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED)   ? 8
                   : rtcGetDeviceProperty(d.device, RTC_DEVICE_PROPERTY_NATIVE_RAY4_SUPPORTED) ? 4
                                                                                               : 1;

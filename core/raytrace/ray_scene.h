@@ -136,9 +136,10 @@ class RayScene {
   void occluded_packets(std::span<const Segment> segments, std::span<const std::uint32_t> order,
                         std::span<std::uint8_t> blocked, std::span<const std::uint8_t> pass_through,
                         std::span<std::uint8_t> crossed, bool coherent) const;
-  // Rays per packet: 8 with AVX, AVX2 or AVX-512 (not 16: ray_scene.cpp,
-  // RayScene::build, says why), 4 with SSE; 1 when Embree was built without
-  // packet support (the packet queries then trace one ray at a time).
+  // Rays per packet: 8 with AVX or AVX2 (and on AVX-512 CPUs, whose kernels
+  // the device does not use: ray_scene.cpp, create_device, says why), 4 with
+  // SSE; 1 when Embree was built without packet support (the packet queries
+  // then trace one ray at a time).
   int packet_width() const { return packet_width_; }
 
   // --- The self-intersection offset ---
