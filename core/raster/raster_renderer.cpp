@@ -126,18 +126,19 @@ struct SampleShader {
     return clamp01(shade_point(model, ctx.lights, {p, n, ctx.camera.to_eye(p)}, m));
   }
 
-  // Corner v (a flattened vertex index) at world position p with vertex
-  // normal `normal`.
-  Rgb corner_colour(std::uint32_t v, const glm::vec3& p, const glm::vec3& normal, bool back, std::uint32_t material,
-                    Rgb& added) const {
-    if (ctx.vertex_material[v] == material) {
-      // Needed (find_needed_vertices marked it for this triangle and side).
-      const std::uint32_t k = ctx.vertex_slot[v];
-      if (Textured && cached_textured) added = back ? ctx.vertex_back_added[k] : ctx.vertex_front_added[k];
-      return back ? ctx.vertex_back[k] : ctx.vertex_front[k];
-    }
-    // A vertex on a material boundary: its cached colours are for another
-    // material, so light this corner here.
+  // Corner v (a flattened vertex index) of a triangle of v's own material:
+  // its colours lit once per vertex (find_needed_vertices marked it for this
+  // material and side).
+  Rgb kept_corner(std::uint32_t v, bool back, Rgb& added) const {
+    const std::uint32_t k = ctx.vertex_slot[v];
+    if (Textured && cached_textured) added = back ? ctx.vertex_back_added[k] : ctx.vertex_front_added[k];
+    return back ? ctx.vertex_back[k] : ctx.vertex_front[k];
+  }
+
+  // A corner on a material boundary (its kept colours are for another
+  // material), lit here at world position p with vertex normal `normal`.
+  Rgb boundary_corner(const glm::vec3& p, const glm::vec3& normal, bool back, std::uint32_t material,
+                      Rgb& added) const {
     const glm::vec3 n = back ? -normal : normal;
     if (!(Textured && cached_textured)) return lit(p, n, ctx.materials[material]);
     added = lit(p, n, ctx.split.added[material]);
@@ -146,15 +147,36 @@ struct SampleShader {
 
   // Gouraud: triangle id's corner colours, looked up once a run. Out of
   // line so that the per-sample loop around it keeps its state in registers.
+  // A triangle of the flat arrays reads only its material, face normal and
+  // first corner; its whole world-space triangle (world()) is built only
+  // when a corner lies on a material boundary and is lit here, and for an
+  // instance, whose face normal is its placement's.
   [[gnu::noinline]] void cache_corners(std::uint32_t id) {
-    const RasterGeometry::Triangle tri = ctx.geometry.triangle(id);
-    const WorldTriangle& w = tri.world;
-    const bool back = !front_facing(ctx.camera, w.face_normal, w.positions[0]) && ctx.reverses_back_faces;
-    cached_textured = textured(w.material);
-    cached_material = w.material;
-    for (int k = 0; k < 3; ++k)
-      cached_corners[k] =
-          corner_colour(tri.corners[k], w.positions[k], w.normals[k], back, w.material, cached_added_corners[k]);
+    const RasterGeometry::Part& part = ctx.geometry.part_of_triangle(id);
+    const glm::uvec3 corners = RasterGeometry::corners(part, id);
+    std::uint32_t material;
+    bool back;
+    if (part.placement) {
+      const WorldTriangle& w = world(id);
+      material = w.material;
+      back = !front_facing(ctx.camera, w.face_normal, w.positions[0]);
+    } else {
+      const SceneGeometry& g = ctx.geometry.scene();
+      const std::uint32_t source = RasterGeometry::source(part, id);
+      material = g.triangle_material[source];
+      back = !front_facing(ctx.camera, g.face_normals[source], g.positions[g.triangles[source].x]);
+    }
+    back = back && ctx.reverses_back_faces;
+    cached_textured = textured(material);
+    cached_material = material;
+    for (int k = 0; k < 3; ++k) {
+      if (ctx.vertex_material[corners[k]] == material) {
+        cached_corners[k] = kept_corner(corners[k], back, cached_added_corners[k]);
+        continue;
+      }
+      const WorldTriangle& w = world(id);
+      cached_corners[k] = boundary_corner(w.positions[k], w.normals[k], back, material, cached_added_corners[k]);
+    }
     cached_triangle = id;
   }
 
