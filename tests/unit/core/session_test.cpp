@@ -282,7 +282,7 @@ Scene mirror_and_glass_scene() {
   return s;
 }
 
-TEST(Session, ADiscardRenderKeepsNoPrimaryHits) {
+TEST(Session, RayTracerDiscardRenderKeepsNoPrimaryHits) {
   // A caller that renders once (illum render) asks for ViewKeeping::discard:
   // the same image, and nothing kept, so a material edit after it traces
   // its primary rays again, while after a keeping render it does not.
