@@ -91,14 +91,12 @@ void RasterGeometry::add_instance(std::uint32_t instance) {
   parts_.push_back(p);
 }
 
-const RasterGeometry::Part& RasterGeometry::part_of_triangle(std::uint32_t t) const {
-  if (parts_.size() == 1) return parts_[0];
+const RasterGeometry::Part& RasterGeometry::search_triangle_part(std::uint32_t t) const {
   return *std::upper_bound(parts_.begin(), parts_.end(), t,
                            [](std::uint32_t x, const Part& p) { return x < p.end_triangle; });
 }
 
-const RasterGeometry::Part& RasterGeometry::part_of_vertex(std::uint32_t v) const {
-  if (parts_.size() == 1) return parts_[0];
+const RasterGeometry::Part& RasterGeometry::search_vertex_part(std::uint32_t v) const {
   return *std::upper_bound(parts_.begin(), parts_.end(), v,
                            [](std::uint32_t x, const Part& p) { return x < p.end_vertex; });
 }

@@ -59,8 +59,14 @@ class RasterGeometry {
   std::size_t triangle_count() const { return triangle_count_; }
   const std::vector<Part>& parts() const { return parts_; }
   // The part holding flattened triangle `t` / vertex `v` (binary search).
-  const Part& part_of_triangle(std::uint32_t t) const;
-  const Part& part_of_vertex(std::uint32_t v) const;
+  // Inline for the one part of a scene without instances (once per run of
+  // samples in the Gouraud shader).
+  const Part& part_of_triangle(std::uint32_t t) const {
+    return parts_.size() == 1 ? parts_.front() : search_triangle_part(t);
+  }
+  const Part& part_of_vertex(std::uint32_t v) const {
+    return parts_.size() == 1 ? parts_.front() : search_vertex_part(v);
+  }
 
   static glm::uvec3 corners(const Part& p, std::uint32_t t) {
     return p.triangles[t - p.first_triangle] + glm::uvec3(p.vertex_shift);
@@ -103,6 +109,8 @@ class RasterGeometry {
   void add_flat(std::uint32_t first_vertex, std::uint32_t end_vertex, std::uint32_t first_triangle,
                 std::uint32_t end_triangle);
   void add_instance(std::uint32_t instance);
+  const Part& search_triangle_part(std::uint32_t t) const;
+  const Part& search_vertex_part(std::uint32_t v) const;
 
   const SceneGeometry* geometry_;
   std::vector<Part> parts_;

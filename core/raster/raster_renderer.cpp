@@ -57,6 +57,29 @@ constexpr std::uint64_t max_factor_bytes = std::uint64_t{256} << 20;
 
 [[gnu::always_inline]] inline Rgb clamp01(const Rgb& c) { return glm::clamp(c, Rgb(0.0f), Rgb(1.0f)); }
 
+// What decides which side of a triangle's corners is lit: its flattened
+// corners, material, face normal and first corner. A triangle of the flat
+// arrays reads them from the arrays; an instance's is placed in world space
+// (RasterGeometry::triangle, as the flattening places it).
+struct FacingTriangle {
+  glm::uvec3 corners;
+  std::uint32_t material;
+  glm::vec3 face_normal;
+  glm::vec3 first_corner;
+};
+
+FacingTriangle facing_triangle(const RasterGeometry& g, std::uint32_t id) {
+  const RasterGeometry::Part& part = g.part_of_triangle(id);
+  if (part.placement != nullptr) {
+    const RasterGeometry::Triangle t = g.triangle(part, id);
+    return {t.corners, t.world.material, t.world.face_normal, t.world.positions[0]};
+  }
+  const SceneGeometry& scene = g.scene();
+  const std::uint32_t source = RasterGeometry::source(part, id);
+  return {RasterGeometry::corners(part, id), scene.triangle_material[source], scene.face_normals[source],
+          scene.positions[scene.triangles[source].x]};
+}
+
 struct ShadeContext {
   const Scene& scene;
   const RasterGeometry& geometry;
@@ -67,7 +90,7 @@ struct ShadeContext {
   Rgb background;
   const VisibilityBuffer& visibility;
   const std::uint32_t* vertex_material;
-  const std::uint32_t* vertex_slot;  // a needed vertex's index into the colours below
+  const std::uint32_t* vertex_slot;  // a needed vertex's index into the colours below; null: the vertex's own
   const glm::vec3* vertex_front;
   const glm::vec3* vertex_back;
   LightFactorBuffer& factors;
@@ -130,7 +153,7 @@ struct SampleShader {
   // its colours lit once per vertex (find_needed_vertices marked it for this
   // material and side).
   Rgb kept_corner(std::uint32_t v, bool back, Rgb& added) const {
-    const std::uint32_t k = ctx.vertex_slot[v];
+    const std::uint32_t k = ctx.vertex_slot != nullptr ? ctx.vertex_slot[v] : v;
     if (Textured && cached_textured) added = back ? ctx.vertex_back_added[k] : ctx.vertex_front_added[k];
     return back ? ctx.vertex_back[k] : ctx.vertex_front[k];
   }
@@ -147,36 +170,44 @@ struct SampleShader {
 
   // Gouraud: triangle id's corner colours, looked up once a run. Out of
   // line so that the per-sample loop around it keeps its state in registers.
-  // A triangle of the flat arrays reads only its material, face normal and
-  // first corner; its whole world-space triangle (world()) is built only
-  // when a corner lies on a material boundary and is lit here, and for an
-  // instance, whose face normal is its placement's.
+  // The common case, a triangle of the flat arrays whose three corners are
+  // of its own material, reads only its material, face normal and corners
+  // and takes the colours kept per vertex: it is short and keeps its state
+  // in registers (with the boundary case in the same loop GCC spilled it,
+  // and the call cost 1.6 times the instructions). A corner on a material
+  // boundary, and any triangle of an instance (whose face normal is its
+  // placement's), go through cache_world_corners.
   [[gnu::noinline]] void cache_corners(std::uint32_t id) {
     const RasterGeometry::Part& part = ctx.geometry.part_of_triangle(id);
+    if (part.placement != nullptr) return cache_world_corners(part, id);
     const glm::uvec3 corners = RasterGeometry::corners(part, id);
-    std::uint32_t material;
-    bool back;
-    if (part.placement) {
-      const WorldTriangle& w = world(id);
-      material = w.material;
-      back = !front_facing(ctx.camera, w.face_normal, w.positions[0]);
-    } else {
-      const SceneGeometry& g = ctx.geometry.scene();
-      const std::uint32_t source = RasterGeometry::source(part, id);
-      material = g.triangle_material[source];
-      back = !front_facing(ctx.camera, g.face_normals[source], g.positions[g.triangles[source].x]);
-    }
-    back = back && ctx.reverses_back_faces;
+    const SceneGeometry& g = ctx.geometry.scene();
+    const std::uint32_t source = RasterGeometry::source(part, id);
+    const std::uint32_t material = g.triangle_material[source];
+    if (ctx.vertex_material[corners.x] != material || ctx.vertex_material[corners.y] != material ||
+        ctx.vertex_material[corners.z] != material)
+      return cache_world_corners(part, id);
+    const bool back = ctx.reverses_back_faces &&
+                      !front_facing(ctx.camera, g.face_normals[source], g.positions[g.triangles[source].x]);
     cached_textured = textured(material);
     cached_material = material;
-    for (int k = 0; k < 3; ++k) {
-      if (ctx.vertex_material[corners[k]] == material) {
-        cached_corners[k] = kept_corner(corners[k], back, cached_added_corners[k]);
-        continue;
-      }
-      const WorldTriangle& w = world(id);
-      cached_corners[k] = boundary_corner(w.positions[k], w.normals[k], back, material, cached_added_corners[k]);
-    }
+    for (int k = 0; k < 3; ++k) cached_corners[k] = kept_corner(corners[k], back, cached_added_corners[k]);
+    cached_triangle = id;
+  }
+
+  // cache_corners from the whole world-space triangle: corners on a
+  // material boundary are lit here.
+  [[gnu::noinline]] void cache_world_corners(const RasterGeometry::Part& part, std::uint32_t id) {
+    const glm::uvec3 corners = RasterGeometry::corners(part, id);
+    const WorldTriangle& w = world(id);
+    const std::uint32_t material = w.material;
+    const bool back = ctx.reverses_back_faces && !front_facing(ctx.camera, w.face_normal, w.positions[0]);
+    cached_textured = textured(material);
+    cached_material = material;
+    for (int k = 0; k < 3; ++k)
+      cached_corners[k] = ctx.vertex_material[corners[k]] == material
+                              ? kept_corner(corners[k], back, cached_added_corners[k])
+                              : boundary_corner(w.positions[k], w.normals[k], back, material, cached_added_corners[k]);
     cached_triangle = id;
   }
 
@@ -425,21 +456,34 @@ void RasterRenderer::find_needed_vertices(const RasterGeometry& g, const CameraM
         const std::uint32_t id = block[static_cast<std::size_t>(r) * vis.tile_sample_width() + i].triangle;
         if (id == last || id == no_triangle) continue;
         last = id;
-        const RasterGeometry::Triangle tri = g.triangle(id);
-        const bool back = reverses && !front_facing(camera, tri.world.face_normal, tri.world.positions[0]);
+        const FacingTriangle tri = facing_triangle(g, id);
+        const bool back = reverses && !front_facing(camera, tri.face_normal, tri.first_corner);
         const std::uint8_t bit = back ? need_back : need_front;
         for (int k = 0; k < 3; ++k) {
           const std::uint32_t v = tri.corners[k];
-          if (vertex_material_[v] != tri.world.material) continue;
+          if (vertex_material_[v] != tri.material) continue;
           std::atomic_ref<std::uint8_t> flags(vertex_needed_[v]);
           if ((flags.load(std::memory_order_relaxed) & bit) == 0) flags.fetch_or(bit, std::memory_order_relaxed);
         }
       }
     }
   });
-  // The colours are kept for the needed vertices only, numbered in vertex
-  // order: with many instances most vertices of the picture cover no sample
-  // centre, and dense colours (24 bytes a vertex) were most of the memory.
+  number_needed_vertices(g);
+}
+
+// With instances the colours are kept for the needed vertices only, numbered
+// in vertex order: most vertices of such a picture cover no sample centre,
+// and dense colours (24 bytes a vertex) were most of the memory. Without
+// instances they stay dense (vertex_slot_ empty: a vertex is its own slot):
+// the extra indirection per corner cost BM_EditGouraud (session_bench) about
+// 15 % of its time, for at most 24 bytes a vertex of the scene's own mesh.
+void RasterRenderer::number_needed_vertices(const RasterGeometry& g) {
+  if (!g.scene().has_instances()) {
+    vertex_slot_.clear();
+    vertex_slot_.shrink_to_fit();
+    needed_count_ = g.vertex_count();
+    return;
+  }
   check_memory(g.vertex_count(), sizeof(std::uint32_t), "geometry.positions", "Gouraud vertex numbering");
   vertex_slot_.resize(g.vertex_count());
   std::uint32_t next = 0;
@@ -532,7 +576,7 @@ void RasterRenderer::shade_gouraud_vertices(const Scene& scene, const RasterGeom
             const RasterGeometry::Part& part = parts.vertex_part(static_cast<std::uint32_t>(v));
             const glm::vec3 p = RasterGeometry::position(part, static_cast<std::uint32_t>(v));
             const glm::vec3 n = RasterGeometry::normal(part, static_cast<std::uint32_t>(v));
-            const std::uint32_t k = vertex_slot_[v];
+            const std::uint32_t k = vertex_slot_.empty() ? static_cast<std::uint32_t>(v) : vertex_slot_[v];
             const std::uint32_t material = vertex_material_[v];
             const bool textured = textures.textured(material);
             const Material& m = textured ? split.modulated[material] : scene.materials[material];
@@ -602,7 +646,7 @@ Image RasterRenderer::shade_image(const Scene& scene, const RasterGeometry& geom
                          clamp01(scene.background),
                          visibility_,
                          vertex_material_.data(),
-                         vertex_slot_.data(),
+                         vertex_slot_.empty() ? nullptr : vertex_slot_.data(),
                          vertex_front_.data(),
                          vertex_back_.data(),
                          factors_,

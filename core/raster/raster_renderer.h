@@ -97,6 +97,9 @@ class RasterRenderer final : public Renderer {
   // vertices (vertex_slot_, needed_count_).
   void find_needed_vertices(const RasterGeometry& geometry, const CameraModel& camera, bool reverses, int threads,
                             Progress& progress);
+  // Numbers the needed vertices (vertex_slot_, needed_count_): densely, with
+  // no numbering, when the geometry has no instances.
+  void number_needed_vertices(const RasterGeometry& geometry);
 
   Rasterizer rasterizer_;
   VisibilityBuffer visibility_;
@@ -121,6 +124,7 @@ class RasterRenderer final : public Renderer {
   bool needed_reverses_ = false;
   // The needed vertices numbered in vertex order (vertex_slot_, set with
   // vertex_needed_); the colours are per needed vertex, in that order.
+  // Empty without instances: the colours are per vertex.
   std::vector<std::uint32_t> vertex_slot_;
   std::size_t needed_count_ = 0;
   std::vector<glm::vec3> vertex_front_, vertex_back_;
