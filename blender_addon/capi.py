@@ -93,6 +93,13 @@ class TextureDesc(ctypes.Structure):
     ]
 
 
+class UvTransform(ctypes.Structure):
+    _fields_ = [
+        ("set", ctypes.c_int32),
+        ("m", ctypes.c_float * 6),
+    ]
+
+
 COLOR_SPACE_SRGB, COLOR_SPACE_RAW = 0, 1
 WRAP_REPEAT, WRAP_CLAMP, WRAP_MIRROR = 0, 1, 2
 
@@ -118,6 +125,10 @@ class MaterialDesc(ctypes.Structure):
         ("ks_texture", TextureDesc),
         ("n_texture", TextureDesc),
         ("emission_texture", TextureDesc),
+        ("kd_uv_transform", UvTransform),
+        ("ks_uv_transform", UvTransform),
+        ("n_uv_transform", UvTransform),
+        ("emission_uv_transform", UvTransform),
     ]
 
 

@@ -561,7 +561,26 @@ class SdlBuilder {
     // gamma srgb decodes the sRGB curve as ours does; interpolate 2 is
     // bilinear between texel centres.
     return "uv_mapping image_map { " + format + " \"" + name + "\" gamma " +
-           (t.color_space == TextureRef::ColorSpace::srgb ? "srgb" : "1.0") + " interpolate 2 }";
+           (t.color_space == TextureRef::ColorSpace::srgb ? "srgb" : "1.0") + " interpolate 2 }" +
+           uv_transform_sdl(t);
+  }
+
+  // The texture's uv_transform M as a pigment transformation. POV-Ray
+  // evaluates a transformed pattern at the inverse of its transformation
+  // (POV-Ray 3.7 reference, "Transformations": a pattern moves with its
+  // transform), and uv_mapping puts (u, v) at (x, y, 0), so the pigment takes
+  // M^-1: x' = p x + q y + tx, y' = r x + s y + ty, written as POV-Ray's
+  // row-vector matrix <p, r, 0, q, s, 0, 0, 0, 1, tx, ty, 0>, in double
+  // precision. Empty for the identity.
+  std::string uv_transform_sdl(const TextureRef& t) const {
+    if (!t.has_uv_transform()) return "";
+    const double a = t.uv_rows[0].x, b = t.uv_rows[0].y, c = t.uv_rows[0].z;
+    const double d = t.uv_rows[1].x, e = t.uv_rows[1].y, f = t.uv_rows[1].z;
+    const double det = a * e - b * d;  // not 0: scene validation
+    const double p = e / det, q = -b / det, r = -d / det, s = a / det;
+    const double tx = -(p * c + q * f), ty = -(r * c + s * f);
+    return " matrix <" + number(p) + ", " + number(r) + ", 0, " + number(q) + ", " + number(s) + ", 0, 0, 0, 1, " +
+           number(tx) + ", " + number(ty) + ", 0>";
   }
 
   void textures() {

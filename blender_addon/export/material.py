@@ -30,9 +30,9 @@ values are derived they are stored on the material (material.illum) and are
 the artist's to change; "Set from Blender Material" derives them again.
 
 Image textures (issue 14): an Image Texture node linked into the Principled
-BSDF's Base Color (directly, or through a UV Map node or a Mapping node that
-does nothing) becomes the material's kd_texture, with the colour's numbers
-then white (kd = (1 - metallic)(1 - transmission), tint and reflect colour
+BSDF's Base Color (directly, or through a UV Map node and/or a Mapping node,
+whose map becomes the texture's uv_transform) becomes the material's
+kd_texture, with the colour's numbers then white (kd = (1 - metallic)(1 - transmission), tint and reflect colour
 white: the image is the colour), its colour space "srgb" unless the image is
 Non-Color/Raw/Linear data, its extension Repeat/Extend/Mirror as the wrap.
 Likewise an image into Specular (Specular IOR Level) becomes the
@@ -46,8 +46,8 @@ value). An image file on disk is referenced where it is; a packed or
 generated image (or one with unsaved edits) is written out as a PNG into
 the image folder: beside the scene file when one is saved, else a temporary
 folder. Node set-ups it cannot follow (a texture into another input, a
-node between the image and the BSDF, a transforming Mapping node, a UV map
-other than the mesh's active render map, box/sphere projection) are named
+node between the image and the BSDF, a Mapping node driven by other nodes or
+of type Normal, a UV map other than the mesh's active render map, box/sphere projection) are named
 in a warning with the material, and the socket's own value is used.
 """
 import contextlib
@@ -276,38 +276,81 @@ def write_png(path, image):
                 chunk(b"IEND", b""))
 
 
-def _mapping_is_identity(node):
-    for name, identity in (("Location", (0.0, 0.0, 0.0)), ("Rotation", (0.0, 0.0, 0.0)), ("Scale", (1.0, 1.0, 1.0))):
-        sock = node.inputs.get(name)
-        if sock is None:
-            continue
-        if sock.is_linked or any(abs(a - b) > 1e-7 for a, b in zip(sock.default_value, identity)):
-            return False
-    return True
+_IDENTITY_ROWS = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+
+
+def _mapping_socket(node, name, default):
+    sock = node.inputs.get(name)
+    if sock is None or not sock.enabled:
+        return default, False
+    return tuple(float(x) for x in sock.default_value), sock.is_linked
+
+
+def _mapping_rows(node, warn):
+    """The (u, v) transform a Mapping node makes of an image's UV lookup, as
+    the scene format's uv_transform rows ((a, b, c), (d, e, f)): the node's
+    3-D map with z = 0 in and x, y out, which is what a flat-projected Image
+    Texture reads, so every Point, Texture and Vector mapping is exact
+    (Blender's node: Point R(S v) + L, Texture S^-1 R^-1 (v - L), Vector
+    R(S v); R the XYZ Euler rotation). The identity (warned) where it cannot
+    be followed: a linked Location/Rotation/Scale, a Normal mapping, or a map
+    that collapses the image onto a line."""
+    import mathutils
+
+    location, l_linked = _mapping_socket(node, "Location", (0.0, 0.0, 0.0))
+    rotation, r_linked = _mapping_socket(node, "Rotation", (0.0, 0.0, 0.0))
+    scale, s_linked = _mapping_socket(node, "Scale", (1.0, 1.0, 1.0))
+    if l_linked or r_linked or s_linked:
+        warn("its Mapping node '%s' takes its location, rotation or scale from other nodes, which Illum cannot "
+             "follow: the texture is used untransformed" % node.name)
+        return _IDENTITY_ROWS
+    kind = getattr(node, "vector_type", "POINT")
+    if kind == "NORMAL":
+        warn("its Mapping node '%s' is of type Normal, which does not map texture coordinates: the texture is "
+             "used untransformed" % node.name)
+        return _IDENTITY_ROWS
+    r = mathutils.Euler(rotation, "XYZ").to_matrix()
+    s = mathutils.Matrix.Diagonal(scale)
+    loc = mathutils.Vector(location)
+    if kind == "TEXTURE":
+        if any(abs(x) < 1e-12 for x in scale):
+            warn("its Mapping node '%s' scales the texture by 0: the texture is used untransformed" % node.name)
+            return _IDENTITY_ROWS
+        linear = mathutils.Matrix.Diagonal([1.0 / x for x in scale]) @ r.transposed()
+        offset = -(linear @ loc)
+    else:
+        linear = r @ s
+        offset = loc if kind == "POINT" else mathutils.Vector((0.0, 0.0, 0.0))
+    rows = ((linear[0][0], linear[0][1], offset[0]), (linear[1][0], linear[1][1], offset[1]))
+    if abs(rows[0][0] * rows[1][1] - rows[0][1] * rows[1][0]) < 1e-12:
+        warn("its Mapping node '%s' maps the texture onto a line (its scale or rotation leaves no area): the "
+             "texture is used untransformed" % node.name)
+        return _IDENTITY_ROWS
+    return tuple(tuple(float(x) for x in row) for row in rows)
 
 
 def _follow_vector(image_node, warn):
-    """Whether the image node's Vector input is one we follow: unlinked (the
-    active UV map), a UV Map node, or an identity Mapping node on one."""
+    """The uv_transform rows of the image node's Vector input: the identity
+    when unlinked (the active UV map) or from a UV Map node, a Mapping
+    node's map (_mapping_rows) on one of those."""
     sock = image_node.inputs.get("Vector")
     node = sock.links[0].from_node if sock is not None and sock.is_linked else None
+    rows = _IDENTITY_ROWS
     if node is not None and node.type == "MAPPING":
-        if not _mapping_is_identity(node):
-            warn("its Mapping node '%s' moves, turns or scales the texture, which Illum cannot: "
-                 "the texture is used untransformed" % node.name)
+        rows = _mapping_rows(node, warn)
         inner = node.inputs.get("Vector")
         node = inner.links[0].from_node if inner is not None and inner.is_linked else None
     if node is None:
-        return True
+        return rows
     if node.type == "UVMAP":
         if node.uv_map:
             warn("its UV Map node names '%s': Illum uses each mesh's active render UV map" % node.uv_map)
-        return True
+        return rows
     if node.type == "TEX_COORD":
-        return True
+        return rows
     warn("the texture's coordinates come from a '%s' node, which Illum cannot follow: the mesh's UV map is used"
          % node.name)
-    return True
+    return rows
 
 
 # The Principled inputs followed through an Image Texture node (Blender 3.x
@@ -338,8 +381,8 @@ def has_texture(material):
 
 
 def _image_texture(image_node, sock, warn):
-    """The (file, color space, wrap) of an Image Texture node feeding `sock`,
-    or None (warned) when it cannot be used."""
+    """The (file, color space, wrap, uv_transform rows) of an Image Texture
+    node feeding `sock`, or None (warned) when it cannot be used."""
     if image_node.image is None:
         warn("its Image Texture node '%s' has no image: the %s socket's own value is used"
              % (image_node.name, sock.name))
@@ -353,7 +396,7 @@ def _image_texture(image_node, sock, warn):
     if image_node.interpolation == "Closest":
         warn("its Image Texture node '%s' uses Closest interpolation: Illum filters the image (MIP-mapped, "
              "over each pixel's footprint)" % image_node.name)
-    _follow_vector(image_node, warn)
+    rows = _follow_vector(image_node, warn)
     image = image_node.image
     path, linear = image_file(image)
     if path is None:
@@ -367,11 +410,11 @@ def _image_texture(image_node, sock, warn):
     if image_node.extension not in _WRAPS:
         warn("its Image Texture node '%s' uses the %s extension: Illum repeats the image"
              % (image_node.name, image_node.extension.title()))
-    return path, color_space, _WRAPS.get(image_node.extension, capi.WRAP_REPEAT)
+    return path, color_space, _WRAPS.get(image_node.extension, capi.WRAP_REPEAT), rows
 
 
 def textures_of(material, warnings):
-    """{Illum slot ("kd", "ks", "emission"): (file, color space, wrap)} for
+    """{Illum slot ("kd", "ks", "emission"): (file, color space, wrap, uv rows)} for
     the images linked into the Principled inputs Illum follows; warnings
     (strings naming the material) for every link it does not follow."""
     node = _principled(material)
@@ -407,7 +450,7 @@ def textures_of(material, warnings):
 
 
 def texture_of(material, warnings):
-    """The (file, color space, wrap) of the image linked into the Principled
+    """The (file, color space, wrap, uv rows) of the image linked into the Principled
     Base Color, or None."""
     return textures_of(material, warnings).get("kd")
 
@@ -457,9 +500,13 @@ def export_material(material, warnings=None):
     textures = textures_of(material, warnings)
     values = with_textures(material, material_values(material), textures)
     d = material_desc(name, values)
-    for slot, (path, color_space, wrap) in textures.items():
+    for slot, (path, color_space, wrap, rows) in textures.items():
         desc = getattr(d, slot + "_texture")
         desc.file = path.encode("utf-8")
         desc.color_space = color_space
         desc.wrap = wrap
+        if rows != _IDENTITY_ROWS:
+            transform = getattr(d, slot + "_uv_transform")
+            transform.set = 1
+            transform.m[:] = [x for row in rows for x in row]
     return d

@@ -49,7 +49,19 @@ struct TextureRef {
   std::string file;
   ColorSpace color_space = ColorSpace::srgb;
   Wrap wrap = Wrap::repeat;
-  bool operator==(const TextureRef&) const = default;
+  // Where the surface's (u, v) looks the image up (extension, issue 14:
+  // Blender's Mapping node): (a u + b v + c, d u + e v + f) for rows
+  // uv_rows[0] = (a, b, c) and uv_rows[1] = (d, e, f). Identity by default;
+  // finite, and its 2 x 2 part a e - b d not 0 (an image collapsed onto a
+  // line has no footprint to filter over).
+  glm::vec3 uv_rows[2] = {{1.0f, 0.0f, 0.0f}, {0.0f, 1.0f, 0.0f}};
+  bool has_uv_transform() const {
+    return uv_rows[0] != glm::vec3(1.0f, 0.0f, 0.0f) || uv_rows[1] != glm::vec3(0.0f, 1.0f, 0.0f);
+  }
+  bool operator==(const TextureRef& o) const {
+    return file == o.file && color_space == o.color_space && wrap == o.wrap && uv_rows[0] == o.uv_rows[0] &&
+           uv_rows[1] == o.uv_rows[1];
+  }
 };
 
 struct Material {

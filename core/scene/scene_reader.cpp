@@ -145,6 +145,15 @@ glm::mat4 matrix(const Json& j, const std::string& path) {
   return m;
 }
 
+// Two rows of three numbers, [[a, b, c], [d, e, f]]: a texture's (u, v)
+// transform (TextureRef::uv_rows); its singularity is scene validation's.
+void read_uv_transform(const Json& j, const std::string& path, TextureRef& t) {
+  if (!j.is_array() || j.size() != 2)
+    fail(path, "expected a 2x3 matrix [[a, b, c], [d, e, f]] (two rows of three numbers), got " + type_phrase(j));
+  for (int r = 0; r < 2; ++r)
+    t.uv_rows[r] = triple(j[r], element(path, r), "a row of three numbers [a, b, c]");
+}
+
 // A string that must be one of `names`; returns its position in the list.
 std::size_t choice(const Json& j, const std::string& path, std::initializer_list<const char*> names) {
   const std::string& text = string(j, path);
@@ -529,7 +538,7 @@ Material SceneReader::read_material(const Json& j, const std::string& path) {
 
 TextureRef SceneReader::read_texture(const Json& j, const std::string& path) {
   expect_object(j, path);
-  check_keys(j, path, {"uri", "color_space", "wrap"});
+  check_keys(j, path, {"uri", "color_space", "wrap", "uv_transform"});
   TextureRef t;
   const std::string uri_path = child(path, "uri");
   const std::string& uri = string(require(j, path, "uri"), uri_path);
@@ -548,6 +557,7 @@ TextureRef SceneReader::read_texture(const Json& j, const std::string& path) {
     t.color_space = static_cast<TextureRef::ColorSpace>(choice(*v, child(path, "color_space"), {"srgb", "raw"}));
   if (const Json* v = find(j, "wrap"))
     t.wrap = static_cast<TextureRef::Wrap>(choice(*v, child(path, "wrap"), {"repeat", "clamp", "mirror"}));
+  if (const Json* v = find(j, "uv_transform")) read_uv_transform(*v, child(path, "uv_transform"), t);
   return t;
 }
 

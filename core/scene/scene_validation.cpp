@@ -63,6 +63,14 @@ void check_texture(const std::optional<TextureRef>& t, const std::string& path, 
     throw Error(status, child(path, "color_space"), "is not one of \"srgb\", \"raw\"");
   if (std::string_view(wrap_name(t->wrap)) == "unknown")
     throw Error(status, child(path, "wrap"), "is not one of \"repeat\", \"clamp\", \"mirror\"");
+  const std::string rows = child(path, "uv_transform");
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 3; ++c) check_finite(t->uv_rows[r][c], element(element(rows, r), c), status);
+  const double det = static_cast<double>(t->uv_rows[0].x) * t->uv_rows[1].y -
+                     static_cast<double>(t->uv_rows[0].y) * t->uv_rows[1].x;
+  if (det == 0.0)
+    throw Error(status, rows,
+                "is singular (a e - b d = 0): it maps the whole surface onto a line or a point of the image");
 }
 
 // A name of `list`[index] (materials, meshes): not empty, not one that

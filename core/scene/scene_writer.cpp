@@ -228,6 +228,14 @@ void emit_texture(Emitter& e, const char* key, const std::optional<TextureRef>& 
   e.string(color_space_name(t->color_space));
   e.raw(", \"wrap\": ");
   e.string(wrap_name(t->wrap));
+  if (t->has_uv_transform()) {
+    e.raw(", \"uv_transform\": [");
+    for (int r = 0; r < 2; ++r) {
+      if (r) e.raw(", ");
+      e.vec3(t->uv_rows[r]);
+    }
+    e.raw("]");
+  }
   e.raw("}");
 }
 

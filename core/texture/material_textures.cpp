@@ -17,6 +17,19 @@ TextureQuery::Wrap query_wrap(TextureRef::Wrap w) {
   return TextureQuery::Wrap::repeat;
 }
 
+// The footprint in the image's coordinates: the point through the whole
+// (u, v) transform, the axes (derivatives) through its 2 x 2 part.
+TextureFootprint transformed(const TextureFootprint& f, const glm::vec3 (&rows)[2]) {
+  const auto linear = [&](const glm::vec2& d) {
+    return glm::vec2(rows[0].x * d.x + rows[0].y * d.y, rows[1].x * d.x + rows[1].y * d.y);
+  };
+  TextureFootprint out;
+  out.uv = linear(f.uv) + glm::vec2(rows[0].z, rows[1].z);
+  out.duv_dx = linear(f.duv_dx);
+  out.duv_dy = linear(f.duv_dy);
+  return out;
+}
+
 }  // namespace
 
 MaterialTextures::MaterialTextures(const Scene& scene) : modulate_emission_(scene.render.model == Model::opengl) {
@@ -39,6 +52,9 @@ MaterialTextures::MaterialTextures(const Scene& scene) : modulate_emission_(scen
       slot.texture = backend_->open(ref->file, ref->color_space == TextureRef::ColorSpace::srgb, why);
       if (slot.texture == nullptr) throw Error(Status::io_error, path, what + " cannot be used: " + why);
       slot.wrap = query_wrap(ref->wrap);
+      slot.transformed = ref->has_uv_transform();
+      slot.uv_rows[0] = ref->uv_rows[0];
+      slot.uv_rows[1] = ref->uv_rows[1];
       float mean[3];
       backend_->mean(slot.texture, mean);
       slot.mean = Rgb(mean[0], mean[1], mean[2]);
@@ -53,7 +69,8 @@ TriangleUvMap MaterialTextures::triangle_map(const SceneGeometry& g, std::uint32
   return TriangleUvMap(p[0], p[1], p[2], uv[0], uv[1], uv[2]);
 }
 
-Rgb MaterialTextures::lookup(const Slot& slot, const TextureFootprint& f) const {
+Rgb MaterialTextures::lookup(const Slot& slot, const TextureFootprint& surface) const {
+  const TextureFootprint f = slot.transformed ? transformed(surface, slot.uv_rows) : surface;
   // OpenImageIO's t runs down from the image's top; v runs up from its bottom.
   TextureQuery q;
   q.s = f.uv.x;

@@ -71,6 +71,10 @@ class MaterialTextures {
     const TextureBackend::Texture* texture = nullptr;
     TextureQuery::Wrap wrap = TextureQuery::Wrap::repeat;
     Rgb mean{1.0f};
+    // TextureRef::uv_rows, applied to the footprint's point and (its 2 x 2
+    // part) to its axes before the lookup; skipped when the identity.
+    bool transformed = false;
+    glm::vec3 uv_rows[2] = {{1.0f, 0.0f, 0.0f}, {0.0f, 1.0f, 0.0f}};
   };
   struct Slots {
     Slot kd, ks, n, emission;

@@ -14,14 +14,37 @@ struct Slot {
   const char* name;
   std::optional<TextureRef> Material::*texture;
   IllumTextureDesc IllumMaterialDesc::*desc;
+  IllumUvTransform IllumMaterialDesc::*transform;
+  const char* transform_name;  // its `set` field, for messages
 };
 
 constexpr Slot kSlots[] = {
-    {"desc.kd_texture", &Material::kd_texture, &IllumMaterialDesc::kd_texture},
-    {"desc.ks_texture", &Material::ks_texture, &IllumMaterialDesc::ks_texture},
-    {"desc.n_texture", &Material::n_texture, &IllumMaterialDesc::n_texture},
-    {"desc.emission_texture", &Material::emission_texture, &IllumMaterialDesc::emission_texture},
+    {"desc.kd_texture", &Material::kd_texture, &IllumMaterialDesc::kd_texture, &IllumMaterialDesc::kd_uv_transform,
+     "desc.kd_uv_transform.set"},
+    {"desc.ks_texture", &Material::ks_texture, &IllumMaterialDesc::ks_texture, &IllumMaterialDesc::ks_uv_transform,
+     "desc.ks_uv_transform.set"},
+    {"desc.n_texture", &Material::n_texture, &IllumMaterialDesc::n_texture, &IllumMaterialDesc::n_uv_transform,
+     "desc.n_uv_transform.set"},
+    {"desc.emission_texture", &Material::emission_texture, &IllumMaterialDesc::emission_texture,
+     &IllumMaterialDesc::emission_uv_transform, "desc.emission_uv_transform.set"},
 };
+
+// The transform's rows into the texture (the scene's validation checks
+// them, naming materials[i].<slot>.uv_transform).
+void uv_rows_from(const IllumUvTransform& t, const char* argument, TextureRef& ref) {
+  if (t.set == 0) return;
+  if (t.set != 1) throw Error(Status::invalid_argument, argument, std::to_string(t.set) + " is not 0 or 1");
+  ref.uv_rows[0] = glm::vec3(t.m[0], t.m[1], t.m[2]);
+  ref.uv_rows[1] = glm::vec3(t.m[3], t.m[4], t.m[5]);
+}
+
+void uv_transform_from(const TextureRef* ref, IllumUvTransform& out) {
+  out.set = ref != nullptr && ref->has_uv_transform() ? 1 : 0;
+  const TextureRef identity;
+  const glm::vec3(&rows)[2] = ref != nullptr ? ref->uv_rows : identity.uv_rows;
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 3; ++c) out.m[r * 3 + c] = rows[r][c];
+}
 
 std::optional<TextureRef> texture_from(const IllumTextureDesc& t, const std::string& path) {
   if (t.file == nullptr || *t.file == '\0') return std::nullopt;
@@ -51,7 +74,11 @@ std::optional<TextureRef> texture_from(const IllumTextureDesc& t, const std::str
 }  // namespace
 
 void textures_from_desc(const IllumMaterialDesc& d, Material& m) {
-  for (const Slot& s : kSlots) m.*(s.texture) = texture_from(d.*(s.desc), s.name);
+  for (const Slot& s : kSlots) {
+    std::optional<TextureRef>& texture = m.*(s.texture);
+    texture = texture_from(d.*(s.desc), s.name);
+    if (texture) uv_rows_from(d.*(s.transform), s.transform_name, *texture);
+  }
 }
 
 void desc_from_textures(const Material& m, IllumMaterialDesc& d) {
@@ -61,6 +88,7 @@ void desc_from_textures(const Material& m, IllumMaterialDesc& d) {
     out.file = t ? t->file.c_str() : nullptr;
     out.color_space = t && t->color_space == TextureRef::ColorSpace::raw ? ILLUM_COLOR_SPACE_RAW
                                                                           : ILLUM_COLOR_SPACE_SRGB;
+    uv_transform_from(t ? &*t : nullptr, d.*(s.transform));
     out.wrap = !t ? ILLUM_WRAP_REPEAT
                : t->wrap == TextureRef::Wrap::clamp  ? ILLUM_WRAP_CLAMP
                : t->wrap == TextureRef::Wrap::mirror ? ILLUM_WRAP_MIRROR

@@ -28,6 +28,7 @@ STRUCTS = {
     "IllumCameraDesc": capi.CameraDesc,
     "IllumWorldDesc": capi.WorldDesc,
     "IllumTextureDesc": capi.TextureDesc,
+    "IllumUvTransform": capi.UvTransform,
     "IllumMaterialDesc": capi.MaterialDesc,
     "IllumLightDesc": capi.LightDesc,
     "IllumMeshDesc": capi.MeshDesc,

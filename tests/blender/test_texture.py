@@ -2,8 +2,9 @@
 """Image textures from Blender (issue 14; blender_addon/export/material.py):
 an Image Texture node linked into the Principled Base Color is exported as
 the material's kd_texture with the mesh's per-corner UVs; packed and
-generated images are written out beside the scene file; node set-ups the
-exporter cannot follow give a warning naming the material; F12 renders the
+generated images are written out beside the scene file; a Mapping node
+becomes the texture's uv_transform; node set-ups the exporter cannot follow
+give a warning naming the material; F12 renders the
 texture as `illum render` does on the export, and the image shows where its
 UV coordinates put it. Run by ctest inside Blender (see CMakeLists.txt)."""
 import json
@@ -155,17 +156,58 @@ class TextureExport(unittest.TestCase):
         _, doc = export("noisy")
         self.assertNotIn("kd_texture", doc["materials"][0])
 
-    def test_transforming_mapping_node_warns(self):
+    def test_mapping_node_becomes_the_textures_uv_transform(self):
+        # Blender's Mapping node, Point type: R(S v) + L (R the XYZ Euler
+        # rotation). Closed form for a quarter turn about z, scale (2, 3)
+        # and location (0.5, 0.25): u' = -3 v + 0.5, v' = 2 u + 0.25.
         mat, tex = textured_material("Mapped", quadrant_image("mapped"))
-        tree = mat.node_tree
-        mapping = tree.nodes.new("ShaderNodeMapping")
-        mapping.inputs["Scale"].default_value = (2.0, 2.0, 1.0)
-        uv = tree.nodes.new("ShaderNodeUVMap")
-        tree.links.new(uv.outputs["UV"], mapping.inputs["Vector"])
-        tree.links.new(mapping.outputs["Vector"], tex.inputs["Vector"])
+        mapping = mapped(mat, tex, location=(0.5, 0.25, 0.0), rotation=(0.0, 0.0, math.pi / 2), scale=(2.0, 3.0, 1.0))
+        plane_scene(mat)
+        self.assertFalse([w for w in export_warnings() if "Mapping" in w])
+        _, doc = export("mapped")
+        rows = doc["materials"][0]["kd_texture"]["uv_transform"]
+        self.assertTrue(np.allclose(rows, [[0.0, -3.0, 0.5], [2.0, 0.0, 0.25]], atol=1e-6), rows)
+        # Texture type is the Point map's inverse: the two compose to the identity.
+        mapping.vector_type = "TEXTURE"
+        _, doc = export("mapped_texture")
+        inverse = np.array(doc["materials"][0]["kd_texture"]["uv_transform"] + [[0.0, 0.0, 1.0]])
+        forward = np.array(rows + [[0.0, 0.0, 1.0]])
+        self.assertTrue(np.allclose(forward @ inverse, np.eye(3), atol=1e-6), forward @ inverse)
+        # An identity mapping writes nothing.
+        mapping.vector_type = "POINT"
+        for name in ("Location", "Rotation"):
+            mapping.inputs[name].default_value = (0.0, 0.0, 0.0)
+        mapping.inputs["Scale"].default_value = (1.0, 1.0, 1.0)
+        _, doc = export("mapped_identity")
+        self.assertNotIn("uv_transform", doc["materials"][0]["kd_texture"])
+
+    def test_mapping_node_it_cannot_follow_warns_naming_the_material(self):
+        mat, tex = textured_material("Driven", quadrant_image("driven"))
+        mapping = mapped(mat, tex, scale=(2.0, 2.0, 1.0))
+        value = mat.node_tree.nodes.new("ShaderNodeCombineXYZ")
+        mat.node_tree.links.new(value.outputs["Vector"], mapping.inputs["Scale"])
         plane_scene(mat)
         warnings = export_warnings()
-        self.assertTrue(any("Material 'Mapped'" in w and "Mapping" in w for w in warnings), warnings)
+        self.assertTrue(any("Material 'Driven'" in w and "Mapping" in w for w in warnings), warnings)
+        _, doc = export("driven")
+        self.assertNotIn("uv_transform", doc["materials"][0]["kd_texture"])
+        mat.node_tree.links.remove(mapping.inputs["Scale"].links[0])
+        mapping.inputs["Scale"].default_value = (2.0, 0.0, 1.0)  # collapses the image onto a line
+        warnings = export_warnings()
+        self.assertTrue(any("Material 'Driven'" in w and "onto a line" in w for w in warnings), warnings)
+
+
+def mapped(mat, tex, location=(0.0, 0.0, 0.0), rotation=(0.0, 0.0, 0.0), scale=(1.0, 1.0, 1.0)):
+    """A Mapping node on a UV Map node between `tex` and its coordinates."""
+    tree = mat.node_tree
+    mapping = tree.nodes.new("ShaderNodeMapping")
+    mapping.inputs["Location"].default_value = location
+    mapping.inputs["Rotation"].default_value = rotation
+    mapping.inputs["Scale"].default_value = scale
+    uv = tree.nodes.new("ShaderNodeUVMap")
+    tree.links.new(uv.outputs["UV"], mapping.inputs["Vector"])
+    tree.links.new(mapping.outputs["Vector"], tex.inputs["Vector"])
+    return mapping
 
 
 def link_image(mat, image, socket):
@@ -234,25 +276,37 @@ class TextureRender(unittest.TestCase):
     def setUp(self):
         T.clear_scene()
 
-    def test_f12_shows_each_texel_where_its_uvs_put_it_and_equals_illum_render(self):
-        mat, _ = textured_material("Quadrants", quadrant_image("quadrants_render"))
+    def ray_trace_quadrants(self, mat, name, expected):
+        """F12 (ray traced, Phong) of the plane_scene of `mat`, with the pixel
+        centres a quarter in from each corner (bottom-left, bottom-right,
+        top-left, top-right) of the colours `expected`: the texel's colour
+        (bilinear blending reaches 0.25 of the neighbours there; the quadrant
+        centres are texel centres, exact). Returns the image."""
         plane_scene(mat)
         s = bpy.context.scene.illum
         s.method, s.shading = "RAYTRACE", "PHONG"
-        f12 = T.render_f12(os.path.join(OUT, "quadrants_f12.exr"))  # rows bottom-up
-        # Pixel centres a quarter in from each corner: the texel's colour (bilinear
-        # blending reaches 0.25 of the neighbours there; the quadrant centres are
-        # texel centres, exact).
-        for (x, y), rgb in (((16, 16), BOTTOM_LEFT), ((47, 16), BOTTOM_RIGHT), ((16, 47), TOP_LEFT),
-                            ((47, 47), TOP_RIGHT)):
+        f12 = T.render_f12(os.path.join(OUT, name + "_f12.exr"))  # rows bottom-up
+        for (x, y), rgb in zip(((16, 16), (47, 16), (16, 47), (47, 47)), expected):
             got = f12[y, x, :3]
             self.assertTrue(np.allclose(got, rgb, atol=0.05), "pixel %d,%d: %s, expected %s" % (x, y, got, rgb))
+        return f12
+
+    def test_f12_shows_each_texel_where_its_uvs_put_it_and_equals_illum_render(self):
+        mat, _ = textured_material("Quadrants", quadrant_image("quadrants_render"))
+        f12 = self.ray_trace_quadrants(mat, "quadrants", (BOTTOM_LEFT, BOTTOM_RIGHT, TOP_LEFT, TOP_RIGHT))
         path, _ = export("quadrants_render")
         proc = subprocess.run([CLI, "render", path, "-o", os.path.join(OUT, "quadrants_cli.exr"), "--quiet"],
                               capture_output=True, text=True)
         self.assertEqual(proc.returncode, 0, proc.stderr)
         cli = T.load_exr(os.path.join(OUT, "quadrants_cli.exr"))
         self.assertLessEqual(float(np.abs(f12[..., :3] - cli[..., :3]).max()), 1e-6)
+
+    def test_f12_shows_the_image_where_a_mapping_node_moves_it(self):
+        # Scale -1 in x and location 1 (Point: u' = 1 - u, v' = v): the image
+        # mirrored left to right, by the Mapping node's documented formula.
+        mat, tex = textured_material("Mirrored", quadrant_image("mirrored_render"))
+        mapped(mat, tex, location=(1.0, 0.0, 0.0), scale=(-1.0, 1.0, 1.0))
+        self.ray_trace_quadrants(mat, "mirrored", (BOTTOM_RIGHT, BOTTOM_LEFT, TOP_RIGHT, TOP_LEFT))
 
 
 if __name__ == "__main__":

@@ -384,19 +384,25 @@ TEST(SdlWriter, SupersampledExportRendersTheSampleGrid) {
   EXPECT_NE(e.ini.find("Display=off"), std::string::npos);
 }
 
-// A kd texture: a uv-mapped image_map of the file (copied beside the SDL),
-// per-corner uv_vectors, and the texel at a pixel's (u, v) in POV-Ray's
-// render (a 2 x 2 image magnified over the quad: bilinear between texel
-// centres, sRGB decoded).
-TEST(SdlWriter, KdTextureIsAUvMappedImageMap) {
-  const fs::path dir = fresh_dir("texture_source");
+// A quad carrying a 2 x 2 kd texture (its (u, v) = its (x, y) mapped onto
+// [0, 1]) under `rows` (TextureRef::uv_rows), unlit so that a pixel is its
+// texel, exported and rendered by POV-Ray.
+struct TexturedQuad {
+  Scene scene;
+  pov::SdlExport e;
+  Image image;
+};
+
+TexturedQuad render_textured_quad(const std::string& name, const glm::vec3 (&rows)[2]) {
+  const fs::path dir = fresh_dir(name + "_source");
   Image texels(2, 2);
   texels.at(0, 0) = {0.9f, 0.1f, 0.1f, 1.0f};  // top left
   texels.at(1, 0) = {0.1f, 0.9f, 0.1f, 1.0f};
   texels.at(0, 1) = {0.1f, 0.1f, 0.9f, 1.0f};  // bottom left
   texels.at(1, 1) = {0.9f, 0.9f, 0.9f, 1.0f};
   write_image(dir / "tex.png", texels);
-  Scene scene;
+  TexturedQuad out;
+  Scene& scene = out.scene;
   scene.camera = test_camera({0, 0, 5}, 64, 48);
   scene.render.shading = Shading::phong;
   scene.ambient = Rgb(1.0f);  // unlit: the pixel is the texel
@@ -404,44 +410,73 @@ TEST(SdlWriter, KdTextureIsAUvMappedImageMap) {
   m.name = "tex";
   m.kd = Rgb(1.0f);
   m.kd_texture = TextureRef{(dir / "tex.png").string(), TextureRef::ColorSpace::srgb, TextureRef::Wrap::repeat};
+  m.kd_texture->uv_rows[0] = rows[0];
+  m.kd_texture->uv_rows[1] = rows[1];
   scene.materials = {m};
   Object q = quad(1.0f, 0);
   for (const glm::uvec3& t : q.mesh.triangles)
     for (int k = 0; k < 3; ++k) q.mesh.uvs.push_back(glm::vec2(q.mesh.positions[t[k]]) * 0.5f + 0.5f);
   scene.objects = {q};
   const SceneGeometry g = build_scene_geometry(scene, scene.render.normal_weighting);
-  const pov::SdlExport e = pov::export_scene(scene, g);
-  EXPECT_TRUE(e.approximations.empty());
-  EXPECT_THAT(e.sdl, ::testing::HasSubstr("uv_mapping image_map { png \"texture0.png\" gamma srgb interpolate 2 }"));
-  EXPECT_THAT(e.sdl, ::testing::HasSubstr("uv_vectors {\n    6,"));
-  EXPECT_THAT(e.sdl, ::testing::HasSubstr("uv_indices {\n    2,"));
-  ASSERT_EQ(e.files.size(), 1u);
-  EXPECT_EQ(e.files[0].name, "texture0.png");
-
-  const fs::path run_dir = fresh_dir("texture");
-  write_text(run_dir / "scene.pov", e.sdl);
-  write_text(run_dir / "scene.ini", e.ini);
-  fs::copy_file(e.files[0].source, run_dir / e.files[0].name);
+  out.e = pov::export_scene(scene, g);
+  const fs::path run_dir = fresh_dir(name);
+  write_text(run_dir / "scene.pov", out.e.sdl);
+  write_text(run_dir / "scene.ini", out.e.ini);
+  for (const auto& f : out.e.files) fs::copy_file(f.source, run_dir / f.name);
   pov::RunOptions run;
   run.working_dir = run_dir;
   pov::run_povray(run);
-  const Image image = pov::read_povray_png(run_dir / "scene.png");
-  // Inside the texel centres (uv in [0.25, 0.75]) the image is the bilinear
-  // blend of the four texels at the pixel's uv.
+  out.image = pov::read_povray_png(run_dir / "scene.png");
+  return out;
+}
+
+// Where the image is looked up inside the texel centres ([0.25, 0.75]^2),
+// POV-Ray's pixel is the bilinear blend of the four texels there (closed
+// form); returns how many pixels were checked.
+int expect_bilinear_texels(const TexturedQuad& q, const glm::vec3 (&rows)[2]) {
   const glm::dvec3 left_bottom(0.1, 0.1, 0.9), right_bottom(0.9), left_top(0.9, 0.1, 0.1), right_top(0.1, 0.9, 0.1);
   int checked = 0;
   for (int i = 0; i < 64 * 48; i += 7) {
     const int x = i % 64, y = i / 64;
-    const glm::dvec3 hit = hit_plane(scene.camera, x, y);
-    const double u = hit.x * 0.5 + 0.5, v = hit.y * 0.5 + 0.5;
+    const glm::dvec3 hit = hit_plane(q.scene.camera, x, y);
+    const double su = hit.x * 0.5 + 0.5, sv = hit.y * 0.5 + 0.5;
+    const double u = rows[0].x * su + rows[0].y * sv + rows[0].z, v = rows[1].x * su + rows[1].y * sv + rows[1].z;
     if (u < 0.25 || u > 0.75 || v < 0.25 || v > 0.75) continue;
     const double a = (u - 0.25) / 0.5, b = (v - 0.25) / 0.5;
     const glm::dvec3 expected =
         (1 - b) * ((1 - a) * left_bottom + a * right_bottom) + b * ((1 - a) * left_top + a * right_top);
-    expect_pixel(image, x, y, expected, 1.0 / 255.0);
+    expect_pixel(q.image, x, y, expected, 1.0 / 255.0);
     ++checked;
   }
-  EXPECT_GE(checked, 10);
+  return checked;
+}
+
+// A kd texture: a uv-mapped image_map of the file (copied beside the SDL),
+// per-corner uv_vectors, and the texel at a pixel's (u, v) in POV-Ray's
+// render (a 2 x 2 image magnified over the quad: bilinear between texel
+// centres, sRGB decoded).
+TEST(SdlWriter, KdTextureIsAUvMappedImageMap) {
+  const glm::vec3 identity[2] = {{1.0f, 0.0f, 0.0f}, {0.0f, 1.0f, 0.0f}};
+  const TexturedQuad q = render_textured_quad("texture", identity);
+  EXPECT_TRUE(q.e.approximations.empty());
+  EXPECT_THAT(q.e.sdl, ::testing::HasSubstr("uv_mapping image_map { png \"texture0.png\" gamma srgb interpolate 2 }"));
+  EXPECT_THAT(q.e.sdl, ::testing::HasSubstr("uv_vectors {\n    6,"));
+  EXPECT_THAT(q.e.sdl, ::testing::HasSubstr("uv_indices {\n    2,"));
+  ASSERT_EQ(q.e.files.size(), 1u);
+  EXPECT_EQ(q.e.files[0].name, "texture0.png");
+  EXPECT_GE(expect_bilinear_texels(q, identity), 10);
+}
+
+// A texture's uv_transform (Blender's Mapping node): POV-Ray's pigment
+// takes its inverse as a matrix, and its render reads the image where the
+// transform says (turned 30 degrees, scaled by 0.8 and moved).
+TEST(SdlWriter, UvTransformMovesPovRaysImageMapAsOurs) {
+  const float c = 0.8f * std::cos(0.5235988f), s = 0.8f * std::sin(0.5235988f);
+  const glm::vec3 rows[2] = {{c, -s, 0.5f - 0.5f * c + 0.5f * s}, {s, c, 0.5f - 0.5f * s - 0.5f * c}};
+  const TexturedQuad q = render_textured_quad("texture_transform", rows);
+  EXPECT_TRUE(q.e.approximations.empty());
+  EXPECT_THAT(q.e.sdl, ::testing::HasSubstr("interpolate 2 } matrix <"));
+  EXPECT_GE(expect_bilinear_texels(q, rows), 10);
 }
 
 // A coloured ks (a Principled metal's highlight) through the filter layer

@@ -166,6 +166,15 @@ typedef struct IllumTextureDesc {
   int32_t wrap;         /* IllumTextureWrap. Default repeat */
 } IllumTextureDesc;
 
+/* Appended (issue 14): a texture's (u, v) transform (Blender's Mapping node):
+   the image is looked up at (m[0] u + m[1] v + m[2], m[3] u + m[4] v + m[5]).
+   set 0 (the default, and what a zeroed struct means): the identity, m
+   ignored. With set 1, m must be finite and m[0] m[4] - m[1] m[3] != 0. */
+typedef struct IllumUvTransform {
+  int32_t set;
+  float m[6];
+} IllumUvTransform;
+
 typedef struct IllumMaterialDesc {
   uint32_t struct_size;
   const char* name;     /* unique, non-empty, UTF-8; copied */
@@ -193,6 +202,9 @@ typedef struct IllumMaterialDesc {
      render first opens it. Read back with `file` pointing into the scene
      (valid until the material changes). */
   IllumTextureDesc kd_texture, ks_texture, n_texture, emission_texture;
+  /* Appended (issue 14): the four textures' (u, v) transforms, in the same
+     order; read back with set 1 only where a transform is not the identity. */
+  IllumUvTransform kd_uv_transform, ks_uv_transform, n_uv_transform, emission_uv_transform;
 } IllumMaterialDesc;
 
 typedef struct IllumLightDesc {

@@ -1,8 +1,11 @@
 // Textures in the scene format (extension, issue 14): per-corner UVs inline
 // and in buffers, texture references in materials, their round trip through
-// the writer (uris relative to the written file's folder), and the errors a
-// bad one gets.
+// the writer (uris relative to the written file's folder), their (u, v)
+// transforms, and the errors a bad one gets.
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -152,6 +155,48 @@ TEST(SceneTextures, ValidateSceneChecksTexturesBuiltInCode) {
   const Error e = expect_error([&] { validate_scene(s); });
   EXPECT_EQ(e.status(), Status::invalid_argument);
   EXPECT_STREQ(e.what(), "materials[0].emission_texture.uri: is empty (a texture needs an image file)");
+}
+
+TEST(SceneTextures, UvTransformIsReadWrittenAndDefaultsToTheIdentity) {
+  TempDir dir;
+  json j = textured_scene(dir);
+  EXPECT_FALSE(parse_in(dir, j).materials[0].kd_texture->has_uv_transform());
+  j["materials"][0]["kd_texture"]["uv_transform"] = {{0.0, -3.0, 0.5}, {2.0, 0.0, 0.25}};
+  const Scene original = parse_in(dir, j);
+  const TextureRef& t = *original.materials[0].kd_texture;
+  EXPECT_EQ(t.uv_rows[0], glm::vec3(0.0f, -3.0f, 0.5f));
+  EXPECT_EQ(t.uv_rows[1], glm::vec3(2.0f, 0.0f, 0.25f));
+  write_scene_file(original, dir / "written.json");
+  scene_test::expect_same_scene(original, read_scene_file(dir / "written.json"));
+  // The identity is not written (scenes without transforms stay as they were).
+  write_scene_file(parse_in(dir, textured_scene(dir)), dir / "plain.json");
+  std::ifstream in(dir / "plain.json");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text.find("uv_transform"), std::string::npos);
+}
+
+TEST(SceneTextures, BadUvTransformIsNamed) {
+  TempDir dir;
+  json j = textured_scene(dir);
+  j["materials"][0]["kd_texture"]["uv_transform"] = {{1.0, 0.0, 0.0}};
+  EXPECT_NE(std::string(expect_error([&] { parse_in(dir, j); }).what())
+                .find("materials[0].kd_texture.uv_transform: expected a 2x3 matrix"),
+            std::string::npos);
+  j["materials"][0]["kd_texture"]["uv_transform"] = {{1.0, 0.0, 0.0}, {0.0, 1.0}};
+  EXPECT_NE(std::string(expect_error([&] { parse_in(dir, j); }).what())
+                .find("materials[0].kd_texture.uv_transform[1]: expected a row of three numbers"),
+            std::string::npos);
+  // Scale 0 along v (Blender's Mapping node can make it): the image would
+  // collapse onto a line, with no footprint to filter over.
+  j["materials"][0]["kd_texture"]["uv_transform"] = {{2.0, 1.0, 0.0}, {4.0, 2.0, 1.0}};
+  EXPECT_STREQ(expect_error([&] { parse_in(dir, j); }).what(),
+               "materials[0].kd_texture.uv_transform: is singular (a e - b d = 0): it maps the whole surface onto a "
+               "line or a point of the image");
+  Scene s = parse_in(dir, textured_scene(dir));
+  s.materials[0].kd_texture->uv_rows[1].z = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_NE(std::string(expect_error([&] { validate_scene(s); }).what())
+                .find("materials[0].kd_texture.uv_transform[1][2]"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -117,6 +117,38 @@ TEST_F(TextureTest, FootprintAveragesAMinifiedChecker) {
   EXPECT_NEAR(t.kd_factor(0, thin).r, 0.5f, 0.05f);
 }
 
+TEST_F(TextureTest, UvTransformLooksTheImageUpWhereItsMatrixSays) {
+  // Four quadrants of distinct colours (bottom-left red, bottom-right
+  // green, top-left blue, top-right white), clamped at the edges.
+  Image image(2, 2);
+  image.at(0, 1) = glm::vec4(1, 0, 0, 1);
+  image.at(1, 1) = glm::vec4(0, 1, 0, 1);
+  image.at(0, 0) = glm::vec4(0, 0, 1, 1);
+  image.at(1, 0) = glm::vec4(1, 1, 1, 1);
+  const std::string file = write_png("quadrants.png", image, PngEncoding::linear);
+  Scene s = scene_with(file, TextureRef::ColorSpace::raw, TextureRef::Wrap::clamp);
+  const MaterialTextures plain(s);
+  // (u, v) -> (v, 1 - u): a quarter turn. Closed form: the surface's
+  // bottom-left (0.1, 0.1) reads the image at (0.1, 0.9), its top-left blue.
+  s.materials[0].kd_texture->uv_rows[0] = glm::vec3(0.0f, 1.0f, 0.0f);
+  s.materials[0].kd_texture->uv_rows[1] = glm::vec3(-1.0f, 0.0f, 1.0f);
+  const MaterialTextures turned(s);
+  EXPECT_NEAR(glm::distance(turned.kd_factor(0, point(0.1f, 0.1f)), Rgb(0, 0, 1)), 0.0f, 1e-4f);
+  EXPECT_NEAR(glm::distance(turned.kd_factor(0, point(0.9f, 0.1f)), Rgb(1, 0, 0)), 0.0f, 1e-4f);
+  EXPECT_NEAR(glm::distance(turned.kd_factor(0, point(0.9f, 0.9f)), Rgb(0, 1, 0)), 0.0f, 1e-4f);
+  // The footprint turns with the point: a transformed lookup is the plain
+  // lookup of the transformed footprint, bit for bit.
+  const TextureFootprint f{{0.3f, 0.2f}, {0.05f, 0.01f}, {-0.02f, 0.04f}};
+  const TextureFootprint g{{0.2f, 0.7f}, {0.01f, -0.05f}, {0.04f, 0.02f}};
+  EXPECT_EQ(turned.kd_factor(0, f), plain.kd_factor(0, g));
+  // A scale of 4 in u shrinks the image along u: the footprint widens 4x.
+  s.materials[0].kd_texture->uv_rows[0] = glm::vec3(4.0f, 0.0f, -1.0f);
+  s.materials[0].kd_texture->uv_rows[1] = glm::vec3(0.0f, 1.0f, 0.0f);
+  const MaterialTextures scaled(s);
+  const TextureFootprint wide{{0.3f * 4.0f - 1.0f, 0.2f}, {0.2f, 0.01f}, {-0.08f, 0.04f}};
+  EXPECT_EQ(scaled.kd_factor(0, f), plain.kd_factor(0, wide));
+}
+
 TEST_F(TextureTest, MaterialTakesTheTextureTimesItsValues) {
   const std::string file = write_png("c.png", Image(2, 2, glm::vec4(0.5f, 0.25f, 1.0f, 1.0f)), PngEncoding::linear);
   Scene s = scene_with(file, TextureRef::ColorSpace::raw, TextureRef::Wrap::repeat);
