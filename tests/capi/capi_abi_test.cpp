@@ -425,6 +425,43 @@ TEST(CApi, IndicesOutOfRangeNameTheFieldAndTheBound) {
   EXPECT_ERROR(illum_set_light(s.handle, 0, &light), ILLUM_STATUS_INVALID_ARGUMENT, "lights[0]", "out of range");
 }
 
+// A texture's (u, v) transform (Blender's Mapping node): read back as set,
+// the identity as unset, and a bad one refused naming the field.
+TEST(CApi, TextureUvTransformReadsBackAndABadOneIsNamed) {
+  Scene s;
+  const fs::path image = scratch("uv_transform") / "image.png";
+  std::ofstream(image) << "not decoded until a render opens it";
+  IllumMaterialDesc material;
+  illum_init_material_desc(&material);
+  EXPECT_EQ(material.kd_uv_transform.set, 0);
+  material.name = "mapped";
+  const std::string file = image.string();
+  material.kd_texture.file = file.c_str();
+  material.ks_texture.file = file.c_str();
+  material.kd_uv_transform.set = 1;
+  const float m[6] = {0.0f, -3.0f, 0.5f, 2.0f, 0.0f, 0.25f};
+  std::copy(m, m + 6, material.kd_uv_transform.m);
+  uint32_t index = 0;
+  ASSERT_EQ(illum_add_material(s.handle, &material, &index), ILLUM_STATUS_OK) << last_error();
+  IllumMaterialDesc back;
+  illum_init_material_desc(&back);
+  ASSERT_EQ(illum_get_material(s.handle, index, &back), ILLUM_STATUS_OK) << last_error();
+  EXPECT_EQ(back.kd_uv_transform.set, 1);
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(back.kd_uv_transform.m[k], m[k]) << k;
+  EXPECT_EQ(back.ks_uv_transform.set, 0);
+  EXPECT_EQ(back.ks_uv_transform.m[0], 1.0f);
+  EXPECT_EQ(back.ks_uv_transform.m[4], 1.0f);
+
+  material.kd_uv_transform.set = 2;
+  EXPECT_ERROR(illum_set_material(s.handle, index, &material), ILLUM_STATUS_INVALID_ARGUMENT,
+               "desc.kd_uv_transform.set", "not 0 or 1");
+  material.kd_uv_transform.set = 1;
+  material.kd_uv_transform.m[4] = 0.0f;
+  material.kd_uv_transform.m[3] = 0.0f;  // v' = 0.25 everywhere: singular
+  EXPECT_ERROR(illum_set_material(s.handle, index, &material), ILLUM_STATUS_INVALID_ARGUMENT, "kd_texture.uv_transform",
+               "singular");
+}
+
 TEST(CApi, OutOfRangeValuesAndBadEnumsAreRejected) {
   Scene s;
   add_default_material(s.handle);
