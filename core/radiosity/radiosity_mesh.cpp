@@ -1092,13 +1092,25 @@ class Builder {
   // towards S over R's, both the point-to-polygon factor integrated by an
   // adaptive rule of at most kScaleOrder points a side (lower than the
   // links': their common quadrature error mostly cancels in the ratio), or
-  // for cluster sources the cluster kernel at the centres. Links whose kernel varies over R so little that the ratio
-  // cannot move the leaf's row sum by more than kScaleBudget in all are
-  // taken unscaled: the ratio is within spread / factor of 1 (LocalLink::
-  // spread), so the row sums stay within the budget of the fully scaled
-  // ones, and the kernels are computed only where they matter.
+  // for cluster sources the cluster kernel at the centres. A link may be
+  // taken more cheaply where that cannot move the leaf's row sum by more
+  // than kScaleBudget in all, the cheapest first: unscaled, when the kernel
+  // varies over R so little that the ratio is within spread / factor of 1
+  // (LocalLink::spread); or with k_L read off a quadratic interpolant of
+  // the kernel over R (quadratic), through its values at 9 (quads) or 6
+  // (triangles) nodes of R that all R's leaves share (interpolated_ratio):
+  // the error is taken as kInterpolationSafety times the interpolant's
+  // largest miss at R's own quadrature points (for a cluster, at R's
+  // centre and a 2 x 2 rule's points), over k_R, times the factor
+  // (Pushed::interpolation_error). Only the rest integrate their own k_L:
+  // of the Cornell box's 2.9 M (leaf, ancestor link) pairs 2.5 M did
+  // before the interpolant (80 % of its point-polygon factors), 0.6 M now.
   static constexpr int kScaleOrder = 4;
   static constexpr double kScaleBudget = 3e-3;
+  static constexpr double kInterpolationSafety = 2.0;
+  // Links whose spread is below this share of the budget are never
+  // interpolated (being left unscaled costs them almost nothing).
+  static constexpr double kTinySpread = kScaleBudget / 64.0;
 
   struct Pushed {
     std::uint32_t receiver;  // the element the link belongs to
@@ -1106,15 +1118,26 @@ class Builder {
     float factor;            // with visibility, as linked
     float spread;            // LocalLink::spread
     double kernel = -1.0;    // k_R, once computed
+    // The kernel at R's interpolation nodes (interpolation_nodes) and the
+    // row-sum error of taking k_L from their interpolant: factor / k_R
+    // times kInterpolationSafety times the interpolant's largest miss at
+    // R's quadrature points; -1 until computed.
+    std::array<double, 9> node{};
+    double interpolation_error = -1.0;
+    // The least error of the cheap ways (min(spread, interpolation_error)).
+    double cheap_error = -1.0;
   };
 
   double scale_kernel(const CellInfo& r, const glm::dvec3& nr, std::uint32_t source) const {
-    const std::uint32_t cluster = source < element_cluster_.size() ? element_cluster_[source] : kNoIndex;
+    const std::uint32_t cluster = source_cluster(source);
     if (cluster != kNoIndex) return cluster_kernel(r.centre, nr, cluster);
     const CellInfo si = cell_info(mesh_.element_cell[source]);
     const std::span<const glm::dvec3> rpoly(r.poly.data(), r.sides), spoly(si.poly.data(), si.sides);
     return polygon_form_factor(rpoly, spoly,
                                adaptive_quadrature_order(rpoly, spoly, kMinQuadratureOrder, kScaleOrder));
+  }
+  std::uint32_t source_cluster(std::uint32_t source) const {
+    return source < element_cluster_.size() ? element_cluster_[source] : kNoIndex;
   }
 
   double own_ratio(const CellInfo& leaf, const glm::dvec3& nr, Pushed& p) const {
@@ -1122,21 +1145,183 @@ class Builder {
     return p.kernel > 0.0 ? scale_kernel(leaf, nr, p.source) / p.kernel : 1.0;
   }
 
+  // The quadratic interpolant over R through kernel values at its nodes
+  // (interpolation_nodes), at R's parameters (u, v) of
+  // for_each_quadrature_point's maps: biquadratic over a quad (the bilinear
+  // map's 3 x 3 grid of corners, edge midpoints and centre, node i + 3 j at
+  // (i / 2, j / 2)), quadratic over a triangle in barycentric coordinates
+  // (corners 0-2, then the midpoints of edges 01, 12, 20).
+  static double quadratic(const std::array<double, 9>& f, int sides, double u, double v) {
+    if (sides == 3) return quadratic_triangle(f, 1.0 - u, u * (1.0 - v), u * v);
+    const auto basis = [](double x) {
+      return std::array<double, 3>{2.0 * (x - 0.5) * (x - 1.0), -4.0 * x * (x - 1.0), 2.0 * x * (x - 0.5)};
+    };
+    const std::array<double, 3> bu = basis(u), bv = basis(v);
+    double sum = 0.0;
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) sum += bu[i] * bv[j] * f[i + 3 * j];
+    return sum;
+  }
+  static double quadratic_triangle(const std::array<double, 9>& f, double l0, double l1, double l2) {
+    return l0 * (2.0 * l0 - 1.0) * f[0] + l1 * (2.0 * l1 - 1.0) * f[1] + l2 * (2.0 * l2 - 1.0) * f[2] +
+           4.0 * (l0 * l1 * f[3] + l1 * l2 * f[4] + l2 * l0 * f[5]);
+  }
+  static int interpolation_nodes(const CellInfo& r, std::array<glm::dvec3, 9>& out) {
+    const auto& q = r.poly;
+    if (r.sides == 3) {
+      out = {q[0], q[1], q[2], 0.5 * (q[0] + q[1]), 0.5 * (q[1] + q[2]), 0.5 * (q[2] + q[0])};
+      return 6;
+    }
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) {
+        const double u = 0.5 * i, v = 0.5 * j;
+        out[i + 3 * j] = (1.0 - u) * (1.0 - v) * q[0] + u * (1.0 - v) * q[1] + u * v * q[2] + (1.0 - u) * v * q[3];
+      }
+    return 9;
+  }
+
+  // Sets p.kernel (as own_ratio would), p.node and p.interpolation_error.
+  void prepare_interpolation(Pushed& p, const glm::dvec3& nr) const {
+    const CellInfo r = cell_info(mesh_.element_cell[p.receiver]);
+    const std::span<const glm::dvec3> rpoly(r.poly.data(), r.sides);
+    std::array<glm::dvec3, 9> nodes;
+    const int count = interpolation_nodes(r, nodes);
+    double miss = 0.0;
+    const std::uint32_t cluster = source_cluster(p.source);
+    if (cluster != kNoIndex) {
+      if (p.kernel < 0.0) p.kernel = cluster_kernel(r.centre, nr, cluster);
+      for (int k = 0; k < count; ++k) p.node[k] = cluster_kernel(nodes[k], nr, cluster);
+      // Checked at the centre and a 2 x 2 rule's points.
+      miss = std::abs(p.kernel - (r.sides == 3 ? quadratic_triangle(p.node, 1.0 / 3, 1.0 / 3, 1.0 / 3)
+                                               : quadratic(p.node, 4, 0.5, 0.5)));
+      const GaussLegendreRule rule = gauss_legendre(2);
+      int at = 0;
+      for_each_quadrature_point(rpoly, 2, [&](const glm::dvec3& x, double) {
+        const double u = rule.nodes[at / 2], v = rule.nodes[at % 2];
+        miss = std::max(miss, std::abs(cluster_kernel(x, nr, cluster) - quadratic(p.node, r.sides, u, v)));
+        ++at;
+      });
+    } else {
+      const CellInfo si = cell_info(mesh_.element_cell[p.source]);
+      const std::span<const glm::dvec3> spoly(si.poly.data(), si.sides);
+      const glm::dvec3 ns = polygon_normal(spoly);
+      for (int k = 0; k < count; ++k) p.node[k] = point_polygon_form_factor(nodes[k], nr, spoly, ns);
+      // k_R as polygon_form_factor sums it (the same points and order, so
+      // the same bits as scale_kernel's), and the interpolant's misses.
+      const int order = adaptive_quadrature_order(rpoly, spoly, kMinQuadratureOrder, kScaleOrder);
+      const GaussLegendreRule rule = gauss_legendre(order);
+      const glm::dvec3 n = polygon_normal(rpoly);
+      double integral = 0.0, area = 0.0;
+      int at = 0;
+      for_each_quadrature_point(rpoly, order, [&](const glm::dvec3& x, double w) {
+        const double f = point_polygon_form_factor(x, n, spoly, ns);
+        integral += w * f;
+        area += w;
+        const double u = rule.nodes[at / order], v = rule.nodes[at % order];
+        miss = std::max(miss, std::abs(f - quadratic(p.node, r.sides, u, v)));
+        ++at;
+      });
+      if (p.kernel < 0.0) p.kernel = area > 0.0 ? integral / area : 0.0;
+    }
+    p.interpolation_error = p.kernel > 0.0 ? kInterpolationSafety * p.factor * miss / p.kernel
+                                           : 0.0;  // own_ratio takes such a link unscaled anyway
+  }
+
+  // The corners of `leaf` (a cell below p's receiver R) in coordinates
+  // along R's first and last edges ((0, 0) at R's corner 0, (1, 0) at its
+  // corner 1, (0, 1) at its last): affine in the lattice, so exactly R's
+  // parameters of the interpolant. Returns the corner count.
+  int leaf_corners(const Cell& leaf, const Pushed& p, std::array<glm::dvec2, 4>& q) const {
+    const Cell& rc = mesh_.element_cell[p.receiver];
+    const bool tri = !mesh_.patches.roots[rc.root].is_quad();
+    std::array<glm::u64vec2, 4> rl, ll;
+    const int n = cell_lattice_corners(rc, tri, rl);
+    cell_lattice_corners(leaf, tri, ll);
+    const glm::dvec2 o(rl[0]), e1 = glm::dvec2(rl[1]) - o, e2 = glm::dvec2(rl[n - 1]) - o;
+    const double det = e1.x * e2.y - e1.y * e2.x;
+    for (int k = 0; k < n; ++k) {
+      const glm::dvec2 d = glm::dvec2(ll[k]) - o;
+      q[k] = {(d.x * e2.y - d.y * e2.x) / det, (e1.x * d.y - e1.y * d.x) / det};
+    }
+    return n;
+  }
+
+  // Leaf `leaf`'s k_L / k_R by the interpolant over R (p prepared). For a
+  // patch source the interpolant's mean over the leaf over its mean over R.
+  // Both means are exact (over a quad from the basis' means, over a
+  // triangle from the edge midpoints, exact for quadratics), so the
+  // leaves of R, weighted by area, share its link exactly (for cells that
+  // are parallelograms or triangles), as the integrated kernels do: the
+  // interpolant's centre value over k_R instead moved the furnace tests'
+  // means by up to 0.5 %. A cluster's kernels are point values at the
+  // centres (the link's factor is R's): the interpolant at the leaf's
+  // centre over k_R, as the exact ratio (either mean instead moved the
+  // Cornell box's ceiling against Cycles 5.30 -> 5.31 % and the furnace
+  // cube's mean at max_patch_size 0.1, rho 0.9, 0.12 -> 0.48 %).
+  double interpolated_ratio(const Cell& leaf, const Pushed& p) const {
+    if (!(p.kernel > 0.0)) return 1.0;  // as own_ratio
+    std::array<glm::dvec2, 4> q;
+    const int n = leaf_corners(leaf, p, q);
+    const bool quad = n == 4;
+    if (source_cluster(p.source) != kNoIndex) {
+      glm::dvec2 c(0.0);  // the leaf's centre (its corners' mean, as cell_info's)
+      for (int k = 0; k < n; ++k) c += q[k];
+      c /= static_cast<double>(n);
+      const double f = quad ? quadratic(p.node, 4, c.x, c.y) : quadratic_triangle(p.node, 1.0 - c.x - c.y, c.x, c.y);
+      return std::max(0.0, f) / p.kernel;
+    }
+    double leaf_mean = 0.0, whole_mean = 0.0;
+    if (quad) {
+      // The means of quadratic's 1-D basis over [a, b], from those of x and x^2.
+      const auto basis_mean = [](double a, double b) {
+        const double m1 = 0.5 * (a + b), m2 = (a * a + a * b + b * b) / 3.0;
+        return std::array<double, 3>{2.0 * m2 - 3.0 * m1 + 1.0, 4.0 * (m1 - m2), 2.0 * m2 - m1};
+      };
+      const std::array<double, 3> bu = basis_mean(q[0].x, q[2].x), bv = basis_mean(q[0].y, q[2].y);
+      const std::array<double, 3> w{1.0 / 6.0, 4.0 / 6.0, 1.0 / 6.0};  // basis_mean(0, 1)
+      for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 3; ++i) {
+          leaf_mean += bu[i] * bv[j] * p.node[i + 3 * j];
+          whole_mean += w[i] * w[j] * p.node[i + 3 * j];
+        }
+    } else {
+      for (int k = 0; k < 3; ++k) {
+        const glm::dvec2 mid = 0.5 * (q[k] + q[(k + 1) % 3]);
+        leaf_mean += quadratic_triangle(p.node, 1.0 - mid.x - mid.y, mid.x, mid.y) / 3.0;
+      }
+      whole_mean = (p.node[3] + p.node[4] + p.node[5]) / 3.0;
+    }
+    return whole_mean > 0.0 ? std::max(0.0, leaf_mean) / whole_mean : 1.0;
+  }
+
+  double cheap_error(Pushed& p, const glm::dvec3& nr) const {
+    if (p.cheap_error >= 0.0) return p.cheap_error;
+    if (p.spread > kTinySpread) prepare_interpolation(p, nr);
+    p.cheap_error = p.interpolation_error >= 0.0 ? std::min<double>(p.spread, p.interpolation_error) : p.spread;
+    return p.cheap_error;
+  }
+
   float leaf_scale(std::uint32_t e, std::vector<Pushed>& above, std::vector<std::uint32_t>& order) const {
     const Cell& cell = mesh_.element_cell[e];
     const CellInfo info = cell_info(cell);
     const glm::dvec3 nr(mesh_.patches.roots[cell.root].normal);
     order.resize(above.size());
-    for (std::uint32_t k = 0; k < order.size(); ++k) order[k] = k;
+    for (std::uint32_t k = 0; k < order.size(); ++k) {
+      order[k] = k;
+      cheap_error(above[k], nr);
+    }
     std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-      return above[a].spread < above[b].spread || (above[a].spread == above[b].spread && a < b);
+      return above[a].cheap_error < above[b].cheap_error || (above[a].cheap_error == above[b].cheap_error && a < b);
     });
-    double pushed = 0.0, own = 0.0, skipped = 0.0;
+    double pushed = 0.0, own = 0.0, spent = 0.0;
     for (std::uint32_t k : order) {
       Pushed& p = above[k];
       pushed += p.factor;
-      skipped += p.spread;
-      own += skipped <= kScaleBudget ? p.factor : p.factor * own_ratio(info, nr, p);
+      spent += p.cheap_error;
+      if (spent > kScaleBudget) own += p.factor * own_ratio(info, nr, p);
+      else if (p.interpolation_error >= 0.0 && p.interpolation_error < p.spread)
+        own += p.factor * interpolated_ratio(cell, p);
+      else own += p.factor;
     }
     return pushed > 0.0 ? static_cast<float>(own / pushed) : 1.0f;
   }

@@ -19,7 +19,9 @@
 //
 // A leaf gathers its ancestors' links scaled by the ratio of its own factors
 // to those links' sources to the links' averages (RadiosityHierarchy::
-// push_scale), so a closed scene's row sums are 1 at every leaf; receivers
+// push_scale; most leaves read their own factors off a quadratic
+// interpolant of the kernel over the ancestor instead of integrating them),
+// so a closed scene's row sums are 1 at every leaf; receivers
 // are also split while the kernel varies much across them, and the outer
 // quadrature's order grows as a receiver nears its source. Clusters are
 // split by normal group first, so a cluster's patches face one way, and

@@ -43,10 +43,30 @@
 //     run, both threads, 11.9 G): push_scale (the leaves' own factors,
 //     Builder::scale_pushes) 55 %, the link refinement 25 %, the leaves'
 //     light 12 %, the image 6 %; 8.5 M point-polygon factors per render.
-// Targets: the bunny room's 20 s is met (12.2 s CPU; 35.6 s wall at that
-// load); the Cornell box's 0.3 s is not (1.1 s, over half of it push_scale,
-// radiosity_mesh.cpp's leaf_scale), nor the 1M scene's 10 min (not
-// measured again), nor quite the re-solve's 5 ms (5.4 ms CPU at load 11-15).
+// Measured 2026-12-25 later, the same way at load 7-10 (57d7396 against
+// 57d7396 + radiosity_mesh.cpp's interpolated push_scale: most leaves take
+// their ancestors' kernels from a quadratic interpolant over the ancestor
+// instead of integrating their own; the same mesh: 33,007 elements, 24,229
+// leaves, 199,718 links, 2.64 M rays, 6.1 MB):
+//   Cornell box 1097 -> 929 ms CPU (0.847x, 5 rounds), wall 2198 -> 1924
+//     ms; the EXR moves by at most 2.7e-4 (RMS 1.3e-5); kd re-solve 5.29 ->
+//     5.33 ms (untouched, the noise); bunny room 10626 -> 10527 ms CPU
+//     (0.991x, 2 rounds of 1: its time is the refinement's cluster kernel);
+//   callgrind of the Cornell box: 11.93 -> 10.29 G instructions, push_scale
+//     6.53 -> 4.89 G (leaves integrating their own kernel 2.5 M -> 0.6 M of
+//     2.9 M leaf-link pairs), link refinement 2.99 G, leaves' light 1.40 G
+//     (EmitterLight::polygon_irradiance 1.37 G), image 0.66 G;
+//   1,000,000 triangles (990,032; one run of each build under
+//     /usr/bin/time -v at load 8-10, not interleaved): 57d7396 89.7 s CPU,
+//     156 s wall, peak RSS 943 MiB; with the change (before its leaf means
+//     took closed form: the same sums) 82.0 s CPU, 271 s wall (a busier
+//     spell), peak RSS 916 MiB; both 1.15 M elements, 582k leaves, 3.81 M
+//     links, 64.2 M rays, stats' memory_MB 329, 44 sweeps and an error
+//     bound of inf (||M||_inf >= 1 on this scene: the same before and
+//     after, worth its own look).
+// Targets: the bunny room's 20 s is met (10.5 s CPU), and the 1M scene's
+// 10 min (82-90 s CPU, 2.6-4.5 min wall); the Cornell box's 0.3 s is not
+// (0.93 s CPU), nor quite the re-solve's 5 ms at this load (5.3 ms CPU).
 //
 //   radiosity_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 //   radiosity_bench --benchmark_filter=Million   (one run, slow)

@@ -13,6 +13,12 @@
 #   FILTER defaults to 'CornellBoxEndToEnd|CornellBoxResolveAfterKdChange'; add '|BunnyRoom' for the
 #   bunny room (about 20 s CPU per run).
 #   REPS=1 IMAGES=/tmp/img tests/bench/radiosity_bench.sh base/radiosity_bench new/radiosity_bench 2 BunnyRoom
+# The 1,000,000-triangle scene is one run, outside this script (wall, CPU and
+# peak RSS from time):
+#   /usr/bin/time -v radiosity_bench --benchmark_filter=Million
+# measured 2026-12-25 at load 8-10: 82-90 s CPU, 156-271 s wall, peak RSS
+# 916-943 MiB (stats' memory_MB 329), 3.81 M links, 64.2 M rays
+# (radiosity_bench.cpp's header has the details).
 set -eu
 base=${1:?usage: radiosity_bench.sh BASE_BENCH NEW_BENCH [ROUNDS] [FILTER]}
 new=${2:?usage: radiosity_bench.sh BASE_BENCH NEW_BENCH [ROUNDS] [FILTER]}
