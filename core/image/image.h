@@ -50,8 +50,9 @@ struct ImageWriteOptions {
   bool exr_half = false;
   ExrCompression exr_compression = ExrCompression::piz;
   // PNG only: zlib's level, 0 (store) to 9 (smallest). 2 by measurement
-  // (image_write_bench): 2.5 MB in 311 ms against libpng's default 6,
-  // 1.9 MB in 659 ms; level 1 was no faster (302 ms) and larger (2.6 MB).
+  // (image_write_bench, rows Sub-filtered): 2.29 MB in 164 ms CPU against
+  // libpng's default 6, 1.70 MB in 402 ms; level 1 was barely faster
+  // (155 ms) and larger (2.39 MB).
   int png_zlib_level = 2;
   // EXR only: the image is the part of a larger full_width x full_height
   // image whose top-left pixel is (x, y) (a tile of a farm render): stored

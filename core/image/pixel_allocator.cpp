@@ -1,7 +1,10 @@
 #include "core/image/pixel_allocator.h"
 
 #include <array>
+#include <cstdint>
 #include <mutex>
+
+#include <sys/mman.h>
 
 namespace illum {
 namespace {
@@ -26,7 +29,15 @@ BlockCache& cache() {
   return *c;
 }
 
+constexpr std::size_t huge_page_bytes = std::size_t{2} << 20;
+
 }  // namespace
+
+void advise_huge_pages(void* block, std::size_t bytes) noexcept {
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(block) + huge_page_bytes - 1) & ~(huge_page_bytes - 1);
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(block) + bytes) & ~(huge_page_bytes - 1);
+  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+}
 
 void* allocate_pixel_block(std::size_t bytes) {
   if (bytes >= min_kept_bytes) {
@@ -40,7 +51,9 @@ void* allocate_pixel_block(std::size_t bytes) {
       }
     }
   }
-  return ::operator new(bytes);
+  void* block = ::operator new(bytes);
+  if (bytes >= huge_page_bytes) advise_huge_pages(block, bytes);
+  return block;
 }
 
 void free_pixel_block(void* block, std::size_t bytes) noexcept {

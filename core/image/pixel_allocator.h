@@ -16,6 +16,15 @@
 
 namespace illum {
 
+// Advises the whole 2 MiB pages of a block not yet touched onto transparent
+// huge pages: its first writes then fault once per 2 MiB instead of once per
+// 4 KiB page. A fresh 1920 x 1080 image faults 8,100 times otherwise, 29 %
+// of a 1M-triangle ray-traced `illum render`'s page faults (perf -e
+// page-faults), each several microseconds on this kind of VM. A hint the
+// kernel may decline (as the scene reader's buffers are advised).
+void advise_huge_pages(void* block, std::size_t bytes) noexcept;
+
+// Fresh blocks of 2 MiB or more are advised onto huge pages.
 // Thread-safe; the bytes passed to free must be those allocated.
 void* allocate_pixel_block(std::size_t bytes);
 void free_pixel_block(void* block, std::size_t bytes) noexcept;

@@ -11,6 +11,7 @@
 
 #include <png.h>
 
+#include "core/image/pixel_allocator.h"
 #include "core/util/error.h"
 #include "core/util/memory_limit.h"
 #include "core/util/parallel.h"
@@ -51,6 +52,16 @@ bool encode_png(std::FILE* out, const Image& image, bool srgb, int level, std::v
   }
   png_init_io(png, out);
   png_set_compression_level(png, level);
+  // Every row filtered by Sub (each byte minus the one a pixel to its left)
+  // instead of libpng's per-row trial of all five filters. Re-encoding the
+  // same 1920x1080 16-bit RGBA rows at level 2 (libpng 1.6.39), CPU and
+  // size, adaptive -> Sub: 1M-triangle sphere 0.148 s 1.87 MB -> 0.077 s
+  // 1.80 MB; default scene 0.176 s 2.51 MB -> 0.095 s 2.29 MB; raytrace_
+  // texture 0.195 s 3.09 MB -> 0.113 s 2.60 MB; raster_phong_texture 0.198 s
+  // 3.16 MB -> 0.119 s 2.65 MB; raytrace_glass 0.129 s 1.26 MB -> 0.061 s
+  // 1.23 MB. Up was as fast on the sphere (1.63 MB) but larger than the
+  // adaptive choice on both textured scenes; zlib is one thread.
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
   png_set_IHDR(png, info, static_cast<png_uint_32>(image.width), static_cast<png_uint_32>(image.height), 16,
                PNG_COLOR_TYPE_RGB_ALPHA, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   if (srgb)
@@ -71,7 +82,13 @@ bool encode_png(std::FILE* out, const Image& image, bool srgb, int level, std::v
 std::vector<std::uint16_t> encode_samples16(const Image& image, PngEncoding encoding) {
   const bool srgb = encoding == PngEncoding::srgb;
   const std::size_t width = static_cast<std::size_t>(image.width);
-  std::vector<std::uint16_t> samples(width * static_cast<std::size_t>(image.height) * 4);
+  // Reserved, advised onto huge pages, then zeroed (16 MB at 1080p: 4,000
+  // faults of 4 KiB otherwise, 22 % of a ray-traced illum render's).
+  const std::size_t count = width * static_cast<std::size_t>(image.height) * 4;
+  std::vector<std::uint16_t> samples;
+  samples.reserve(count);
+  advise_huge_pages(samples.data(), count * sizeof(std::uint16_t));
+  samples.resize(count);
   Progress progress;
   parallel_for(static_cast<std::size_t>(image.height), 0, progress, [&](std::size_t y) {
     for (std::size_t x = 0; x < width; ++x) {

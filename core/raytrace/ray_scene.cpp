@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <mutex>
 #include <string>
 #include <thread>
 #include <type_traits>
 #include <utility>
 #include <vector>
+
+#include <sys/mman.h>
 
 #include <embree3/rtcore.h>
 
@@ -29,6 +32,12 @@ struct RayScene::Device {
   Progress* progress = nullptr;
   std::thread::id owner;
   std::atomic<bool> cancelled{false};
+  // The meshes' vertex and index buffers, shared with Embree (freed after
+  // the device is released, so after every geometry that reads them).
+  struct FreeBlock {
+    void operator()(void* p) const noexcept { std::free(p); }
+  };
+  std::vector<std::unique_ptr<void, FreeBlock>> buffers;
 
   ~Device() {
     if (device) rtcReleaseDevice(device);
@@ -141,6 +150,31 @@ void create_device(RayScene::Device& d) {
   rtcSetDeviceMemoryMonitorFunction(d.device, on_memory, &d);
 }
 
+// A block for a mesh buffer, `bytes` plus Embree's 16-byte read past the
+// last element, kept by `d`. Faulting pages in, not copying, is what
+// filling a big buffer costs here (perf -e page-faults of a 1M-triangle
+// illum render: the copies into rtcSetNewGeometryBuffer's blocks took 15 %
+// of the process's faults), so a block of 2 MiB or more is 2 MiB aligned,
+// advised onto transparent huge pages (one fault instead of 512) and
+// populated in one call, as the scene reader's buffers are; both are hints
+// the kernel may decline. Smaller blocks (a shared mesh's) stay small.
+void* mesh_block(RayScene::Device& d, std::size_t bytes) {
+  constexpr std::size_t huge = std::size_t{2} << 20;
+  const bool large = bytes + 16 >= huge;
+  const std::size_t align = large ? huge : 16;
+  const std::size_t size = (bytes + 16 + align - 1) / align * align;
+  void* block = std::aligned_alloc(align, size);
+  if (!block) throw Error(Status::out_of_memory, kWhere, "could not allocate the mesh buffers");
+  d.buffers.emplace_back(block);
+  if (large) {
+    ::madvise(block, size, MADV_HUGEPAGE);
+#ifdef MADV_POPULATE_WRITE
+    ::madvise(block, size, MADV_POPULATE_WRITE);
+#endif
+  }
+  return block;
+}
+
 // Copies positions (padded to 16 bytes) and triangles into the mesh's
 // buffers, refusing triangles that refer past the vertices.
 void fill_mesh_buffers(std::span<const glm::vec3> positions, std::span<const glm::uvec3> triangles, float* vertices,
@@ -167,25 +201,17 @@ void fill_mesh_buffers(std::span<const glm::vec3> positions, std::span<const glm
 // prim ids are triangle indices).
 void attach_triangles(RayScene::Device& d, RTCScene scene, std::span<const glm::vec3> positions,
                       std::span<const glm::uvec3> triangles) {
+  // Embree reads vertices with 16-byte loads: a stride of 16 keeps each
+  // vertex aligned, and mesh_block pads the end.
+  auto* vertices = static_cast<float*>(mesh_block(d, 4 * sizeof(float) * positions.size()));
+  auto* indices = static_cast<std::uint32_t*>(mesh_block(d, 3 * sizeof(std::uint32_t) * triangles.size()));
+  fill_mesh_buffers(positions, triangles, vertices, indices);
   RTCGeometry mesh = rtcNewGeometry(d.device, RTC_GEOMETRY_TYPE_TRIANGLE);
   check_embree(d, "create the triangle mesh");
-  // Embree reads vertices with 16-byte loads: rtcSetNewGeometryBuffer pads
-  // the buffer's end, and a stride of 16 keeps each vertex aligned.
-  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-      mesh, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 4 * sizeof(float), positions.size()));
-  auto* indices = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
-      mesh, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), triangles.size()));
-  if (!vertices || !indices) {
-    rtcReleaseGeometry(mesh);
-    check_embree(d, "allocate the mesh buffers");
-    throw Error(Status::out_of_memory, kWhere, "Embree could not allocate the mesh buffers");
-  }
-  try {
-    fill_mesh_buffers(positions, triangles, vertices, indices);
-  } catch (...) {
-    rtcReleaseGeometry(mesh);
-    throw;
-  }
+  rtcSetSharedGeometryBuffer(mesh, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, vertices, 0, 4 * sizeof(float),
+                             positions.size());
+  rtcSetSharedGeometryBuffer(mesh, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, indices, 0,
+                             3 * sizeof(std::uint32_t), triangles.size());
   rtcCommitGeometry(mesh);
   rtcAttachGeometryByID(scene, mesh, 0);
   rtcReleaseGeometry(mesh);

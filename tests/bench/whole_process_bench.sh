@@ -5,9 +5,15 @@
 # next to Mesa llvmpipe (fixed-function OSMesa through tests/opengl's
 # gl_reference_render, the same triangles) and POV-Ray 3.7 (the scene
 # exported by `illum pov`). Prints the median wall time (and the median
-# user+sys CPU time) of RUNS runs of each, and the ratios the issue sets:
+# user+sys CPU time and minor page faults) of RUNS runs of each, and the
+# ratios the issue sets:
 #   version <= 50 ms, info <= 0.1 s, raster <= 0.5x Mesa, ray trace <= 0.1x POV-Ray.
 # The machine is shared: read the ratios, and the CPU times beside the wall times.
+# Last measured (2026-12-25, 2 shared cores at load 6-7, ray trace -> PNG only,
+# 2 rounds interleaved with the build before the page-fault commit):
+#   before 3.11-3.20 s wall, 1.23-1.28 s CPU, 33k faults; after 2.17-2.34 s
+#   wall, 0.87-0.97 s CPU, 7.7k faults; POV-Ray 17.8-18.4 s wall, 7.0 s CPU:
+#   0.17x -> 0.12-0.13x (wall), 0.18x -> 0.13x (CPU). Not yet <= 0.1x.
 # Usage: tests/bench/whole_process_bench.sh BUILD_DIR [RUNS] [TRIANGLES]
 set -euo pipefail
 build=${1:?usage: whole_process_bench.sh BUILD_DIR [RUNS] [TRIANGLES]}
@@ -26,20 +32,23 @@ trap 'rm -rf "$work"' EXIT
 "$illum" pov "$work/sphere.json" -o "$work/sphere.pov" --method raytrace > /dev/null 2>&1
 
 median() { sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
-# Prints "<median wall s> <median cpu s>" over RUNS runs of the command.
+# Prints "<median wall s> <median cpu s> <median minor faults>" over RUNS
+# runs of the command (faults: on this kind of VM each one costs several
+# microseconds, so they are a cost of their own).
 # /usr/bin/time writes to stderr after the command's own stderr: run each
 # command with its output discarded inside, keep only time's line.
 time_runs() {
-  local walls="" cpus=""
+  local walls="" cpus="" faults=""
   for _ in $(seq "$runs"); do
     local line
-    line=$(/usr/bin/time -f '%e %U %S' sh -c '"$@" > /dev/null 2>&1' sh "$@" 2>&1 | tail -1)
+    line=$(/usr/bin/time -f '%e %U %S %R' sh -c '"$@" > /dev/null 2>&1' sh "$@" 2>&1 | tail -1)
     walls+="$(echo "$line" | awk '{print $1}')"$'\n'
     cpus+="$(echo "$line" | awk '{print $2 + $3}')"$'\n'
+    faults+="$(echo "$line" | awk '{print $4}')"$'\n'
   done
-  echo "$(printf '%s' "$walls" | median) $(printf '%s' "$cpus" | median)"
+  echo "$(printf '%s' "$walls" | median) $(printf '%s' "$cpus" | median) $(printf '%s' "$faults" | median)"
 }
-row() { printf '%-44s wall %7.3f s   cpu %7.3f s\n' "$1" $2; }
+row() { printf '%-44s wall %7.3f s   cpu %7.3f s   faults %7.0f\n' "$1" $2; }
 wall() { echo "$1" | awk '{print $1}'; }
 
 version=$(time_runs "$illum" --version)
