@@ -152,7 +152,8 @@ class IllumSceneSettings(bpy.types.PropertyGroup):
     radiosity_display: EnumProperty(
         name="Display", description="Radiosity: how the image shows the solution",
         items=[("TWO_PASS", "Two-Pass", "The lamps' direct light per pixel with shadow feelers (as the ray "
-                "tracer), plus the solution's indirect light: sharp shadows and spot edges"),
+                "tracer), plus the indirect light gathered from the solution (a final gather): sharp shadows and spot "
+                "edges"),
                ("GOURAUD", "Gouraud", "The seed's display: the whole solution averaged at the vertices and "
                 "interpolated")],
         default="TWO_PASS", update=tag_update,

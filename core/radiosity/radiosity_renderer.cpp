@@ -30,6 +30,9 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 // Shadow feelers per emitting patch and sample of the two-pass display.
 constexpr int kEmitterFeelers = 16;
 
+// Gathers after the first in the two-pass display (indirect_brightness).
+constexpr int kFinalGatherBounces = 2;
+
 std::vector<Rgb> material_emissions(const Scene& scene) {
   std::vector<Rgb> out;
   out.reserve(scene.materials.size());
@@ -60,7 +63,8 @@ void RadiosityRenderer::invalidate(SceneChange change) {
     lit_ = false;
     solved_ = false;
     vertex_brightness_ = VertexBrightness();
-    vertex_layout_ = indirect_valid_ = false;
+    vertex_layout_ = indirect_valid_ = gather_valid_ = false;
+    gather_ = FinalGather();
     return;
   }
   // A material edit re-solves only when a reflectance or an emission changed
@@ -70,7 +74,7 @@ void RadiosityRenderer::invalidate(SceneChange change) {
 
 void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
   ProgressStages stages(progress);
-  stats_.remeshed = stats_.relit = stats_.resolved = false;
+  stats_.remeshed = stats_.relit = stats_.resolved = stats_.regathered = false;
   // Steps 1 and 2: geometry only.
   stages.enter(0.0, 0.7);
   if (!mesh_ || !(mesh_key_ == mesh_key(scene.render.radiosity))) build_mesh(scene, geometry, progress);
@@ -91,14 +95,16 @@ void RadiosityRenderer::solve(const Scene& scene, const SceneGeometry& geometry,
     solved_materials_ = std::move(radiosity_materials);
   }
   stats_.memory_bytes = mesh_->stats.memory_bytes + (irradiance_.capacity() + brightness_.capacity()) * sizeof(Rgb) +
-                        vertex_brightness_.memory_bytes() + (indirect_valid_ ? indirect_.memory_bytes() : 0);
+                        vertex_brightness_.memory_bytes() + (indirect_valid_ ? indirect_.memory_bytes() : 0) +
+                        gather_.memory_bytes();
 }
 
 void RadiosityRenderer::build_mesh(const Scene& scene, const SceneGeometry& geometry, Progress& progress) {
   ProgressStages stages(progress);
   const auto t0 = std::chrono::steady_clock::now();
   mesh_.reset();
-  lit_ = solved_ = vertex_layout_ = indirect_valid_ = false;
+  lit_ = solved_ = vertex_layout_ = indirect_valid_ = gather_valid_ = false;
+  gather_ = FinalGather();
   brightness_.clear();
   stages.enter(0.0, 0.07);
   if (!rays_) rays_ = shared_ray_scene(geometry, &progress);
@@ -139,7 +145,8 @@ void RadiosityRenderer::light_leaves(const Scene& scene, Progress& progress) {
   lit_ = true;
   lit_camera_ = scene.camera.world_from_camera;
   lit_emission_ = material_emissions(scene);
-  solved_ = indirect_valid_ = false;
+  // The final gather's ray counts follow the direct light (indirect_brightness).
+  solved_ = indirect_valid_ = gather_valid_ = false;
   stats_.lamp_seconds = seconds_since(t0);
   stats_.relit = true;
 }
@@ -205,20 +212,82 @@ void RadiosityRenderer::solve_brightness(const Scene& scene, const SceneGeometry
   stats_.resolved = true;
 }
 
-const VertexBrightness& RadiosityRenderer::indirect_brightness() {
-  if (indirect_valid_) return indirect_;
-  // B - rho H at the leaves: the interreflected light, without the lamps'
-  // direct light, which the two-pass display adds per pixel (exactly 0 where
-  // nothing but a lamp lights a patch). With emitters gathered as area
-  // lights, also without the emission and the emitters' direct light, which
-  // the display adds per pixel too.
-  std::vector<Rgb> indirect(brightness_.size(), Rgb(0.0f));
+// The final gather's rays, once per mesh and lighting (final_gather.h). The
+// importance that sets each node's ray count is the leaves' direct
+// irradiance (lamps and gathered emitters; the emission when the emitters
+// are left to the solution), which holds the sharp shadows a gather ray may
+// cross and does not depend on kd: a kd edit re-weights the same rays, as a
+// fresh render would trace them.
+void RadiosityRenderer::trace_gather(const Scene& scene, Progress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<float> importance(brightness_.size(), 0.0f);
   for (std::uint32_t e : mesh_->leaves) {
-    indirect[e] = brightness_[e] - rho_[e] * irradiance_[e];
-    if (!emitters_.empty()) indirect[e] -= emission_[e] + rho_[e] * emitter_irradiance_[e];
+    const Rgb h = irradiance_[e] + (emitters_.empty() ? emission_[e] : emitter_irradiance_[e]);
+    importance[e] = h.r + h.g + h.b;
+  }
+  FinalGather::Settings settings;
+  settings.threads = scene.render.threads;
+  gather_ = FinalGather(*mesh_, vertex_brightness_, *rays_, importance, settings, progress);
+  gather_valid_ = true;
+  stats_.gather_rays = gather_.rays();
+  stats_.gather_bytes = gather_.memory_bytes();
+  stats_.gather_seconds = seconds_since(t0);
+  stats_.regathered = true;
+}
+
+// The two-pass display's second pass: the solution gathered at the nodes,
+// then gathered again kFinalGatherBounces times from what the display shows
+// (each a sparse sum over the kept rays, no ray cast).
+const VertexBrightness& RadiosityRenderer::indirect_brightness(const Scene& scene, Progress& progress) {
+  if (indirect_valid_) return indirect_;
+  stats_.gather_seconds = 0.0;
+  if (!gather_valid_) trace_gather(scene, progress);
+  const auto t0 = std::chrono::steady_clock::now();
+  // What a gather ray carries from the leaf it lands on: its brightness,
+  // less the emission the display adds per pixel when the emitters are
+  // gathered as area lights (the lamps' and emitters' light the leaf
+  // reflects is interreflected light for the node, so it stays).
+  const bool gathered = !emitters_.empty();
+  std::vector<Rgb> seen(brightness_.size(), Rgb(0.0f));
+  for (std::uint32_t e : mesh_->leaves) seen[e] = brightness_[e] - (gathered ? emission_[e] : Rgb(0.0f));
+  // Per root, as solved for: rho, and the emission the display does not add.
+  const std::size_t roots = mesh_->patches.roots.size();
+  std::vector<Rgb> root_rho(roots), root_own(roots);
+  for (std::size_t r = 0; r < roots; ++r) {
+    const std::pair<Rgb, Rgb>& m = solved_materials_.at(mesh_->patches.roots[r].material);
+    root_rho[r] = m.first;
+    root_own[r] = gathered ? Rgb(0.0f) : m.second;
   }
   indirect_ = vertex_brightness_;  // the same layout
-  indirect_.update(*mesh_, indirect);
+  // The nodes of small leaves (an eighth of a patch's side or less: where the
+  // refinement followed a shadow or a corner) take only a few rays each, and
+  // a line of them along an edge showed their noise as a dotted line a pixel
+  // wide; one pass of smoothing over their neighbouring leaves (an eighth of
+  // a patch) removes it. Nodes of larger leaves, whose smoothing would blur
+  // over a patch, are left as gathered (smoothing them all measured 2.63 %
+  // on the Cornell box, against 2.26 % unsmoothed, at that time's rays).
+  const std::vector<float> areas = indirect_.node_leaf_areas(*mesh_);
+  const double small_side = mesh_->patches.max_patch_size / 8.0;
+  std::vector<std::uint8_t> small(areas.size());
+  for (std::size_t n = 0; n < areas.size(); ++n) small[n] = areas[n] <= 1.01 * small_side * small_side;
+  auto show = [&](const std::vector<Rgb>& nodes) { indirect_.set_nodes(indirect_.smooth_nodes(*mesh_, nodes, small)); };
+  show(gather_.node_values(seen, root_rho, root_own));
+  // Further bounces: a leaf then carries its direct light (rho H, as the
+  // display's first pass shows it) plus the mean of the gathered
+  // interpolant over it, so the solution's own errors are seen one more
+  // bounce away (each bounce divides them by rho). Against the Cycles
+  // references (radiosity_cycles_test.cpp, at an earlier set of ray counts,
+  // before the smoothing): 0, 1 and 2 further bounces measured 1.88 %,
+  // 1.68 % and 1.70 % on the Cornell box, 2.88 %, 2.02 % and 1.89 % on the
+  // blob box, whose underside and contact shadow are lit only indirectly. A
+  // uniform solution in a closed scene stays exact.
+  for (int k = 0; k < kFinalGatherBounces; ++k) {
+    const std::vector<Rgb> shown = indirect_.leaf_means(*mesh_);
+    for (std::uint32_t e : mesh_->leaves)
+      seen[e] = shown[e] + rho_[e] * (irradiance_[e] + (gathered ? emitter_irradiance_[e] : Rgb(0.0f)));
+    show(gather_.node_values(seen, root_rho, root_own));
+  }
+  stats_.gather_sum_seconds = seconds_since(t0);
   indirect_valid_ = true;
   return indirect_;
 }
@@ -266,14 +335,18 @@ Image RadiosityRenderer::render_passes(const Scene& scene, const SceneGeometry& 
                 "the radiosity passes need the two_pass display (gouraud interpolates direct and indirect light "
                 "together)");
   ProgressStages stages(progress);
-  stages.enter(0.0, 0.95);
+  stages.enter(0.0, 0.9);
   solve(scene, geometry, progress);
+  const bool two_pass = scene.render.radiosity.display == RadiosityDisplay::two_pass &&
+                        (!scene.lights.empty() || !emitters_.empty());
+  // The final gather (traced once per mesh and lighting) in a stage of its
+  // own, so that progress stays in order.
+  stages.enter(0.9, 0.95);
+  const VertexBrightness& shown = two_pass ? indirect_brightness(scene, progress) : vertex_brightness_;
   const auto t0 = std::chrono::steady_clock::now();
   stages.enter(0.95, 1.0);
   const int width = scene.camera.width, height = scene.camera.height;
   Image image(width, height, Image::Uninitialized{});  // the tiles cover every pixel
-  const bool two_pass = scene.render.radiosity.display == RadiosityDisplay::two_pass &&
-                        (!scene.lights.empty() || !emitters_.empty());
   std::unique_ptr<LampDisplay> lamps =
       two_pass && !scene.lights.empty() ? std::make_unique<LampDisplay>(scene, geometry, *rays_) : nullptr;
   const EmitterLight* emitters = two_pass && !emitters_.empty() ? &emitters_ : nullptr;
@@ -284,8 +357,7 @@ Image RadiosityRenderer::render_passes(const Scene& scene, const SceneGeometry& 
   KeptSamples::View* kept =
       request.views == ViewKeeping::keep ? view_for(scene, geometry, tiles, grid.count()) : nullptr;
   Frame frame{geometry, scene.materials, CameraModel(scene.camera, width, height), grid, std::move(tiles), kept,
-              glm::vec4(scene.background, 0.0f), two_pass ? indirect_brightness() : vertex_brightness_, lamps.get(),
-              emitters, progress, {}, {}, {}};
+              glm::vec4(scene.background, 0.0f), shown, lamps.get(), emitters, progress, {}, {}, {}};
   frame.rays.assign(frame.tiles.size(), 0);
   frame.located.assign(frame.tiles.size(), 0);
   frame.feelers.assign(frame.tiles.size(), RayCounts{});

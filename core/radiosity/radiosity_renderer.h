@@ -14,9 +14,11 @@
 //      emitting patches (up to EmitterLight::kMaxEmitters of them) are
 //      gathered per pixel as area lights (emitter_light.h), and in the solve
 //      too, per leaf, so that the links carry only reflected light; the
-//      interpolated part is B - E - rho H, the interreflected light: the
-//      classic two-pass display, with sharp shadows and spot edges whatever
-//      the mesh; "gouraud" interpolates B itself (the seed's).
+//      interreflected light is a final gather of the solution at the
+//      vertices of the leaves, interpolated (final_gather.h: traced once per
+//      mesh and lighting, re-weighted for each solution): the classic
+//      two-pass display, with sharp shadows and spot edges whatever the
+//      mesh; "gouraud" interpolates B itself (the seed's).
 //
 // The solution is view-independent and kept between renders; what is rebuilt
 // depends on what changed (Renderer::invalidate):
@@ -56,6 +58,7 @@
 
 #include "core/radiosity/direct_light.h"
 #include "core/radiosity/emitter_light.h"
+#include "core/radiosity/final_gather.h"
 #include "core/film/kept_views.h"
 #include "core/radiosity/radiosity_mesh.h"
 #include "core/radiosity/radiosity_solver.h"
@@ -74,10 +77,15 @@ struct RadiosityStats {
   std::uint64_t render_rays = 0;  // primary rays traced by the last render (kept hits are not traced)
   std::uint64_t render_located = 0;  // samples of the last render located in the mesh (not kept)
   std::uint64_t render_feelers = 0;  // the two-pass display's shadow feelers in the last render
+  std::uint64_t gather_rays = 0;     // the final gather's rays (final_gather.h), once per mesh and lighting
+  std::size_t gather_bytes = 0;      // what the final gather keeps of its rays
   double mesh_seconds = 0.0, lamp_seconds = 0.0, solve_seconds = 0.0, render_seconds = 0.0;
+  double gather_seconds = 0.0;       // tracing the final gather (0 when it was kept)
+  double gather_sum_seconds = 0.0;   // weighing its kept rays with the last solution (no rays)
   std::size_t memory_bytes = 0;   // mesh, links, solution and vertex brightness
   std::size_t view_bytes = 0;     // the kept primary hits and locations of every kept view
   bool remeshed = false, relit = false, resolved = false;  // what the last call redid
+  bool regathered = false;        // the last call traced the final gather's rays
 };
 
 class RadiosityRenderer final : public Renderer {
@@ -87,7 +95,7 @@ class RadiosityRenderer final : public Renderer {
 
   // With passes (render_passes.h): emission (the gathered emitters' own E),
   // direct (the two-pass display's per-pixel lamps and emitters), indirect
-  // (the interpolated solution) and background; they sum to the unclamped
+  // (the gathered interreflected light) and background; they sum to the unclamped
   // image. Passes need the two_pass display (Error(invalid_argument,
   // "render.radiosity.display") otherwise).
   Image render_passes(const Scene& scene, const SceneGeometry& geometry, const RenderRequest& request,
@@ -158,9 +166,11 @@ class RadiosityRenderer final : public Renderer {
   void light_leaves(const Scene& scene, Progress& progress);
   void light_chunk(const Illumination& illumination, std::size_t begin, std::size_t end, std::uint64_t& rays);
   void solve_brightness(const Scene& scene, const SceneGeometry& geometry, Progress& progress);
-  // B - rho H interpolated like B (the two-pass display's second pass),
-  // brought up to date with the solution on first use.
-  const VertexBrightness& indirect_brightness();
+  // The two-pass display's second pass: the final gather of the solution at
+  // the interpolant's nodes (final_gather.h; traced once per mesh, re-weighted
+  // for each solution), brought up to date with the solution on first use.
+  const VertexBrightness& indirect_brightness(const Scene& scene, Progress& progress);
+  void trace_gather(const Scene& scene, Progress& progress);
 
   // The stages of render.
   struct Frame;
@@ -205,8 +215,10 @@ class RadiosityRenderer final : public Renderer {
   std::vector<std::pair<Rgb, Rgb>> solved_materials_;  // each material's (kd, emission) the solution is for
   VertexBrightness vertex_brightness_;
   bool vertex_layout_ = false;  // vertex_brightness_ laid out for mesh_
-  VertexBrightness indirect_;   // B - rho H, for the two-pass display
+  VertexBrightness indirect_;   // the gathered indirect light, for the two-pass display
   bool indirect_valid_ = false; // indirect_ is for the current solution
+  FinalGather gather_;          // what the nodes' gather rays hit, for mesh_
+  bool gather_valid_ = false;
   std::vector<std::uint32_t> object_first_vertex_;
   // Per SceneGeometry triangle: its object and index in that object's mesh.
   std::vector<std::uint32_t> triangle_object_, triangle_source_;

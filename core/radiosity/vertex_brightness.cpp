@@ -118,6 +118,8 @@ VertexBrightness::VertexBrightness(const RadiosityMesh& mesh, std::size_t vertex
       leaf_nodes_[4 * i + k] = nodes.emplace(key_of(c.root, l[k]), static_cast<std::uint32_t>(nodes.size())).first->second;
   }
   node_count_ = nodes.size();
+  nodes_.assign(node_count_, Node{});
+  for (const auto& [k, n] : nodes) nodes_[n] = Node{k.root, k.a, k.b};
   // Nodes on open root edges (extrapolated by update).
   const std::vector<std::uint8_t> open = open_root_edges(pm, vertex_count);
   node_open_.assign(node_count_, 0);
@@ -151,6 +153,8 @@ VertexBrightness::VertexBrightness(const RadiosityMesh& mesh, std::size_t vertex
     const std::uint32_t* ln = &leaf_nodes_[4 * static_cast<std::size_t>(order[i])];
     for (int k = 0; k < n; ++k) fix_edge(nodes, c.root, l[k], l[(k + 1) % n], ln[k], ln[(k + 1) % n], t_ops_);
   }
+  node_t_.assign(node_count_, 0);
+  for (const auto& op : t_ops_) node_t_[op[0]] = 1;
   leaf_slot_.assign(mesh.hierarchy.element_count(), kNoIndex);
   for (std::size_t i = 0; i < mesh.leaves.size(); ++i) leaf_slot_[mesh.leaves[i]] = static_cast<std::uint32_t>(i);
   vertices_.assign(vertex_count, Rgb(0.0f));
@@ -176,6 +180,11 @@ void VertexBrightness::update(const RadiosityMesh& mesh, std::span<const Rgb> br
   for (std::size_t n = 0; n < node_count_; ++n) value[n] = node[n].w > 0.0 ? Rgb(glm::dvec3(node[n]) / node[n].w) : Rgb(0.0f);
   for (const auto& [n, v] : vertex_nodes_) value[n] = vertices_[v];
   extrapolate_open_edges(mesh, brightness, value);
+  set_nodes(value);
+}
+
+void VertexBrightness::set_nodes(std::span<const Rgb> node_values) {
+  std::vector<Rgb> value(node_values.begin(), node_values.end());
   for (const auto& [n, a, b] : t_ops_) value[n] = 0.5f * (value[a] + value[b]);
   for (std::size_t i = 0; i < leaf_nodes_.size(); ++i)
     corners_[i] = leaf_nodes_[i] != kNoIndex ? value[leaf_nodes_[i]] : Rgb(0.0f);
@@ -218,6 +227,44 @@ void VertexBrightness::extrapolate_open_edges(const RadiosityMesh& mesh, std::sp
   for (const auto& [n, v] : vertex_nodes_) proposal[n] = at_vertex[v];
   for (std::size_t n = 0; n < node_count_; ++n)
     if (proposal[n].w > 0.0) value[n] = glm::max(Rgb(glm::dvec3(proposal[n]) / proposal[n].w), Rgb(0.0f));
+}
+
+std::vector<Rgb> VertexBrightness::leaf_means(const RadiosityMesh& mesh) const {
+  std::vector<Rgb> out(mesh.hierarchy.element_count(), Rgb(0.0f));
+  for (std::size_t i = 0; i < mesh.leaves.size(); ++i) {
+    const int corners = leaf_nodes_[4 * i + 3] == kNoIndex ? 3 : 4;
+    Rgb sum(0.0f);
+    for (int k = 0; k < corners; ++k) sum += corners_[4 * i + k];
+    out[mesh.leaves[i]] = sum / static_cast<float>(corners);
+  }
+  return out;
+}
+
+std::vector<float> VertexBrightness::node_leaf_areas(const RadiosityMesh& mesh) const {
+  std::vector<float> out(node_count_, 0.0f);
+  for (std::size_t i = 0; i < leaf_nodes_.size(); ++i)
+    if (leaf_nodes_[i] != kNoIndex)
+      out[leaf_nodes_[i]] = std::max(out[leaf_nodes_[i]], mesh.hierarchy.area[mesh.leaves[i / 4]]);
+  return out;
+}
+
+std::vector<Rgb> VertexBrightness::smooth_nodes(const RadiosityMesh& mesh, std::span<const Rgb> node_values,
+                                                std::span<const std::uint8_t> smooth) const {
+  std::vector<Rgb> value(node_values.begin(), node_values.end());
+  for (const auto& [n, a, b] : t_ops_) value[n] = 0.5f * (value[a] + value[b]);
+  std::vector<glm::dvec4> sum(node_count_, glm::dvec4(0.0));  // (sum A mean, sum A)
+  for (std::size_t i = 0; i < mesh.leaves.size(); ++i) {
+    const std::uint32_t* ln = &leaf_nodes_[4 * i];
+    glm::dvec3 mean(0.0);
+    int corners = 0;
+    for (; corners < 4 && ln[corners] != kNoIndex; ++corners) mean += glm::dvec3(value[ln[corners]]);
+    const double area = mesh.hierarchy.area[mesh.leaves[i]];
+    const glm::dvec4 w(area * mean / static_cast<double>(corners), area);
+    for (int k = 0; k < corners; ++k) sum[ln[k]] += w;
+  }
+  for (std::size_t n = 0; n < node_count_; ++n)
+    if (smooth[n] && !node_open_[n] && sum[n].w > 0.0) value[n] = Rgb(glm::dvec3(sum[n]) / sum[n].w);
+  return value;
 }
 
 VertexBrightness::Location VertexBrightness::locate(const RadiosityMesh& mesh, std::uint32_t root,
@@ -273,7 +320,7 @@ VertexBrightness::Location VertexBrightness::locate(const RadiosityMesh& mesh, s
 std::size_t VertexBrightness::memory_bytes() const {
   return root_first_base_.capacity() * 4 + leaf_slot_.capacity() * 4 + corners_.capacity() * sizeof(Rgb) +
          vertices_.capacity() * sizeof(Rgb) + leaf_nodes_.capacity() * 4 + vertex_nodes_.capacity() * 8 +
-         t_ops_.capacity() * 12 + node_open_.capacity();
+         t_ops_.capacity() * 12 + node_open_.capacity() + nodes_.capacity() * sizeof(Node) + node_t_.capacity();
 }
 
 }  // namespace illum

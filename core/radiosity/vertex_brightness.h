@@ -59,9 +59,43 @@ class VertexBrightness {
   // leaves touching it (0 for a vertex no patch uses).
   const std::vector<Rgb>& input_vertices() const { return vertices_; }
 
+  // --- The nodes (the distinct leaf corners), for a display that computes
+  // its own value per node (the final gather, final_gather.h) ---
+  struct Node {
+    std::uint32_t root = 0;
+    std::uint32_t a = 0, b = 0;  // lattice coordinates on the root
+  };
+  std::size_t node_count() const { return nodes_.size(); }
+  const Node& node(std::size_t n) const { return nodes_[n]; }
+  // Whether node n is a T-vertex: set_nodes gives it the value interpolated
+  // along the larger neighbour's edge, whatever is given for it.
+  bool node_is_t_vertex(std::size_t n) const { return node_t_[n] != 0; }
+  // Whether node n lies on an open root edge (open_root_edges: a wall meeting
+  // the floor, the open front of a box).
+  bool node_on_open_edge(std::size_t n) const { return node_open_[n] != 0; }
+  // The leaf (index into mesh.leaves) a located point lies in.
+  static std::uint32_t leaf_of(const Location& l) { return l.corners / 4; }
+  // Per element of mesh.hierarchy: a leaf's mean corner value (the mean of
+  // its interpolant), 0 for the others.
+  std::vector<Rgb> leaf_means(const RadiosityMesh& mesh) const;
+  // One pass of a low-pass filter over the nodes with smooth[n] != 0 (and
+  // not on an open root edge, whose mean over the leaves inside would pull
+  // them half a leaf in): each takes the area-weighted mean, over the leaves
+  // touching it, of each leaf's mean corner value (T-vertices first set from
+  // their edges).
+  std::vector<Rgb> smooth_nodes(const RadiosityMesh& mesh, std::span<const Rgb> node_values,
+                                std::span<const std::uint8_t> smooth) const;
+  // Per node, the largest area of the leaves touching it.
+  std::vector<float> node_leaf_areas(const RadiosityMesh& mesh) const;
+  // The corner values from one value per node (T-vertices interpolated as
+  // update does); input_vertices() is left as it is.
+  void set_nodes(std::span<const Rgb> node_values);
+
   std::size_t memory_bytes() const;
 
  private:
+  std::vector<Node> nodes_;              // per node, where it is
+  std::vector<std::uint8_t> node_t_;     // per node: a T-vertex
   std::vector<std::uint32_t> root_first_base_;  // per root, its first base patch
   std::vector<std::uint32_t> leaf_slot_;        // per element, index into corners_ / 4
   std::vector<Rgb> corners_;                    // 4 per leaf, in cell_lattice_corners order

@@ -134,38 +134,34 @@ Comparison compare_with_cycles(const char* name, const std::string& scene_file, 
   const BlockError e = block_error(scene, image, reference);
   const RadiosityStats& st = renderer.stats();
   std::printf("%s vs Cycles: relative RMS %.2f%% over %d blocks (worst %.1f%%; %d lamp blocks left out), ceiling "
-              "%.2f%% (mean %+.2f%%) over %d blocks; %zu leaves, %zu links, %.2f s mesh + %.2f s solve\n",
+              "%.2f%% (mean %+.2f%%) over %d blocks; %zu leaves, %zu links, %.2f s mesh + %.2f s solve, final gather "
+              "%.2f M rays in %.2f s (%.1f MB kept, weighed in %.1f ms)\n",
               name, 100.0 * e.rms, e.blocks, 100.0 * e.worst, e.lamp_blocks, 100.0 * e.ceiling_rms,
               100.0 * e.ceiling_bias, e.ceiling_blocks, st.mesh.leaves, st.mesh.links, st.mesh_seconds,
-              st.solve_seconds);
+              st.solve_seconds, 1e-6 * static_cast<double>(st.gather_rays), st.gather_seconds,
+              static_cast<double>(st.gather_bytes) / (1024.0 * 1024.0), 1e3 * st.gather_sum_seconds);
   return {e, st};
 }
 
-TEST(RadiosityCycles, CornellBoxStaysWithinFourPointFivePercentOfCycles) {
+TEST(RadiosityCycles, CornellBoxStaysWithinTwoPercentOfCycles) {
   const Comparison c = compare_with_cycles("cornell_box", "/tests/scenes/cornell_box.json",
                                            "/tests/radiosity/cornell_box_cycles_8192spp.exr");
   EXPECT_GT(c.error.ceiling_blocks, 40);
-  // The issue asks for 2 % on both. Not reached yet: these limits hold what
-  // is reached, just above it (a regression net: measured 4.43 % and, on the
-  // ceiling, 5.27 %; 4.49 % and 5.02 % before the open edges were
-  // extrapolated (vertex_brightness.h), 5.31 % and 5.98 % before the
-  // refinement followed the emitter's shadows, at 16 samples). The error map
-  // (ours / Cycles per block): the direct light is right (see
-  // DirectLightMatchesCyclesDirectOnly); the interreflected light is not:
-  // the short block's front face at its foot 20-50 % bright (it faces the
-  // floor the block itself shadows, seen through links to coarser floor
-  // elements), the tall block's front face low down 12-20 % dark, the
-  // ceiling, lit only indirectly, 5-8 % dark (cluster links:
-  // cluster_distance 6 brings its mean near 0), the concave corners 9-15 %
-  // dark along the diagonals. A one-bounce final gather of the solution per
-  // pixel (the displayed indirect light as rho times the solution's
-  // brightness seen along cosine-distributed rays, instead of its
-  // interpolation) measured 2.36 % with one ray per sample and 1.71 % with
-  // four (at 256 samples): those are errors of the links and of the
-  // interpolation, not of the solution's light one bounce on.
-  std::printf("  NOT AT THE ISSUE'S TARGET (2 %%): held at what is reached\n");
-  EXPECT_LT(c.error.rms, 0.045);
-  EXPECT_LT(c.error.ceiling_rms, 0.053);
+  // The issue's target, 2 %, held with a little margin: measured 1.84 %
+  // and, on the ceiling, 1.61 % (mean +0.23 %) with the two-pass display's
+  // final gather (final_gather.h: 2.52 M rays, traced once per mesh). Before
+  // it the displayed indirect light was the solution interpolated from the
+  // vertices: 4.43 % and 5.27 % (ceiling mean -3.9 %), the short block's
+  // front face at its foot 20-50 % bright (it faces the floor the block
+  // shadows, seen through links to coarser floor elements), the tall
+  // block's front face low down 12-20 % dark, the ceiling 5-8 % dark, the
+  // concave corners 9-15 % dark. With the gather the worst block is 17 %
+  // off, at the foot of the short block; the error map is otherwise a fine
+  // speckle of a few percent, the gather's noise (other ray counts, before
+  // the small leaves' smoothing: 2.16 % with 1.74 M rays, 1.70 % with
+  // 4.14 M).
+  EXPECT_LT(c.error.rms, 0.020);
+  EXPECT_LT(c.error.ceiling_rms, 0.019);
 }
 
 // The second box (issue 13): the Cornell box's walls and lamp with a bumpy
@@ -175,22 +171,22 @@ TEST(RadiosityCycles, CornellBoxStaysWithinFourPointFivePercentOfCycles) {
 // the Cornell box's (cycles_reference.py, 128 x 128, seeds 0 and 1 at 2048
 // samples each, averaged); the two seeds' images differ by 0.59 % relative
 // RMS over 4 x 4 blocks, so the average's own noise is about 0.3 %.
-TEST(RadiosityCycles, HighPolygonBoxStaysWithinFivePointNinePercentOfCycles) {
+TEST(RadiosityCycles, HighPolygonBoxStaysWithinTwoPercentOfCycles) {
   const Comparison c = compare_with_cycles("cornell_blob", "/tests/radiosity/cornell_blob.json",
                                            "/tests/radiosity/cornell_blob_cycles_4096spp.exr");
   EXPECT_GT(c.error.ceiling_blocks, 40);
   EXPECT_GT(c.stats.mesh.base_patches, 20000u) << "the blob's triangles are kept, not merged";
-  // Not at the issue's 2 % yet (a regression net just above what is
-  // reached: measured 5.81 % and 5.06 %; 5.86 % and 4.97 % before the open
-  // edges were extrapolated, 6.29 % and 5.05 % before the refinement
-  // followed the emitter's shadows, at 16 samples): the contact shadow
-  // under the blob and its underside, lit only indirectly, read up to 66 %
-  // bright in the darkest blocks (direction-blind cluster brightness), the
-  // open front edges as in the Cornell box. The per-pixel final gather
-  // described above measured 2.75 % (one ray per sample) and 2.57 % (four).
-  std::printf("  NOT AT THE ISSUE'S TARGET (2 %%): held at what is reached\n");
-  EXPECT_LT(c.error.rms, 0.059);
-  EXPECT_LT(c.error.ceiling_rms, 0.052);
+  // Measured 1.96 % with the final gather (3.02 M rays), 5.81 % before it
+  // (the solution interpolated: the contact shadow under the blob and its
+  // underside, lit only indirectly, up to 66 % bright in the darkest blocks,
+  // from direction-blind cluster brightness). The worst blocks now are a
+  // few on the floor right under the blob (up to 30 %), where the floor
+  // sees little but the blob's underside. The ceiling is not at 2 %:
+  // 3.98 % (its mean -0.24 %: a spread, not a bias; 5.06 % and -1.9 %
+  // before), while the Cornell box's, under the same lamp, is at 1.61 %:
+  // not understood yet.
+  EXPECT_LT(c.error.rms, 0.020);
+  EXPECT_LT(c.error.ceiling_rms, 0.0415);
 }
 
 // The comparison's own check: the two-pass display's first pass (the
@@ -209,8 +205,9 @@ TEST(RadiosityCycles, HighPolygonBoxStaysWithinFivePointNinePercentOfCycles) {
 // here; edge pixels (regular 16 x 16 samples against Cycles' random ones)
 // are the rest. Carried into the full reference by the first bounce, it is
 // worth 0.63 % RMS there (corrected by Illum's first pass, the Cornell
-// figure above goes 4.43 -> 4.46 %): small beside what the interreflected
-// light still misses, so the full reference is kept as rendered.
+// figure above went 4.43 -> 4.46 % before the final gather): small beside
+// what the interreflected light missed, so the full reference is kept as
+// rendered.
 TEST(RadiosityCycles, DirectLightMatchesCyclesDirectOnly) {
   const Image reference =
       read_image(std::string(ILLUM_SOURCE_DIR) + "/tests/radiosity/cornell_box_cycles_direct_4096spp.exr");

@@ -292,13 +292,18 @@ TEST(RadiosityRenderer, MaterialEditsResolveWithoutRays) {
   r.render(s, g, progress);
   const std::uint64_t mesh_rays = r.stats().mesh.rays;
   EXPECT_TRUE(r.stats().remeshed);
+  EXPECT_TRUE(r.stats().regathered) << "the two-pass display's final gather";
+  EXPECT_GT(r.stats().gather_rays, 0u);
 
+  // A kd edit re-weights the final gather's kept rays (the image is still a
+  // fresh render's: KeptPrimaryHitsServeEditsUntilTheViewOrGeometryChanges).
   s.materials[0].kd = Rgb(0.25f);
   r.invalidate(SceneChange::materials);
   r.render(s, g, progress);
   EXPECT_FALSE(r.stats().remeshed);
   EXPECT_FALSE(r.stats().relit);
   EXPECT_TRUE(r.stats().resolved);
+  EXPECT_FALSE(r.stats().regathered);
   EXPECT_EQ(r.stats().mesh.rays, mesh_rays);
   for (const Rgb& v : r.vertex_radiosity(0)) EXPECT_NEAR(v.x, 0.2f, 1e-5f);
 
@@ -320,13 +325,14 @@ TEST(RadiosityRenderer, MaterialEditsResolveWithoutRays) {
   r.render(s, g, progress);
   EXPECT_TRUE(r.stats().resolved);
 
-  // A new camera: the solution is view-independent.
+  // A new camera: the solution and its final gather are view-independent.
   s.camera.world_from_camera = look_at_matrix({5, -20, 10}, {5, 5, 0}, {0, 0, 1});
   r.invalidate(SceneChange::camera);
   r.render(s, g, progress);
   EXPECT_FALSE(r.stats().remeshed);
   EXPECT_FALSE(r.stats().relit);
   EXPECT_FALSE(r.stats().resolved);
+  EXPECT_FALSE(r.stats().regathered);
 
   // A brighter lamp: the hierarchy is refined for the lamps, so it is built
   // again (as a fresh render would build it) and lit again.
@@ -335,6 +341,7 @@ TEST(RadiosityRenderer, MaterialEditsResolveWithoutRays) {
   r.render(s, g, progress);
   EXPECT_TRUE(r.stats().remeshed);
   EXPECT_TRUE(r.stats().relit);
+  EXPECT_TRUE(r.stats().regathered);
   for (const Rgb& v : r.vertex_radiosity(0)) EXPECT_NEAR(v.x, 0.25f, 1e-5f);
 
   r.invalidate(SceneChange::geometry);
