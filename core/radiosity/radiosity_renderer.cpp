@@ -32,6 +32,9 @@ constexpr int kEmitterFeelers = 16;
 
 // Gathers after the first in the two-pass display (indirect_brightness).
 constexpr int kFinalGatherBounces = 2;
+// The final gather's nodes at one input vertex pool their values when their
+// roots' normals are within 30 degrees (indirect_brightness).
+constexpr float kGatherPoolCos = 0.8660254f;
 
 std::vector<Rgb> material_emissions(const Scene& scene) {
   std::vector<Rgb> out;
@@ -270,7 +273,15 @@ const VertexBrightness& RadiosityRenderer::indirect_brightness(const Scene& scen
   const double small_side = mesh_->patches.max_patch_size / 8.0;
   std::vector<std::uint8_t> small(areas.size());
   for (std::size_t n = 0; n < areas.size(); ++n) small[n] = areas[n] <= 1.01 * small_side * small_side;
-  auto show = [&](const std::vector<Rgb>& nodes) { indirect_.set_nodes(indirect_.smooth_nodes(*mesh_, nodes, small)); };
+  // A smooth mesh's triangles are roots of their own, each with its own
+  // nodes at a shared vertex (and few rays each, their leaves being small):
+  // the nodes at one input vertex pool their values where the roots' normals
+  // are within 30 degrees (kGatherPoolCos), which took the grain off the
+  // blob's shaded side (radiosity_cycles_test's blob box: the same 1.96 %).
+  auto show = [&](const std::vector<Rgb>& nodes) {
+    const std::vector<Rgb> pooled = indirect_.pool_shared_vertices(*mesh_, nodes, kGatherPoolCos);
+    indirect_.set_nodes(indirect_.smooth_nodes(*mesh_, pooled, small));
+  };
   show(gather_.node_values(seen, root_rho, root_own));
   // Further bounces: a leaf then carries its direct light (rho H, as the
   // display's first pass shows it) plus the mean of the gathered

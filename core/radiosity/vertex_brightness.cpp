@@ -240,6 +240,34 @@ std::vector<Rgb> VertexBrightness::leaf_means(const RadiosityMesh& mesh) const {
   return out;
 }
 
+std::vector<Rgb> VertexBrightness::pool_shared_vertices(const RadiosityMesh& mesh, std::span<const Rgb> node_values,
+                                                        float min_cos) const {
+  std::vector<Rgb> out(node_values.begin(), node_values.end());
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> by_vertex;  // (input vertex, node)
+  by_vertex.reserve(vertex_nodes_.size());
+  for (const auto& [n, v] : vertex_nodes_) by_vertex.emplace_back(v, n);
+  std::sort(by_vertex.begin(), by_vertex.end());
+  for (std::size_t i = 0; i < by_vertex.size();) {
+    std::size_t end = i;
+    while (end < by_vertex.size() && by_vertex[end].first == by_vertex[i].first) ++end;
+    for (std::size_t j = i; j < end; ++j) {
+      const std::uint32_t n = by_vertex[j].second;
+      const glm::vec3 normal = mesh.patches.roots[nodes_[n].root].normal;
+      glm::dvec3 sum(0.0);
+      int count = 0;
+      for (std::size_t k = i; k < end; ++k) {
+        const std::uint32_t m = by_vertex[k].second;
+        if (glm::dot(normal, mesh.patches.roots[nodes_[m].root].normal) < min_cos) continue;
+        sum += glm::dvec3(node_values[m]);
+        ++count;
+      }
+      out[n] = Rgb(sum / static_cast<double>(count));
+    }
+    i = end;
+  }
+  return out;
+}
+
 std::vector<float> VertexBrightness::node_leaf_areas(const RadiosityMesh& mesh) const {
   std::vector<float> out(node_count_, 0.0f);
   for (std::size_t i = 0; i < leaf_nodes_.size(); ++i)

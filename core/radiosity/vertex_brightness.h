@@ -85,6 +85,12 @@ class VertexBrightness {
   // their edges).
   std::vector<Rgb> smooth_nodes(const RadiosityMesh& mesh, std::span<const Rgb> node_values,
                                 std::span<const std::uint8_t> smooth) const;
+  // Node values pooled over the roots sharing an input vertex: each node at
+  // an input vertex takes the mean of the values of the nodes there whose
+  // roots' normals are within acos(min_cos) of its own (a smooth mesh's
+  // triangles, not a box's two walls meeting at a corner).
+  std::vector<Rgb> pool_shared_vertices(const RadiosityMesh& mesh, std::span<const Rgb> node_values,
+                                        float min_cos) const;
   // Per node, the largest area of the leaves touching it.
   std::vector<float> node_leaf_areas(const RadiosityMesh& mesh) const;
   // The corner values from one value per node (T-vertices interpolated as
